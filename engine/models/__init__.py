@@ -1,0 +1,11 @@
+"""Reference models (MODELS.md). Each model is a frozen dataclass of parameters whose
+``system(rotor_speed)`` method builds a :class:`engine.system.PeriodicSystem`.
+
+``MODELS`` maps the CLI model name to its class.
+"""
+from .flapwise import FlapwiseModel
+from .edgewise import EdgewiseModel
+
+MODELS = {"flapwise": FlapwiseModel, "edgewise": EdgewiseModel}
+
+__all__ = ["FlapwiseModel", "EdgewiseModel", "MODELS"]
