@@ -98,6 +98,9 @@ class PeriodicSystem:
         physical time); kept for Coleman's second-order form and energy checks.
     parameters : dict
         Model parameters for reporting (JSON-serialisable values).
+    mode_labeler : callable, optional
+        ``(component, count) -> label`` in the model's own vocabulary, e.g. ``("flap1:BW", 1) ->
+        "1st flap BW"``; default :func:`engine.modal.default_label`.
     """
 
     name: str
@@ -107,6 +110,7 @@ class PeriodicSystem:
     state_matrix_function: MatrixFunction
     mck_function: Optional[Callable] = None
     parameters: dict = field(default_factory=dict)
+    mode_labeler: Optional[Callable] = None
 
     def __post_init__(self):
         check_finite("rotor_speed", self.rotor_speed)

@@ -1,0 +1,44 @@
+"""Classical Floquet analysis (METHODS.md, "Classical Floquet analysis").
+
+Fundamental solution phi(t) over one period from the N unit initial conditions (phi(0) = I) with
+the fourth-order Magnus propagator over 2^n steps, monodromy C = phi(T), multipliers rho_k =
+eig(C), exponents lambda_p,k = ln(rho_k)/T (principal branch, omega_p in ]-Omega/2, Omega/2]),
+periodic mode shapes u_k(t) = phi(t) v_k exp(-lambda_k t). The modal frequency is identified
+afterwards from the harmonic content of u_k (engine.modal.build_modes).
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from ..modal import ModalResult, make_result
+from ..propagator import Propagator, shape_sample_count, step_count
+from ..system import PeriodicSystem
+from ..validation import require
+
+__all__ = ["floquet_analysis", "floquet_exponents"]
+
+
+def floquet_exponents(monodromy: np.ndarray, period: float):
+    """Multipliers and principal characteristic exponents ln(rho)/T of a monodromy matrix."""
+    rho, vec = scipy.linalg.eig(monodromy)
+    return rho, np.log(rho.astype(complex)) / period, vec
+
+
+def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None) -> ModalResult:
+    """Floquet analysis with ``n_steps`` Magnus steps per period (default: automatic,
+    :func:`engine.propagator.step_count`)."""
+    require(system.rotor_speed > 0,
+            f"rotor_speed must be > 0 rad/s for the floquet method, got {system.rotor_speed!r}")
+    n = n_steps or step_count(system)
+    prop = Propagator(system, n)
+    n_samples = shape_sample_count(system, n)
+    phi, mono = prop.fundamental_solution(n_samples)
+    period = system.period
+    rho, lam, vec = floquet_exponents(mono, period)
+    t = period * np.arange(n_samples) / n_samples
+    # u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m)  -> (K, P, N)
+    u = np.einsum("pij,jk->kpi", phi, vec) * np.exp(-np.outer(lam, t))[:, :, None]
+    return make_result(system, "floquet", lam, u,
+                       info={"n_steps": n, "step_size": prop.step_size, "multipliers": rho,
+                             "n_integrations": system.n_states})

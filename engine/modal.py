@@ -1,0 +1,327 @@
+"""Modal results shared by every method: identified frequency, harmonic spectra, whirl, labels.
+
+Every modal method ends with characteristic exponents ``lambda_p`` and periodic mode shapes
+``u_p(psi)`` sampled on a uniform azimuth grid over one period. :func:`build_modes` then applies
+the frequency identification of METHODS.md ("Identifying the modal frequency"): the periodic shape
+is transformed to multi-blade coordinates, Fourier expanded,
+
+.. math:: u_{p,ik}(t) = \\sum_j U_{p,j,ik}\\, e^{i j \\Omega t},
+
+the harmonic index ``j_k`` with the largest magnitude in the inertial-frame coordinates (support
+and multi-blade) is chosen, and ``omega_k = omega_p,k + j_k Omega``, ``u_k = u_p,k e^{-i j_k Omega t}``
+(the mode shape as constant as possible in the inertial frame).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .coleman import ColemanTransform, isotropy_check
+from .system import PeriodicSystem
+
+__all__ = ["Mode", "ModalResult", "build_modes", "make_result", "damping_ratio", "log_decrement",
+           "whirl_amplitudes", "label_modes", "reduce_to_principal"]
+
+
+def damping_ratio(eigenvalue: complex) -> float:
+    """zeta = -sigma / (|omega| sqrt(1 + sigma^2/omega^2)) = -sigma / |lambda| (METHODS.md)."""
+    lam = complex(eigenvalue)
+    mag = abs(lam)
+    return float(-lam.real / mag) if mag > 0 else 0.0
+
+
+def log_decrement(eigenvalue: complex) -> float:
+    """delta = -2 pi sigma / |omega| (inf for a non-oscillating mode)."""
+    lam = complex(eigenvalue)
+    return float(-2 * np.pi * lam.real / abs(lam.imag)) if lam.imag != 0 else float("inf")
+
+
+def reduce_to_principal(eigenvalue: complex, rotor_speed: float):
+    """Principal exponent (omega_p in ]-Omega/2, Omega/2]) and the harmonic index j with
+    lambda = lambda_p + i j Omega. At standstill the exponent is its own principal value."""
+    lam = complex(eigenvalue)
+    if rotor_speed == 0:
+        return lam, 0
+    j = int(np.ceil(lam.imag / rotor_speed - 0.5))
+    return complex(lam.real, lam.imag - j * rotor_speed), j
+
+
+def whirl_amplitudes(a0: complex, a1: complex, b1: complex):
+    """Symmetric, backward and forward whirl amplitudes (METHODS.md, B = 3):
+
+    A_0 = |a_0|, A_BW = |a_1 - i b_1| / 2, A_FW = |a_1 + i b_1| / 2, which is
+    0.5 sqrt((Re a1 + Im b1)^2 + (Re b1 - Im a1)^2) and 0.5 sqrt((Re a1 - Im b1)^2 + (Re b1 + Im a1)^2).
+    """
+    return abs(a0), 0.5 * abs(a1 - 1j * b1), 0.5 * abs(a1 + 1j * b1)
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One identified mode of a periodic system.
+
+    Attributes
+    ----------
+    eigenvalue : complex
+        Identified characteristic exponent lambda_k = sigma_k + i omega_k, 1/s (omega_k >= 0).
+    principal_eigenvalue : complex
+        Principal exponent with omega_p in ]-Omega/2, Omega/2], 1/s.
+    harmonic_index : int
+        j_k with omega_k = omega_p + j_k Omega.
+    harmonics : ndarray of int, shape (J,)
+        Harmonic indices j of the spectra (relative to the identified frequency).
+    physical_spectrum : ndarray, shape (J, N)
+        Fourier coefficients U_j of the identified periodic mode shape for every state in the
+        rotating (physical) coordinates; x(t) = sum_j U_j exp((lambda_k + i j Omega) t).
+    multiblade_spectrum : ndarray, shape (J, N)
+        The same in multi-blade coordinates (names in ``ModalResult.multiblade_names``).
+    amplitudes : dict
+        ``q:S``, ``q:BW``, ``q:FW`` for blade-local position coordinates, ``q`` for inertial ones,
+        from the j = 0 multi-blade components, scaled so the largest is 1.
+    label : str
+        Automatic label, e.g. ``"1st BW flap"``.
+    """
+
+    eigenvalue: complex
+    principal_eigenvalue: complex
+    harmonic_index: int
+    harmonics: np.ndarray
+    physical_spectrum: np.ndarray
+    multiblade_spectrum: np.ndarray
+    amplitudes: dict
+    label: str = ""
+
+    @property
+    def sigma(self) -> float:
+        """Real part of the exponent, 1/s (negative: damped)."""
+        return float(self.eigenvalue.real)
+
+    @property
+    def frequency_hz(self) -> float:
+        return float(self.eigenvalue.imag / (2 * np.pi))
+
+    @property
+    def principal_frequency_hz(self) -> float:
+        return float(self.principal_eigenvalue.imag / (2 * np.pi))
+
+    @property
+    def damping_ratio(self) -> float:
+        return damping_ratio(self.eigenvalue)
+
+    @property
+    def log_decrement(self) -> float:
+        return log_decrement(self.eigenvalue)
+
+    def response_frequencies_hz(self, rotor_speed: float) -> np.ndarray:
+        """Response frequency (omega_k + j Omega)/(2 pi) of every harmonic, Hz."""
+        return (self.eigenvalue.imag + self.harmonics * rotor_speed) / (2 * np.pi)
+
+    def mean_shape(self, multiblade: bool = True) -> np.ndarray:
+        """The j = 0 component of the identified shape (multi-blade or physical), shape (N,)."""
+        spec = self.multiblade_spectrum if multiblade else self.physical_spectrum
+        return spec[int(np.flatnonzero(self.harmonics == 0)[0])]
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Result of :func:`engine.analyze`.
+
+    Attributes
+    ----------
+    method : str
+        Method name of the registry (``coleman``, ``floquet``, ``implicit-floquet``, ``hill``).
+    model : str
+    rotor_speed : float
+        Omega in rad/s.
+    isotropic : bool
+        Whether the Coleman system matrix is time-invariant (to round-off) over azimuth.
+    modes : tuple of Mode
+        Oscillating modes, one per complex-conjugate pair, sorted by frequency.
+    state_names, multiblade_names : list of str
+    position_indices : ndarray
+        Indices of the position states (used for amplitudes and tracking).
+    exact : bool
+        False when the result is an approximation of the periodic system (Coleman analysis of an
+        anisotropic system: azimuth-averaged A_B).
+    success : bool
+        False on numerical failure (e.g. implicit Floquet not converged); ``message`` says why.
+    info : dict
+        Method diagnostics: number of steps, integrations, harmonics, time-invariance error, ...
+    """
+
+    method: str
+    model: str
+    rotor_speed: float
+    isotropic: bool
+    modes: tuple
+    state_names: list
+    multiblade_names: list
+    position_indices: np.ndarray
+    exact: bool = True
+    success: bool = True
+    message: str = ""
+    info: dict = field(default_factory=dict)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return np.array([m.frequency_hz for m in self.modes])
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        return np.array([m.damping_ratio for m in self.modes])
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return np.array([m.eigenvalue for m in self.modes])
+
+
+def _harmonic_weights(system: PeriodicSystem) -> np.ndarray:
+    """Weights selecting the inertial-frame position coordinates used for identification."""
+    w = np.zeros(system.n_states)
+    w[system.position_indices] = 1.0
+    if w.sum() == 0:  # purely first-order system: use every state
+        w[:] = 1.0
+    return w
+
+
+def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
+                max_harmonics: Optional[int] = None, multiblade_samples=None) -> list:
+    """Identify frequency and harmonic spectra of each mode from periodic-shape samples.
+
+    Parameters
+    ----------
+    exponents : array (K,)
+        Characteristic exponents lambda_p,k (any representative), 1/s.
+    shape_samples : array (K, P, N)
+        Periodic mode shapes u_p,k(psi_m) at psi_m = 2 pi m / P, m = 0..P-1, physical states.
+    multiblade_samples : array (K, P, N), optional
+        The same in multi-blade coordinates, if the method has them already.
+
+    Returns the oscillating modes (omega_k > 0), one per conjugate pair, sorted by frequency,
+    without labels (see :func:`label_modes`).
+    """
+    om = system.rotor_speed
+    exponents = np.asarray(exponents, dtype=complex)
+    u = np.asarray(shape_samples, dtype=complex)
+    k_modes, p, n = u.shape
+    psi = 2 * np.pi * np.arange(p) / p
+    tr = ColemanTransform(system)
+    z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
+    # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega
+    uf = np.fft.fft(u, axis=1) / p
+    zf = np.fft.fft(z, axis=1) / p
+    j_all = np.fft.fftfreq(p, 1.0 / p).astype(int)
+    order = np.argsort(j_all)
+    j_all, uf, zf = j_all[order], uf[:, order], zf[:, order]
+    if max_harmonics is None:
+        max_harmonics = p // 2 - 1
+    w = _harmonic_weights(system)
+    modes = []
+    scale = max(abs(exponents).max() if k_modes else 0.0, om, 1e-300)
+    for k in range(k_modes):
+        lam_in = exponents[k]
+        if om > 0:
+            energy = (np.abs(zf[k]) ** 2 * w[None, :]).sum(axis=1)
+            # ignore the Nyquist bin (ambiguous sign) when choosing
+            energy[np.abs(j_all) >= p // 2] = -1.0
+            j_k = int(j_all[int(np.argmax(energy))])
+        else:
+            j_k = 0
+        lam = lam_in + 1j * j_k * om
+        if lam.imag <= 1e-7 * scale:
+            continue  # the conjugate member, or a non-oscillating mode
+        lam_p, j_total = reduce_to_principal(lam, om)
+        # shift spectra: identified shape u_k = u_p exp(-i j_k Omega t)  ->  U'_j = U_{j + j_k}
+        keep = np.abs(j_all) <= max_harmonics
+        hj = j_all[keep] - j_k
+        sel = np.abs(hj) <= max_harmonics
+        hj = hj[sel]
+        uk = uf[k][keep][sel]
+        zk = zf[k][keep][sel]
+        # normalise: largest j = 0 multi-blade position component real and 1
+        z0 = zk[hj == 0][0] if np.any(hj == 0) else zk[np.argmin(np.abs(hj))]
+        idx = int(np.argmax(np.abs(z0) * w))
+        norm = z0[idx] if abs(z0[idx]) > 0 else 1.0
+        uk, zk = uk / norm, zk / norm
+        modes.append(Mode(eigenvalue=complex(lam), principal_eigenvalue=lam_p, harmonic_index=j_total,
+                          harmonics=hj, physical_spectrum=uk, multiblade_spectrum=zk,
+                          amplitudes=_amplitudes(system, tr, zk[hj == 0][0] if np.any(hj == 0) else z0)))
+    modes.sort(key=lambda m: (m.frequency_hz, m.sigma))
+    return modes
+
+
+def _amplitudes(system: PeriodicSystem, tr: ColemanTransform, z0: np.ndarray) -> dict:
+    """Whirl amplitudes of blade-local positions and magnitudes of inertial positions, max = 1."""
+    amps = {}
+    names = tr.state_names
+    for idx in tr.blade_groups:
+        s = system.states[idx[0]]
+        if not s.is_position:
+            continue
+        comp = z0[idx]
+        a0 = comp[0]
+        a1 = comp[1] if len(comp) > 1 else 0.0
+        b1 = comp[2] if len(comp) > 2 else 0.0
+        sym, bw, fw = whirl_amplitudes(a0, a1, b1)
+        q = s.coordinate.local
+        amps[f"{q}:S"], amps[f"{q}:BW"], amps[f"{q}:FW"] = sym, bw, fw
+    for i, s in enumerate(system.states):
+        if s.is_position and not s.coordinate.is_blade:
+            amps[s.coordinate.local if s.coordinate.local else names[i]] = abs(z0[i])
+    top = max(amps.values(), default=0.0)
+    if top > 0:
+        amps = {k: float(v / top) for k, v in amps.items()}
+    return amps
+
+
+_ORDINALS = {1: "1st", 2: "2nd", 3: "3rd"}
+
+
+def ordinal(n: int) -> str:
+    return _ORDINALS.get(n, f"{n}th")
+
+
+def dominant_component(amplitudes: dict) -> str:
+    """Key of the largest amplitude (``flap:BW``, ``tilt``...)."""
+    return max(amplitudes, key=amplitudes.get) if amplitudes else ""
+
+
+def default_label(component: str, count: int) -> str:
+    """``flap:BW`` -> ``1st BW flap``; ``tilt`` -> ``1st tilt``."""
+    if ":" in component:
+        q, whirl = component.split(":", 1)
+        return f"{ordinal(count)} {whirl} {q}"
+    return f"{ordinal(count)} {component}"
+
+
+def label_modes(modes, labeler=None) -> list:
+    """Label modes (sorted by frequency) by their dominant component, counting repeats in order of
+    frequency: the second mode dominated by yaw becomes "2nd yaw". ``labeler(component, count)``
+    may override the wording (a model's own vocabulary)."""
+    from dataclasses import replace
+    labeler = labeler or default_label
+    counts = {}
+    out = []
+    for m in modes:
+        comp = dominant_component(m.amplitudes)
+        counts[comp] = counts.get(comp, 0) + 1
+        out.append(replace(m, label=labeler(comp, counts[comp])))
+    return out
+
+
+def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *, multiblade_samples=None,
+                exact: bool = True, success: bool = True, message: str = "", info: Optional[dict] = None,
+                isotropy=None, max_harmonics: Optional[int] = None) -> ModalResult:
+    """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods)."""
+    iso = isotropy if isotropy is not None else isotropy_check(system)
+    modes = build_modes(system, exponents, shape_samples, method, max_harmonics=max_harmonics,
+                        multiblade_samples=multiblade_samples)
+    modes = label_modes(modes, system.mode_labeler)
+    info = dict(info or {})
+    info.setdefault("time_invariance_error", iso.variation)
+    return ModalResult(method=method, model=system.name, rotor_speed=system.rotor_speed,
+                       isotropic=bool(iso.isotropic), modes=tuple(modes), state_names=system.state_names,
+                       multiblade_names=ColemanTransform(system).state_names,
+                       position_indices=system.position_indices, exact=exact, success=success,
+                       message=message, info=info)

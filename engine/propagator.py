@@ -1,0 +1,137 @@
+"""Fixed-step fourth-order Magnus propagator for x' = A(t) x over one rotor period.
+
+Two-point Gauss Magnus integrator (Iserles & Norsett 1999; Blanes, Casas, Oteo, Ros, Phys. Rep.
+470 (2009), eq. (4.41)): with nodes ``t_{1,2} = t_n + h (1/2 -/+ sqrt(3)/6)`` and
+``A_i = A(t_i)``
+
+.. math:: \\Omega_n = \\frac{h}{2}(A_1 + A_2) - \\frac{\\sqrt{3} h^2}{12} [A_1, A_2],
+          \\qquad x_{n+1} = e^{\\Omega_n} x_n,
+
+which is of order four (global error O(h^4)) and exact for constant A. The period is divided into
+``2^n`` equal steps so that the stored shapes give an exact FFT of the periodic mode shapes. The
+step matrices are exponentiated in one batched call (scipy.linalg.expm on a stack); for large
+systems :func:`apply_propagator` applies them to vectors with ``expm_multiply`` instead.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from scipy.sparse.linalg import expm_multiply
+
+from .system import PeriodicSystem
+from .validation import InputError, require
+
+__all__ = ["magnus_exponents", "step_count", "shape_sample_count", "spectral_radius", "Propagator", "MAX_STEPS"]
+
+_GAUSS = np.sqrt(3.0) / 6.0
+#: hard limit on the number of steps per period (memory of the batched propagators)
+MAX_STEPS = 2 ** 17
+
+
+def magnus_exponents(system: PeriodicSystem, n_steps: int) -> np.ndarray:
+    """Magnus exponents Omega_n (dimensionless) of the ``n_steps`` steps of one period, (n, N, N)."""
+    om = system.rotor_speed
+    require(om > 0, f"rotor_speed must be > 0 rad/s for a periodic (Floquet) analysis, got {om!r}")
+    period = 2 * np.pi / om
+    h = period / n_steps
+    t0 = h * np.arange(n_steps)
+    a1 = system.state_matrix_at_time(t0 + h * (0.5 - _GAUSS))
+    a2 = system.state_matrix_at_time(t0 + h * (0.5 + _GAUSS))
+    return 0.5 * h * (a1 + a2) - (np.sqrt(3.0) / 12.0) * h * h * (a1 @ a2 - a2 @ a1)
+
+
+def spectral_radius(system: PeriodicSystem, n_azimuths: int = 16) -> float:
+    """max over azimuth of the largest |eigenvalue| of A(psi), 1/s: the fastest dynamics."""
+    psi = 2 * np.pi * np.arange(n_azimuths) / n_azimuths
+    return float(np.max(np.abs(np.linalg.eigvals(system.state_matrix(psi)))))
+
+
+def step_count(system: PeriodicSystem, accuracy: float = 1e-7, minimum: int = 64) -> int:
+    """Number of steps per period, a power of two, chosen from the system's fastest dynamics.
+
+    The fourth-order Magnus error of the exponents scales with ``(h rho)^4`` times the squared
+    relative rate of change of A, ``(Omega/rho)^2`` (it vanishes for constant A), rho being the
+    spectral radius of A. We require ``(h rho)^4 (Omega/rho)^2 <= accuracy``. Calibrated on the
+    flapwise model, where the relative eigenvalue error is about 2.4e-3 times that product; the
+    default keeps it near 1e-11 (measured 1e-12..2e-11) for rotor speeds from 0.05 to 3 rad/s (tests/test_floquet.py).
+    """
+    om = system.rotor_speed
+    require(om > 0, f"rotor_speed must be > 0 rad/s for a periodic (Floquet) analysis, got {om!r}")
+    rho = max(spectral_radius(system), om)
+    period = 2 * np.pi / om
+    h_max = min((accuracy * (rho / om) ** 2) ** 0.25, 0.5) / rho
+    n = max(minimum, int(2 ** np.ceil(np.log2(period / h_max))))
+    if n > MAX_STEPS:
+        raise InputError(f"rotor speed {om:g} rad/s is too low for a Floquet analysis of this system: "
+                         f"it would need {n} steps per period (limit {MAX_STEPS})")
+    return n
+
+
+def shape_sample_count(system: PeriodicSystem, n_steps: int, minimum: int = 256) -> int:
+    """Azimuth samples for the periodic mode shapes: enough to resolve harmonics up to twice the
+    fastest dynamics, ``|j| <= 2 rho / Omega`` (no aliasing of the identified harmonic), at most
+    ``n_steps``."""
+    rho = max(spectral_radius(system), system.rotor_speed)
+    need = int(2 ** np.ceil(np.log2(max(4 * rho / system.rotor_speed, minimum))))
+    return min(n_steps, need)
+
+
+@dataclass(frozen=True)
+class Propagator:
+    """The discrete one-period propagator of a system with ``n_steps`` Magnus steps."""
+
+    system: PeriodicSystem
+    n_steps: int
+
+    def __post_init__(self):
+        require(self.n_steps >= 2 and (self.n_steps & (self.n_steps - 1)) == 0,
+                f"n_steps must be a power of two >= 2, got {self.n_steps!r}")
+
+    @property
+    def step_size(self) -> float:
+        return 2 * np.pi / self.system.rotor_speed / self.n_steps
+
+    def exponents(self) -> np.ndarray:
+        return magnus_exponents(self.system, self.n_steps)
+
+    def step_matrices(self) -> np.ndarray:
+        """exp(Omega_n) for every step, (n, N, N), one batched expm."""
+        return scipy.linalg.expm(self.exponents())
+
+    def fundamental_solution(self, n_samples: int | None = None):
+        """Fundamental matrix phi(t_m) (phi(0) = I) at ``n_samples`` equally spaced times of the
+        period (a divisor of n_steps; default all steps) and the monodromy phi(T).
+
+        Returns ``(phi_samples (S, N, N), monodromy (N, N))``.
+        """
+        e = self.step_matrices()
+        n = e.shape[-1]
+        n_samples = n_samples or self.n_steps
+        require(self.n_steps % n_samples == 0, "n_samples must divide n_steps")
+        stride = self.n_steps // n_samples
+        phi = np.eye(n)
+        out = np.empty((n_samples, n, n))
+        for m in range(self.n_steps):
+            if m % stride == 0:
+                out[m // stride] = phi
+            phi = e[m] @ phi
+        return out, phi
+
+    def apply(self, x0: np.ndarray, n_samples: int = 0, step_matrices=None):
+        """Propagate vector(s) ``x0`` (N,) or (N, k) over one period.
+
+        Uses the precomputed step matrices if given, otherwise ``expm_multiply`` of each Magnus
+        exponent (no N x N exponential is formed: the large-system path). Returns ``(x(T),
+        samples)`` where samples (S, N[, k]) are the states at ``n_samples`` equally spaced times.
+        """
+        exps = None if step_matrices is not None else self.exponents()
+        x = np.array(x0, dtype=complex if np.iscomplexobj(x0) else float)
+        samples = []
+        stride = self.n_steps // n_samples if n_samples else 0
+        for m in range(self.n_steps):
+            if stride and m % stride == 0:
+                samples.append(x.copy())
+            x = step_matrices[m] @ x if step_matrices is not None else expm_multiply(exps[m], x)
+        return x, (np.array(samples) if samples else None)
