@@ -1,0 +1,166 @@
+"""One entry point for identification from signals: ``identify(record, method=..., rank=...)``.
+
+Methods (registry ``IDENTIFICATION_METHODS``):
+
+- ``pfa-cpp``: Coleman post-processing of the blade signals, then partial Floquet analysis with one
+  Hankel column per sample (time-invariant); the standard choice for an isotropic rotor.
+- ``pfa``: partial Floquet analysis of the raw signals with one column per rotor period (periodic
+  system); needs several revolutions; frequencies resolved by the harmonic index.
+- ``pfa-lti``: raw signals, one column per sample, treating the periodic system as time-invariant
+  (a deliberately naive variant: shows how the energy spreads over more singular values).
+
+Each identification ends with a signal synthesis (:mod:`.synthesis`) giving the amplitudes of every
+mode in every analysed signal and the fit error.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..modal import damping_ratio, log_decrement
+from ..validation import check_choice
+from .cpp import coleman_post_process
+from .pfa import PFAResult, oscillating_modes, partial_floquet_analysis
+from .signals import SignalRecord
+from .synthesis import SynthesisResult, synthesize
+
+__all__ = ["IdentifiedMode", "IdentificationResult", "identify", "IDENTIFICATION_METHODS"]
+
+#: method -> (Coleman post-processing?, Hankel sampling, synthesis harmonics J)
+IDENTIFICATION_METHODS = {
+    "pfa-cpp": (True, "time-invariant", 0),
+    "pfa": (False, "periodic", 2),
+    "pfa-lti": (False, "time-invariant", 0),
+}
+
+
+@dataclass(frozen=True)
+class IdentifiedMode:
+    """One identified mode (one of a complex-conjugate pair).
+
+    Attributes
+    ----------
+    eigenvalue : complex
+        lambda = sigma + i omega, 1/s (omega >= 0).
+    harmonic_index : int
+        j with omega = omega_p + j Omega (periodic sampling; 0 otherwise).
+    amplitudes : dict
+        Analysed signal name -> amplitude at the start of the record (synthesis).
+    """
+
+    eigenvalue: complex
+    harmonic_index: int
+    amplitudes: dict
+
+    @property
+    def sigma(self) -> float:
+        return float(self.eigenvalue.real)
+
+    @property
+    def frequency_hz(self) -> float:
+        return float(self.eigenvalue.imag / (2 * np.pi))
+
+    @property
+    def damping_ratio(self) -> float:
+        return damping_ratio(self.eigenvalue)
+
+    @property
+    def log_decrement(self) -> float:
+        return log_decrement(self.eigenvalue)
+
+    @property
+    def amplitude(self) -> float:
+        """Overall amplitude sqrt(sum over signals of amplitude^2)."""
+        return float(np.sqrt(sum(a * a for a in self.amplitudes.values())))
+
+    def to_dict(self) -> dict:
+        return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
+                "sigma": self.sigma, "log_decrement": _finite_or_none(self.log_decrement),
+                "harmonic_index": int(self.harmonic_index), "amplitude": self.amplitude,
+                "amplitudes": dict(self.amplitudes)}
+
+
+def _finite_or_none(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+@dataclass(frozen=True)
+class IdentificationResult:
+    """Result of :func:`identify`.
+
+    Attributes
+    ----------
+    method : str
+    modes : tuple of IdentifiedMode
+        One per conjugate pair (omega >= 0), sorted by frequency.
+    pfa : PFAResult
+        The partial Floquet analysis (all eigenvalues, singular values, Hankel sizes).
+    synthesis : SynthesisResult
+        Amplitudes, reconstructed signals, fit error (in the analysed signals).
+    analysed : SignalRecord
+        The signals actually analysed (Coleman post-processed for ``pfa-cpp``).
+    """
+
+    method: str
+    modes: tuple
+    pfa: PFAResult
+    synthesis: SynthesisResult
+    analysed: SignalRecord
+
+    @property
+    def singular_values(self) -> np.ndarray:
+        return self.pfa.singular_values
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return np.array([m.frequency_hz for m in self.modes])
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        return np.array([m.damping_ratio for m in self.modes])
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return np.array([m.eigenvalue for m in self.modes])
+
+    @property
+    def fit_error(self) -> float:
+        return self.synthesis.fit_error
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary: modes and singular values (CLI ``identify`` contract)."""
+        return {"method": self.method, "rank": self.pfa.rank,
+                "modes": [m.to_dict() for m in self.modes],
+                "singular_values": [float(s) for s in self.pfa.singular_values],
+                "fit_error": self.fit_error}
+
+
+def identify(record: SignalRecord, method: str = "pfa-cpp", rank: int = 8,
+             block_rows: Optional[int] = None, harmonics: Optional[int] = None) -> IdentificationResult:
+    """Identify the modes of the free response ``record``.
+
+    Parameters
+    ----------
+    record : SignalRecord
+        Free response; blade signals named in ``record.blade_names``.
+    method : {"pfa-cpp", "pfa", "pfa-lti"}
+        See the module docstring.
+    rank : int
+        Rank r of the projected transition matrix (2 per oscillating mode).
+    block_rows : int, optional
+        Samples per Hankel column (default chosen by :func:`partial_floquet_analysis`).
+    harmonics : int, optional
+        Harmonics J of the synthesis basis (default 0, or 2 for ``pfa``).
+    """
+    check_choice("method", method, IDENTIFICATION_METHODS)
+    use_cpp, sampling, default_j = IDENTIFICATION_METHODS[method]
+    analysed = coleman_post_process(record) if use_cpp else record
+    result = partial_floquet_analysis(analysed, rank, sampling, block_rows)
+    keep = oscillating_modes(result.eigenvalues)
+    lam = result.eigenvalues[keep]
+    syn = synthesize(analysed, lam, default_j if harmonics is None else harmonics)
+    modes = tuple(IdentifiedMode(complex(lam[i]), int(result.harmonic_indices[k]), syn.amplitude_dict(i))
+                  for i, k in enumerate(keep))
+    return IdentificationResult(method, modes, result, syn, analysed)
