@@ -21,7 +21,7 @@ import numpy as np
 from .coleman import ColemanTransform, isotropy_check
 from .system import PeriodicSystem
 
-__all__ = ["Mode", "ModalResult", "build_modes", "make_result", "damping_ratio", "log_decrement",
+__all__ = ["Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
            "whirl_amplitudes", "label_modes", "reduce_to_principal"]
 
 
@@ -325,3 +325,19 @@ def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *
                        multiblade_names=ColemanTransform(system).state_names,
                        position_indices=system.position_indices, exact=exact, success=success,
                        message=message, info=info)
+
+
+def blade_harmonic_whirl(blade_coefficients: np.ndarray) -> str:
+    """Whirl direction of one harmonic of a blade coordinate from its complex coefficients on the
+    B blades (blade b at azimuth psi_1 + 2 pi (b-1)/B), METHODS.md: ``S`` if the blades move in
+    phase, ``BW`` if phi_b = phi_1 + 2 pi (b-1)/B, ``FW`` if phi_b = phi_1 - 2 pi (b-1)/B.
+
+    Decided by the largest of the three discrete Fourier components across the blades
+    sum_b U_b exp(-i k 2 pi (b-1)/B), k = 0 (S), 1 (BW), -1 (FW); "" if all vanish.
+    """
+    u = np.asarray(blade_coefficients, dtype=complex)
+    b = u.size
+    ph = 2 * np.pi * np.arange(b) / b
+    comps = {"S": abs(u.sum()), "BW": abs((u * np.exp(-1j * ph)).sum()), "FW": abs((u * np.exp(1j * ph)).sum())}
+    best = max(comps, key=comps.get)
+    return best if comps[best] > 0 else ""
