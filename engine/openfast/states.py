@@ -99,8 +99,12 @@ def _short_name(desc: str, blade_span) -> str:
     if blade_span is not None:
         a, b = blade_span
         d = d[:a] + d[b:]
-        d = re.sub(r"\bof\s+$|\bof\s+(?=,)|\bof\s+(?=\()", "", d)
+        # "... of blade , m" -> "... , m"
+        d = re.sub(r"\s*(?:\bof\s+)?(?:[Bb]lade|BD_|[Bb])\s*(?=,|\(|$)", "", d)
     d = strip_description(d)
+    mod = _module(d)
+    if d.startswith(mod + " ") and mod.isupper():
+        d = d[len(mod) + 1:]  # module prefix ("ED", "BD", "AD") is not part of the name
     return _sanitize(d)
 
 
