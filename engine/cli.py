@@ -189,18 +189,10 @@ def spectrum_json(result: ModalResult, index: int, max_harmonic: int = 12) -> di
            "response_frequency_hz": [_finite(f) for f in mode.response_frequencies_hz(result.rotor_speed)[sel]],
            "coordinates": {name: {"amplitude": [_finite(a) for a in np.abs(v) / top],
                                   "phase": [_finite(p) for p in np.angle(v)]} for name, v in coords.items()}}
-    # whirl of every blade harmonic, per blade-local coordinate (groups of states on all blades)
-    whirl = {}
-    names = result.state_names
-    groups = {}
-    for i in pos:
-        n = names[i]
-        if "_" in n and n.rsplit("_", 1)[1].isdigit():
-            groups.setdefault(n.rsplit("_", 1)[0], []).append(i)
-    for local, idx in groups.items():
-        if len(idx) > 1:
-            whirl[local] = [blade_harmonic_whirl(phys[r, idx]) if np.abs(phys[r, idx]).max() > 1e-12 * top else ""
-                            for r in range(len(harm))]
+    # whirl of every blade harmonic, per blade-local coordinate
+    whirl = {local: [blade_harmonic_whirl(phys[r, idx]) if np.abs(phys[r, idx]).max() > 1e-12 * top else ""
+                     for r in range(len(harm))]
+             for local, idx in result.blade_groups().items() if len(idx) > 1}
     if whirl:
         doc["whirl"] = whirl
     return doc

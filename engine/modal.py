@@ -148,6 +148,8 @@ class ModalResult:
         False on numerical failure (e.g. implicit Floquet not converged); ``message`` says why.
     info : dict
         Method diagnostics: number of steps, integrations, harmonics, time-invariance error, ...
+    states : tuple of State
+        The system's state descriptions (coordinates with blade numbers).
     """
 
     method: str
@@ -162,6 +164,15 @@ class ModalResult:
     success: bool = True
     message: str = ""
     info: dict = field(default_factory=dict)
+    states: tuple = ()
+
+    def blade_groups(self) -> dict:
+        """Blade-local position coordinate name -> state indices on blades 1..B."""
+        groups = {}
+        for i, s in enumerate(self.states):
+            if s.is_position and s.coordinate.is_blade:
+                groups.setdefault(s.coordinate.local, {})[s.coordinate.blade] = i
+        return {q: [g[b] for b in sorted(g)] for q, g in groups.items()}
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -324,7 +335,7 @@ def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *
                        isotropic=bool(iso.isotropic), modes=tuple(modes), state_names=system.state_names,
                        multiblade_names=ColemanTransform(system).state_names,
                        position_indices=system.position_indices, exact=exact, success=success,
-                       message=message, info=info)
+                       message=message, info=info, states=tuple(system.states))
 
 
 def blade_harmonic_whirl(blade_coefficients: np.ndarray) -> str:

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg
 
 from ..modal import ModalResult, make_result
-from ..propagator import Propagator, step_count
+from ..propagator import Propagator, shape_sample_count, step_count
 from ..system import PeriodicSystem
 from ..validation import require
 
@@ -38,7 +38,7 @@ def _match_change(current: np.ndarray, previous: np.ndarray) -> float:
 
 def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = None,
                               n_steps: int | None = None, tol: float = 1e-10,
-                              max_iterations: int | None = None, n_shape_samples: int = 64,
+                              max_iterations: int | None = None, n_shape_samples: int | None = None,
                               seed: int = 0) -> ModalResult:
     """Arnoldi-based Floquet analysis of the ``n_exponents`` least damped exponents.
 
@@ -53,8 +53,9 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
         Convergence tolerance on the exponents, 1/s, over three successive Arnoldi steps.
     max_iterations : int, optional
         Maximum Krylov dimension (period integrations), default N.
-    n_shape_samples : int
-        Azimuth samples stored per trajectory for the approximate periodic mode shapes.
+    n_shape_samples : int, optional
+        Azimuth samples stored per trajectory for the approximate periodic mode shapes (default
+        enough to resolve the harmonics of the fastest dynamics, at most 1024).
     """
     require(system.rotor_speed > 0,
             f"rotor_speed must be > 0 rad/s for the implicit-floquet method, got {system.rotor_speed!r}")
@@ -64,7 +65,7 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
     m_max = min(max_iterations or n, n)
     steps = n_steps or step_count(system)
     prop = Propagator(system, steps)
-    n_shape_samples = min(n_shape_samples, steps)
+    n_shape_samples = min(n_shape_samples or min(shape_sample_count(system, steps, minimum=64), 1024), steps)
     step_mats = prop.step_matrices() if n <= DENSE_STATE_LIMIT else None
     period = system.period
 
@@ -75,6 +76,7 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
     v = rng.standard_normal(n)
     p[:, 0] = v / np.linalg.norm(v)
     history = []
+    changes = []  # largest change of the requested exponents per step, 1/s
     stable = 0
     converged = False
     m_used = 0
@@ -98,6 +100,7 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
             change = _match_change(current, history[-1] if history else None)
             stable = stable + 1 if change <= tol else 0
             history.append(current)
+            changes.append(change)
         lam, vec_h = lam_all, w
         if invariant or stable >= 3:
             converged = True
@@ -111,4 +114,4 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
                                 f"within {m_used} period integrations")
     return make_result(system, "implicit-floquet", lam, u, success=converged, message=msg,
                        info={"n_steps": steps, "n_integrations": m_used, "n_exponents": n_exp,
-                             "converged": converged})
+                             "converged": converged, "eigenvalue_changes": changes})
