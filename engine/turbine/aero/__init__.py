@@ -1,10 +1,21 @@
-"""Aerodynamics of the aeroelastic turbine model: input files, airfoil polars with Oye dynamic
-stall, steady blade-element momentum (BEM) and section loads for the linearisation.
+"""Aerodynamics of the aeroelastic turbine model (MODELS.md section 3).
+
+Modules: ``fastfile`` (OpenFAST text format reader), ``inputs`` (AeroDyn, airfoil, InflowWind
+loaders), ``polar`` (interpolated polars, Oye dynamic-stall decomposition), ``rotor`` (aerodynamic
+sections and rotor geometry), ``geometry`` (rigid-rotor unit vectors), ``inflow`` (shear, yaw),
+``bem`` (steady blade-element momentum), ``section`` (section loads for the linearisation).
 """
+from .bem import BEMResult, steady_bem
+from .geometry import RotorFrames, chord_axis, rotor_frames
+from .inflow import free_wind
 from .inputs import (AeroBladeFile, AeroDynSettings, AirfoilTable, InflowWindSettings,
                      UnsteadyAirfoilCoefficients, load_aero_blade, load_aerodyn, load_airfoil,
                      load_inflow_wind)
+from .polar import DEFAULT_TAU_F, AirfoilPolar, PolarCoefficients
+from .rotor import AeroRotor, load_aero_rotor
 
 __all__ = ["AeroBladeFile", "AeroDynSettings", "AirfoilTable", "InflowWindSettings",
            "UnsteadyAirfoilCoefficients", "load_aero_blade", "load_aerodyn", "load_airfoil",
-           "load_inflow_wind"]
+           "load_inflow_wind", "AirfoilPolar", "PolarCoefficients", "DEFAULT_TAU_F", "AeroRotor",
+           "load_aero_rotor", "RotorFrames", "rotor_frames", "chord_axis", "free_wind",
+           "BEMResult", "steady_bem"]
