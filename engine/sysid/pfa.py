@@ -27,7 +27,7 @@ from ..modal import damping_ratio, log_decrement
 from ..validation import check_choice, require
 from .signals import SignalRecord
 
-__all__ = ["PFAResult", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes",
+__all__ = ["PFAResult", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes", "default_block_rows",
            "SAMPLING"]
 
 #: ``time-invariant``: one Hankel column per sample; ``periodic``: one column per rotor period.
@@ -98,7 +98,7 @@ def hankel_matrices(values: np.ndarray, block_rows: int, column_step: int):
     return big[:, :-1], big[:, 1:]
 
 
-def _default_block_rows(n_samples: int, n_signals: int, rank: int, sampling: str, spr: int) -> int:
+def default_block_rows(n_samples: int, n_signals: int, rank: int, sampling: str, spr: int) -> int:
     """Time-invariant: a near-square H_0 (m N_h ~ n), at most 64 samples per column but enough rows
     for the rank. Periodic: one period per column (needed for the harmonic identification)."""
     if sampling == "periodic":
@@ -122,7 +122,7 @@ def partial_floquet_analysis(record: SignalRecord, rank: int, sampling: str = "t
         One Hankel column per sample (time-invariant system, e.g. after Coleman post-processing)
         or per rotor period (periodic system).
     block_rows : int, optional
-        Samples per column m (default: see :func:`_default_block_rows`; for periodic sampling
+        Samples per column m (default: see :func:`default_block_rows`; for periodic sampling
         at least one period).
 
     Returns
@@ -143,7 +143,7 @@ def partial_floquet_analysis(record: SignalRecord, rank: int, sampling: str = "t
     if sampling == "periodic":
         require(abs(spr_float - spr) <= 1e-6 * spr and spr >= 2,
                 f"periodic sampling needs an integer number of samples per revolution, got {spr_float:.6g}")
-    m = _default_block_rows(n, n_h, rank, sampling, spr) if block_rows is None else int(block_rows)
+    m = default_block_rows(n, n_h, rank, sampling, spr) if block_rows is None else int(block_rows)
     require(m >= 1, f"block_rows must be >= 1, got {block_rows!r}")
     if sampling == "periodic":
         require(m >= spr, f"block_rows must cover one revolution ({spr} samples) for periodic sampling, got {m}")
