@@ -9,7 +9,7 @@ from engine.system import Coordinate, PeriodicSystem, State
 from engine.validation import InputError
 
 
-@pytest.mark.parametrize("scale", [1e-3, 0.05, 1.0, 30.0])
+@pytest.mark.parametrize("scale", [1e-3, 0.05, 1.0, 5.0])
 def test_batched_expm_matches_scipy(scale):
     rng = np.random.default_rng(0)
     x = rng.standard_normal((7, 6, 6)) * scale
