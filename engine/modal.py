@@ -294,8 +294,17 @@ def ordinal(n: int) -> str:
 
 
 def dominant_component(amplitudes: dict) -> str:
-    """Key of the largest amplitude (``flap:BW``, ``tilt``...)."""
-    return max(amplitudes, key=amplitudes.get) if amplitudes else ""
+    """Key of the largest amplitude (``flap:BW``, ``tilt``...). Where backward and forward whirl
+    are equal (a standing, non-whirling blade motion, e.g. at standstill) it is ``flap:BW/FW``."""
+    if not amplitudes:
+        return ""
+    key = max(amplitudes, key=amplitudes.get)
+    if key.endswith((":BW", ":FW")):
+        q = key.rsplit(":", 1)[0]
+        bw, fw = amplitudes.get(q + ":BW", 0.0), amplitudes.get(q + ":FW", 0.0)
+        if abs(bw - fw) <= 1e-6 * max(bw, fw):
+            return q + ":BW/FW"
+    return key
 
 
 def default_label(component: str, count: int) -> str:
