@@ -247,16 +247,43 @@ def cmd_campbell(args) -> dict:
         speeds = parse_range(args.rpms, "--rpms") * RPM
     require(speeds.min() >= 0, f"rotor speeds must be >= 0 rad/s, got a start of {speeds.min():g}")
     _check_method_speed(args.method, float(speeds.min()))
-    executor = None
-    if args.workers and args.workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        executor = ProcessPoolExecutor(max_workers=args.workers)
-    try:
+    with _executor(args) as executor:
         sweep = campbell_sweep(factory, speeds, args.method, executor=executor, **_analysis_options(args))
-    finally:
-        if executor is not None:
-            executor.shutdown()
     return campbell_json(sweep)
+
+
+class _executor:
+    """Context manager: a process pool (--workers N), a Dask cluster (--dask-scheduler ADDRESS),
+    or None (serial)."""
+
+    def __init__(self, args):
+        self.args = args
+        self.pool = None
+
+    def __enter__(self):
+        a = self.args
+        require(a.workers >= 0, f"--workers must be >= 0, got {a.workers}")
+        if a.dask_scheduler:
+            require(a.workers == 0, "give either --workers or --dask-scheduler")
+            try:
+                from distributed import Client
+            except ImportError:
+                raise InputError("--dask-scheduler needs the 'distributed' package (pip install 'rotormodes[cluster]')") from None
+            try:
+                self.pool = Client(a.dask_scheduler, timeout=10)
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"cannot connect to the Dask scheduler {a.dask_scheduler!r}: {exc}") from None
+        elif a.workers > 1:
+            from concurrent.futures import ProcessPoolExecutor
+            self.pool = ProcessPoolExecutor(max_workers=a.workers)
+        return self.pool
+
+    def __exit__(self, *exc):
+        if self.args.dask_scheduler and self.pool is not None:
+            self.pool.close()  # disconnect only; Client.shutdown() would stop the user's cluster
+        elif self.pool is not None:
+            self.pool.shutdown()
+        return False
 
 
 class _Parser(argparse.ArgumentParser):
@@ -292,6 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rotor-speeds", help="START:STOP:COUNT in rad/s")
     p.add_argument("--rpms", help="START:STOP:COUNT in rpm")
     p.add_argument("--workers", type=int, default=0, help="parallel worker processes")
+    p.add_argument("--dask-scheduler", help="address of a Dask scheduler (e.g. tcp://host:8786) to run the sweep on")
     p.set_defaults(func=cmd_campbell)
     p = sub.add_parser("spectrum", help="harmonic spectrum of one periodic mode shape")
     _add_model_arguments(p)

@@ -138,3 +138,10 @@ def test_engine_does_not_import_gui_stack():
            "print([m for m in ('panel', 'holoviews', 'bokeh') if m in sys.modules])"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.stdout.strip() == "[]", p.stderr
+
+
+def test_campbell_with_worker_processes_equals_serial(capsys):
+    argv = ["campbell", "--model", "flapwise", "--method", "floquet", "--rotor-speeds", "0.5:2:4", "--json"]
+    _, serial, _ = run(capsys, *argv)
+    code, parallel, _ = run(capsys, *argv, "--workers", "2")
+    assert code == 0 and json.loads(parallel) == json.loads(serial)
