@@ -13,9 +13,12 @@ from .inputs import (AeroBladeFile, AeroDynSettings, AirfoilTable, InflowWindSet
                      load_inflow_wind)
 from .polar import DEFAULT_TAU_F, AirfoilPolar, PolarCoefficients
 from .rotor import AeroRotor, load_aero_rotor
+from .section import (SectionInputs, SectionLoads, frozen_induced_velocity, rigid_section_inputs,
+                      section_loads)
 
 __all__ = ["AeroBladeFile", "AeroDynSettings", "AirfoilTable", "InflowWindSettings",
            "UnsteadyAirfoilCoefficients", "load_aero_blade", "load_aerodyn", "load_airfoil",
            "load_inflow_wind", "AirfoilPolar", "PolarCoefficients", "DEFAULT_TAU_F", "AeroRotor",
            "load_aero_rotor", "RotorFrames", "rotor_frames", "chord_axis", "free_wind",
-           "BEMResult", "steady_bem"]
+           "BEMResult", "steady_bem", "SectionLoads", "SectionInputs", "section_loads",
+           "frozen_induced_velocity", "rigid_section_inputs"]
