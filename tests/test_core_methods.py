@@ -140,3 +140,12 @@ def test_edgewise_coleman_floquet_agree_and_scale_with_rotor_speed():
     # non-dimensional model: eigenvalues scale with Omega, damping ratios are unchanged
     assert rel(r2.eigenvalues, 2.5 * r1["coleman"].eigenvalues) < 1e-8
     assert rel(r2.damping_ratios, r1["coleman"].damping_ratios) < 1e-8
+
+
+def test_sparse_shift_invert_hill_finds_the_band_of_interest(anisotropic_results):
+    system = FlapwiseModel(blade_stiffness_factors=ANISOTROPIC).system(1.4)
+    dense = {m.label: m for m in anisotropic_results["hill"].modes}
+    band = analyze(system, "hill", shift=2j * np.pi * 1.5, n_eigenvalues=8)
+    assert {m.label for m in band.modes} == {"1st yaw", "1st tilt"}
+    for m in band.modes:
+        assert abs(m.eigenvalue - dense[m.label].eigenvalue) / abs(m.eigenvalue) < 1e-10
