@@ -133,7 +133,7 @@ def read_signals_csv(path, mapping: ColumnMapping) -> SignalRecord:
     med = float(np.median(dt))
     dev = np.abs(dt - med) / med
     if np.any(dev > SAMPLING_RTOL):
-        k = int(np.argmax(dev))
+        k = int(np.flatnonzero(dev > SAMPLING_RTOL)[0])  # first offending interval
         raise InputError(f"time column {mapping.time!r} is not uniformly sampled: interval {dt[k]:.6g} s "
                          f"before data row {k + 2} differs from the median {med:.6g} s by {100 * dev[k]:.3g}% "
                          f"(allowed {100 * SAMPLING_RTOL:g}%); resample the signals first")
