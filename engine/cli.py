@@ -70,6 +70,12 @@ class EdgewiseSource:
 
 MODEL_SOURCES = {"flapwise": FlapwiseSource(), "edgewise": EdgewiseSource()}
 
+# --- OpenFAST linearisation files (engine/openfast, issue 6): selected by --lin FILE... / --lin-dir DIR
+from .openfast.cli_source import OpenFastSource  # noqa: E402
+
+MODEL_SOURCES["openfast"] = OpenFastSource()
+# --- end OpenFAST
+
 #: modules adding subcommands (``register(subparsers)``); missing ones are skipped
 EXTRA_COMMANDS = ["engine.sysid.cli", "engine.turbine.cli"]
 
