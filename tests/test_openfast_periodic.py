@@ -149,9 +149,8 @@ def test_first_order_states_round_trip(tmp_path):
 def test_isotropic_three_uneven_files_give_exact_floquet(tmp_path):
     system = FlapwiseModel().system(1.3)
     s = load_lin_set(write_system_lin_files(system, tmp_path, [0.0067, 2.0948, 5.7600]))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        ps = periodic_system(s)  # default H drops to 0 for these uneven azimuths: no warning
+    with pytest.warns(AzimuthSamplingWarning, match=r"too uneven for 1 harmonic\(s\) .*fitting 0"):
+        ps = periodic_system(s)  # default H drops to 0 for these uneven azimuths
     assert ps.parameters["n_harmonics"] == 0
     np.testing.assert_allclose(analyze(ps, method="floquet").eigenvalues,
                                analyze(system, method="floquet").eigenvalues, rtol=1e-9)
@@ -164,7 +163,8 @@ def test_too_few_or_uneven_azimuths():
     with pytest.warns(AzimuthSamplingWarning, match=r"uneven for 1 harmonic\(s\): .*condition number"):
         fit = periodic_fit(s, n_harmonics=1)
     assert fit.condition_number == pytest.approx(6.3067, rel=1e-4)
-    assert periodic_fit(s).n_harmonics == 0
+    with pytest.warns(AzimuthSamplingWarning, match="fitting 0 harmonic"):
+        assert periodic_fit(s).n_harmonics == 0
     with pytest.raises(InputError, match="n_harmonics must be >= 0"):
         periodic_fit(s, n_harmonics=-1)
 

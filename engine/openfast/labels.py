@@ -13,7 +13,7 @@ import re
 
 from ..modal import ordinal
 
-__all__ = ["coordinate_label", "openfast_labeler"]
+__all__ = ["coordinate_label", "openfast_labeler", "standstill_labeler"]
 
 _INERTIAL = {
     "drivetrain": "drivetrain", "gen_azimuth": "generator azimuth", "yaw": "nacelle yaw",
@@ -43,3 +43,11 @@ def openfast_labeler(component: str, count: int) -> str:
     else:
         label = coordinate_label(component) if component else "mode"
     return label if count == 1 else f"{label} ({count})"
+
+
+def standstill_labeler(component: str, count: int) -> str:
+    """At standstill backward and forward whirl are not defined (the two cyclic modes of a blade
+    coordinate are degenerate combinations): ``flap1:BW`` and ``flap1:FW`` become ``1st flap cyclic``."""
+    if component.endswith((":BW", ":FW")):
+        component = component.rsplit(":", 1)[0] + ":cyclic"
+    return openfast_labeler(component, count)

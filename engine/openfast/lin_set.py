@@ -18,12 +18,14 @@ from ..validation import InputError, require
 from .lin_file import LinFile, read_lin_file
 from .states import StateLayout, state_layout
 
-__all__ = ["LinSet", "load_lin_set", "lin_set_from_files", "ROTOR_SPEED_TOLERANCE"]
+__all__ = ["LinSet", "load_lin_set", "lin_set_from_files", "ROTOR_SPEED_TOLERANCE", "STANDSTILL_SPEED"]
 
 #: rotor speeds of one set may differ by this much (rad/s; the header prints 4 decimals)
 ROTOR_SPEED_TOLERANCE = 1e-3
 #: wind speeds of one set may differ by this much (m/s)
 WIND_SPEED_TOLERANCE = 1e-3
+#: rotor speeds below this (rad/s) are standstill (trim noise, e.g. 0.0002 rad/s in a parked file)
+STANDSTILL_SPEED = 1e-3
 #: two files closer in azimuth than this (rad) are duplicates
 AZIMUTH_TOLERANCE = 1e-6
 
@@ -66,6 +68,11 @@ class LinSet:
     @property
     def paths(self) -> list:
         return [f.path for f in self.files]
+
+    @property
+    def is_standstill(self) -> bool:
+        """Rotor speed below :data:`STANDSTILL_SPEED` (a parked rotor: no period, no whirl)."""
+        return abs(self.rotor_speed) < STANDSTILL_SPEED
 
     @property
     def warnings(self) -> tuple:

@@ -134,9 +134,14 @@ def _choose_harmonics(psi: np.ndarray, requested: Optional[int]):
                              f"{h} harmonic(s) (condition number {cond:.3g} > {CONDITION_LIMIT:g}); use fewer "
                              "harmonics or linearise at evenly spaced azimuths")
         return h, cond
-    h = (p - 1) // 2
+    h_max = h = (p - 1) // 2
     while h > 0 and np.linalg.cond(_design(psi, h)) > CONDITION_WARNING:
         h -= 1
+    if h < h_max:
+        warnings.warn(f"azimuths {np.round(psi, 4).tolist()} rad are too uneven for {h_max} harmonic(s) "
+                      f"(condition number {np.linalg.cond(_design(psi, h_max)):.3g}); fitting {h} harmonic(s)"
+                      + (" - the constant average, as OpenFAST's MBC3" if h == 0 else ""),
+                      AzimuthSamplingWarning, stacklevel=3)
     return h, float(np.linalg.cond(_design(psi, h)))
 
 
@@ -218,8 +223,8 @@ def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str
 
     States are tagged from the descriptions (:mod:`.states`): blade coordinates with blade number
     and shared local name, inertial ones with ``blade=None``; q-dot states have order 1, first-order
-    states order None. At standstill (rotor speed 0) or for a single file the system is the file's
-    (time-invariant) ``A``. ``parameters`` record the files and the fit measures.
+    states order None. At standstill (rotor speed below ``STANDSTILL_SPEED``) the system is the
+    file's time-invariant ``A`` with rotor speed 0; a single rotating file gives ``H = 0``. ``parameters`` record the files and the fit measures.
     """
     layout = linset.layout
     om = float(linset.rotor_speed)
@@ -228,7 +233,8 @@ def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str
         mode_labeler = openfast_labeler
     params = {"source": "openfast", "files": linset.paths, "wind_speed": linset.wind_speed,
               "azimuths": [float(a) for a in linset.azimuths]}
-    if om == 0 or linset.n_files == 1:
+    if linset.is_standstill:
+        om = 0.0
         if linset.n_files > 1:
             raise InputError(f"at standstill (rotor speed 0) the {linset.n_files} files are separate "
                              "configurations, not one periodic system; analyse one file at a time")
