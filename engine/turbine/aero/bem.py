@@ -35,6 +35,9 @@ Loads per unit length: N' = q c c_n (normal to the cone), T' = q c c_t (driving)
 :math:`Q = B\\,\\overline{\\sum_k T'_k r_k \\cos p\\, \\Delta r_k}`, P = Q Omega, the bar being the
 mean over the sampled azimuths.
 
+Not modelled: the skewed-wake correction of yawed/tilted inflow (AeroDyn's Pitt/Peters
+``SkewMod = 2``); each section is solved as an annulus of its local V_x, V_y (as in CCBlade).
+
 Where the rotor is parked (Omega = 0) or the local flow is not a windmill flow (V_x <= 0 or
 V_y <= 0) the induction is set to zero and ``converged`` is False.
 """
@@ -145,8 +148,11 @@ class BEMResult:
         return bool(np.all(self.converged))
 
 
-def rotor_polar_lookup(rotor: AeroRotor, section, alpha):
-    """``(cl, cd, cm, f_st)`` for sections ``section`` (int array) at ``alpha`` (rad), same shape."""
+def rotor_polar_lookup(rotor: AeroRotor, section, alpha, separation: bool = True):
+    """``(cl, cd, cm, f_st)`` for sections ``section`` (int array) at ``alpha`` (rad), same shape.
+
+    With ``separation=False`` f_st is not evaluated (returned as NaN).
+    """
     sec = np.asarray(section, dtype=int)
     alpha = np.asarray(alpha, dtype=float)
     af = rotor.airfoil_index[sec]
@@ -155,7 +161,7 @@ def rotor_polar_lookup(rotor: AeroRotor, section, alpha):
         m = af == k
         p = rotor.polars[k]
         cl[m], cd[m], cm[m] = p.static(alpha[m])
-        fst[m] = p.separation(alpha[m])[0]
+        fst[m] = p.separation(alpha[m])[0] if separation else np.nan
     return cl, cd, cm, fst
 
 
@@ -165,7 +171,7 @@ def _induction(rotor: AeroRotor, phi, sec, vx, vy, theta):
     r = rotor.radius[sec]
     chord = rotor.chord[sec]
     alpha = phi - theta
-    cl, cd, _, _ = rotor_polar_lookup(rotor, sec, alpha)
+    cl, cd, _, _ = rotor_polar_lookup(rotor, sec, alpha, separation=False)
     sphi, cphi = np.sin(phi), np.cos(phi)
     cd_a = cd if rotor.drag_in_axial_induction else 0.0
     cd_t = cd if rotor.drag_in_tangential_induction else 0.0
