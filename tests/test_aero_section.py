@@ -156,3 +156,18 @@ def test_shape_errors(rotor):
         section_loads(rotor, z, z, z + [0, 1, 0], z + [1, 0, 0], z + [0, 0, 1])
     with pytest.raises(InputError, match=r"relative velocity in the section plane must be non-zero"):
         section_loads(rotor, z, z, z, z + [1, 0, 0], z + [0, 0, 1], sections=[3, 4])
+
+
+def test_integrated_section_loads_give_bem_thrust_and_torque(rotor):
+    from engine.turbine.aero.section import integrate_rotor_loads
+    bem = steady_bem(rotor, 11.4, 12.1, 0.0, shear_exponent=0.2, n_azimuths=12)
+    inp = rigid_section_inputs(rotor, bem)
+    loads = inp.loads(rotor)
+    fr = rotor_frames(bem.azimuth, rotor.shaft_tilt, rotor.precone)
+    apex = np.array([0.0, 0.0, rotor.hub_height])
+    total = integrate_rotor_loads(rotor, loads.force, inp.position, apex, fr.shaft)
+    # 12 azimuths = 4 rotor positions of 3 blades: the mean over positions is the BEM rotor load
+    assert total.thrust / 4 == pytest.approx(bem.thrust, rel=1e-9)
+    assert total.torque / 4 == pytest.approx(bem.torque, rel=1e-9)
+    with pytest.raises(InputError, match=r"force and position must both have shape"):
+        integrate_rotor_loads(rotor, loads.force[:, :3], inp.position, apex, fr.shaft)

@@ -52,7 +52,7 @@ from .inflow import free_wind
 from .rotor import AeroRotor
 
 __all__ = ["SectionLoads", "SectionInputs", "section_loads", "frozen_induced_velocity",
-           "rigid_section_inputs"]
+           "rigid_section_inputs", "RotorLoads", "integrate_rotor_loads"]
 
 
 @dataclass(frozen=True)
@@ -242,3 +242,51 @@ def rigid_section_inputs(rotor: AeroRotor, bem: BEMResult) -> SectionInputs:
     span = np.broadcast_to(fr.span[:, None, :], chord.shape).copy()
     return SectionInputs(position=position, wind=wind, induced=frozen_induced_velocity(rotor, bem, fr),
                          velocity=velocity, chord_axis=chord, span_axis=span)
+
+
+@dataclass(frozen=True)
+class RotorLoads:
+    """Aerodynamic rotor loads from section forces.
+
+    Attributes
+    ----------
+    thrust : float
+        Force along the shaft axis (downwind positive), N.
+    torque : float
+        Moment about the shaft axis in the direction of rotation, N m.
+    force : ndarray (3,)
+        Total aerodynamic force, inertial, N.
+    """
+
+    thrust: float
+    torque: float
+    force: np.ndarray
+
+
+def integrate_rotor_loads(rotor: AeroRotor, force, position, apex, shaft) -> RotorLoads:
+    r"""Sum of the section loads over all blades with the strip widths (midpoint rule).
+
+    .. math:: T = \sum \mathbf f_k \cdot \mathbf n\, \Delta r_k, \qquad
+        Q = \sum ((\mathbf x_k - \mathbf x_{apex}) \times \mathbf f_k) \cdot \mathbf n\, \Delta r_k
+
+    Parameters
+    ----------
+    force, position : array (..., n, 3)
+        Section forces per unit length (N/m) and positions (m), inertial, for all blades (the
+        leading axes are summed, e.g. (B, n, 3) for one azimuth of a B-bladed rotor).
+    apex : array (3,)
+        Rotor apex, m.
+    shaft : array (3,)
+        Unit vector of the rotor angular velocity (downwind shaft axis).
+    """
+    f = np.asarray(force, dtype=float)
+    x = np.asarray(position, dtype=float) - np.asarray(apex, dtype=float)
+    n = np.asarray(shaft, dtype=float)
+    n = n / np.linalg.norm(n)
+    require(f.shape == x.shape and f.shape[-2:] == (rotor.n_sections, 3),
+            f"force and position must both have shape (..., {rotor.n_sections}, 3), got "
+            f"{f.shape} and {x.shape}")
+    w = rotor.width[:, None]
+    total = np.sum(f * w, axis=tuple(range(f.ndim - 1)))
+    torque = float(np.sum(np.cross(x, f) @ n * rotor.width))
+    return RotorLoads(thrust=float(total @ n), torque=torque, force=total)
