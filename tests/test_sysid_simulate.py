@@ -55,7 +55,7 @@ def test_rotor_speed_scales_time_not_response():
 
 
 def test_cubic_damping_reduces_and_negative_cubic_damping_increases_the_decay_amplitude():
-    kw = dict(decay_revolutions=2.0, rtol=1e-8, atol=1e-10)
+    kw = dict(excitation=SHORT, decay_revolutions=2.0, rtol=1e-8, atol=1e-10)
     lin = simulate_edgewise(EdgewiseModel(), **kw).free_decay()
     pos = simulate_edgewise(EdgewiseModel(g_t=0.01, g_b=0.04), **kw).free_decay()
     neg = simulate_edgewise(EdgewiseModel(g_t=-0.002, g_b=-0.01), **kw).free_decay()
@@ -63,15 +63,18 @@ def test_cubic_damping_reduces_and_negative_cubic_damping_increases_the_decay_am
     assert rms(pos) < 0.97 * rms(lin) < 0.97 * rms(neg)
 
 
+SHORT = Excitation(EDGEWISE_PROTOCOL.amplitudes, harmonic=3.0, revolutions=4.0)
+
+
 def test_noise_is_seeded_and_relative_to_signal_rms():
-    kw = dict(decay_revolutions=4.0, rtol=1e-8, atol=1e-10)
+    kw = dict(excitation=SHORT, decay_revolutions=4.0, rtol=1e-8, atol=1e-10)
     clean = simulate_edgewise(**kw)
     a = simulate_edgewise(noise=0.05, seed=7, **kw)
     b = simulate_edgewise(noise=0.05, seed=7, **kw)
     c = simulate_edgewise(noise=0.05, seed=8, **kw)
     np.testing.assert_array_equal(a.record.values, b.record.values)
     assert not np.array_equal(a.record.values, c.record.values)
-    d = (a.record.values - clean.record.values)[:, a.decay_start:]
+    d = a.record.values - clean.record.values   # noise on every sample
     rms = np.sqrt(np.mean(clean.record.values[:, a.decay_start:] ** 2, axis=1))
     np.testing.assert_allclose(d.std(axis=1) / rms, 0.05, rtol=0.1)
 
@@ -100,3 +103,23 @@ def test_bad_simulation_input_names_the_parameter():
     with pytest.raises(InputError, match="free decay has 1"):
         sim.free_decay(5.0)
     assert EDGEWISE_PROTOCOL.amplitudes == (4.0, -1.0, 3.0, 100.0)
+
+
+def test_generic_periodic_system_simulation_agrees_with_the_second_order_path():
+    from engine.sysid import simulate_system
+    exc = Excitation((4.0, -1.0, 3.0, 100.0), harmonic=3.0, revolutions=2.0)
+    kw = dict(decay_revolutions=1.0, rtol=1e-9, atol=1e-11)
+    a = simulate_system(EdgewiseModel().system(1.0), exc, **kw)
+    b = simulate_edgewise(excitation=exc, **kw)
+    assert a.record.names == b.record.names and a.record.blade_names == b.record.blade_names
+    assert a.decay_start == b.decay_start == 128
+    np.testing.assert_allclose(a.record.values, b.record.values, atol=1e-7)
+    # state-space forcing and a free decay from an initial state
+    sys5 = FlapwiseModel().system(1.4)
+    x0 = np.zeros(10); x0[0] = 0.01
+    free = simulate_system(sys5, initial_state=x0, decay_revolutions=0.5, rtol=1e-9, atol=1e-12)
+    assert free.decay_start == 0 and free.record.values[0, 0] == pytest.approx(0.01)
+    with pytest.raises(InputError, match="forcing_vector must have 10 entries"):
+        simulate_system(sys5, Excitation((1.0,)), forcing_vector=np.ones(3))
+    with pytest.raises(InputError, match="unknown blade coordinate 'edge'"):
+        simulate_system(sys5, initial_state=x0, blade_coordinate="edge", decay_revolutions=0.1)

@@ -19,12 +19,12 @@ from .pfa import PFAResult, partial_floquet_analysis
 from .signals import SignalRecord
 from .signals_csv import ColumnMapping, read_signals_csv, write_signals_csv
 from .simulate import (EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, Excitation, SimulationResult,
-                       simulate_edgewise, simulate_flapwise, simulate_model)
+                       simulate_edgewise, simulate_flapwise, simulate_model, simulate_system)
 from .stabilisation import StabilisationPoint, StabilisationResult, stabilisation_diagram
 from .synthesis import SynthesisResult, synthesize
 
 __all__ = ["SignalRecord", "Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
-           "simulate_edgewise", "simulate_flapwise", "simulate_model", "coleman_post_process",
+           "simulate_edgewise", "simulate_flapwise", "simulate_model", "simulate_system", "coleman_post_process",
            "PFAResult", "partial_floquet_analysis", "SynthesisResult", "synthesize",
            "IdentifiedMode", "IdentificationResult", "identify", "IDENTIFICATION_METHODS",
            "WindowEstimate", "ModeTrack", "MovingWindowResult", "moving_window_analysis",

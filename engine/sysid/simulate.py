@@ -26,11 +26,13 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..models import EdgewiseModel, FlapwiseModel
+from ..system import PeriodicSystem
 from ..validation import InputError, check_choice, check_finite, check_nonnegative, check_positive, require
 from .signals import SignalRecord
 
 __all__ = ["Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
-           "simulate_second_order", "simulate_edgewise", "simulate_flapwise", "simulate_model"]
+           "simulate_second_order", "simulate_edgewise", "simulate_flapwise", "simulate_model",
+           "simulate_system"]
 
 INTEGRATORS = ("DOP853", "Radau", "RK45", "LSODA")
 
@@ -346,6 +348,117 @@ def simulate_flapwise(model: Optional[FlapwiseModel] = None, *, rotor_speed: flo
               "excitation_amplitudes": list(excitation.amplitudes), "excitation_scale": excitation.scale,
               "decay_revolutions": decay_revolutions, "samples_per_revolution": samples_per_revolution}
     return SimulationResult(record, i0, noise, seed, "flapwise", params, nfev)
+
+
+def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = None, *,
+                    forcing_vector: Optional[Sequence[float]] = None,
+                    initial_state: Optional[Sequence[float]] = None, blade_coordinate: Optional[str] = None,
+                    decay_revolutions: float = 16.0, samples_per_revolution: int = 64, noise: float = 0.0,
+                    seed: Optional[int] = 0, method: str = "DOP853", rtol: float = 1e-10,
+                    atol: float = 1e-12) -> SimulationResult:
+    """Excitation and free decay of any linear :class:`engine.system.PeriodicSystem`.
+
+    .. math:: \\dot x = A(\\Omega t)\\, x + g(t), \\qquad
+              g = \\cos(h \\Omega t) \\begin{bmatrix} 0 \\\\ M^{-1}(\\Omega t) f_0 \\end{bmatrix}
+              \\text{ (generalised forces) or } g = \\cos(h \\Omega t)\\, b_0,
+
+    for ``t`` up to ``excitation.revolutions`` rotor periods, then free decay; integrated in
+    physical time (s) from ``initial_state`` (default rest). This is the route for models that are
+    only available as a periodic system (e.g. a linearised aeroelastic turbine about its steady
+    state, with first-order aerodynamic states).
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        Rotor speed > 0.
+    excitation : Excitation, optional
+        With one amplitude per position coordinate (generalised forces; needs the system's
+        ``mck_function``), or with ``forcing_vector``.
+    forcing_vector : sequence of float, optional
+        b_0 of length N (state-space input); ``excitation.amplitudes`` is then ignored except for
+        harmonic, duration and scale (give ``(1.0,)``).
+    initial_state : sequence of float, optional
+        x(0), length N.
+    blade_coordinate : str, optional
+        Blade-local coordinate recorded as the blade signals (default: the first one of the system);
+        the record holds these B blade signals and every inertial position coordinate.
+    decay_revolutions, samples_per_revolution, noise, seed, method, rtol, atol :
+        As for :func:`simulate_edgewise`.
+    """
+    om = check_positive("rotor_speed", system.rotor_speed, "rad/s")
+    noise = check_nonnegative("noise", noise)
+    check_choice("integrator", method, INTEGRATORS)
+    spr = int(samples_per_revolution)
+    require(spr == samples_per_revolution and spr >= 4,
+            f"samples_per_revolution must be an integer >= 4, got {samples_per_revolution!r}")
+    n = system.n_states
+    pos = system.position_indices
+    coords = system.coordinates
+    exc = excitation or Excitation((0.0,), revolutions=0.0)
+    if forcing_vector is not None:
+        b0 = np.asarray(forcing_vector, dtype=float)
+        require(b0.shape == (n,), f"forcing_vector must have {n} entries (one per state), got {b0.shape}")
+        force_state = lambda psi: exc.scale * b0 * np.cos(exc.harmonic * psi)  # noqa: E731
+    elif excitation is not None and exc.revolutions > 0:
+        require(system.mck_function is not None,
+                "generalised-force excitation needs a second-order system (mck_function); give forcing_vector")
+        require(len(exc.amplitudes) == len(pos),
+                f"excitation needs {len(pos)} amplitudes (one per position coordinate), got {len(exc.amplitudes)}")
+        vel = np.array([i for i, st in enumerate(system.states) if st.order == 1])
+        f0 = exc.scale * np.asarray(exc.amplitudes)
+
+        def force_state(psi):
+            m = system.mck_function(np.array([psi]))[0][0]
+            g = np.zeros(n)
+            g[vel] = np.linalg.solve(m, f0) * np.cos(exc.harmonic * psi)
+            return g
+    else:
+        force_state = lambda psi: np.zeros(n)  # noqa: E731
+    x0 = np.zeros(n) if initial_state is None else np.asarray(initial_state, dtype=float)
+    require(x0.shape == (n,), f"initial_state must have {n} entries, got {x0.shape}")
+
+    def rhs(t, x, forced):
+        psi = om * t
+        a = system.state_matrix(psi)
+        return a @ x + force_state(psi) if forced else a @ x
+
+    period = 2 * np.pi / om
+    n_exc = int(round(exc.revolutions * spr))
+    n_total = n_exc + int(round(check_positive("decay_revolutions", decay_revolutions) * spr)) + 1
+    t_samples = period / spr * np.arange(n_total)
+    t_switch = exc.revolutions * period
+    states = np.zeros((n, n_total))
+    nfev = 0
+    pieces = ([(0.0, t_switch, True)] if t_switch > 0 else []) + [(t_switch, t_samples[-1], False)]
+    eps = 1e-9 * period / spr
+    for ta, tb, forced in pieces:
+        last = tb == t_samples[-1]
+        sel = (t_samples >= ta - eps) & ((t_samples <= tb + eps) if last else (t_samples < tb - eps))
+        t_eval = np.clip(t_samples[sel], ta, tb)
+        if not last:
+            t_eval = np.append(t_eval, tb)
+        sol = solve_ivp(rhs, (ta, tb), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, args=(forced,))
+        if not sol.success:
+            raise RuntimeError(f"time integration failed: {sol.message}")
+        nfev += sol.nfev
+        states[:, sel] = sol.y if last else sol.y[:, :-1]
+        x0 = sol.y[:, -1]
+    i0 = int(np.searchsorted(t_samples, t_switch - eps))
+
+    blade_locals = [c.local for c in coords if c.is_blade]
+    local = blade_coordinate if blade_coordinate is not None else (blade_locals[0] if blade_locals else None)
+    if local is not None:
+        require(local in blade_locals, f"unknown blade coordinate {local!r}; choose one of "
+                                       f"{', '.join(dict.fromkeys(blade_locals))}")
+    blade_idx = sorted((c.blade, k) for k, c in enumerate(coords) if c.is_blade and c.local == local)
+    chosen = [k for _, k in blade_idx] + [k for k, c in enumerate(coords) if not c.is_blade]
+    names = tuple(coords[k].name for k in chosen)
+    values = _add_noise(states[pos[chosen]], i0, noise, seed)
+    record = SignalRecord(time=t_samples, psi=om * t_samples, values=values, names=names, rotor_speed=om,
+                          blade_names=tuple(coords[k].name for _, k in blade_idx) or None)
+    params = {"excitation_amplitudes": list(exc.amplitudes), "excitation_scale": exc.scale,
+              "decay_revolutions": decay_revolutions, "samples_per_revolution": spr}
+    return SimulationResult(record, i0, noise, seed, system.name, params, nfev)
 
 
 def simulate_model(model, **kwargs) -> SimulationResult:
