@@ -171,3 +171,26 @@ def test_integrated_section_loads_give_bem_thrust_and_torque(rotor):
     assert total.torque / 4 == pytest.approx(bem.torque, rel=1e-9)
     with pytest.raises(InputError, match=r"force and position must both have shape"):
         integrate_rotor_loads(rotor, loads.force[:, :3], inp.position, apex, fr.shaft)
+
+
+def test_flapwise_damping_dominates_edgewise_at_rated(rotor):
+    """Quasi-steady local damping -dF_d/du of the rigid rotor at 11.4 m/s: flapwise (along the
+    cone normal) large and positive on lifting sections, edgewise (along the rotation) small."""
+    bem = steady_bem(rotor, 11.4, 12.1, 0.0, n_azimuths=1)
+    inp = rigid_section_inputs(rotor, bem)
+    fr = rotor_frames(bem.azimuth, rotor.shaft_tilt, rotor.precone)
+    eta = {}
+    for name, d in (("flap", fr.cone_normal[0]), ("edge", fr.tangential[0])):
+        h = 1e-4
+        fp = section_loads(rotor, inp.wind, inp.induced, inp.velocity + h * d, inp.chord_axis,
+                           inp.span_axis).force @ d
+        fm = section_loads(rotor, inp.wind, inp.induced, inp.velocity - h * d, inp.chord_axis,
+                           inp.span_axis).force @ d
+        eta[name] = -(fp - fm)[0] / (2 * h)
+    outer = rotor.radius > 20.0
+    assert np.all(eta["flap"][outer] > 300.0)                       # N s/m^2
+    assert np.all(np.abs(eta["edge"][outer]) < 0.1 * eta["flap"][outer])
+    # blade-integrated: flap damping per blade about 50x the edgewise one
+    flap = np.sum(eta["flap"] * rotor.width)
+    edge = np.sum(eta["edge"] * rotor.width)
+    assert flap > 20 * abs(edge)
