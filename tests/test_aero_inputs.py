@@ -98,3 +98,21 @@ def test_aerodyn_and_inflow_errors(tmp_path):
     bad = _corrupt(tmp_path, DATA / "InflowWind.dat", "90   RefHt ", "90   RefHeight ")
     with pytest.raises(InputError, match=r"field RefHt: parameter not found"):
         load_inflow_wind(bad)
+
+
+def test_rotor_missing_airfoil_and_bad_airfoil_id(tmp_path):
+    from engine.turbine.aero.rotor import load_aero_rotor
+    import shutil
+    shutil.copytree(DATA / "Airfoils", tmp_path / "Airfoils")
+    shutil.copy(BLADE, tmp_path / BLADE.name)
+    _corrupt(tmp_path, DATA / "AeroDyn.dat", "DU21_A17.dat", "DU99_A17.dat")
+    with pytest.raises(InputError, match=r"AeroDyn\.dat, field AFNames\(7\): airfoil file "
+                                         r"'\.\./5MW_Baseline/Airfoils/DU99_A17\.dat' not found"):
+        load_aero_rotor(tmp_path / "AeroDyn.dat")
+    _corrupt(tmp_path, DATA / "AeroDyn.dat", "8   NumAFfiles", "8   NumAFfiles")
+    _corrupt(tmp_path, BLADE, "1.4190000E+00        8", "1.4190000E+00        9")
+    with pytest.raises(InputError, match=r"field blade table row 18 column BlAFID: must be in 1\.\.8"):
+        load_aero_rotor(tmp_path / "AeroDyn.dat")
+    rot = load_aero_rotor()
+    assert rot.n_sections == 17 and rot.width.sum() == pytest.approx(61.5)
+    np.testing.assert_allclose(rot.width[[0, 3, 16]], [2.7333, 4.1, 2.7333], atol=2e-4)
