@@ -133,6 +133,7 @@ def mode_json(mode) -> dict:
     return {
         "label": mode.label,
         "frequency_hz": _finite(mode.frequency_hz),
+        "natural_frequency_hz": _finite(abs(mode.eigenvalue) / (2 * np.pi)),
         "principal_frequency_hz": _finite(mode.principal_frequency_hz),
         "harmonic_index": int(mode.harmonic_index),
         "sigma": _finite(mode.sigma),
