@@ -1,0 +1,121 @@
+"""Bokeh figures of the dashboard, built once per session and updated by replacing source data.
+
+Each class takes the dicts of :mod:`app.plots` in ``update(data)``. Model names (``name=...``)
+let the browser tests find sources and figures in ``Bokeh.documents[0]``.
+"""
+from __future__ import annotations
+
+from bokeh.events import Tap
+from bokeh.models import (BoxAnnotation, ColumnDataSource, HoverTool, Label, Range1d, Span, TapTool)
+from bokeh.plotting import figure
+
+__all__ = ["TrackFigure", "SpectrumFigures"]
+
+
+def _empty(*cols):
+    return {c: [] for c in cols}
+
+
+class TrackFigure:
+    """Tracked modes versus rotor speed (Campbell or damping): lines, labels, reference, rays,
+    operating point marker, current modes, selected mode and (damping) unstable points."""
+
+    def __init__(self, name: str, title: str, y_title: str, height: int = 360, rays: bool = False,
+                 unstable: bool = False):
+        self.name = name
+        self.fig = figure(title=title, height=height, sizing_mode="stretch_width", x_range=Range1d(0, 30),
+                          y_range=Range1d(0, 2), tools="pan,wheel_zoom,box_zoom,reset,save", name=f"{name}_figure",
+                          x_axis_label="rotor speed (rpm)", y_axis_label=y_title)
+        self.sources = {}
+
+        def src(key, *cols):
+            s = ColumnDataSource(_empty(*cols), name=f"{name}_{key}")
+            self.sources[key] = s
+            return s
+
+        if unstable:
+            self.fig.add_layout(BoxAnnotation(top=0, fill_color="red", fill_alpha=0.06))
+            self.fig.add_layout(Span(location=0, dimension="width", line_color="red", line_width=1))
+        if rays:
+            self.fig.multi_line("xs", "ys", source=src("rays", "xs", "ys"), line_color="#aaaaaa", line_dash="dotted",
+                                line_width=1.5)
+            self.fig.text("x", "y", "text", source=src("ray_labels", "x", "y", "text"), text_font_size="8pt",
+                          text_color="#777777", text_baseline="top")
+        self.fig.multi_line("xs", "ys", source=src("reference", "xs", "ys", "color", "mode"), line_color="#888888",
+                            line_dash="dashed", line_width=1.5, legend_label="isotropic reference")
+        lines = self.fig.multi_line("xs", "ys", source=src("lines", "xs", "ys", "color", "mode"), line_color="color",
+                                    line_width=2.5)
+        self.fig.text("x", "y", "text", source=src("labels", "x", "y", "text", "color"), text_font_size="8pt",
+                      text_align="right", text_baseline="bottom", text_color="color")
+        if unstable:
+            self.fig.scatter("x", "y", source=src("unstable", "x", "y", "mode"), marker="x", size=10,
+                             line_color="red", line_width=2)
+        self.marker = Span(location=0, dimension="height", line_color="black", line_dash="dashed", line_width=1.5,
+                           name=f"{name}_marker")
+        self.fig.add_layout(self.marker)
+        pts = self.fig.scatter("x", "y", source=src("points", "x", "y", "mode"), size=7, color="black")
+        self.fig.scatter("x", "y", source=src("selected", "x", "y", "mode"), size=17, fill_alpha=0,
+                         line_color="red", line_width=3)
+        self.fig.add_tools(HoverTool(renderers=[lines], tooltips=[("mode", "@mode")], line_policy="nearest"),
+                           HoverTool(renderers=[pts], tooltips=[("mode", "@mode"), ("value", "@y{0.0000}")]),
+                           TapTool(renderers=[lines, pts]))
+        self.fig.legend.location = "top_left"
+        self.fig.legend.background_fill_alpha = 0.6
+        self.fig.legend.visible = False
+
+    def on_tap(self, callback):
+        """``callback(x, y)`` in data coordinates when the user clicks the plot."""
+        self.fig.on_event(Tap, lambda event: callback(event.x, event.y))
+
+    def update(self, data: dict):
+        for key, s in self.sources.items():
+            if key in data:
+                s.data = data[key]
+        m = data.get("marker")
+        self.marker.location = float(m) if m is not None and m == m else None
+        self.marker.visible = m is not None and m == m
+        (x0, x1), (y0, y1) = data["x_range"], data["y_range"]
+        self.fig.x_range.update(start=x0, end=x1)
+        self.fig.y_range.update(start=y0, end=y1)
+        if "y_title" in data:
+            self.fig.yaxis.axis_label = data["y_title"]
+        self.fig.legend.visible = bool(data.get("reference", {}).get("xs"))
+
+
+class SpectrumFigures:
+    """Amplitude (log) and phase of the harmonics of the selected mode, per coordinate."""
+
+    def __init__(self, height: int = 260):
+        self.source = ColumnDataSource(_empty("x", "amplitude", "phase", "coordinate", "color", "j", "response_hz"),
+                                       name="spectrum_rows")
+        tips = [("coordinate", "@coordinate"), ("j", "@j"), ("response", "@response_hz{0.000} Hz"),
+                ("amplitude", "@amplitude{0.0000e}"), ("phase", "@phase{0.0} deg")]
+        self.amp = figure(title="Harmonic spectrum", height=height, sizing_mode="stretch_width", y_axis_type="log",
+                          x_range=Range1d(-1.0, 2.0), y_range=Range1d(1e-6, 2.0), tools="pan,wheel_zoom,box_zoom,reset,save,hover",
+                          tooltips=tips, name="spectrum_amplitude", y_axis_label="relative amplitude |U_j|")
+        self.amp.segment("x", 1e-6, "x", "amplitude", source=self.source, line_color="color", line_alpha=0.35,
+                         line_width=2)
+        self.amp.scatter("x", "amplitude", source=self.source, color="color", size=9, legend_field="coordinate")
+        self.phase = figure(title="Phase of each harmonic", height=int(height * 0.75), sizing_mode="stretch_width",
+                            x_range=self.amp.x_range, y_range=Range1d(-190, 190),
+                            tools="pan,wheel_zoom,box_zoom,reset,save,hover", tooltips=tips, name="spectrum_phase",
+                            y_axis_label="phase (deg)")
+        self.phase.scatter("x", "phase", source=self.source, color="color", size=9)
+        for f in (self.amp, self.phase):
+            f.xaxis.axis_label = "response frequency (Hz)"
+        self.amp.legend.location = "top_right"
+        self.amp.legend.label_text_font_size = "8pt"
+        self.amp.legend.background_fill_alpha = 0.6
+        self.note = Label(x=10, y=10, x_units="screen", y_units="screen", text="", text_font_size="9pt")
+        self.amp.add_layout(self.note)
+
+    def update(self, data: dict):
+        self.source.data = data["rows"]
+        self.amp.title.text = "Harmonic spectrum: " + data["title"]
+        for f in (self.amp, self.phase):
+            f.xaxis.axis_label = data["x_title"]
+        xs = data["rows"]["x"]
+        if xs:
+            lo, hi = min(xs), max(xs)
+            pad = max(0.08 * (hi - lo), 0.5 if data["x_title"] == "harmonic j" else 0.05)
+            self.amp.x_range.update(start=lo - pad, end=hi + pad)

@@ -1,0 +1,52 @@
+"""Entry point: ``panel serve app/main.py`` (one :class:`app.views.Dashboard` per browser session).
+
+Each session gets its own :class:`app.state.AppState` with a :class:`app.state.ThreadRunner`, so
+computations run off the event loop, newer requests supersede older ones and sessions never wait
+for each other's sweeps. Settings are synchronised with the page URL (shareable links).
+"""
+import os
+import sys
+
+import panel as pn
+from panel.io.state import set_curdoc
+
+if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a script
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from app.state import AppState, SyncRunner, ThreadRunner  # noqa: E402
+from app.views import Dashboard  # noqa: E402
+
+pn.extension("tabulator", notifications=False, sizing_mode="stretch_width")
+
+
+def _deliver_to(doc):
+    """A ``deliver`` for ThreadRunner: run the callback on ``doc``'s event loop (document locked)."""
+
+    def deliver(callback):
+        if doc is None or doc.session_context is None:
+            callback()
+            return
+        try:
+            with set_curdoc(doc):
+                pn.state.execute(callback, schedule=True)
+        except Exception:  # session already closed
+            pass
+
+    return deliver
+
+
+def create_app():
+    doc = pn.state.curdoc
+    served = doc is not None and doc.session_context is not None
+    runner = ThreadRunner(_deliver_to(doc)) if served else SyncRunner()
+    state = AppState(runner=runner, autorun=False)
+    if served and pn.state.location is not None:
+        pn.state.location.sync(state, {name: name for name in AppState.SETTINGS})
+        pn.state.on_session_destroyed(lambda ctx: state.shutdown())
+    dashboard = Dashboard(state)
+    state.request_point()
+    state.request_sweep()
+    return dashboard
+
+
+create_app().servable(title="Rotor modes dashboard")

@@ -1,0 +1,252 @@
+"""Layout of the dashboard: widgets bound to an :class:`app.state.AppState`, plots and notes."""
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import panel as pn
+import param
+
+from . import plots, tables
+from .animation import mode_frames
+from .animation_view import ModeAnimation
+from .figures import SpectrumFigures, TrackFigure
+from .models import CONTROLS, MODEL_REGISTRY, RPM
+from .notes import NOTES
+from .state import METHOD_TITLES, AppState
+
+__all__ = ["Dashboard"]
+
+
+def _tip(widget, text: str):
+    """The widget with its tooltip: the widget's own ``description`` where it has one, else a
+    tooltip icon next to it (sliders and checkboxes have no description)."""
+    if "description" in widget.param:
+        widget.description = text
+        return widget
+    return pn.Row(widget, pn.widgets.TooltipIcon(value=text, width=20, margin=(20, 0, 0, 0)),
+                  sizing_mode="stretch_width")
+
+
+class Dashboard(pn.viewable.Viewer):
+    """The whole page for one session."""
+
+    state = param.ClassSelector(class_=AppState)
+
+    def __init__(self, state: AppState | None = None, **params):
+        super().__init__(state=state or AppState(), **params)
+        s = self.state
+        self._syncing_table = False
+        # ---- controls -------------------------------------------------------------------------
+        self.model_select = pn.widgets.Select.from_param(
+            s.param.model, options={MODEL_REGISTRY[k].title: k for k in MODEL_REGISTRY}, name="Model",
+            description="Model to analyse: reference structural models now; the aeroelastic turbine when available.")
+        self.method_select = pn.widgets.RadioButtonGroup.from_param(
+            s.param.method, options={"Floquet": "floquet", "Implicit Floquet": "implicit-floquet", "Hill": "hill",
+                                     "Coleman": "coleman"}, name="Method", button_type="primary", button_style="outline",
+            description="Floquet, implicit Floquet and Hill are exact for periodic systems; Coleman is exact only "
+                        "for an isotropic rotor (otherwise the azimuth-averaged approximation).")
+        self.control_widgets = {}
+        self.control_rows = {}
+        for name, c in CONTROLS.items():
+            p = s.param[name]
+            if name == "gravity":
+                w = pn.widgets.Checkbox.from_param(p, name=c.title)
+            else:
+                w = pn.widgets.FloatSlider.from_param(p, name=c.title, step=c.step, sizing_mode="stretch_width")
+            self.control_widgets[name] = w
+            self.control_rows[name] = _tip(w, c.tooltip)
+        self.sweep_widgets = [
+            pn.widgets.FloatInput.from_param(s.param.sweep_min_rpm, description=s.param.sweep_min_rpm.doc, width=120),
+            pn.widgets.FloatInput.from_param(s.param.sweep_max_rpm, description=s.param.sweep_max_rpm.doc, width=120),
+            pn.widgets.IntInput.from_param(s.param.sweep_points, description=s.param.sweep_points.doc, width=120),
+        ]
+        self.display_widgets = [
+            pn.widgets.RadioButtonGroup.from_param(s.param.damping_measure, description=s.param.damping_measure.doc),
+            _tip(pn.widgets.Checkbox.from_param(s.param.show_reference), s.param.show_reference.doc),
+        ]
+        self.mode_select = pn.widgets.Select(name="Selected mode", options=s.mode_labels, value=s.selected_mode or None,
+                                             description="Mode shown in the spectrum and the animation (or click a "
+                                                         "line in the Campbell/damping plot or a table row).")
+        self.mode_select.param.watch(self._on_mode_select, "value")
+        self.model_note = pn.pane.Markdown(s.entry.description, styles={"font-size": "0.9em"})
+        # ---- status -----------------------------------------------------------------------------
+        self.point_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="point_error")
+        self.sweep_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="sweep_error")
+        self.approx_alert = pn.pane.Alert("", alert_type="warning", visible=False, name="approximation_note")
+        self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False)
+        self.status = pn.pane.Markdown("", name="status", margin=(0, 10))
+        # ---- plots ------------------------------------------------------------------------------
+        self.campbell_fig = TrackFigure("campbell", "Campbell diagram", "frequency (Hz)", height=380, rays=True)
+        self.damping_fig = TrackFigure("damping", "Damping (unstable below the red line)", "damping ratio (%)",
+                                       height=300, unstable=True)
+        self.campbell_fig.on_tap(lambda x, y: self._on_tap("frequency", x, y))
+        self.damping_fig.on_tap(lambda x, y: self._on_tap("damping", x, y))
+        self.spectrum_figs = SpectrumFigures()
+        # ---- tables -----------------------------------------------------------------------------
+        self.mode_table = pn.widgets.Tabulator(tables.mode_table(None), disabled=True, selectable=1, show_index=False,
+                                               sizing_mode="stretch_width", height=230, name="mode_table",
+                                               formatters={}, layout="fit_data_stretch")
+        self.mode_table.param.watch(self._on_table_selection, "selection")
+        self.whirl_table = pn.widgets.Tabulator(tables.whirl_table(None, None, None), disabled=True, show_index=False,
+                                                sizing_mode="stretch_width", height=260, name="whirl_table")
+        self.table_download = pn.widgets.FileDownload(callback=self._table_csv, filename="modes.csv",
+                                                      label="Download mode table (CSV)", button_type="default")
+        self.campbell_download = pn.widgets.FileDownload(callback=self._campbell_csv, filename="campbell.csv",
+                                                         label="Download Campbell data (CSV)", button_type="default")
+        # ---- animation --------------------------------------------------------------------------
+        self.animation = ModeAnimation()
+        self.animation_pane = pn.pane.Bokeh(self.animation.layout, name="animation")
+        # ---- wiring -----------------------------------------------------------------------------
+        s.param.watch(self._refresh_point, ["point", "point_error", "selected_mode"])
+        s.param.watch(self._refresh_sweep, ["sweep", "sweep_error", "sweep_progress", "sweep_running"])
+        s.param.watch(self._refresh_model, ["model"])
+        s.param.watch(self._refresh_tracks, ["damping_measure", "show_reference"])
+        s.param.watch(self._refresh_spectrum, ["spectrum_coordinates", "spectrum_axis", "max_harmonic"])
+        self._refresh_model()
+        self._refresh_point()
+        self._refresh_sweep()
+
+    # ---- plot updates (data from the pure functions of app.plots) --------------------------------
+    def _refresh_tracks(self, *events):
+        s = self.state
+        self.campbell_fig.update(plots.campbell_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
+                                                     s.show_reference))
+        self.damping_fig.update(plots.damping_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
+                                                   s.damping_measure, s.show_reference))
+
+    def _refresh_spectrum(self, *events):
+        s = self.state
+        self.spectrum_figs.update(plots.spectrum_data(s.result, s.selected_index, s.spectrum_coordinates,
+                                                      s.spectrum_axis, s.max_harmonic))
+        self.whirl_table.value = tables.whirl_table(s.result, s.point.system if s.point else None, s.selected_index,
+                                                    s.max_harmonic)
+
+    # ---- events --------------------------------------------------------------------------------
+    def _on_tap(self, quantity, x, y):
+        s = self.state
+        cr = s.campbell
+        if cr is None or x is None:
+            return
+        values = cr.frequency_hz if quantity == "frequency" else plots.damping_values(cr.eigenvalues, s.damping_measure)
+        t = plots.nearest_track(cr, values, x, y)
+        if t is not None:
+            s.select_track(t)
+
+    def _on_mode_select(self, event):
+        if event.new and event.new != self.state.selected_mode:
+            self.state.selected_mode = event.new
+
+    def _on_table_selection(self, event):
+        if self._syncing_table or not event.new:
+            return
+        self.state.select_mode(int(event.new[0]))
+
+    def _table_csv(self):
+        s = self.state
+        return io.StringIO(tables.mode_table(s.result, s.reference, s.reference_matches()).to_csv(index=False))
+
+    def _campbell_csv(self):
+        s = self.state
+        return io.StringIO(tables.campbell_csv(s.campbell, s.campbell_reference))
+
+    # ---- refreshers -------------------------------------------------------------------------------
+    def _refresh_model(self, *events):
+        entry = self.state.entry
+        for name, w in self.control_rows.items():
+            w.visible = name in entry.controls
+        self.model_note.object = entry.description
+
+    def _refresh_point(self, *events):
+        s = self.state
+        self.point_alert.object = (s.point_error + ("  \nThe plots show the last valid result." if s.result else ""))
+        self.point_alert.visible = bool(s.point_error)
+        note = s.approximation_note
+        self.approx_alert.object = note
+        self.approx_alert.visible = bool(note)
+        labels = s.mode_labels
+        self.mode_select.options = labels
+        if s.selected_mode in labels:
+            self.mode_select.value = s.selected_mode
+        df = tables.mode_table(s.result, s.reference, s.reference_matches()).round(5)
+        self._syncing_table = True
+        try:
+            self.mode_table.value = df
+            idx = s.selected_index
+            self.mode_table.selection = [idx] if idx is not None else []
+        finally:
+            self._syncing_table = False
+        self._refresh_spectrum()
+        self._refresh_tracks()
+        if s.result is not None and s.selected_index is not None:
+            self.animation.update(mode_frames(s.result, s.selected_index, s.point.system, s.entry.geometry))
+        else:
+            self.animation.update(None)
+        self._update_status()
+
+    def _refresh_sweep(self, *events):
+        s = self.state
+        self.sweep_alert.object = s.sweep_error
+        self.sweep_alert.visible = bool(s.sweep_error)
+        self.progress.value = int(round(100 * s.sweep_progress))
+        self.progress.visible = s.sweep_running
+        if any(e.name == "sweep" for e in events) or not events:
+            self._refresh_tracks()
+        self._update_status()
+
+    def _update_status(self):
+        s = self.state
+        parts = []
+        if s.result is not None:
+            parts.append(f"Operating point: {s.result.rotor_speed / RPM:.2f} rpm "
+                         f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "
+                         f"{'isotropic' if s.result.isotropic else 'anisotropic'} rotor; "
+                         f"computed in {1000 * s.point_seconds:.0f} ms.")
+        if s.sweep_running:
+            parts.append(f"Campbell sweep running: {100 * s.sweep_progress:.0f} %")
+        elif s.campbell is not None:
+            parts.append(f"Campbell sweep: {len(s.campbell.values)} points in {s.sweep_seconds:.2f} s.")
+        self.status.object = "  \n".join(parts)
+
+    # ---- layout -----------------------------------------------------------------------------------
+    def __panel__(self):
+        s = self.state
+        controls = pn.Column(
+            "### Model and operating point", self.model_select, self.model_note,
+            *[self.control_rows[n] for n in CONTROLS],
+            "### Method", self.method_select,
+            pn.pane.Markdown("\n".join(f"- **{k}**: {v}" for k, v in METHOD_TITLES.items()),
+                             styles={"font-size": "0.85em"}),
+            "### Campbell sweep", pn.Row(*self.sweep_widgets[:2]), self.sweep_widgets[2],
+            "### Display", *self.display_widgets, self.mode_select,
+            width=340, name="controls")
+        campbell = pn.Column(
+            pn.pane.Bokeh(self.campbell_fig.fig, sizing_mode="stretch_width", name="campbell"),
+            pn.pane.Bokeh(self.damping_fig.fig, sizing_mode="stretch_width", name="damping"),
+            pn.Row(self.campbell_download),
+            NOTES.card("campbell"), NOTES.card("damping"), sizing_mode="stretch_width")
+        table = pn.Column("### Modes at the operating point", self.mode_table, pn.Row(self.table_download),
+                          NOTES.card("table"), sizing_mode="stretch_width")
+        spectrum = pn.Column(
+            pn.Row(pn.widgets.RadioButtonGroup.from_param(s.param.spectrum_coordinates,
+                                                          description=s.param.spectrum_coordinates.doc),
+                   pn.widgets.RadioButtonGroup.from_param(s.param.spectrum_axis, description=s.param.spectrum_axis.doc),
+                   _tip(pn.widgets.IntSlider.from_param(s.param.max_harmonic, width=200), s.param.max_harmonic.doc)),
+            pn.pane.Bokeh(self.spectrum_figs.amp, sizing_mode="stretch_width", name="spectrum"),
+            pn.pane.Bokeh(self.spectrum_figs.phase, sizing_mode="stretch_width", name="phase"),
+            "#### Whirl direction of each blade harmonic", self.whirl_table,
+            NOTES.card("spectrum"), NOTES.card("whirl"), sizing_mode="stretch_width")
+        animation = pn.Column(self.animation_pane, NOTES.card("animation"), sizing_mode="stretch_width")
+        header = pn.pane.Markdown(
+            "## Rotor modes: Campbell diagram, damping, harmonic spectra and mode shapes\n"
+            "Modal analysis of a rotating three-bladed rotor with periodic coefficients "
+            "(Coleman, Floquet, implicit Floquet, Hill). Settings are kept in the page address: copy it to share.",
+            sizing_mode="stretch_width")
+        main = pn.Column(
+            header, self.point_alert, self.sweep_alert, self.approx_alert,
+            pn.Row(self.progress, self.status),
+            pn.Row(campbell, pn.Column(table, sizing_mode="stretch_width"), sizing_mode="stretch_width"),
+            pn.Row(pn.Column("### Harmonic spectrum of the selected mode", spectrum, sizing_mode="stretch_width"),
+                   pn.Column("### Mode shape animation", animation), sizing_mode="stretch_width"),
+            NOTES.card("methods"), sizing_mode="stretch_width")
+        return pn.Row(controls, main, sizing_mode="stretch_width")
