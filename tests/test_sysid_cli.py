@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from engine.cli import main
-from engine.sysid import simulate_edgewise, write_signals_csv
+from engine.sysid import write_signals_csv
+from test_sysid_cases import linear_edgewise
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -57,7 +58,7 @@ def test_nonlinear_moving_window_json(capsys):
 
 
 def test_csv_source(tmp_path, capsys):
-    rec = simulate_edgewise(decay_revolutions=1.0, rtol=1e-10, atol=1e-12).free_decay(0.5)
+    rec = linear_edgewise().free_decay(0.5)
     p = tmp_path / "m.csv"
     write_signals_csv(p, rec)
     code, out, err = run(capsys, "--csv", str(p), "--blades", "theta_1", "theta_2", "theta_3", "--tower", "tower",

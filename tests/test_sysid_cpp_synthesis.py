@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from engine.sysid import SignalRecord, coleman_post_process, identify, simulate_edgewise, synthesize
+from engine.sysid import SignalRecord, coleman_post_process, identify, synthesize
 from engine.validation import InputError
+from test_sysid_cases import linear_edgewise
 
 
 def _rotor_record(blades, t, omega, extra=None):
@@ -60,8 +61,7 @@ def test_synthesis_recovers_known_amplitudes_phases_and_reports_fit_error():
 
 
 def test_edgewise_cpp_amplitudes_separate_symmetric_and_whirling_modes():
-    sim = simulate_edgewise(decay_revolutions=1.0, rtol=1e-10, atol=1e-12)
-    res = identify(sim.free_decay(1.0), "pfa-cpp", rank=8)
+    res = identify(linear_edgewise().free_decay(1.0), "pfa-cpp", rank=8)
     tower, bw, sym, fw = res.modes
     # the symmetric edge mode lives in a0 only; the whirling modes in a1, b1 (and a little tower);
     # the tower mode is dominated by the tower
@@ -75,7 +75,7 @@ def test_edgewise_cpp_amplitudes_separate_symmetric_and_whirling_modes():
 
 
 def test_periodic_synthesis_with_harmonics_fits_raw_blade_signals():
-    sim = simulate_edgewise(decay_revolutions=16.0, rtol=1e-10, atol=1e-12)
+    sim = linear_edgewise()
     res = identify(sim.free_decay(), "pfa", rank=8)
     assert res.fit_error < 1e-8
     without_harmonics = synthesize(sim.free_decay(), res.eigenvalues, harmonics=0)

@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from engine.sysid import ColumnMapping, identify, read_signals_csv, simulate_edgewise, write_signals_csv
+from engine.sysid import ColumnMapping, identify, read_signals_csv, write_signals_csv
 from engine.validation import InputError
+from test_sysid_cases import linear_edgewise
 
 HEADER = "time,az,b1,b2,b3,tw\n"
 
@@ -20,8 +21,7 @@ def _rows(n=20, dt=0.1, omega=1.0):
 
 
 def test_round_trip_of_a_simulated_record_identifies_the_same_modes(tmp_path):
-    sim = simulate_edgewise(decay_revolutions=1.0, rtol=1e-10, atol=1e-12)
-    rec = sim.free_decay(0.5)
+    rec = linear_edgewise().free_decay(0.5)
     p = tmp_path / "edgewise.csv"
     write_signals_csv(p, rec)
     mapping = ColumnMapping(blades=("theta_1", "theta_2", "theta_3"), tower=("tower",), azimuth="azimuth")

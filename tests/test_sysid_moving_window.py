@@ -9,18 +9,18 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from engine.analysis import analyze
-from engine.models import EdgewiseModel
-from engine.sysid import moving_window_analysis, simulate_edgewise
+from engine.sysid import moving_window_analysis
 from engine.sysid.moving_window import associate_modes
 from engine.validation import InputError
+from test_sysid_cases import coleman_reference, linear_edgewise, nonlinear_edgewise_decay
 
 BW = 1  # index of the BW edge mode (frequency order: tower, BW, S, FW)
 
 
-@lru_cache(maxsize=None)
 def decay(**params):
-    return simulate_edgewise(EdgewiseModel(**params), decay_revolutions=12.0, rtol=1e-9, atol=1e-11).free_decay()
+    if not params:
+        return linear_edgewise().free_decay(12.0)
+    return nonlinear_edgewise_decay(**params)
 
 
 @lru_cache(maxsize=None)
@@ -29,7 +29,7 @@ def windows(**params):
 
 
 def reference():
-    return analyze(EdgewiseModel().system(1.0), method="coleman")
+    return coleman_reference()
 
 
 def test_linear_record_gives_constant_estimates_at_the_coleman_values():

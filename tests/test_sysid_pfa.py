@@ -4,27 +4,17 @@ Acceptance (issue 5): the linear edgewise model's four modes from PFA with Colem
 at rank 8 from well under one revolution, from periodic PFA (once per revolution) on a longer
 record, and the spread of singular values when raw blade signals are treated as time-invariant.
 """
-from functools import lru_cache
-
 import numpy as np
 import pytest
 
 from engine.analysis import analyze
-from engine.models import EdgewiseModel, FlapwiseModel
-from engine.sysid import SignalRecord, identify, partial_floquet_analysis, simulate_edgewise, simulate_flapwise
+from engine.models import FlapwiseModel
+from engine.sysid import SignalRecord, identify, partial_floquet_analysis, simulate_flapwise
 from engine.sysid.pfa import hankel_matrices
 from engine.validation import InputError
 
 
-@lru_cache(maxsize=None)
-def linear_edgewise():
-    return simulate_edgewise(rtol=1e-10, atol=1e-12)
-
-
-@lru_cache(maxsize=None)
-def coleman_reference():
-    ref = analyze(EdgewiseModel().system(1.0), method="coleman")
-    return ref
+from test_sysid_cases import coleman_reference, linear_edgewise
 
 
 def _assert_matches_reference(res, freq_tol, damp_tol):

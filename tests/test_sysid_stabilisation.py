@@ -4,19 +4,18 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from engine.analysis import analyze
-from engine.models import EdgewiseModel
-from engine.sysid import identify, simulate_edgewise, stabilisation_diagram
+from engine.sysid import identify, stabilisation_diagram
 from engine.validation import InputError
+from test_sysid_cases import coleman_reference, linear_edgewise
 
 
 @lru_cache(maxsize=None)
 def noisy(noise):
-    return simulate_edgewise(noise=noise, seed=3, decay_revolutions=4.0, rtol=1e-9, atol=1e-11)
+    return linear_edgewise().with_noise(noise, seed=3)
 
 
 def reference():
-    return analyze(EdgewiseModel().system(1.0), method="coleman")
+    return coleman_reference()
 
 
 def _physical(points, ref_f, tol=0.01):

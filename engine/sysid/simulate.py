@@ -19,7 +19,7 @@ physical time with ``psi = Omega t``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Optional, Sequence
 
 import numpy as np
@@ -98,6 +98,8 @@ class SimulationResult:
         Model and protocol parameters (for reporting).
     n_function_evaluations : int
         Right-hand-side evaluations used by the integrator (cost measure).
+    clean : SignalRecord or None
+        The record without measurement noise (None: ``record`` is noise-free).
     """
 
     record: SignalRecord
@@ -107,6 +109,20 @@ class SimulationResult:
     model: str = ""
     parameters: dict = field(default_factory=dict)
     n_function_evaluations: int = 0
+    clean: Optional[SignalRecord] = None
+
+    @property
+    def noise_free(self) -> SignalRecord:
+        """The simulated signals without measurement noise."""
+        return self.record if self.clean is None else self.clean
+
+    def with_noise(self, noise: float, seed: Optional[int] = 0) -> "SimulationResult":
+        """The same simulation with new measurement noise (standard deviation ``noise`` relative to
+        each signal's free-decay RMS, seeded), without integrating again."""
+        noise = check_nonnegative("noise", noise)
+        clean = self.noise_free
+        noisy = clean.with_values(_add_noise(clean.values, self.decay_start, noise, seed))
+        return replace(self, record=noisy, noise=noise, seed=seed, clean=clean if noise else None)
 
     @property
     def time(self) -> np.ndarray:
@@ -310,15 +326,14 @@ def simulate_edgewise(model: Optional[EdgewiseModel] = None, *, rotor_speed: flo
         model.mck_nondimensional, 4, excitation, time_per_psi=1.0, decay_revolutions=decay_revolutions,
         samples_per_revolution=samples_per_revolution, cubic_damping=c_nl, cubic_stiffness=k_nl,
         method=method, rtol=rtol, atol=atol)
-    values = _add_noise(u, i0, noise, seed)
     names = ("theta_1", "theta_2", "theta_3", "tower")
-    record = SignalRecord(time=tau / om, psi=tau, values=values, names=names, rotor_speed=om,
+    record = SignalRecord(time=tau / om, psi=tau, values=u, names=names, rotor_speed=om,
                           blade_names=names[:3])
     params = {"g_t": model.g_t, "g_b": model.g_b, "d_t": model.d_t, "d_b": model.d_b,
               "excitation_amplitudes": list(excitation.amplitudes), "excitation_scale": excitation.scale,
               "excitation_harmonic": excitation.harmonic, "excitation_revolutions": excitation.revolutions,
               "decay_revolutions": decay_revolutions, "samples_per_revolution": samples_per_revolution}
-    return SimulationResult(record, i0, noise, seed, "edgewise", params, nfev)
+    return SimulationResult(record, i0, 0.0, seed, "edgewise", params, nfev).with_noise(noise, seed)
 
 
 def simulate_flapwise(model: Optional[FlapwiseModel] = None, *, rotor_speed: float = 1.4,
@@ -340,14 +355,13 @@ def simulate_flapwise(model: Optional[FlapwiseModel] = None, *, rotor_speed: flo
         lambda psi: model.mck(psi, om), 5, excitation, time_per_psi=1.0 / om,
         decay_revolutions=decay_revolutions, samples_per_revolution=samples_per_revolution,
         cubic_damping=cubic_damping, cubic_stiffness=cubic_stiffness, method=method, rtol=rtol, atol=atol)
-    values = _add_noise(u, i0, noise, seed)
     names = ("theta_1", "theta_2", "theta_3", "tilt", "yaw")
-    record = SignalRecord(time=tau, psi=om * tau, values=values, names=names, rotor_speed=om,
+    record = SignalRecord(time=tau, psi=om * tau, values=u, names=names, rotor_speed=om,
                           blade_names=names[:3])
     params = {"blade_stiffness_factors": list(model.blade_stiffness_factors),
               "excitation_amplitudes": list(excitation.amplitudes), "excitation_scale": excitation.scale,
               "decay_revolutions": decay_revolutions, "samples_per_revolution": samples_per_revolution}
-    return SimulationResult(record, i0, noise, seed, "flapwise", params, nfev)
+    return SimulationResult(record, i0, 0.0, seed, "flapwise", params, nfev).with_noise(noise, seed)
 
 
 def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = None, *,
@@ -453,12 +467,12 @@ def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = N
     blade_idx = sorted((c.blade, k) for k, c in enumerate(coords) if c.is_blade and c.local == local)
     chosen = [k for _, k in blade_idx] + [k for k, c in enumerate(coords) if not c.is_blade]
     names = tuple(coords[k].name for k in chosen)
-    values = _add_noise(states[pos[chosen]], i0, noise, seed)
+    values = states[pos[chosen]]
     record = SignalRecord(time=t_samples, psi=om * t_samples, values=values, names=names, rotor_speed=om,
                           blade_names=tuple(coords[k].name for _, k in blade_idx) or None)
     params = {"excitation_amplitudes": list(exc.amplitudes), "excitation_scale": exc.scale,
               "decay_revolutions": decay_revolutions, "samples_per_revolution": spr}
-    return SimulationResult(record, i0, noise, seed, system.name, params, nfev)
+    return SimulationResult(record, i0, 0.0, seed, system.name, params, nfev).with_noise(noise, seed)
 
 
 def simulate_model(model, **kwargs) -> SimulationResult:
