@@ -121,7 +121,7 @@ def forced_response(system: PeriodicSystem, input_vector: Callable, excitation_f
     b_hat = np.concatenate([b_coef[r] for r in range(-n_harmonics, n_harmonics + 1)])
     lam, vec = scipy.linalg.eig(a_hat)
     modal_input = np.linalg.solve(vec, b_hat)
-    x_hat = (vec[None, :, :] * (modal_input / (1j * w[:, None] - lam[None, :]))[:, None, :]).sum(axis=2)
+    x_hat = (modal_input[None, :] / (1j * w[:, None] - lam[None, :])) @ vec.T
     x = x_hat.reshape(w.size, 2 * n_harmonics + 1, n)
     j = np.arange(-n_harmonics, n_harmonics + 1)
     keep = np.abs(j) <= (n_harmonics if output_harmonics is None else output_harmonics)
