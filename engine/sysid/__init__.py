@@ -3,8 +3,8 @@
 Simulation with excitation and free decay (:mod:`.simulate`), partial Floquet analysis (:mod:`.pfa`),
 Coleman post-processing (:mod:`.cpp`), signal synthesis (:mod:`.synthesis`), one entry point
 ``identify(record, method=...)`` (:mod:`.identify`), moving windows (:mod:`.moving_window`),
-stabilisation data (:mod:`.stabilisation`) and a CSV reader for measured signals
-(:mod:`.signals_csv`).
+stabilisation data (:mod:`.stabilisation`), a CSV reader for measured signals
+(:mod:`.signals_csv`) and the whole chain for one simulated case (:mod:`.study`, for the dashboard).
 
 Typical use::
 
@@ -21,6 +21,7 @@ from .signals_csv import ColumnMapping, read_signals_csv, write_signals_csv
 from .simulate import (EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, Excitation, SimulationResult,
                        simulate_edgewise, simulate_flapwise, simulate_model, simulate_system)
 from .stabilisation import StabilisationPoint, StabilisationResult, stabilisation_diagram
+from .study import IdentificationStudy, edgewise_study
 from .synthesis import SynthesisResult, synthesize
 
 __all__ = ["SignalRecord", "Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
@@ -29,4 +30,4 @@ __all__ = ["SignalRecord", "Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL
            "IdentifiedMode", "IdentificationResult", "identify", "IDENTIFICATION_METHODS",
            "WindowEstimate", "ModeTrack", "MovingWindowResult", "moving_window_analysis",
            "StabilisationPoint", "StabilisationResult", "stabilisation_diagram",
-           "ColumnMapping", "read_signals_csv", "write_signals_csv"]
+           "ColumnMapping", "read_signals_csv", "write_signals_csv", "IdentificationStudy", "edgewise_study"]

@@ -19,12 +19,14 @@ from typing import Optional
 
 import numpy as np
 
+from ..coleman import multiblade_matrix
 from ..modal import damping_ratio, log_decrement
 from ..validation import check_choice
 from .cpp import coleman_post_process
 from .pfa import PFAResult, oscillating_modes, partial_floquet_analysis
 from .signals import SignalRecord
 from .synthesis import SynthesisResult, synthesize
+from ._threads import single_threaded_blas
 
 __all__ = ["IdentifiedMode", "IdentificationResult", "identify", "IDENTIFICATION_METHODS"]
 
@@ -101,6 +103,8 @@ class IdentificationResult:
         Amplitudes, reconstructed signals, fit error (in the analysed signals).
     analysed : SignalRecord
         The signals actually analysed (Coleman post-processed for ``pfa-cpp``).
+    record : SignalRecord
+        The input record (blade signals in the rotating frame).
     """
 
     method: str
@@ -108,6 +112,20 @@ class IdentificationResult:
     pfa: PFAResult
     synthesis: SynthesisResult
     analysed: SignalRecord
+    record: SignalRecord
+
+    def reconstruction(self) -> SignalRecord:
+        """The synthesised signals in the input's signal names (for ``pfa-cpp`` the fitted
+        multi-blade signals are transformed back to the blades, ``u = B(psi) [a0, a1, b1]``)."""
+        fitted = self.analysed.with_values(self.synthesis.reconstructed)
+        if self.analysed.names == self.record.names:
+            return self.record.with_values(fitted.values)
+        n_b = len(self.record.blade_names)
+        b = multiblade_matrix(self.record.psi, n_b)                               # (N, B, B)
+        blades = np.einsum("nij,jn->in", b, fitted.values[:n_b])
+        values = np.array([blades[self.record.blade_names.index(n)] if n in self.record.blade_names
+                           else fitted.signal(n) for n in self.record.names])
+        return self.record.with_values(values)
 
     @property
     def singular_values(self) -> np.ndarray:
@@ -137,6 +155,7 @@ class IdentificationResult:
                 "fit_error": self.fit_error}
 
 
+@single_threaded_blas
 def identify(record: SignalRecord, method: str = "pfa-cpp", rank: int = 8,
              block_rows: Optional[int] = None, harmonics: Optional[int] = None) -> IdentificationResult:
     """Identify the modes of the free response ``record``.
@@ -163,4 +182,4 @@ def identify(record: SignalRecord, method: str = "pfa-cpp", rank: int = 8,
     syn = synthesize(analysed, lam, default_j if harmonics is None else harmonics)
     modes = tuple(IdentifiedMode(complex(lam[i]), int(result.harmonic_indices[k]), syn.amplitude_dict(i))
                   for i, k in enumerate(keep))
-    return IdentificationResult(method, modes, result, syn, analysed)
+    return IdentificationResult(method, modes, result, syn, analysed, record)

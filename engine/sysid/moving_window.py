@@ -23,6 +23,7 @@ from scipy.optimize import linear_sum_assignment
 from ..validation import check_positive, check_range, require
 from .identify import IdentificationResult, identify
 from .signals import SignalRecord
+from ._threads import single_threaded_blas
 
 __all__ = ["WindowEstimate", "ModeTrack", "MovingWindowResult", "moving_window_analysis",
            "associate_modes"]
@@ -136,6 +137,7 @@ def associate_modes(track_freq: np.ndarray, track_zeta: np.ndarray, freq: np.nda
     return out
 
 
+@single_threaded_blas
 def moving_window_analysis(record: SignalRecord, window_revolutions: float, *, method: str = "pfa-cpp",
                            rank: int = 8, step_revolutions: Optional[float] = None,
                            block_rows: Optional[int] = None,

@@ -17,6 +17,7 @@ from ..validation import require
 from .identify import IDENTIFICATION_METHODS, identify
 from .pfa import default_block_rows
 from .signals import SignalRecord
+from ._threads import single_threaded_blas
 
 __all__ = ["StabilisationPoint", "StabilisationResult", "stabilisation_diagram"]
 
@@ -78,6 +79,7 @@ class StabilisationResult:
                 "singular_values": [float(s) for s in self.singular_values]}
 
 
+@single_threaded_blas
 def stabilisation_diagram(record: SignalRecord, ranks: Sequence[int] = tuple(range(2, 21, 2)), *,
                           method: str = "pfa-cpp", block_rows: Optional[int] = None,
                           frequency_tolerance: float = 0.01,

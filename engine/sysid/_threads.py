@@ -1,0 +1,49 @@
+"""Single-threaded BLAS for the many small dense problems of the identification chain.
+
+The Hankel SVDs, eigenvalue problems and least-squares fits here are small (tens to hundreds of
+rows). OpenBLAS threads give nothing at that size and, when other processes compete for the cores,
+make a single SVD up to about 100x slower (measured with benchmarks/bench_sysid.py on a loaded
+two-core machine). The public entry points therefore run under
+:func:`threadpoolctl.threadpool_limits` (one thread), when threadpoolctl is installed.
+"""
+from __future__ import annotations
+
+import contextlib
+import functools
+
+try:  # pragma: no cover - depends on the environment
+    from threadpoolctl import threadpool_limits
+except ImportError:  # pragma: no cover
+    threadpool_limits = None
+
+__all__ = ["single_threaded_blas"]
+
+_depth = 0
+
+
+@contextlib.contextmanager
+def _limit():
+    global _depth
+    if threadpool_limits is None or _depth:
+        # nested entry points: the outer one already limits (saves ~1 ms per call)
+        _depth += 1
+        try:
+            yield
+        finally:
+            _depth -= 1
+        return
+    _depth += 1
+    try:
+        with threadpool_limits(limits=1, user_api="blas"):
+            yield
+    finally:
+        _depth -= 1
+
+
+def single_threaded_blas(fn):
+    """Decorator: run ``fn`` with one BLAS thread (no-op when nested or without threadpoolctl)."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with _limit():
+            return fn(*args, **kwargs)
+    return wrapper
