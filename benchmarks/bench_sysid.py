@@ -12,8 +12,11 @@ Cases
 3. Moving-window analysis over the 16-revolution decay (1-revolution windows, quarter-revolution
    step, 61 windows) versus the same windows with the textbook estimate.
 
-Run: ``.venv/bin/python benchmarks/bench_sysid.py`` (add ``OPENBLAS_NUM_THREADS=1`` on a loaded
-machine: BLAS threads competing for two cores make small SVDs up to 100x slower).
+4. The effect of the single-threaded BLAS of the identification entry points: the moving-window
+   analysis with the library's default BLAS threads versus one thread.
+
+Baselines run with one BLAS thread too (threadpoolctl), so the ratios compare algorithms.
+Run: ``.venv/bin/python benchmarks/bench_sysid.py``.
 """
 from __future__ import annotations
 
@@ -28,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
+from threadpoolctl import threadpool_limits  # noqa: E402
 
 from engine.models import EdgewiseModel  # noqa: E402
 from engine.sysid import coleman_post_process, identify, moving_window_analysis, simulate_edgewise  # noqa: E402
@@ -63,6 +67,11 @@ def baseline_simulation(model: EdgewiseModel):
 
 
 def baseline_identify(record, rank=8):
+    with threadpool_limits(1, user_api="blas"):
+        return _baseline_identify(record, rank)
+
+
+def _baseline_identify(record, rank):
     """Textbook: full least-squares transition matrix Q = H1 pinv(H0), eigenvalues of Q, keep the
     r of largest modulus."""
     rec = coleman_post_process(record)
@@ -104,6 +113,10 @@ def main():
     t_mw_b, _ = best_of(baseline_windows, repeat=2)
     report["moving_window_16rev"] = {"windows": len(mw.windows), "engine_s": t_mw, "baseline_s": t_mw_b,
                                      "speedup": t_mw_b / t_mw, "per_window_ms": 1e3 * t_mw / len(mw.windows)}
+    threaded = moving_window_analysis.__wrapped__   # without the single-thread limit
+    t_thr, _ = best_of(lambda: threaded(rec, 1.0, step_revolutions=0.25), repeat=2)
+    report["moving_window_blas_threads"] = {"default_threads_s": t_thr, "one_thread_s": t_mw,
+                                            "speedup_of_one_thread": t_thr / t_mw}
     print(json.dumps(report, indent=2))
 
 

@@ -12,19 +12,30 @@ import contextlib
 import functools
 
 try:  # pragma: no cover - depends on the environment
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import ThreadpoolController
 except ImportError:  # pragma: no cover
-    threadpool_limits = None
+    ThreadpoolController = None
 
 __all__ = ["single_threaded_blas"]
 
 _depth = 0
+_controller = None
+
+
+def _get_controller():
+    """One controller per process: finding the loaded BLAS libraries costs about 1 ms, limiting a
+    known one far less."""
+    global _controller
+    if _controller is None and ThreadpoolController is not None:
+        _controller = ThreadpoolController()
+    return _controller
 
 
 @contextlib.contextmanager
 def _limit():
     global _depth
-    if threadpool_limits is None or _depth:
+    controller = _get_controller()
+    if controller is None or _depth:
         # nested entry points: the outer one already limits (saves ~1 ms per call)
         _depth += 1
         try:
@@ -34,7 +45,7 @@ def _limit():
         return
     _depth += 1
     try:
-        with threadpool_limits(limits=1, user_api="blas"):
+        with controller.limit(limits=1, user_api="blas"):
             yield
     finally:
         _depth -= 1

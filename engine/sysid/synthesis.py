@@ -11,7 +11,8 @@ complex conjugate, so the least-squares coefficients of real data are conjugate-
 reconstruction is real. The amplitude of mode k in signal s is the amplitude of the sinusoid with
 the same RMS as the mode's contribution at ``t_0``,
 ``A_sk = sqrt(2 sum_j |c_skj|^2)`` summed over the mode and its conjugate (a pure
-``A cos(omega t)`` gives ``A``). The fit error is ``||h - h_fit|| / ||h||``.
+``A cos(omega t)`` gives ``A``); for a real exponent (no conjugate) ``A_sk = sqrt(sum_j |c_skj|^2)``
+(a pure ``A exp(sigma t)`` gives ``A``). The fit error is ``||h - h_fit|| / ||h||``.
 """
 from __future__ import annotations
 
@@ -110,9 +111,8 @@ def synthesize(record: SignalRecord, eigenvalues, harmonics: int = 0) -> Synthes
     phases = np.zeros((lam.size, record.n_signals))
     for k in range(lam.size):
         sel = owner == k
-        amps[k] = np.sqrt(2 * np.sum(np.abs(coef[sel]) ** 2, axis=0))
-        if lam[k].imag == 0:
-            amps[k] = np.sqrt(np.sum(np.abs(coef[sel]) ** 2, axis=0))
+        power = np.sum(np.abs(coef[sel]) ** 2, axis=0)
+        amps[k] = np.sqrt(power if lam[k].imag == 0 else 2 * power)
         # phase of the dominant non-conjugated term
         own = np.flatnonzero(sel)[: len(j)]
         dom = own[np.argmax(np.abs(coef[own]), axis=0)]
