@@ -113,3 +113,19 @@ def test_bad_rank_and_sampling_are_input_errors():
     one_mode = SignalRecord(t, t, np.cos(2 * t)[None, :], ("x",), rotor_speed=1.0)
     with pytest.raises(InputError, match="rank 4 exceeds the numerical rank"):
         identify(one_mode, "pfa-lti", rank=4)
+
+
+def test_periodic_pfa_tolerates_small_noise_but_cpp_is_far_more_robust():
+    # once-per-revolution sampling folds the three edge modes onto principal frequencies 0.092,
+    # 0.107, 0.117 rad/s and a 16-revolution record gives only 14 Hankel columns: 0.1 % noise is
+    # fine, 1 % loses a mode; Coleman post-processing at 1 % noise stays within the tolerances
+    ref = coleman_reference()
+    small = identify(linear_edgewise().with_noise(0.001, seed=3).free_decay(16.0), "pfa", rank=8)
+    np.testing.assert_allclose(small.frequencies_hz, ref.frequencies_hz, rtol=0.005)
+    np.testing.assert_allclose(small.damping_ratios, ref.damping_ratios, rtol=0.05)
+    noisy = linear_edgewise().with_noise(0.01, seed=3).free_decay(16.0)
+    cpp = identify(noisy, "pfa-cpp", rank=8)
+    np.testing.assert_allclose(cpp.frequencies_hz, ref.frequencies_hz, rtol=0.005)
+    np.testing.assert_allclose(cpp.damping_ratios, ref.damping_ratios, rtol=0.05)
+    periodic = identify(noisy, "pfa", rank=8)
+    assert np.max(np.abs(periodic.frequencies_hz / ref.frequencies_hz - 1)) > 0.05
