@@ -452,7 +452,7 @@ class TurbineStructure:
         hw[:, 5, 5] = y0 @ (sx @ sx).T
         for c_idx, col in ((6, 0), (7, 1)):
             hw[:, 5, c_idx] = hw[:, c_idx, 5] = q[:, :, col] @ sx.T
-        pkl = np.einsum("pak,pabx,pbl->pxkl", self.pt_l, hw, self.pt_l)
+        pkl = np.einsum("pak,pabx,pbl->pxkl", self.pt_l, hw, self.pt_l, optimize=True)
         pkl -= _EZ[None, :, None, None] * self.s_top[None, None, :, :]
         pkl -= q[:, :, 2][:, :, None, None] * self.pt_sb[:, None, :, :]
         return J, J1, J2, pkl, y0, y2
