@@ -6,6 +6,7 @@ import io
 import numpy as np
 import panel as pn
 import param
+from panel.io.state import set_curdoc
 
 from . import plots, tables
 from .animation import mode_frames
@@ -98,14 +99,52 @@ class Dashboard(pn.viewable.Viewer):
         self.animation = ModeAnimation()
         self.animation_pane = pn.pane.Bokeh(self.animation.layout, name="animation")
         # ---- wiring -----------------------------------------------------------------------------
-        s.param.watch(self._refresh_point, ["point", "point_error", "selected_mode"])
-        s.param.watch(self._refresh_sweep, ["sweep", "sweep_error", "sweep_progress", "sweep_running"])
-        s.param.watch(self._refresh_model, ["model"])
-        s.param.watch(self._refresh_tracks, ["damping_measure", "show_reference"])
-        s.param.watch(self._refresh_spectrum, ["spectrum_coordinates", "spectrum_axis", "max_harmonic"])
+        # Bokeh models may only change while the document is locked: widget callbacks run unlocked, so
+        # every refresh is queued and flushed once on the next tick of the session's event loop
+        # (which also merges bursts of changes into one update).
+        self._doc = pn.state.curdoc
+        self._dirty: set = set()
+        self._refreshers = {"model": self._refresh_model, "point": self._refresh_point,
+                            "sweep": self._refresh_sweep, "tracks": self._refresh_tracks,
+                            "spectrum": self._refresh_spectrum}
+        for kind, names in (("point", ["point", "point_error", "selected_mode"]),
+                            ("sweep", ["sweep", "sweep_error", "sweep_progress", "sweep_running"]),
+                            ("model", ["model"]), ("tracks", ["damping_measure", "show_reference"]),
+                            ("spectrum", ["spectrum_coordinates", "spectrum_axis", "max_harmonic"])):
+            s.param.watch(lambda *events, kind=kind: self._queue(kind, events), names)
         self._refresh_model()
         self._refresh_point()
-        self._refresh_sweep()
+        self._refresh_sweep(None)
+
+    def _queue(self, kind, events):
+        if kind == "sweep" and any(e.name == "sweep" for e in events):
+            kind = "sweep+tracks"
+        first = not self._dirty
+        self._dirty.add(kind)
+        if not first:
+            return
+        doc = self._doc
+        if doc is None or doc.session_context is None:
+            self._flush()
+        else:
+            with set_curdoc(doc):
+                pn.state.execute(self._flush, schedule=True)
+
+    def _flush(self):
+        dirty, self._dirty = self._dirty, set()
+        if "model" in dirty:
+            self._refresh_model()
+        if "point" in dirty:
+            self._refresh_point()  # includes tracks and spectrum
+            dirty -= {"tracks", "spectrum"}
+        if "sweep+tracks" in dirty:
+            self._refresh_sweep(None)
+        elif "sweep" in dirty:
+            self._refresh_sweep()
+        if "sweep+tracks" not in dirty and "tracks" in dirty and "point" not in dirty:
+            self._refresh_tracks()
+        if "spectrum" in dirty:
+            self._refresh_spectrum()
 
     # ---- plot updates (data from the pure functions of app.plots) --------------------------------
     def _refresh_tracks(self, *events):
@@ -185,12 +224,13 @@ class Dashboard(pn.viewable.Viewer):
         self._update_status()
 
     def _refresh_sweep(self, *events):
+        """Progress and errors of the sweep; also the track plots when called with ``None``."""
         s = self.state
         self.sweep_alert.object = s.sweep_error
         self.sweep_alert.visible = bool(s.sweep_error)
         self.progress.value = int(round(100 * s.sweep_progress))
         self.progress.visible = s.sweep_running
-        if any(e.name == "sweep" for e in events) or not events:
+        if events == (None,):
             self._refresh_tracks()
         self._update_status()
 

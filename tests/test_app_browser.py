@@ -1,0 +1,162 @@
+"""The served dashboard in headless Chromium (Playwright): slider, mode selection, animation,
+method switch, errors, shareable URL and two independent sessions. Screenshots go to
+tests/artifacts/ (git-ignored)."""
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.browser
+
+ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
+
+# read Bokeh models by name (HoloViews is not used; each figure keeps its models)
+JS_MODEL = """(name) => {
+  for (const d of Bokeh.documents) { const m = d.get_model_by_name(name); if (m) return m; }
+  return null; }"""
+JS_MARKER = "() => { const m = (" + JS_MODEL + ")('campbell_marker'); return m ? m.location : null; }"
+JS_SPECTRUM = ("() => { const m = (" + JS_MODEL + ")('spectrum_rows'); "
+               "return m ? Array.from(m.data.x).map(v => v.toFixed(6)).join(',') : null; }")
+JS_FRAMES = ("() => { const m = (" + JS_MODEL + ")('mode_frames'); "
+             "if (!m || !m.data.ds_x.length) return null; let s = 0; const a = m.data.ds_x; "
+             "for (let i = 0; i < a.length; i += 7) s += a[i] * (i % 13 + 1); return s.toFixed(9); }")
+JS_FRONT = ("() => { const m = (" + JS_MODEL + ")('mode_front'); "
+            "return m && m.data.xs.length ? Array.from(m.data.xs[2]).map(v => v.toFixed(5)).join(',') : null; }")
+JS_LABEL = "() => { const m = (" + JS_MODEL + ")('mode_frame_label'); return m ? m.text : null; }"
+
+
+@contextmanager
+def open_page(chromium, url, name, ready=None):
+    context = chromium.new_context(viewport={"width": 1600, "height": 1300})
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.goto(url)
+    if ready is None:
+        ready = lambda pg: pg.evaluate(JS_MARKER) is not None and first_frequency(pg) is not None  # noqa: E731
+    wait_until(page, lambda: ready(page), 60)
+    try:
+        yield page, errors
+    finally:
+        page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
+        context.close()
+    assert errors == [], errors
+
+
+def wait_until(page, predicate, timeout=20.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            if predicate():
+                return
+        except Exception:
+            pass
+        page.wait_for_timeout(50)
+    raise AssertionError("condition not met within %.0f s" % timeout)
+
+
+def first_frequency(page):
+    cells = page.locator(".tabulator-cell[tabulator-field='frequency (Hz)']")
+    if cells.count() == 0:
+        return None
+    return cells.first.inner_text()
+
+
+def rotor_slider(page):
+    return page.locator(".noUi-handle").first
+
+
+def test_slider_moves_marker_table_and_spectrum(chromium, app_url):
+    ARTIFACTS.mkdir(exist_ok=True)
+    with open_page(chromium, app_url, "slider") as (page, errors):
+        marker0 = page.evaluate(JS_MARKER)
+        assert marker0 == pytest.approx(12.0)
+        freq0, spec0 = first_frequency(page), page.evaluate(JS_SPECTRUM)
+        handle = rotor_slider(page)
+        handle.focus()
+        t0 = time.time()
+        for _ in range(20):  # 20 steps of 0.1 rpm
+            handle.press("ArrowRight")
+        wait_until(page, lambda: page.evaluate(JS_MARKER) == pytest.approx(14.0) and first_frequency(page) != freq0)
+        latency = time.time() - t0
+        wait_until(page, lambda: page.evaluate(JS_SPECTRUM) != spec0)
+        assert page.evaluate(JS_MARKER) == pytest.approx(14.0)
+        print(f"\nslider (20 key presses) to updated marker and table: {1000 * latency:.0f} ms")
+        # a single step: measured latency of one slider change
+        freq1 = first_frequency(page)
+        t0 = time.time()
+        handle.press("ArrowRight")
+        wait_until(page, lambda: first_frequency(page) != freq1)
+        print(f"one slider step to updated table: {1000 * (time.time() - t0):.0f} ms")
+
+
+def test_select_mode_changes_animation(chromium, app_url):
+    with open_page(chromium, app_url, "animation") as (page, errors):
+        frames0 = page.evaluate(JS_FRAMES)
+        assert frames0 is not None
+        page.locator(".tabulator-row", has_text="1st yaw").first.click()
+        wait_until(page, lambda: page.evaluate(JS_FRAMES) != frames0)
+        assert "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text")
+        # the spectrum follows the selected mode
+        wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('spectrum_amplitude').title.text"))
+        # play: the drawn blade moves frame by frame in the browser
+        front0 = page.evaluate(JS_FRONT)
+        page.get_by_role("button", name="▶ Play").click()
+        wait_until(page, lambda: page.evaluate(JS_FRONT) != front0, 5)
+        label1 = page.evaluate(JS_LABEL)
+        page.wait_for_timeout(400)
+        assert page.evaluate(JS_LABEL) != label1  # still advancing
+        page.get_by_role("button", name="❚❚ Pause").click()
+        page.wait_for_timeout(150)
+        label2 = page.evaluate(JS_LABEL)
+        page.wait_for_timeout(300)
+        assert page.evaluate(JS_LABEL) == label2  # paused
+
+
+def test_method_switch_and_coleman_note_from_shared_url(chromium, app_url):
+    url = app_url + "?method=coleman&stiffness_factor_1=1.1&stiffness_factor_2=0.95&stiffness_factor_3=0.95"
+    with open_page(chromium, url, "coleman_note") as (page, errors):
+        note = page.get_by_text("Coleman is only an approximation")
+        wait_until(page, lambda: note.is_visible())
+        # the isotropic reference columns appear in the table
+        assert page.locator(".tabulator-col", has_text="Δ frequency vs isotropic").count() == 1
+        freq_coleman = first_frequency(page)
+        page.get_by_role("button", name="Floquet", exact=True).click()
+        wait_until(page, lambda: not note.is_visible())
+        wait_until(page, lambda: first_frequency(page) != freq_coleman)
+        assert "method=floquet" in page.url
+
+
+def test_error_shown_and_app_recovers(chromium, app_url):
+    def ready(pg):
+        return pg.get_by_text("rotor_speed must be > 0").is_visible()
+
+    with open_page(chromium, app_url + "?rotor_speed_rpm=0", "error", ready=ready) as (page, errors):
+        msg = page.get_by_text("rotor_speed must be > 0")
+        assert first_frequency(page) is None  # no valid result yet
+        handle = rotor_slider(page)
+        handle.focus()
+        for _ in range(30):
+            handle.press("ArrowRight")
+        wait_until(page, lambda: not msg.is_visible())
+        assert page.evaluate(JS_MARKER) == pytest.approx(3.0)
+
+
+def test_two_sessions_do_not_interfere(chromium, app_url):
+    with open_page(chromium, app_url + "?rotor_speed_rpm=5", "session_a") as (a, _), \
+            open_page(chromium, app_url + "?model=edgewise&rotor_speed_rpm=20", "session_b") as (b, _):
+        fa, fb = first_frequency(a), first_frequency(b)
+        assert a.evaluate(JS_MARKER) == pytest.approx(5.0)
+        assert b.evaluate(JS_MARKER) == pytest.approx(20.0)
+        assert fa != fb
+        handle = rotor_slider(a)
+        handle.focus()
+        for _ in range(10):
+            handle.press("ArrowRight")
+        wait_until(a, lambda: a.evaluate(JS_MARKER) == pytest.approx(6.0))
+        b.wait_for_timeout(300)
+        assert b.evaluate(JS_MARKER) == pytest.approx(20.0)
+        assert first_frequency(b) == fb
+        assert "edge" in b.locator(".tabulator-row").first.inner_text() or \
+            "tower" in b.locator(".tabulator-row").first.inner_text()
