@@ -25,10 +25,11 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="session")
 def app_url():
-    """URL of the served app (the Dockerfile's start command, bound to 127.0.0.1)."""
+    """URL of the served app: the Dockerfile's start command, bound to 127.0.0.1 and a free port
+    (a wildcard websocket origin with an explicit port is rejected, TESTING.md)."""
     port = _free_port()
     cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port", str(port),
-           f"--allow-websocket-origin=127.0.0.1:{port}"]
+           f"--allow-websocket-origin=127.0.0.1:{port}", "--liveness", "--num-procs", "1"]
     log = open(ROOT / "tests" / "artifacts" / "server.log", "w") if (ROOT / "tests" / "artifacts").is_dir() else subprocess.DEVNULL
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     url = f"http://127.0.0.1:{port}/main"
@@ -38,7 +39,7 @@ def app_url():
             if proc.poll() is not None:
                 raise RuntimeError(f"panel serve exited with code {proc.returncode}")
             try:
-                urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2)
+                urllib.request.urlopen(f"http://127.0.0.1:{port}/liveness", timeout=2)  # the Docker healthcheck
                 break
             except OSError:
                 if time.time() > deadline:

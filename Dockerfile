@@ -1,0 +1,29 @@
+# Rotor modes dashboard: `docker build -t rotormodes . && docker run -p 5006:5006 rotormodes`
+# then open http://localhost:5006/main
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1 \
+    OMP_NUM_THREADS=1 \
+    OPENBLAS_NUM_THREADS=1
+
+RUN useradd --create-home --uid 1000 app
+WORKDIR /home/app/rotormodes
+
+# dependencies first (cached layer), then the code
+COPY pyproject.toml README.md ./
+COPY engine ./engine
+COPY app ./app
+RUN pip install ".[app]"
+
+USER app
+EXPOSE 5006
+
+HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
+    CMD python -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=4)" || exit 1
+
+# the same start command as the browser tests (which bind 127.0.0.1 and their own port)
+CMD ["panel", "serve", "app/main.py", "--address", "0.0.0.0", "--port", "5006", \
+     "--allow-websocket-origin=*", "--liveness", "--num-procs", "1"]
