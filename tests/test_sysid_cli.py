@@ -33,7 +33,9 @@ def test_edgewise_pfa_cpp_json_contract(capsys):
     for m in doc["modes"]:
         assert set(m) >= {"frequency_hz", "damping_ratio", "sigma", "amplitudes"}
         assert set(m["amplitudes"]) == {"a0", "a1", "b1", "tower"}
+        assert set(m["whirl_amplitudes"]) == {"edge:S", "edge:BW", "edge:FW", "tower"}
         assert m["sigma"] < 0
+    assert [m["label"] for m in doc["modes"]] == ["1st tower", "1st BW edge", "1st S edge", "1st FW edge"]
     assert doc["singular_values"] == sorted(doc["singular_values"], reverse=True)
 
 
@@ -62,9 +64,11 @@ def test_csv_source(tmp_path, capsys):
     p = tmp_path / "m.csv"
     write_signals_csv(p, rec)
     code, out, err = run(capsys, "--csv", str(p), "--blades", "theta_1", "theta_2", "theta_3", "--tower", "tower",
-                         "--rotor-speed", "1.0", "--method", "pfa-cpp", "--rank", "8", "--json")
+                         "--rotor-speed", "1.0", "--method", "pfa-cpp", "--rank", "8", "--blade-coordinate", "edge",
+                         "--json")
     assert code == 0, err
     doc = json.loads(out)
+    assert doc["modes"][1]["label"] == "1st BW edge"
     np.testing.assert_allclose([m["frequency_hz"] for m in doc["modes"]],
                                [0.194737, 0.460394, 0.617995, 0.781123], rtol=1e-5)
 

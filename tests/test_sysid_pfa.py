@@ -129,3 +129,16 @@ def test_periodic_pfa_tolerates_small_noise_but_cpp_is_far_more_robust():
     np.testing.assert_allclose(cpp.damping_ratios, ref.damping_ratios, rtol=0.05)
     periodic = identify(noisy, "pfa", rank=8)
     assert np.max(np.abs(periodic.frequencies_hz / ref.frequencies_hz - 1)) > 0.05
+
+
+@pytest.mark.parametrize("method, revolutions", [("pfa-cpp", 1.0), ("pfa", 16.0)])
+def test_identified_whirl_amplitudes_and_labels_match_the_coleman_mode_shapes(method, revolutions):
+    # independent check of the mode shapes: the mean multi-blade components of each synthesised
+    # mode give the same S/BW/FW/tower amplitudes as the Coleman eigenvectors
+    res = identify(linear_edgewise().free_decay(revolutions), method, rank=8)
+    ref = coleman_reference()
+    assert [m.label for m in res.modes] == [m.label for m in ref.modes]
+    for mode, r in zip(res.modes, ref.modes):
+        assert set(mode.whirl_amplitudes) == set(r.amplitudes)
+        for key, value in r.amplitudes.items():
+            assert mode.whirl_amplitudes[key] == pytest.approx(value, abs=1e-4)

@@ -70,6 +70,8 @@ def register(subparsers) -> None:
     csvg.add_argument("--azimuth-unit", default="rad", help="rad or deg")
     csvg.add_argument("--rotor-speed-column", metavar="COL", help="rotor speed column, rad/s")
     csvg.add_argument("--initial-azimuth", type=float, default=0.0, help="blade-1 azimuth at the first sample, rad")
+    csvg.add_argument("--blade-coordinate", default="blade",
+                      help="name of the blade coordinate in whirl amplitudes and labels (e.g. edge, flap)")
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
     p.set_defaults(func=cmd_identify)
 
@@ -77,6 +79,7 @@ def register(subparsers) -> None:
 def _simulated_record(args):
     name = args.model
     require(name in ("edgewise", "flapwise"), f"unknown model {name!r} for identify; choose edgewise, flapwise")
+    require(args.blade_coordinate == "blade", "--blade-coordinate is only used with --csv")
     for opt in ("blades", "azimuth", "rotor_speed_column"):
         require(getattr(args, opt) in (None, []), f"--{opt.replace('_', '-')} is only used with --csv")
     scale = args.excitation_scale
@@ -115,7 +118,7 @@ def _csv_record(args):
     mapping = ColumnMapping(blades=tuple(args.blades or ()), tower=tuple(args.tower or ()),
                             time=args.time_column, azimuth=args.azimuth, azimuth_unit=args.azimuth_unit,
                             rotor_speed_column=args.rotor_speed_column, rotor_speed=args.rotor_speed,
-                            initial_azimuth=args.initial_azimuth)
+                            initial_azimuth=args.initial_azimuth, blade_coordinate=args.blade_coordinate)
     rec = read_signals_csv(args.csv, mapping)
     spr = rec.samples_per_revolution
     start = int(round(check_nonnegative("--start", args.start, "revolutions") * spr))

@@ -43,4 +43,4 @@ def coleman_post_process(record: SignalRecord) -> SignalRecord:
     inertial = record.inertial_names
     values = np.vstack([multiblade] + [record.signal(n)[None, :] for n in inertial])
     names = tuple(multiblade_component_names(n_blades)) + inertial
-    return SignalRecord(record.time, record.psi, values, names, record.rotor_speed, None)
+    return SignalRecord(record.time, record.psi, values, names, record.rotor_speed, None, record.blade_coordinate)

@@ -14,13 +14,13 @@ mode in every analysed signal and the fit error.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import numpy as np
 
 from ..coleman import multiblade_matrix
-from ..modal import damping_ratio, log_decrement
+from ..modal import damping_ratio, default_label, dominant_component, log_decrement, whirl_amplitudes
 from ..validation import check_choice
 from .cpp import coleman_post_process
 from .pfa import PFAResult, oscillating_modes, partial_floquet_analysis
@@ -50,11 +50,20 @@ class IdentifiedMode:
         j with omega = omega_p + j Omega (periodic sampling; 0 otherwise).
     amplitudes : dict
         Analysed signal name -> amplitude at the start of the record (synthesis).
+    whirl_amplitudes : dict
+        ``q:S``, ``q:BW``, ``q:FW`` of the blade coordinate q (``SignalRecord.blade_coordinate``) and
+        every inertial signal, from the mean (j = 0) multi-blade components of the mode's
+        synthesised contribution (METHODS.md whirl amplitudes, B = 3); scaled so the largest is 1.
+        Empty when the record has no three blade signals.
+    label : str
+        ``1st BW edge``, ``1st tower``... from the dominant whirl amplitude (engine.modal wording).
     """
 
     eigenvalue: complex
     harmonic_index: int
     amplitudes: dict
+    whirl_amplitudes: dict = field(default_factory=dict)
+    label: str = ""
 
     @property
     def sigma(self) -> float:
@@ -81,7 +90,8 @@ class IdentifiedMode:
         return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
                 "sigma": self.sigma, "log_decrement": _finite_or_none(self.log_decrement),
                 "harmonic_index": int(self.harmonic_index), "amplitude": self.amplitude,
-                "amplitudes": dict(self.amplitudes)}
+                "amplitudes": dict(self.amplitudes), "label": self.label,
+                "whirl_amplitudes": dict(self.whirl_amplitudes)}
 
 
 def _finite_or_none(x: float):
@@ -180,6 +190,55 @@ def identify(record: SignalRecord, method: str = "pfa-cpp", rank: int = 8,
     keep = oscillating_modes(result.eigenvalues)
     lam = result.eigenvalues[keep]
     syn = synthesize(analysed, lam, default_j if harmonics is None else harmonics)
-    modes = tuple(IdentifiedMode(complex(lam[i]), int(result.harmonic_indices[k]), syn.amplitude_dict(i))
-                  for i, k in enumerate(keep))
+    whirl = [_whirl(record, analysed, syn, i) for i in range(lam.size)]
+    modes = [IdentifiedMode(complex(lam[i]), int(result.harmonic_indices[k]), syn.amplitude_dict(i), whirl[i])
+             for i, k in enumerate(keep)]
+    modes = tuple(_labelled(modes))
     return IdentificationResult(method, modes, result, syn, analysed, record)
+
+
+def _whirl(record: SignalRecord, analysed: SignalRecord, syn: SynthesisResult, mode: int) -> dict:
+    """Whirl amplitudes of one mode from the mean multi-blade components of its contribution.
+
+    The complex contribution ``x_k(t)`` of the mode (non-conjugated terms) is put into multi-blade
+    coordinates (already so after CPP; otherwise ``a = B(psi)^-1 u`` per sample), multiplied by
+    ``exp(-lambda_k (t - t_0))`` and averaged over whole revolutions (the j = 0 component; constant
+    for a time-invariant fit), then ``A_S = |a_0|``, ``A_BW = |a_1 - i b_1|/2``,
+    ``A_FW = |a_1 + i b_1|/2`` (engine.modal.whirl_amplitudes)."""
+    blades = record.blade_names
+    if not blades or len(blades) != 3:
+        return {}
+    spr = int(round(record.samples_per_revolution))
+    n_use = (analysed.n_samples // spr) * spr if analysed.n_samples >= spr else analysed.n_samples
+    t = analysed.time[:n_use]
+    x = syn.complex_contribution(mode, t) * np.exp(-syn.eigenvalues[mode] * (t - syn.start_time))[None, :]
+    names = analysed.names
+    if names[:3] == ("a0", "a1", "b1"):
+        mb = x[:3]
+        inertial = {n: x[i] for i, n in enumerate(names) if i >= 3}
+    else:
+        idx = [names.index(n) for n in blades]
+        bm = multiblade_matrix(analysed.psi[:n_use], 3)                           # (N, 3, 3)
+        mb = np.linalg.solve(bm, x[idx].T[:, :, None])[:, :, 0].T
+        inertial = {n: x[i] for i, n in enumerate(names) if n not in blades}
+    a0, a1, b1 = mb.mean(axis=1)
+    s_, bw, fw = whirl_amplitudes(a0, a1, b1)
+    q = record.blade_coordinate
+    out = {f"{q}:S": s_, f"{q}:BW": bw, f"{q}:FW": fw}
+    out.update({n: float(np.abs(v.mean())) for n, v in inertial.items()})
+    top = max(out.values())
+    return {k: float(v / top) if top > 0 else 0.0 for k, v in out.items()}
+
+
+def _labelled(modes):
+    """Labels ``1st BW edge``... by the dominant whirl component, counted in frequency order."""
+    counts = {}
+    out = []
+    for m in modes:
+        comp = dominant_component(m.whirl_amplitudes)
+        if not comp:
+            out.append(m)
+            continue
+        counts[comp] = counts.get(comp, 0) + 1
+        out.append(replace(m, label=default_label(comp, counts[comp])))
+    return out

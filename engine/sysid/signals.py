@@ -41,6 +41,8 @@ class SignalRecord:
     blade_names : tuple of str or None
         Names of the blade signals of blade 1..B (a subset of ``names``), or None if the record has
         no blade signals of one coordinate.
+    blade_coordinate : str
+        Blade-local name of the blade signals (``edge``, ``flap``), used in whirl-amplitude keys.
     """
 
     time: np.ndarray
@@ -49,6 +51,7 @@ class SignalRecord:
     names: tuple
     rotor_speed: float
     blade_names: Optional[tuple] = None
+    blade_coordinate: str = "blade"
 
     def __post_init__(self):
         t = np.asarray(self.time, dtype=float)
@@ -115,8 +118,9 @@ class SignalRecord:
     def slice(self, start: int, stop: int) -> "SignalRecord":
         """Samples ``start:stop`` as a new record."""
         return SignalRecord(self.time[start:stop], self.psi[start:stop], self.values[:, start:stop],
-                            self.names, self.rotor_speed, self.blade_names)
+                            self.names, self.rotor_speed, self.blade_names, self.blade_coordinate)
 
     def with_values(self, values: np.ndarray) -> "SignalRecord":
         """Same times and names, new values (e.g. with measurement noise added)."""
-        return SignalRecord(self.time, self.psi, values, self.names, self.rotor_speed, self.blade_names)
+        return SignalRecord(self.time, self.psi, values, self.names, self.rotor_speed, self.blade_names,
+                            self.blade_coordinate)

@@ -48,6 +48,8 @@ class ColumnMapping:
         Constant rotor speed in rad/s (``psi = initial_azimuth + Omega (t - t_0)``).
     initial_azimuth : float
         Blade-1 azimuth at the first sample in rad (with ``rotor_speed`` or ``rotor_speed_column``).
+    blade_coordinate : str
+        Name of the blade coordinate (``edge``, ``flap``...) for whirl-amplitude keys and labels.
     """
 
     blades: tuple = ()
@@ -58,6 +60,7 @@ class ColumnMapping:
     rotor_speed_column: Optional[str] = None
     rotor_speed: Optional[float] = None
     initial_azimuth: float = 0.0
+    blade_coordinate: str = "blade"
 
     def __post_init__(self):
         object.__setattr__(self, "blades", tuple(self.blades))
@@ -160,7 +163,7 @@ def read_signals_csv(path, mapping: ColumnMapping) -> SignalRecord:
         psi = mapping.initial_azimuth + omega * (time - time[0])
     names = tuple(mapping.blades) + tuple(mapping.tower)
     values = np.array([_column(header, rows, c, path) for c in names])
-    return SignalRecord(time, psi, values, names, omega, tuple(mapping.blades) or None)
+    return SignalRecord(time, psi, values, names, omega, tuple(mapping.blades) or None, mapping.blade_coordinate)
 
 
 def write_signals_csv(path, record: SignalRecord, azimuth_column: str = "azimuth",

@@ -328,7 +328,7 @@ def simulate_edgewise(model: Optional[EdgewiseModel] = None, *, rotor_speed: flo
         method=method, rtol=rtol, atol=atol)
     names = ("theta_1", "theta_2", "theta_3", "tower")
     record = SignalRecord(time=tau / om, psi=tau, values=u, names=names, rotor_speed=om,
-                          blade_names=names[:3])
+                          blade_names=names[:3], blade_coordinate="edge")
     params = {"g_t": model.g_t, "g_b": model.g_b, "d_t": model.d_t, "d_b": model.d_b,
               "excitation_amplitudes": list(excitation.amplitudes), "excitation_scale": excitation.scale,
               "excitation_harmonic": excitation.harmonic, "excitation_revolutions": excitation.revolutions,
@@ -357,7 +357,7 @@ def simulate_flapwise(model: Optional[FlapwiseModel] = None, *, rotor_speed: flo
         cubic_damping=cubic_damping, cubic_stiffness=cubic_stiffness, method=method, rtol=rtol, atol=atol)
     names = ("theta_1", "theta_2", "theta_3", "tilt", "yaw")
     record = SignalRecord(time=tau, psi=om * tau, values=u, names=names, rotor_speed=om,
-                          blade_names=names[:3])
+                          blade_names=names[:3], blade_coordinate="flap")
     params = {"blade_stiffness_factors": list(model.blade_stiffness_factors),
               "excitation_amplitudes": list(excitation.amplitudes), "excitation_scale": excitation.scale,
               "decay_revolutions": decay_revolutions, "samples_per_revolution": samples_per_revolution}
@@ -469,7 +469,8 @@ def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = N
     names = tuple(coords[k].name for k in chosen)
     values = states[pos[chosen]]
     record = SignalRecord(time=t_samples, psi=om * t_samples, values=values, names=names, rotor_speed=om,
-                          blade_names=tuple(coords[k].name for _, k in blade_idx) or None)
+                          blade_names=tuple(coords[k].name for _, k in blade_idx) or None,
+                          blade_coordinate=local or "blade")
     params = {"excitation_amplitudes": list(exc.amplitudes), "excitation_scale": exc.scale,
               "decay_revolutions": decay_revolutions, "samples_per_revolution": spr}
     return SimulationResult(record, i0, 0.0, seed, system.name, params, nfev).with_noise(noise, seed)

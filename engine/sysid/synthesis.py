@@ -49,6 +49,11 @@ class SynthesisResult:
     signal_names : tuple of str
     start_time : float
         Reference time t_0 (first sample), s.
+    coefficients : ndarray of complex, shape (K, 2J+1, N_h)
+        c_skj of the non-conjugated terms ``exp((lambda_k + i j Omega)(t - t_0))`` (the conjugate
+        terms carry the complex conjugates).
+    rotor_speed : float
+        Omega of the harmonic terms, rad/s.
     """
 
     eigenvalues: np.ndarray
@@ -60,6 +65,16 @@ class SynthesisResult:
     fit_error_per_signal: np.ndarray
     signal_names: tuple
     start_time: float
+    coefficients: np.ndarray = None
+    rotor_speed: float = 0.0
+
+    def complex_contribution(self, mode: int, time: np.ndarray) -> np.ndarray:
+        """``sum_j c_skj exp((lambda_k + i j Omega)(t - t_0))`` of mode ``mode`` at ``time`` (s),
+        shape (N_h, len(time)); twice its real part is the mode's share of the (real) signals
+        (for an oscillating mode)."""
+        tau = np.asarray(time, dtype=float) - self.start_time
+        lam = self.eigenvalues[mode] + 1j * self.harmonics * self.rotor_speed          # (J,)
+        return np.einsum("js,jn->sn", self.coefficients[mode], np.exp(np.outer(lam, tau)))
 
     def amplitude_dict(self, mode: int) -> dict:
         """Signal name -> amplitude of mode ``mode``."""
@@ -109,15 +124,18 @@ def synthesize(record: SignalRecord, eigenvalues, harmonics: int = 0) -> Synthes
     recon = (basis @ coef).real.T
     amps = np.zeros((lam.size, record.n_signals))
     phases = np.zeros((lam.size, record.n_signals))
+    own_coef = np.zeros((lam.size, len(j), record.n_signals), dtype=complex)
     for k in range(lam.size):
         sel = owner == k
         power = np.sum(np.abs(coef[sel]) ** 2, axis=0)
         amps[k] = np.sqrt(power if lam[k].imag == 0 else 2 * power)
         # phase of the dominant non-conjugated term
         own = np.flatnonzero(sel)[: len(j)]
+        own_coef[k] = coef[own]
         dom = own[np.argmax(np.abs(coef[own]), axis=0)]
         phases[k] = np.angle(coef[dom, np.arange(record.n_signals)])
     norm = np.linalg.norm(record.values)
     err = np.linalg.norm(record.values - recon) / norm if norm > 0 else 0.0
     per = np.linalg.norm(record.values - recon, axis=1) / np.maximum(np.linalg.norm(record.values, axis=1), 1e-300)
-    return SynthesisResult(lam, j, amps, phases, recon, float(err), per, record.names, float(record.time[0]))
+    return SynthesisResult(lam, j, amps, phases, recon, float(err), per, record.names, float(record.time[0]),
+                           own_coef, float(record.rotor_speed))
