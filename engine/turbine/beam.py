@@ -119,6 +119,22 @@ class HermiteBeamMesh:
                 tmp[:, :, dofs[keep]] = sub_d1[:, :, keep]
                 self.D1_sub[d, rows] = tmp
 
+    def basis_at(self, r) -> np.ndarray:
+        """Displacement basis rows at arbitrary positions ``r`` (m), shape (n_dir, len(r), n_free)."""
+        r = np.atleast_1d(np.asarray(r, dtype=float))
+        e = np.clip((r // self.h).astype(int), 0, self.n_elements - 1)
+        xi = (r - self.nodes[e]) / self.h
+        vals, _, _ = _hermite(xi, self.h)
+        dpn = 2 * self.n_dir
+        out = np.zeros((self.n_dir, r.size, self.n_free))
+        for d in range(self.n_dir):
+            for i, (ei, v) in enumerate(zip(e, vals)):
+                dofs = np.array([dpn * ei + 2 * d, dpn * ei + 2 * d + 1,
+                                 dpn * (ei + 1) + 2 * d, dpn * (ei + 1) + 2 * d + 1]) - dpn
+                keep = dofs >= 0
+                out[d, i, dofs[keep]] = v[keep]
+        return out
+
     def slope_gram_sum(self, c: np.ndarray) -> np.ndarray:
         """``sum_p c_p G_p`` with ``G_p = int_0^{r_p} sum_d N_d'^T N_d' dr`` (n_free x n_free).
 

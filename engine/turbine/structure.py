@@ -402,16 +402,48 @@ class TurbineStructure:
         self._m_const, self._k_const, self._c_const = m, k, c
 
     # ---------------------------------------------------------------------------------------------
-    def point_kinematics(self, psi: float):
-        """Closed-form derivatives of all rotor/nacelle point positions at q = 0, azimuth ``psi``.
+    def blade_points(self, radius: np.ndarray) -> dict:
+        """Massless points on every blade at distances ``radius`` (m) from the apex along the blade
+        axis (e.g. aerodynamic sections): the arrays :meth:`point_kinematics` takes, blade-major."""
+        b, t, p = self.basis, self.turbine, self.params
+        r = np.asarray(radius, dtype=float) - t.hub_radius
+        require(np.all((r >= -1e-9) & (r <= t.blade_length + 1e-9)),
+                "blade points must lie between the hub and tip radius")
+        vals = b.blade_beam.mesh.basis_at(np.clip(r, 0, t.blade_length))    # (2, n_r, n_free)
+        phi = np.einsum("drf,fk->rdk", vals, b.blade_shapes)                # (n_r, 2, 3)
+        nr, n = r.size, self.n
+        out = {k: [] for k in ("a", "offset", "v0", "l", "rcp")}
+        base_l = self.pt_l[-1]                                              # tower/drivetrain part
+        for j in range(t.n_blades):
+            lj = np.repeat(base_l[None], nr, axis=0).copy()
+            lj[:, 6, 3 * j:3 * j + 3] = phi[:, 0, :]
+            lj[:, 7, 3 * j:3 * j + 3] = phi[:, 1, :]
+            out["l"].append(lj)
+            out["a"].append(np.repeat(b.apex[None], nr, axis=0))
+            out["offset"].append(np.full(nr, 2 * np.pi * j / t.n_blades + np.pi))
+            out["v0"].append(np.stack([np.zeros(nr), np.zeros(nr), t.hub_radius + r], axis=1))
+            rcp = rot_y(t.precone) @ rot_z(-p.blade_pitch[j])
+            out["rcp"].append(np.repeat(rcp[None], nr, axis=0))
+        pts = {k: np.concatenate(v) for k, v in out.items()}
+        pts["rotating"] = np.ones(nr * t.n_blades, dtype=bool)
+        pts["sb"] = np.zeros((nr * t.n_blades, n, n))
+        return pts
 
+    def point_kinematics(self, psi: float, points: dict | None = None):
+        """Closed-form derivatives of point positions at q = 0, blade-1 azimuth ``psi``.
+
+        ``points``: arrays of :meth:`blade_points` (default: the model's own mass points).
         Returns ``J``, ``J_psi``, ``J_psipsi`` (P, 3, n), ``p_kl`` (P, 3, n, n), ``y0`` (P, 3)
         (position relative to the apex), ``y0_psipsi`` (P, 3).
         """
         b = self.basis
-        rx = rot_x(psi + self.pt_offset)                           # (P, 3, 3)
-        q = np.einsum("ij,pjk,pkl->pil", b.r_tilt, rx, self.pt_rcp)
-        q[~self.pt_rotating] = 0.0
+        if points is None:
+            points = {"a": self.pt_a, "offset": self.pt_offset, "v0": self.pt_v0, "l": self.pt_l,
+                      "rcp": self.pt_rcp, "rotating": self.pt_rotating, "sb": self.pt_sb}
+        pt_a, pt_v0, pt_l, pt_sb = points["a"], points["v0"], points["l"], points["sb"]
+        rx = rot_x(psi + points["offset"])                         # (P, 3, 3)
+        q = np.einsum("ij,pjk,pkl->pil", b.r_tilt, rx, points["rcp"])
+        q[~points["rotating"]] = 0.0
         sx = _cross_matrix(b.shaft_axis)
         q1 = np.einsum("ij,pjk->pik", sx, q)
         q2 = np.einsum("ij,pjk->pik", sx, q1)
@@ -419,7 +451,7 @@ class TurbineStructure:
         P = q.shape[0]
 
         def jac_w(qm, a_part):
-            y = np.einsum("pij,pj->pi", qm, self.pt_v0)
+            y = np.einsum("pij,pj->pi", qm, pt_v0)
             bb = y + a_part
             jw = np.zeros((P, 3, 9))
             jw[:, :, 2] = np.cross(_EX, bb)
@@ -430,15 +462,15 @@ class TurbineStructure:
             jw[:, :, 8] = -qm[:, :, 2]
             return jw, y, bb
 
-        jw0, y0, b0 = jac_w(q, self.pt_a)
+        jw0, y0, b0 = jac_w(q, pt_a)
         jw0[:, :, 0] = _EX
         jw0[:, :, 1] = _EY
         jw0[:, :, 4] = -_EZ
         jw1, y1, _ = jac_w(q1, 0.0)
         jw2, y2, _ = jac_w(q2, 0.0)
-        J = np.einsum("pxa,pak->pxk", jw0, self.pt_l)
-        J1 = np.einsum("pxa,pak->pxk", jw1, self.pt_l)
-        J2 = np.einsum("pxa,pak->pxk", jw2, self.pt_l)
+        J = np.einsum("pxa,pak->pxk", jw0, pt_l)
+        J1 = np.einsum("pxa,pak->pxk", jw1, pt_l)
+        J2 = np.einsum("pxa,pak->pxk", jw2, pt_l)
         # Hessian of p in the local variables (only the non-zero blocks)
         hw = np.zeros((P, 9, 9, 3))
         hw[:, 2, 2] = b0 @ (_AX @ _AX).T
@@ -452,9 +484,9 @@ class TurbineStructure:
         hw[:, 5, 5] = y0 @ (sx @ sx).T
         for c_idx, col in ((6, 0), (7, 1)):
             hw[:, 5, c_idx] = hw[:, c_idx, 5] = q[:, :, col] @ sx.T
-        pkl = np.einsum("pak,pabx,pbl->pxkl", self.pt_l, hw, self.pt_l, optimize=True)
+        pkl = np.einsum("pak,pabx,pbl->pxkl", pt_l, hw, pt_l, optimize=True)
         pkl -= _EZ[None, :, None, None] * self.s_top[None, None, :, :]
-        pkl -= q[:, :, 2][:, :, None, None] * self.pt_sb[:, None, :, :]
+        pkl -= q[:, :, 2][:, :, None, None] * pt_sb[:, None, :, :]
         return J, J1, J2, pkl, y0, y2
 
     def point_matrices(self, psi: float, points=None):
