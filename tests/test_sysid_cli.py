@@ -39,6 +39,17 @@ def test_edgewise_pfa_cpp_json_contract(capsys):
     assert doc["singular_values"] == sorted(doc["singular_values"], reverse=True)
 
 
+def test_stabilisation_output(capsys):
+    code, out, _ = run(capsys, "--model", "edgewise", "--rank", "8", "--record", "1", "--decay-revs", "1",
+                       "--stabilisation", "12", "--json")
+    assert code == 0
+    pts = json.loads(out)["stabilisation"]
+    assert sorted({p["rank"] for p in pts}) == [2, 4, 6, 8, 10, 12]
+    at8 = [p for p in pts if p["rank"] == 8]
+    assert len(at8) == 4 and all(set(p) == {"rank", "frequency_hz", "damping_ratio", "sigma", "amplitude", "stable"}
+                                 for p in at8)
+
+
 def test_rotor_speed_scales_the_reported_frequency(capsys):
     code, out, _ = run(capsys, "--model", "edgewise", "--rotor-speed", "2", "--rank", "8", "--record", "0.5",
                        "--decay-revs", "1", "--json")
@@ -85,6 +96,7 @@ def test_csv_source(tmp_path, capsys):
     (["--csv", "x.csv", "--blades", "a", "b", "c"], "exactly one of azimuth column"),
     (["--model", "edgewise", "--window", "40", "--decay-revs", "1"], "longer than the record"),
     (["--model", "edgewise", "--nonlinear-damping", "0.1"], "expected 2 arguments"),
+    (["--model", "edgewise", "--decay-revs", "1", "--stabilisation", "1"], "--stabilisation MAXRANK must be >= 2"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, argv, message):
     code, out, err = run(capsys, *argv, "--json")

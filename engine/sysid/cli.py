@@ -13,7 +13,10 @@ Registered in :mod:`engine.cli` through ``EXTRA_COMMANDS`` (``register(subparser
 Output ``{"modes": [{"frequency_hz", "damping_ratio", "sigma", "amplitudes": {signal: amplitude},
 ...}], "singular_values": [...]}`` (modes sorted by frequency, one per conjugate pair) and with
 ``--window REVS`` also ``"windows": [{"start_rev": x, "modes": [...]}, ...]`` in time order and the
-associated ``"tracks"``. The CLI only parses arguments, calls the public API and builds JSON.
+associated ``"tracks"``; with ``--stabilisation MAXRANK`` also ``"stabilisation": [{"rank",
+"frequency_hz", "damping_ratio", "sigma", "amplitude", "stable"}, ...]``. Every mode also carries
+``label``, ``whirl_amplitudes`` (``q:S``, ``q:BW``, ``q:FW``, inertial signals) and
+``harmonic_index``. The CLI only parses arguments, calls the public API and builds JSON.
 """
 from __future__ import annotations
 
@@ -27,6 +30,7 @@ from ..validation import InputError, check_nonnegative, check_positive, require
 from .identify import IDENTIFICATION_METHODS, identify
 from .moving_window import moving_window_analysis
 from .signals_csv import ColumnMapping, read_signals_csv
+from .stabilisation import stabilisation_diagram
 from .simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
 
 __all__ = ["register", "cmd_identify", "identify_json"]
@@ -49,6 +53,8 @@ def register(subparsers) -> None:
     p.add_argument("--start", type=float, default=0.0, metavar="REVS",
                    help="skip REVS revolutions at the start of the free decay (default 0)")
     p.add_argument("--block-rows", type=int, help="samples per Hankel column (default automatic)")
+    p.add_argument("--stabilisation", type=int, metavar="MAXRANK",
+                   help="also output stabilisation data for ranks 2, 4, ..., MAXRANK")
     sim = p.add_argument_group("simulation (--model)")
     sim.add_argument("--rotor-speed", type=float, help="rotor speed, rad/s (edgewise default 1.0)")
     sim.add_argument("--rpm", type=float, help="rotor speed, rpm (flapwise)")
@@ -166,4 +172,9 @@ def cmd_identify(args) -> dict:
     elif args.step is not None:
         raise InputError("--step needs --window")
     doc = {**source, "record_revolutions": record.duration_revolutions, **identify_json(result, windows)}
+    if args.stabilisation is not None:
+        require(args.stabilisation >= 2, f"--stabilisation MAXRANK must be >= 2, got {args.stabilisation}")
+        stab = stabilisation_diagram(record, range(2, args.stabilisation + 1, 2), method=args.method,
+                                     block_rows=args.block_rows)
+        doc["stabilisation"] = stab.to_dict()["points"]
     return doc
