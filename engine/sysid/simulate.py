@@ -162,9 +162,9 @@ def simulate_second_order(mck: Callable, n_dof: int, excitation: Excitation, *, 
     Parameters
     ----------
     mck : callable
-        ``tau -> (M, C, K)`` for an array of azimuths; matrices in the integration time ``tau``,
-        where ``psi = tau / time_per_psi`` (``time_per_psi = 1`` for a model written in psi,
-        ``1 / Omega`` for a model in seconds).
+        ``psi -> (M, C, K)`` for an array of blade-1 azimuths (each (P, n, n)); the matrices are
+        written in the integration time ``tau = time_per_psi * psi`` (``time_per_psi = 1`` for a
+        model in psi, ``1 / Omega`` for a model in seconds).
     n_dof : int
         Number of degrees of freedom n.
     excitation : Excitation
