@@ -154,3 +154,77 @@ register_model(ModelEntry(
                 "rotor speed: the Campbell lines are straight rays.",
     geometry={"edge": "edge", "tower": "tower_ss"}))
 
+
+
+# --------------------------------------------------------------------------------------------------
+# NREL 5-MW structural model (engine.turbine.structure, issue 3). The aeroelastic model (aero +
+# dynamic stall, wind speed, shear, yaw) will be registered the same way once engine.turbine
+# exposes its system builder; its controls (wind_speed, shear_exponent, yaw_error_deg) already exist.
+@dataclass(frozen=True)
+class TurbineStructureFactory:
+    """``rotor_speed -> PeriodicSystem`` of the NREL 5-MW structure (picklable; the turbine data and
+    the beam modes are loaded once per process)."""
+
+    pitch_deg: float = 0.0
+    gravity: bool = False
+    ice_mass: float = 0.0
+    blade_stiffness_factors: tuple = (1.0, 1.0, 1.0)
+
+    def __call__(self, rotor_speed: float):
+        import math
+
+        from engine.turbine.structure import StructuralParameters, TurbineStructure
+        turbine, basis = _turbine_data()
+        params = StructuralParameters(rotor_speed=rotor_speed, pitch=math.radians(self.pitch_deg),
+                                      gravity=self.gravity, ice_mass=self.ice_mass,
+                                      blade_stiffness_factors=self.blade_stiffness_factors)
+        return TurbineStructure(turbine, params, basis).system()
+
+
+def _turbine_data():
+    global _TURBINE_DATA
+    if _TURBINE_DATA is None:
+        from engine.turbine.definition import load_turbine
+        from engine.turbine.structure import structural_basis
+        turbine = load_turbine()
+        _TURBINE_DATA = (turbine, structural_basis(turbine))
+    return _TURBINE_DATA
+
+
+_TURBINE_DATA = None
+
+
+def _turbine_structure_factory(settings: dict):
+    return TurbineStructureFactory(
+        pitch_deg=float(settings["pitch_deg"]), gravity=bool(settings["gravity"]),
+        ice_mass=float(settings["ice_mass"]),
+        blade_stiffness_factors=tuple(float(settings[f"stiffness_factor_{j}"]) for j in (1, 2, 3)))
+
+
+def _turbine_structure_isotropic(settings: dict) -> Optional[dict]:
+    """Isotropic reference: no gravity, no ice, every blade at the mean stiffness factor."""
+    f = [float(settings[f"stiffness_factor_{j}"]) for j in (1, 2, 3)]
+    if not settings["gravity"] and settings["ice_mass"] == 0 and max(f) == min(f):
+        return None
+    mean = float(np.mean(f))
+    return {**settings, "gravity": 0.0, "ice_mass": 0.0, **{f"stiffness_factor_{j}": mean for j in (1, 2, 3)}}
+
+
+try:  # the turbine package is optional for the dashboard
+    import engine.turbine.structure  # noqa: F401
+    _HAS_TURBINE = True
+except ImportError:  # pragma: no cover
+    _HAS_TURBINE = False
+
+if _HAS_TURBINE:
+    register_model(ModelEntry(
+        name="nrel5mw-structure", title="NREL 5-MW structure (no aerodynamics)",
+        controls=("rotor_speed_rpm", "pitch_deg", "gravity", "ice_mass", "stiffness_factor_1",
+                  "stiffness_factor_2", "stiffness_factor_3"),
+        factory=_turbine_structure_factory, isotropic_settings=_turbine_structure_isotropic, sweep_rpm=(1.0, 15.0),
+        description="NREL 5-MW reference turbine, structural model of issue 3: flexible blades (1st/2nd flap, "
+                    "1st edge), tower fore-aft and side-side bending, drivetrain torsion; gravity, ice on blade 1 "
+                    "and blade stiffness factors make it anisotropic. No aerodynamic damping yet (the aeroelastic "
+                    "model follows). Hill is slow here (about 8 s per point).",
+        geometry={"flap1": "flap", "flap2": "flap", "edge1": "edge", "tower_fa1": "tower_fa", "tower_fa2": "tower_fa",
+                  "tower_ss1": "tower_ss", "tower_ss2": "tower_ss", "drivetrain": "azimuth"}))

@@ -242,3 +242,17 @@ def test_compute_sweep_cancel_and_cache():
                         progress=calls.append)
     assert out.campbell is not None and calls[-1] == pytest.approx(1.0)
     assert compute_point("flapwise", "coleman", {}, 10.0).error.startswith("Computation failed")
+
+
+def test_turbine_structure_entry():
+    pytest.importorskip("engine.turbine.structure")
+    s = AppState(model="nrel5mw-structure", method="coleman", rotor_speed_rpm=12.1, sweep_points=3)
+    assert s.point_error == "" and s.sweep_error == ""
+    labels = s.mode_labels
+    assert any("tower" in lab for lab in labels) and any("flap" in lab for lab in labels)
+    assert s.reference is None
+    s.ice_mass = 500.0  # ice on blade 1: anisotropic, reference without ice
+    assert not s.result.isotropic and s.reference is not None
+    assert "approximation" in s.approximation_note
+    fr = mode_frames(s.result, s.selected_index, s.point.system, s.entry.geometry, n_frames=12)
+    assert np.abs(fr.delta_front_x).max() + np.abs(fr.delta_side_x).max() > 0
