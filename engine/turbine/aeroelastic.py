@@ -1,409 +1,505 @@
-"""Aeroelastic turbine: structure (:mod:`.structure`) + strip aerodynamics (:mod:`.aero`).
+"""Aeroelastic coupling (structure + aerodynamics), owned by the aeroelastic engineer; the
+structural engineer provides structure.py only.
 
-State ``x = [q, q', f]``: structural coordinates (m), their rates (m/s) and one Oye separation
-state per blade section with an airfoil (local names ``f1``, ``f2``, ... per blade; absent with
-``dynamic_stall=False``, the quasi-steady model). Equations (azimuth psi = Omega t):
+Couples :class:`engine.turbine.structure.TurbineStructure` (assumed-modes equations, linear in the
+generalised coordinates q about the undeformed rotor) with the strip-theory loads of
+:mod:`engine.turbine.aero` (frozen steady BEM induction, Oye separation states).
+
+Kinematics of the aerodynamic sections (blade j, section k at distance r_k from the apex along the
+coned blade axis), first order in q like the structural model:
 
 .. math::
-    M(\\psi) q'' + C(\\psi) q' + K(\\psi) q = F(\\psi) + Q_a(q, q', f, \\psi), \\qquad
-    f' = g(q, q', f, \\psi)
+    \\mathbf x_{jk} = \\mathbf x^0_{jk}(\\psi) + J_{jk}(\\psi) q, \\qquad
+    \\mathbf v_{jk} = \\Omega\\, \\mathbf n \\times \\mathbf x^0_{jk} + J_{jk} \\dot q
+                     + \\Omega\\, J_{jk,\\psi} q, \\qquad
+    \\mathbf e = \\mathbf e^0 + (G_{jk} q) \\times \\mathbf e^0 \\;(\\mathbf e = \\mathbf e_s, \\mathbf e_c)
 
-with the generalised aerodynamic force ``Q_a = sum_k J_k^T f_k dr_k`` (virtual work of the section
-forces through the section Jacobians J_k of the structure) and the section velocity
-``v_k = Omega dp_k/dpsi + J_k q' + Omega J_k,psi q``. The section frame turns with the tower-top
-rotation and the drivetrain twist; induced velocities are frozen at the rigid-rotor BEM values; the
-wind is evaluated at the undeformed section positions.
+``J`` and ``J_psi = dJ/dpsi`` are the structure's point Jacobians of the blade mass points
+(:meth:`TurbineStructure.point_kinematics`) interpolated linearly in radius to the sections (exact
+for the rigid-body columns, which are linear in r). ``G`` is the Jacobian of the small rotation of
+the section frame: tower-top rotations about the inertial x and y axes, the drivetrain twist
+about the shaft axis n, and the blade bending slopes, ``omega_b = -u_y' x_p + u_x' y_p`` in the
+pitched blade frame (x_p out of plane, y_p towards the trailing edge); consistency
+``dJ/dr = G x e_s`` is checked in the tests. The rigid frames are those of
+:mod:`engine.turbine.aero.geometry` (the same rotation chain as the structure).
 
-Periodic steady state (METHODS.md, "Periodic steady state by finite differences"): m equal steps
-over one revolution, ``(x_{i+1} - x_i)/h = (r(x_i) + r(x_{i+1}))/2`` cyclic, solved by Newton with
-the numerical Jacobian. Linearisation about it: structural matrices analytic, aerodynamic
-derivatives by central differences (1e-5 m, 1e-4 m/s, 1e-4 for f), sampled on the same grid and
-interpolated in azimuth by their Fourier series.
+Section loads (force f and pitching moment m e_s per unit length, separation rate) come from
+:func:`engine.turbine.aero.section_loads` with the free wind at the section height and the frozen
+induced velocity of the steady BEM at the blade's azimuth. Generalised aerodynamic force (virtual
+work with the same Jacobians):
+
+.. math:: Q_a = \\sum_{j,k} \\Delta r_k \\left(J_{jk}^T \\mathbf f_{jk} + G_{jk}^T m_{jk} \\mathbf e_{s,jk}\\right)
+
+Equations of motion (first-order state ``y = (q, q', f)``, f the Oye states of the sections with
+lift on every blade; none for the quasi-steady option):
+
+.. math::
+    M(\\psi) \\ddot q + C(\\psi) \\dot q + K(\\psi) q = F_s(\\psi) + Q_a(\\psi, q, \\dot q, f), \\qquad
+    \\dot f = g(\\psi, q, \\dot q, f)
+
+with M, C, K, F_s the structure's matrices and steady (gravity/centrifugal) load. Not modelled:
+aerodynamic geometric stiffness from the second-order kinematics (loads acting through the
+Hessian of the positions), torsion, aerodynamic centre offsets, unsteady induction.
+
+Linearisation (MODELS.md section 3): the loads of each section depend on q, q', f only through its
+local inputs (position, velocity, frame rotation, f). Their derivatives are taken by central
+differences of those local inputs, vectorised over all sections, blades and azimuths
+(perturbations 1e-5 m, 1e-4 m/s, 1e-6 rad, 1e-4 by default, times ``perturbation_scale``), and
+chained with the Jacobians:
+
+.. math::
+    \\frac{\\partial Q_a}{\\partial q} = \\sum \\Delta r\\, Y^T D X_q,\\quad
+    X_q = \\begin{bmatrix} J \\\\ \\Omega J_\\psi \\\\ G \\end{bmatrix},\\quad
+    Y = \\begin{bmatrix} J \\\\ G \\end{bmatrix}
+
+(D the 6 x 9 matrix of force/moment-vector derivatives per section), likewise for q' (input
+Jacobian ``(0, J, 0)``) and f.
 """
 from __future__ import annotations
 
-import dataclasses
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 
-from ..openfast.labels import openfast_labeler
-from ..system import Coordinate, PeriodicSystem, State
-from ..validation import check_choice, check_finite, check_range, require
-from .aero import load_aero_rotor, steady_bem
+from ..system import Coordinate, State
+from ..validation import check_finite, check_range, require
+from .aero import AeroRotor, free_wind, rotor_frames, section_loads, steady_bem
 from .aero.geometry import chord_axis as _chord_axis
-from .aero.geometry import rotor_frames
-from .aero.inflow import free_wind
-from .aero.section import integrate_rotor_loads, section_loads
-from .definition import TurbineDefinition, load_turbine
-from .structure import StructuralParameters, TurbineStructure, structural_basis
+from .structure import TurbineStructure
 
-__all__ = ["OperatingConditions", "AeroelasticTurbine", "SteadyState", "default_turbine", "default_rotor"]
+__all__ = ["AeroConditions", "SectionKinematics", "KinematicsSample", "AeroelasticModel",
+           "AeroTerms", "PERTURBATIONS", "fourier_coefficients", "fourier_evaluate"]
 
-PERTURBATION = {"position": 1e-5, "velocity": 1e-4, "separation": 1e-4}
+#: default central-difference perturbations of the section inputs (MODELS.md section 3)
+PERTURBATIONS = {"position": 1e-5, "velocity": 1e-4, "rotation": 1e-6, "separation": 1e-4}
 
 
-@functools.lru_cache(maxsize=1)
-def default_turbine() -> TurbineDefinition:
-    return load_turbine()
+def fourier_coefficients(samples: np.ndarray) -> np.ndarray:
+    """rfft coefficients (axis 0) of samples on the uniform grid psi_m = 2 pi m / P."""
+    return np.fft.rfft(np.asarray(samples, dtype=float), axis=0) / samples.shape[0]
 
 
-@functools.lru_cache(maxsize=1)
-def default_rotor():
-    return load_aero_rotor(turbine=default_turbine())
+def fourier_evaluate(coef: np.ndarray, n_samples: int, psi) -> np.ndarray:
+    """Evaluate the trigonometric interpolant of :func:`fourier_coefficients` at azimuths ``psi``
+    (shape (P,)); returns shape (P,) + coef.shape[1:]. The Nyquist term of an even sample count
+    enters with half weight as cos(P/2 psi) (the real interpolant through the samples)."""
+    psi = np.atleast_1d(np.asarray(psi, dtype=float))
+    nh = coef.shape[0]
+    wts = np.full(nh, 2.0)
+    wts[0] = 1.0
+    if n_samples % 2 == 0 and nh > 1:
+        wts[-1] = 1.0
+    e = np.exp(1j * np.outer(psi, np.arange(nh))) * wts
+    flat = coef.reshape(nh, -1)
+    out = (e.real @ flat.real) - (e.imag @ flat.imag)
+    return out.reshape((psi.size,) + coef.shape[1:])
 
 
+def _dot(a, b):
+    return np.einsum("...k,...k->...", a, b)
+
+
+# ==================================================================================================
 @dataclass(frozen=True)
-class OperatingConditions:
-    """Operating point and options of the aeroelastic model.
+class AeroConditions:
+    """Inflow of the aeroelastic model.
 
     Attributes
     ----------
     wind_speed : float
-        Hub-height wind speed, m/s, in [0, 50].
-    rpm : float
-        Rotor speed, rev/min, in [0, 30].
-    pitch_deg : float
-        Collective pitch, deg, in [-10, 90].
+        Hub-height wind speed V_H, m/s, in [0, 100].
     shear_exponent : float
-        Power-law shear exponent in [0, 1].
-    yaw_error_deg : float
-        deg, in [-45, 45].
-    ice_mass : float
-        kg on blade 1 (>= 0).
-    gravity, aero, dynamic_stall : bool
-        Gravity on/off; aerodynamics on/off (structure only); Oye states (else quasi-steady).
-    generator : {"locked", "free"}
-    pitch_offsets_deg : tuple of 3 float
-    blade_stiffness_factors : tuple of 3 float
-    n_azimuths : int
-        Steps per revolution of the periodic steady state (multiple of 3, >= 12).
+        Power-law exponent a in [0, 1] (V = V_H (z/z_H)^a).
+    yaw_error : float
+        Yaw error, rad, in [-pi/2, pi/2].
+    dynamic_stall : bool
+        Oye separation states (True) or quasi-steady lift (False).
+    perturbation_scale : float
+        Factor on :data:`PERTURBATIONS` (for the step-size insensitivity checks).
     """
 
-    wind_speed: float = 8.0
-    rpm: float = 9.1311
-    pitch_deg: float = 0.0
+    wind_speed: float
     shear_exponent: float = 0.0
-    yaw_error_deg: float = 0.0
-    ice_mass: float = 0.0
-    gravity: bool = True
-    aero: bool = True
+    yaw_error: float = 0.0
     dynamic_stall: bool = True
-    generator: str = "locked"
-    pitch_offsets_deg: tuple = (0.0, 0.0, 0.0)
-    blade_stiffness_factors: tuple = (1.0, 1.0, 1.0)
-    n_azimuths: int = 36
+    perturbation_scale: float = 1.0
 
     def __post_init__(self):
-        check_range("wind_speed", self.wind_speed, 0.0, 50.0, "m/s")
-        check_range("rpm", self.rpm, 0.0, 30.0, "rpm")
-        check_range("pitch", self.pitch_deg, -10.0, 90.0, "deg")
+        check_range("wind_speed", self.wind_speed, 0.0, 100.0, "m/s")
         check_range("shear_exponent", self.shear_exponent, 0.0, 1.0)
-        check_range("yaw_error", self.yaw_error_deg, -45.0, 45.0, "deg")
-        check_finite("ice_mass", self.ice_mass)
-        require(self.ice_mass >= 0, f"ice_mass must be >= 0 kg, got {self.ice_mass!r}")
-        check_choice("generator", self.generator, ("locked", "free"))
-        require(int(self.n_azimuths) % 3 == 0 and self.n_azimuths >= 12,
-                f"n_azimuths must be a multiple of 3 and >= 12, got {self.n_azimuths!r}")
-
-    @property
-    def rotor_speed(self) -> float:
-        return self.rpm * math.pi / 30.0
-
-    def structural_parameters(self) -> StructuralParameters:
-        return StructuralParameters(
-            rotor_speed=self.rotor_speed, pitch=math.radians(self.pitch_deg),
-            pitch_offsets=tuple(math.radians(x) for x in self.pitch_offsets_deg),
-            blade_stiffness_factors=tuple(self.blade_stiffness_factors), ice_mass=self.ice_mass,
-            gravity=self.gravity, generator=self.generator)
-
-    @property
-    def is_isotropic(self) -> bool:
-        return (self.shear_exponent == 0 and self.yaw_error_deg == 0 and not self.gravity
-                and self.structural_parameters().is_isotropic)
+        check_range("yaw_error", self.yaw_error, -math.pi / 2, math.pi / 2, "rad")
+        check_range("perturbation_scale", self.perturbation_scale, 1e-3, 1e3)
 
 
+# ==================================================================================================
 @dataclass(frozen=True)
-class SteadyState:
-    """Periodic steady state over one revolution (blade-1 azimuth grid).
+class KinematicsSample:
+    """Section kinematics at P azimuths; shapes (P, B, S, ...), S aerodynamic sections.
 
     Attributes
     ----------
-    azimuth : ndarray (m,)
-        rad.
-    states : ndarray (m, N)
-        x = [q, q', f] at the grid points.
-    thrust, torque, power : float
-        Azimuth-averaged aerodynamic rotor thrust along the shaft (N), torque (N m), power (W).
-    tip_flapwise, tip_edgewise : ndarray (m,)
-        Blade-1 tip deflection out of the rotor plane (downwind +) and in plane (+ in the direction
-        of rotation), m.
-    residual : float
-        Max-norm of the finite-difference equations at the solution, relative to the largest term.
-    iterations : int
-        Newton iterations.
+    position : (P, B, S, 3)
+        Undeformed section positions relative to the rotor apex, m (inertial axes).
+    velocity : (P, B, S, 3)
+        Rigid-rotation velocity Omega n x position, m/s.
+    jacobian, jacobian_psi, rotation_jacobian : (P, B, S, 3, n)
+        J (m per unit q), dJ/dpsi, G (rad per unit q).
+    span_axis, chord_axis, cone_normal, tangential : (P, B, S, 3)
+        Undeformed unit vectors (pitch and twist in the chord axis).
+    blade_azimuth : (P, B)
+        psi_j = psi + 2 pi (j - 1) / B, rad.
     """
 
-    azimuth: np.ndarray
-    states: np.ndarray
-    thrust: float
-    torque: float
-    power: float
-    tip_flapwise: np.ndarray
-    tip_edgewise: np.ndarray
-    residual: float
-    iterations: int
+    position: np.ndarray
+    velocity: np.ndarray
+    jacobian: np.ndarray
+    jacobian_psi: np.ndarray
+    rotation_jacobian: np.ndarray
+    span_axis: np.ndarray
+    chord_axis: np.ndarray
+    cone_normal: np.ndarray
+    tangential: np.ndarray
+    blade_azimuth: np.ndarray
 
 
-class AeroelasticTurbine:
-    """Aeroelastic model at one operating point (module docstring)."""
+class SectionKinematics:
+    """Jacobians of the aerodynamic sections from the structural model (module docstring).
 
-    def __init__(self, conditions: OperatingConditions = OperatingConditions(), turbine=None, rotor=None):
-        self.conditions = c = conditions
-        self.turbine = t = turbine if turbine is not None else default_turbine()
-        self.structure = s = TurbineStructure(t, c.structural_parameters(), structural_basis(t))
-        self.n = s.n
-        self.m = int(c.n_azimuths)
-        self.azimuth = 2 * np.pi * np.arange(self.m) / self.m
-        om = c.rotor_speed
-        mck = s.mck(self.azimuth)
-        self._m, self._c, self._k = mck
-        self._f = s.steady_load(self.azimuth)
-        self._minv = np.linalg.inv(self._m)
-        self.aero = bool(c.aero)
-        self.n_f = 0
-        if not self.aero:
-            return
-        self.rotor = r = rotor if rotor is not None else default_rotor()
-        nb, ns = t.n_blades, r.n_sections
-        self.ds_sections = np.flatnonzero(r.has_dynamic_stall) if c.dynamic_stall else np.array([], dtype=int)
-        self.n_f = nb * self.ds_sections.size
-        pts = s.blade_points(r.radius)
-        self.sections = np.tile(np.arange(ns), nb)
-        self.bem = steady_bem(r, c.wind_speed, c.rpm, c.pitch_deg, shear_exponent=c.shear_exponent,
-                              yaw_error_deg=c.yaw_error_deg, azimuths=self.azimuth)
-        es = s.basis.shaft_axis
-        jac, jac1, y0 = [], [], []
-        for psi in self.azimuth:
-            J, J1, _, _, y, _ = s.point_kinematics(psi, pts)
-            jac.append(J)
-            jac1.append(J1)
-            y0.append(y)
-        self.J = np.array(jac)                       # (m, Ps, 3, n)
-        self.J1 = np.array(jac1)
-        y0 = np.array(y0)                            # (m, Ps, 3) from the apex
-        self.rigid_velocity = om * np.cross(es, y0)
-        apex = np.array([0.0, 0.0, t.tower_length]) + s.basis.apex
-        self.apex = apex
-        self.position = apex + y0
-        self.wind = free_wind(self.position[..., 2], c.wind_speed, c.shear_exponent, r.reference_height,
-                              math.radians(c.yaw_error_deg))
-        # blade j at grid index i has azimuth index (i + j m / B) mod m
-        idx = (np.arange(self.m)[:, None] + np.arange(nb)[None, :] * (self.m // nb)) % self.m  # (m, B)
-        from .aero.section import frozen_induced_velocity
-        ind = frozen_induced_velocity(r, self.bem)   # (m, ns, 3) at blade azimuth
-        self.induced = ind[idx].reshape(self.m, nb * ns, 3)
-        fr = rotor_frames(self.azimuth[idx].ravel(), r.shaft_tilt, r.precone)
-        pitch = np.radians(c.pitch_deg + np.asarray(c.pitch_offsets_deg))       # (B,)
-        theta = r.twist[None, None, :] + pitch[None, :, None]                  # (1, B, ns)
-        tang = fr.tangential.reshape(self.m, nb, 1, 3)
-        cone = fr.cone_normal.reshape(self.m, nb, 1, 3)
-        self.chord0 = _chord_axis(tang, cone, np.broadcast_to(theta, (self.m, nb, ns))).reshape(self.m, nb * ns, 3)
-        self.span0 = np.broadcast_to(fr.span.reshape(self.m, nb, 1, 3), (self.m, nb, ns, 3)).reshape(self.m, nb * ns, 3)
-        # rigid rotation of the section frame by the coordinates: dtheta = L2 q e_x + L3 q e_y + L5 q e_s
-        lrow = s.pt_l[-1]
-        self.rotation_map = (lrow[2][:, None] * np.eye(3)[0] + lrow[3][:, None] * np.eye(3)[1]
-                             + lrow[5][:, None] * es[None, :])                # (n, 3)
-        self.width = np.tile(r.width, nb)
+    J and J_psi of the structure's blade points are trigonometric polynomials of low degree in the
+    azimuth (one rotation by psi in the chain); they are sampled at ``n_samples`` azimuths and
+    interpolated exactly by their Fourier series.
+    """
+
+    def __init__(self, structure: TurbineStructure, rotor: AeroRotor, n_samples: int = 8):
+        self.structure = structure
+        self.rotor = rotor
+        b = structure.basis
+        t = structure.turbine
+        nb = t.n_blades
+        self.n_blades = nb
+        self.n = structure.n
+        require(abs(rotor.shaft_tilt - t.shaft_tilt) < 1e-12 and abs(rotor.precone - t.precone) < 1e-12,
+                "aerodynamic rotor and structure must have the same shaft tilt and precone")
+        z0 = np.asarray(b.blade_z0, dtype=float)             # blade points: distance from the apex
+        ng = z0.size
+        require(structure.pt_mass.size >= nb * ng, "unexpected point layout of the structural model")
+        r = np.asarray(rotor.radius, dtype=float)
+        # linear interpolation matrix from the blade points to the sections (rows sum to 1)
+        self.interp = np.stack([np.interp(r, z0, e) for e in np.eye(ng)], axis=1)     # (S, ng)
+        self.radius = r
+        # bending slopes of the blade modes at the sections (pitched frame x, y), per unit q
+        mesh = b.blade_beam.mesh
+        slope_pts = np.stack([mesh.D1[0] @ b.blade_shapes, mesh.D1[1] @ b.blade_shapes], axis=1)  # (ng, 2, 3)
+        self.slopes = np.einsum("sp,pdk->sdk", self.interp, slope_pts)                # (S, 2, 3 modes)
+        self.n_blade_modes = b.blade_shapes.shape[1]
+        # rigid-body rotations of the rotor (same for every point): rows thx, thy, theta_az of the
+        # structure's local-variable map
+        lmap = structure.pt_l[0]
+        self.rigid_rotation = np.zeros((3, self.n))
+        shaft = np.array([math.cos(t.shaft_tilt), 0.0, math.sin(t.shaft_tilt)])
+        self.shaft = shaft
+        self.rigid_rotation += np.outer([1.0, 0.0, 0.0], lmap[2])
+        self.rigid_rotation += np.outer([0.0, 1.0, 0.0], lmap[3])
+        self.rigid_rotation += np.outer(shaft, lmap[5])
+        self.blade_pitch = np.asarray(structure.params.blade_pitch, dtype=float)
+        # samples of the structure's point Jacobians
+        self.n_samples = int(n_samples)
+        psi_s = 2 * np.pi * np.arange(self.n_samples) / self.n_samples
+        js, j1s = [], []
+        for ps in psi_s:
+            jac, jac_psi = structure.point_kinematics(float(ps))[:2]
+            js.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac[j * ng:(j + 1) * ng])
+                                for j in range(nb)]))
+            j1s.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac_psi[j * ng:(j + 1) * ng])
+                                 for j in range(nb)]))
+        self._coef_j = fourier_coefficients(np.array(js))      # (H, B, S, 3, n)
+        self._coef_j1 = fourier_coefficients(np.array(j1s))
+
+    def at(self, psi) -> KinematicsSample:
+        """Kinematics at blade-1 azimuths ``psi`` (rad, shape (P,))."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        rot = self.rotor
+        nb, s_n, n = self.n_blades, self.radius.size, self.n
+        psij = psi[:, None] + 2 * np.pi * np.arange(nb)[None, :] / nb               # (P, B)
+        fr = rotor_frames(psij.ravel(), rot.shaft_tilt, rot.precone)
+        shp = psij.shape + (1, 3)
+        e_s = np.broadcast_to(fr.span.reshape(shp), psij.shape + (s_n, 3))
+        e_x = np.broadcast_to(fr.cone_normal.reshape(shp), e_s.shape)
+        tang = np.broadcast_to(fr.tangential.reshape(shp), e_s.shape)
+        beta = self.blade_pitch[None, :, None]                                       # (1, B, 1)
+        theta = rot.twist[None, None, :] + beta
+        e_c = _chord_axis(tang, e_x, np.broadcast_to(theta, e_s.shape[:-1]))
+        position = self.radius[None, None, :, None] * e_s
+        velocity = self.structure.params.rotor_speed * np.cross(self.shaft, position)
+        jac = fourier_evaluate(self._coef_j, self.n_samples, psi)
+        jac_psi = fourier_evaluate(self._coef_j1, self.n_samples, psi)
+        # rotation Jacobian: rigid rotations + bending slopes in the pitched frame
+        cb, sb = np.cos(beta)[..., None], np.sin(beta)[..., None]
+        x_p = cb * e_x + sb * tang
+        y_p = sb * e_x - cb * tang
+        g = np.broadcast_to(self.rigid_rotation, psij.shape + (s_n, 3, n)).copy()
+        k_m = self.n_blade_modes
+        omega_b = (-x_p[..., None] * self.slopes[None, None, :, 1, None, :]
+                   + y_p[..., None] * self.slopes[None, None, :, 0, None, :])        # (P, B, S, 3, k)
+        for j in range(nb):
+            g[:, j, :, :, j * k_m:(j + 1) * k_m] += omega_b[:, j]
+        return KinematicsSample(position=position, velocity=velocity, jacobian=jac, jacobian_psi=jac_psi,
+                                rotation_jacobian=g, span_axis=np.ascontiguousarray(e_s), chord_axis=e_c,
+                                cone_normal=np.ascontiguousarray(e_x), tangential=np.ascontiguousarray(tang),
+                                blade_azimuth=psij)
+
+
+# ==================================================================================================
+@dataclass(frozen=True)
+class AeroTerms:
+    """Aerodynamic terms at P azimuths (generalised, in the structure's coordinates).
+
+    Attributes
+    ----------
+    force : (P, n)
+        Q_a, generalised aerodynamic force (N for coordinates in m).
+    separation_rate : (P, nf)
+        df/dt of the separation states, 1/s.
+    section_force : (P, B, S, 3)
+        Section forces per unit length, N/m, inertial.
+    section_position : (P, B, S, 3)
+        Deformed section positions relative to the undeformed apex, m.
+    loads : SectionLoads
+        Full section-load result at the state (angles of attack, coefficients, ...).
+    d_force_q, d_force_qdot : (P, n, n) or None
+        dQ_a/dq, dQ_a/dq'.
+    d_force_f : (P, n, nf) or None
+    d_rate_q, d_rate_qdot : (P, nf, n) or None
+    d_rate_f : (P, nf, nf) or None (diagonal)
+    """
+
+    force: np.ndarray
+    separation_rate: np.ndarray
+    section_force: np.ndarray
+    section_position: np.ndarray
+    loads: object
+    d_force_q: np.ndarray = None
+    d_force_qdot: np.ndarray = None
+    d_force_f: np.ndarray = None
+    d_rate_q: np.ndarray = None
+    d_rate_qdot: np.ndarray = None
+    d_rate_f: np.ndarray = None
+
+
+class AeroelasticModel:
+    """Nonlinear aeroelastic equations of the turbine at one operating point (module docstring).
+
+    Parameters
+    ----------
+    structure : TurbineStructure
+        Structural model (rotor speed, pitch, gravity, anisotropy in its parameters). The generator
+        must be "locked" (no generator torque model to balance the aerodynamic torque).
+    rotor : AeroRotor
+        Aerodynamic rotor with the same tilt and precone as the structure.
+    conditions : AeroConditions
+    n_bem_azimuths : int, optional
+        Azimuths of the steady BEM (frozen induction, Fourier-interpolated); default 1 for an
+        axisymmetric inflow, else 36.
+    """
+
+    def __init__(self, structure: TurbineStructure, rotor: AeroRotor, conditions: AeroConditions,
+                 n_bem_azimuths: int | None = None):
+        p = structure.params
+        require(p.generator == "locked", "the aeroelastic model needs generator='locked' "
+                                         "(there is no generator torque to balance the aerodynamic torque)")
+        require(p.rotor_speed > 0, f"the aerodynamic model needs a rotor speed > 0 (got "
+                                   f"{p.rotor_speed:g} rad/s); use the structure-only model at standstill")
+        self.structure = structure
+        self.rotor = rotor
+        self.conditions = conditions
+        self.rotor_speed = p.rotor_speed
+        self.n_blades = nb = structure.turbine.n_blades
+        self.n = structure.n
+        self.kinematics = SectionKinematics(structure, rotor)
+        self.axisymmetric_inflow = (conditions.shear_exponent == 0.0 and conditions.yaw_error == 0.0
+                                    and rotor.shaft_tilt == 0.0)
+        n_az = n_bem_azimuths or (1 if self.axisymmetric_inflow else 36)
+        psi_b = 2 * np.pi * np.arange(n_az) / n_az
+        rpm = p.rotor_speed * 30.0 / math.pi
+        self.bem = steady_bem(rotor, conditions.wind_speed, rpm, math.degrees(float(np.mean(p.blade_pitch))),
+                              shear_exponent=conditions.shear_exponent,
+                              yaw_error_deg=math.degrees(conditions.yaw_error), azimuths=psi_b)
+        self._n_bem = n_az
+        self._coef_ind = fourier_coefficients(np.stack([self.bem.axial_induced_velocity,
+                                                        self.bem.tangential_induced_velocity], axis=-1))
+        self._coef_fst = fourier_coefficients(self.bem.f_static)
+        s_n = rotor.n_sections
+        self.ds_sections = (np.flatnonzero(rotor.has_dynamic_stall) if conditions.dynamic_stall
+                            else np.zeros(0, dtype=int))
+        self.n_ds = self.ds_sections.size
+        self.nf = nb * self.n_ds
+        self.n_states = 2 * self.n + self.nf
+        coords = structure.coordinates
+        sep = tuple(State(Coordinate(f"f_s{k + 1:02d}_{j}", f"f_s{k + 1:02d}", j), None)
+                    for j in range(1, nb + 1) for k in self.ds_sections)
+        self.states = tuple(State(c, 0) for c in coords) + tuple(State(c, 1) for c in coords) + sep
+        self._ds_mask = np.zeros(s_n, dtype=bool)
+        self._ds_mask[self.ds_sections] = True
+        scale = conditions.perturbation_scale
+        self.perturbations = {k: v * scale for k, v in PERTURBATIONS.items()}
 
     # ---------------------------------------------------------------------------------------------
-    @property
-    def n_states(self) -> int:
-        return 2 * self.n + self.n_f
+    def induced_velocity(self, kin: KinematicsSample) -> np.ndarray:
+        """Frozen induced velocity (P, B, S, 3) at the blade azimuths of ``kin``, m/s."""
+        ind = fourier_evaluate(self._coef_ind, self._n_bem, kin.blade_azimuth.ravel())
+        ind = ind.reshape(kin.blade_azimuth.shape + ind.shape[1:])                   # (P, B, S, 2)
+        return -ind[..., 0, None] * kin.cone_normal - ind[..., 1, None] * kin.tangential
 
-    def _split(self, x):
+    def static_separation(self, psi) -> np.ndarray:
+        """BEM f_st of the separation states at azimuths psi, (P, nf) (initial guesses)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        psij = psi[:, None] + 2 * np.pi * np.arange(self.n_blades) / self.n_blades
+        f = fourier_evaluate(self._coef_fst, self._n_bem, psij.ravel()).reshape(psij.shape + (-1,))
+        return f[:, :, self.ds_sections].reshape(psi.size, self.nf)
+
+    def split(self, y):
+        """``(q, q', f)`` views of states ``y`` (P, N)."""
         n = self.n
-        return x[..., :n], x[..., n:2 * n], x[..., 2 * n:]
+        return y[:, :n], y[:, n:2 * n], y[:, 2 * n:]
 
-    def aero_terms(self, x):
-        """Generalised aerodynamic force (m, K, n) and separation rates (m, K, n_f) for states
-        ``x`` of shape (m, K, N) (K states per grid point)."""
-        if not self.aero:
-            z = np.zeros(x.shape[:2] + (self.n,))
-            return z, np.zeros(x.shape[:2] + (0,))
-        q, v, f = self._split(x)
-        om = self.conditions.rotor_speed
-        vel = (self.rigid_velocity[:, None] + np.einsum("mpxk,mKk->mKpx", self.J, v)
-               + om * np.einsum("mpxk,mKk->mKpx", self.J1, q))
-        dth = q @ self.rotation_map                                      # (m, K, 3)
-        chord = self.chord0[:, None] + np.cross(dth[:, :, None, :], self.chord0[:, None])
-        span = self.span0[:, None] + np.cross(dth[:, :, None, :], self.span0[:, None])
-        nb, ns = self.turbine.n_blades, self.rotor.n_sections
-        sep = None
+    def _section_outputs(self, kin, induced, pos, vel, rot, f):
+        """Section loads for local inputs (any leading shape over (P, B, S)): returns the outputs
+        (..., 7) = (force (3), moment vector m e_s (3), df/dt) and the SectionLoads."""
+        c = self.conditions
+        rotor = self.rotor
+        wind = free_wind(rotor.hub_height + pos[..., 2], c.wind_speed, c.shear_exponent,
+                         rotor.reference_height, c.yaw_error)
+        e_s = kin.span_axis + np.cross(rot, kin.span_axis)
+        e_c = kin.chord_axis + np.cross(rot, kin.chord_axis)
+        loads = section_loads(rotor, wind, induced, vel, e_c, e_s,
+                              separation=None if f is None else f)
+        e_sn = e_s / np.linalg.norm(e_s, axis=-1, keepdims=True)
+        out = np.concatenate([loads.force, loads.moment[..., None] * e_sn,
+                              loads.separation_rate[..., None]], axis=-1)
+        return out, loads
+
+    def aero_terms(self, psi, y, derivatives: bool = False) -> AeroTerms:
+        """Generalised aerodynamic force and separation rates at states ``y`` (P, N) and azimuths
+        ``psi`` (P,); with ``derivatives`` also their Jacobians (module docstring)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        require(y.shape == (psi.size, self.n_states), f"states must have shape ({psi.size}, {self.n_states})")
+        kin = self.kinematics.at(psi)
+        q, qd, fs = self.split(y)
+        om = self.rotor_speed
+        nb, s_n = self.n_blades, self.rotor.n_sections
+        jac, jac1, gmat = kin.jacobian, kin.jacobian_psi, kin.rotation_jacobian
+        pos = kin.position + np.einsum("pbsxk,pk->pbsx", jac, q)
+        vel = kin.velocity + np.einsum("pbsxk,pk->pbsx", jac, qd) + om * np.einsum("pbsxk,pk->pbsx", jac1, q)
+        rot = np.einsum("pbsxk,pk->pbsx", gmat, q)
+        induced = self.induced_velocity(kin)
         if self.conditions.dynamic_stall:
-            sep = np.ones(x.shape[:2] + (nb, ns))
-            sep[..., self.ds_sections] = f.reshape(x.shape[:2] + (nb, self.ds_sections.size))
-            sep = sep.reshape(x.shape[:2] + (nb * ns,))
-        loads = section_loads(self.rotor, self.wind[:, None], self.induced[:, None], vel, chord, span,
-                              separation=sep, sections=self.sections)
-        qa = np.einsum("mpxk,mKpx->mKk", self.J, loads.force * self.width[:, None])
-        rate = np.zeros(x.shape[:2] + (0,))
-        if self.conditions.dynamic_stall:
-            rate = loads.separation_rate.reshape(x.shape[:2] + (nb, ns))[..., self.ds_sections]
-            rate = rate.reshape(x.shape[:2] + (self.n_f,))
-        return qa, rate
+            f = np.ones((psi.size, nb, s_n))
+            f[:, :, self.ds_sections] = fs.reshape(psi.size, nb, self.n_ds)
+        else:
+            f = None
+        out, loads = self._section_outputs(kin, induced, pos, vel, rot, f)
+        w = self.rotor.width
+        yproj = np.concatenate([jac, gmat], axis=3)                                  # (P, B, S, 6, n)
+        force = np.einsum("s,pbsik,pbsi->pk", w, yproj, out[..., :6])
+        rate = out[..., 6][:, :, self.ds_sections].reshape(psi.size, self.nf)
+        terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,
+                     loads=loads)
+        if derivatives:
+            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, yproj))
+        return AeroTerms(**terms)
 
-    def rhs(self, x):
-        """x' for states (m, K, N) at the grid points (nonlinear aerodynamics)."""
-        q, v, f = self._split(x)
-        qa, rate = self.aero_terms(x)
-        force = self._f[:, None] + qa - np.einsum("mij,mKj->mKi", self._c, v) - np.einsum("mij,mKj->mKi", self._k, q)
-        acc = np.einsum("mij,mKj->mKi", self._minv, force)
-        return np.concatenate([v, acc, rate], axis=-1)
-
-    def _steps(self):
-        n = self.n
-        return np.r_[np.full(n, PERTURBATION["position"]), np.full(n, PERTURBATION["velocity"]),
-                     np.full(self.n_f, PERTURBATION["separation"])]
-
-    def jacobian(self, x, scale: float = 1.0):
-        """A_i = d x'/d x at states x (m, N) by central differences (structural part exact), (m, N, N)."""
-        nst = self.n_states
-        h = self._steps() * scale
-        pert = np.concatenate([np.diag(h), -np.diag(h)])              # (2N, N)
-        xs = x[:, None, :] + pert[None]                               # (m, 2N, N)
-        r = self.rhs(xs)
-        d = (r[:, :nst] - r[:, nst:]) / (2 * h)[None, :, None]        # (m, N(pert), N(out))
-        return np.transpose(d, (0, 2, 1))
+    def _derivatives(self, kin, induced, pos, vel, rot, f, yproj):
+        """Central differences of the section outputs in the 10 local inputs, chained."""
+        h = self.perturbations
+        steps = [h["position"]] * 3 + [h["velocity"]] * 3 + [h["rotation"]] * 3
+        n_in = 10 if f is not None else 9
+        if f is not None:
+            steps.append(h["separation"])
+        base = (pos, vel, rot)
+        d = np.empty(pos.shape[:3] + (7, n_in))
+        for i in range(n_in):
+            vals = []
+            for sign in (1.0, -1.0):
+                args = [x.copy() for x in base]
+                ff = f
+                if i < 9:
+                    args[i // 3][..., i % 3] += sign * steps[i]
+                else:
+                    ff = f + sign * steps[i]
+                vals.append(self._section_outputs(kin, induced, *args, ff)[0])
+            d[..., i] = (vals[0] - vals[1]) / (2 * steps[i])
+        om = self.rotor_speed
+        jac, jac1, gmat = kin.jacobian, kin.jacobian_psi, kin.rotation_jacobian
+        xq = np.concatenate([jac, om * jac1, gmat], axis=3)                          # (P, B, S, 9, n)
+        w = self.rotor.width
+        yw = yproj * w[None, None, :, None, None]
+        d_f = d[..., :6, :9]
+        dq = np.einsum("pbsik,pbsij,pbsjl->pkl", yw, d_f, xq)
+        dqd = np.einsum("pbsik,pbsij,pbsjl->pkl", yw, d_f[..., 3:6], jac)
+        p_n = pos.shape[0]
+        nf, n = self.nf, self.n
+        ds = self.ds_sections
+        out = dict(d_force_q=dq, d_force_qdot=dqd)
+        if f is not None:
+            col = np.einsum("pbsik,pbsi->pbsk", yw, d[..., :6, 9])                   # (P, B, S, n)
+            dfo = col[:, :, ds, :].reshape(p_n, nf, n)
+            out["d_force_f"] = np.swapaxes(dfo, 1, 2)
+            rq = np.einsum("pbsj,pbsjl->pbsl", d[..., 6, :9], xq)[:, :, ds, :].reshape(p_n, nf, n)
+            rqd = np.einsum("pbsj,pbsjl->pbsl", d[..., 6, 3:6], jac)[:, :, ds, :].reshape(p_n, nf, n)
+            rf = d[..., 6, 9][:, :, ds].reshape(p_n, nf)
+            out.update(d_rate_q=rq, d_rate_qdot=rqd, d_rate_f=rf[:, :, None] * np.eye(nf)[None])
+        else:
+            out.update(d_force_f=np.zeros((p_n, n, 0)), d_rate_q=np.zeros((p_n, 0, n)),
+                       d_rate_qdot=np.zeros((p_n, 0, n)), d_rate_f=np.zeros((p_n, 0, 0)))
+        return out
 
     # ---------------------------------------------------------------------------------------------
-    def _initial_state(self):
-        x = np.zeros((self.m, self.n_states))
-        if self.aero and self.n_f:
-            nb = self.turbine.n_blades
-            idx = (np.arange(self.m)[:, None] + np.arange(nb)[None, :] * (self.m // nb)) % self.m
-            fst = self.bem.f_static[idx][..., self.ds_sections]        # (m, B, nds)
-            x[:, 2 * self.n:] = fst.reshape(self.m, -1)
-        for _ in range(3):        # quasi-static deflection under the loads
-            qa, _ = self.aero_terms(x[:, None])
-            x[:, :self.n] = np.linalg.solve(self._k, (self._f + qa[:, 0])[..., None])[..., 0]
-        return x
+    def derivative(self, psi, y) -> np.ndarray:
+        """Right-hand side y' = F(psi, y) of the nonlinear equations (P, N), 1/s units of y."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        q, qd, _ = self.split(y)
+        m, c, k = self.structure.mck(psi)
+        fs = self.structure.steady_load(psi)
+        a = self.aero_terms(psi, y)
+        rhs = fs + a.force - np.einsum("pij,pj->pi", c, qd) - np.einsum("pij,pj->pi", k, q)
+        qdd = np.linalg.solve(m, rhs[..., None])[..., 0]
+        return np.concatenate([qd, qdd, a.separation_rate], axis=1)
 
-    def steady_state(self, tol: float = 1e-9, max_iterations: int = 20) -> SteadyState:
-        """Periodic steady state by finite differences and Newton (module docstring)."""
-        m, nst = self.m, self.n_states
-        om = self.conditions.rotor_speed
-        require(om > 0, "the periodic steady state needs rpm > 0")
-        h = (2 * np.pi / m) / om
-        x = self._initial_state()
-        eye = scipy.sparse.identity(nst, format="csr")
-        nxt = (np.arange(m) + 1) % m
-        it = 0
-        for it in range(1, max_iterations + 1):
-            r = self.rhs(x[:, None])[:, 0]
-            res = (x[nxt] - x) / h - 0.5 * (r + r[nxt])
-            a = self.jacobian(x)
-            blocks = [[None] * m for _ in range(m)]
-            for i in range(m):
-                blocks[i][i] = scipy.sparse.csr_matrix(-eye / h - 0.5 * a[i])
-                blocks[i][nxt[i]] = scipy.sparse.csr_matrix(eye / h - 0.5 * a[nxt[i]]) + (
-                    blocks[i][nxt[i]] if blocks[i][nxt[i]] is not None else 0)
-            jac = scipy.sparse.bmat(blocks, format="csc")
-            dx = scipy.sparse.linalg.spsolve(jac, -res.ravel()).reshape(m, nst)
-            x = x + dx
-            if np.max(np.abs(dx)) < tol * max(1.0, np.max(np.abs(x))):
-                break
-        r = self.rhs(x[:, None])[:, 0]
-        res = (x[nxt] - x) / h - 0.5 * (r + r[nxt])
-        scale = max(np.max(np.abs(x[nxt] - x)) / h, np.max(np.abs(r)), 1e-30)
-        thrust, torque = self._rotor_loads(x)
-        flap, edge = self._tip_deflection(x)
-        return SteadyState(self.azimuth.copy(), x, thrust, torque, torque * om, flap, edge,
-                           float(np.max(np.abs(res)) / scale), it)
+    def state_matrix_from_terms(self, m, c, k, terms: AeroTerms) -> np.ndarray:
+        """A = dF/dy (P, N, N) from structural matrices and aerodynamic derivatives."""
+        n, nf = self.n, self.nf
+        p_n = m.shape[0]
+        a = np.zeros((p_n, self.n_states, self.n_states))
+        a[:, :n, n:2 * n] = np.eye(n)
+        rhs = np.concatenate([terms.d_force_q - k, terms.d_force_qdot - c, terms.d_force_f], axis=2)
+        a[:, n:2 * n, :] = np.linalg.solve(m, rhs)
+        if nf:
+            a[:, 2 * n:, :n] = terms.d_rate_q
+            a[:, 2 * n:, n:2 * n] = terms.d_rate_qdot
+            a[:, 2 * n:, 2 * n:] = terms.d_rate_f
+        return a
 
-    def _rotor_loads(self, x):
-        if not self.aero:
-            return 0.0, 0.0
-        q, v, f = self._split(x[:, None])
-        om = self.conditions.rotor_speed
-        nb, ns = self.turbine.n_blades, self.rotor.n_sections
-        vel = (self.rigid_velocity[:, None] + np.einsum("mpxk,mKk->mKpx", self.J, v)
-               + om * np.einsum("mpxk,mKk->mKpx", self.J1, q))
-        # recompute forces (same as aero_terms) for the rotor-load integration
-        dth = q @ self.rotation_map
-        chord = self.chord0[:, None] + np.cross(dth[:, :, None, :], self.chord0[:, None])
-        span = self.span0[:, None] + np.cross(dth[:, :, None, :], self.span0[:, None])
-        sep = None
-        if self.conditions.dynamic_stall:
-            sep = np.ones((self.m, 1, nb, ns))
-            sep[..., self.ds_sections] = f.reshape(self.m, 1, nb, self.ds_sections.size)
-            sep = sep.reshape(self.m, 1, nb * ns)
-        loads = section_loads(self.rotor, self.wind[:, None], self.induced[:, None], vel, chord, span,
-                              separation=sep, sections=self.sections)
-        shaft = self.structure.basis.shaft_axis
-        th, tq = [], []
-        for i in range(self.m):
-            rl = integrate_rotor_loads(self.rotor, loads.force[i, 0].reshape(nb, ns, 3),
-                                       self.position[i].reshape(nb, ns, 3), self.apex, shaft)
-            th.append(rl.thrust)
-            tq.append(rl.torque)
-        return float(np.mean(th)), float(np.mean(tq))
+    def jacobian(self, psi, y) -> np.ndarray:
+        """dF/dy at (psi, y): the linearised state matrix, (P, N, N), 1/s."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        m, c, k = self.structure.mck(psi)
+        return self.state_matrix_from_terms(m, c, k, self.aero_terms(psi, y, derivatives=True))
 
-    def _tip_deflection(self, x):
+    def tip_deflection(self, q) -> np.ndarray:
+        """Blade-tip deflections (P, B, 2): out of the rotor plane (downwind, "flap") and in plane
+        towards the trailing edge against the rotation ("edge"), m, from the blade coordinates."""
         b = self.structure.basis
-        t = self.turbine
-        tip = b.blade_beam.mesh.basis_at([t.blade_length])[:, 0, :] @ b.blade_shapes     # (2, 3)
-        q1 = x[:, 0:3]
-        d = q1 @ tip.T                                                  # (m, 2) pitched frame
-        beta = math.radians(self.conditions.pitch_deg + self.conditions.pitch_offsets_deg[0])
-        # pitched frame -> coned blade frame: R_z(-beta); y_b points against the rotation
-        c, s = math.cos(beta), math.sin(beta)
-        out_of_plane = c * d[:, 0] + s * d[:, 1]
-        in_plane = -s * d[:, 0] + c * d[:, 1]
-        return out_of_plane, -in_plane
-
-    # ---------------------------------------------------------------------------------------------
-    def linear_system(self, steady: SteadyState | None = None, name: str = "turbine") -> PeriodicSystem:
-        """Linearised periodic system about the steady state (module docstring)."""
-        c = self.conditions
-        if steady is None and self.aero:
-            steady = self.steady_state()
-        if steady is None:
-            return dataclasses.replace(self.structure.system(name), parameters=self._parameters(None))
-        a = self.jacobian(steady.states)                              # (m, N, N)
-        coef = np.fft.rfft(a, axis=0) / self.m
-        mh = self.m
-
-        def state_matrix(psi):
-            psi = np.atleast_1d(np.asarray(psi, dtype=float))
-            nh = coef.shape[0]
-            w = np.full(nh, 2.0)
-            w[0] = 1.0
-            if mh % 2 == 0:
-                w[-1] = 1.0
-            e = np.exp(1j * np.outer(psi, np.arange(nh))) * w
-            return np.real(np.tensordot(e, coef, axes=(1, 0)))
-
-        coords = self.structure.coordinates
-        states = tuple(State(co, 0) for co in coords) + tuple(State(co, 1) for co in coords)
-        nb = self.turbine.n_blades
-        for j in range(1, nb + 1):
-            for k in self.ds_sections:
-                states += (State(Coordinate(f"f{k + 1}_{j}", f"f{k + 1}", j), None),)
-        return PeriodicSystem(name=name, states=states, rotor_speed=c.rotor_speed, n_blades=nb,
-                              state_matrix_function=state_matrix, parameters=self._parameters(steady),
-                              mode_labeler=openfast_labeler)
-
-    def _parameters(self, steady):
-        c = self.conditions
-        p = {"wind_speed": c.wind_speed, "rpm": c.rpm, "pitch_deg": c.pitch_deg,
-             "shear_exponent": c.shear_exponent, "yaw_error_deg": c.yaw_error_deg, "ice_mass": c.ice_mass,
-             "gravity": c.gravity, "aero": c.aero, "dynamic_stall": c.dynamic_stall, "generator": c.generator}
-        if steady is not None:
-            p.update({"thrust": steady.thrust, "torque": steady.torque, "power": steady.power,
-                      "steady_residual": steady.residual})
-        return p
+        shapes = b.blade_shapes                         # (n_free, 3): last node (u_x, u_x', u_y, u_y')
+        tip = np.stack([shapes[-4], shapes[-2]])        # (2, 3) pitched-frame x, y per unit q
+        q = np.atleast_2d(q)
+        km = self.kinematics.n_blade_modes
+        out = np.empty((q.shape[0], self.n_blades, 2))
+        for j in range(self.n_blades):
+            d = q[:, j * km:(j + 1) * km] @ tip.T       # (P, 2) pitched frame
+            be = self.kinematics.blade_pitch[j]
+            out[:, j, 0] = d[:, 0] * math.cos(be) + d[:, 1] * math.sin(be)
+            out[:, j, 1] = -d[:, 0] * math.sin(be) + d[:, 1] * math.cos(be)
+        return out

@@ -1,9 +1,9 @@
-"""Aeroelastic NREL 5-MW model: periodic steady state, linearisation, aeroelastic damping."""
+"""Reference aeroelastic NREL 5-MW implementation: periodic steady state, linearisation, damping."""
 import numpy as np
 import pytest
 
 from engine.analysis import analyze
-from engine.turbine.aeroelastic import AeroelasticTurbine, OperatingConditions
+from engine.turbine.reference_aeroelastic import AeroelasticTurbine, OperatingConditions
 from engine.validation import InputError
 
 
