@@ -84,6 +84,10 @@ def test_association_follows_modes_not_frequency_order():
     # window lists the modes in another order, with one spurious mode and mode 3 missing
     f = np.array([2.05, 0.99, 9.0]); z = np.array([0.021, 0.011, 0.5])
     np.testing.assert_array_equal(associate_modes(track_f, track_z, f, z, 0.05), [1, 0, -1])
+    # a pole at the right frequency but with a damping jump (noise fit) is refused with a gate
+    z_jump = np.array([0.021, 0.3, 0.5])
+    np.testing.assert_array_equal(associate_modes(track_f, track_z, f, z_jump, 0.05), [1, 0, -1])
+    np.testing.assert_array_equal(associate_modes(track_f, track_z, f, z_jump, 0.05, 0.02), [-1, 0, -1])
 
 
 def test_window_longer_than_record_is_an_input_error():

@@ -9,8 +9,10 @@ Mode association across windows: every mode of the first window (or of a given r
 track; in each following window the identified modes are assigned to the tracks by a minimum-cost
 matching (:func:`scipy.optimize.linear_sum_assignment`) on the cost
 ``|f - f_track| / f_track + |zeta - zeta_track|``, with ``f_track, zeta_track`` the track's last
-estimate; assignments with a relative frequency change above ``frequency_tolerance`` are refused
-(the track gets NaN for that window, the mode is left unassigned as spurious).
+estimate; assignments with a relative frequency change above ``frequency_tolerance`` or a damping
+ratio change above ``damping_tolerance`` are refused (the track gets NaN for that window, the mode
+is left unassigned as spurious, e.g. a noise-fitting pole once the response has decayed into the
+noise).
 """
 from __future__ import annotations
 
@@ -114,11 +116,12 @@ class MovingWindowResult:
 
 
 def associate_modes(track_freq: np.ndarray, track_zeta: np.ndarray, freq: np.ndarray, zeta: np.ndarray,
-                    frequency_tolerance: float) -> np.ndarray:
+                    frequency_tolerance: float, damping_tolerance: float = np.inf) -> np.ndarray:
     """Index of the assigned mode for every track (-1: none), by minimum-cost matching.
 
     Cost ``|f - f_t| / f_t + |zeta - zeta_t|``; pairs with ``|f - f_t| / f_t > frequency_tolerance``
-    are excluded. Tracks with NaN estimates cannot be matched.
+    or ``|zeta - zeta_t| > damping_tolerance`` are excluded. Tracks with NaN estimates cannot be
+    matched.
     """
     n_t, n_m = track_freq.size, freq.size
     out = -np.ones(n_t, dtype=int)
@@ -127,7 +130,8 @@ def associate_modes(track_freq: np.ndarray, track_zeta: np.ndarray, freq: np.nda
     ft = np.where(np.isfinite(track_freq), track_freq, np.nan)[:, None]
     rel = np.abs(freq[None, :] - ft) / np.maximum(np.abs(ft), 1e-300)
     cost = rel + np.abs(zeta[None, :] - track_zeta[:, None])
-    allowed = np.isfinite(rel) & (rel <= frequency_tolerance)
+    dz = np.abs(zeta[None, :] - track_zeta[:, None])
+    allowed = np.isfinite(rel) & (rel <= frequency_tolerance) & (dz <= damping_tolerance)
     big = 1e6
     cost = np.where(allowed, cost, big)
     rows, cols = linear_sum_assignment(cost)
@@ -143,7 +147,8 @@ def moving_window_analysis(record: SignalRecord, window_revolutions: float, *, m
                            block_rows: Optional[int] = None,
                            reference_frequencies_hz: Optional[Sequence[float]] = None,
                            reference_damping_ratios: Optional[Sequence[float]] = None,
-                           frequency_tolerance: float = 0.05) -> MovingWindowResult:
+                           frequency_tolerance: float = 0.05,
+                           damping_tolerance: float = 0.02) -> MovingWindowResult:
     """Identify modes in windows of ``window_revolutions`` sliding by ``step_revolutions``.
 
     Parameters
@@ -160,11 +165,14 @@ def moving_window_analysis(record: SignalRecord, window_revolutions: float, *, m
         Start values of the tracks (default: the modes of the first window).
     frequency_tolerance : float
         Largest relative frequency change between successive estimates of one track (0..1).
+    damping_tolerance : float
+        Largest change of the damping ratio between successive estimates of one track (> 0).
     """
     win = check_positive("window_revolutions", window_revolutions, "revolutions")
     step = win / 4 if step_revolutions is None else check_positive("step_revolutions", step_revolutions,
                                                                    "revolutions")
     check_range("frequency_tolerance", frequency_tolerance, 1e-6, 1.0)
+    check_positive("damping_tolerance", damping_tolerance)
     spr = record.samples_per_revolution
     n_win = int(round(win * spr))
     n_step = max(1, int(round(step * spr)))
@@ -175,11 +183,12 @@ def moving_window_analysis(record: SignalRecord, window_revolutions: float, *, m
     for i0 in starts:
         res = identify(record.slice(i0, i0 + n_win), method, rank, block_rows)
         windows.append(WindowEstimate(float(record.time[i0]), i0 / spr, res))
-    tracks = _build_tracks(windows, reference_frequencies_hz, reference_damping_ratios, frequency_tolerance)
+    tracks = _build_tracks(windows, reference_frequencies_hz, reference_damping_ratios, frequency_tolerance,
+                           damping_tolerance)
     return MovingWindowResult(tuple(windows), tracks, win, n_step / spr, method, int(rank))
 
 
-def _build_tracks(windows, ref_f, ref_z, tol) -> tuple:
+def _build_tracks(windows, ref_f, ref_z, tol, ztol) -> tuple:
     n_w = len(windows)
     first = windows[0].result
     if ref_f is None:
@@ -197,7 +206,7 @@ def _build_tracks(windows, ref_f, ref_z, tol) -> tuple:
     for w, est in enumerate(windows):
         modes = est.modes
         mf = np.array([m.frequency_hz for m in modes]); mz = np.array([m.damping_ratio for m in modes])
-        assign = associate_modes(last_f, last_z, mf, mz, tol)
+        assign = associate_modes(last_f, last_z, mf, mz, tol, ztol if w else np.inf)
         for t, k in enumerate(assign):
             if k < 0:
                 continue
