@@ -76,6 +76,12 @@ from .openfast.cli_source import OpenFastSource  # noqa: E402
 MODEL_SOURCES["openfast"] = OpenFastSource()
 # --- end OpenFAST
 
+# --- aeroelastic turbine (engine/turbine, issue 3): --model turbine
+from .turbine.cli import TurbineSource  # noqa: E402
+
+MODEL_SOURCES["turbine"] = TurbineSource()
+# --- end turbine
+
 #: modules adding subcommands (``register(subparsers)``); missing ones are skipped
 EXTRA_COMMANDS = ["engine.sysid.cli", "engine.turbine.cli"]
 
