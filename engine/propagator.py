@@ -29,30 +29,45 @@ _GAUSS = np.sqrt(3.0) / 6.0
 MAX_STEPS = 2 ** 17
 
 
+# Pade coefficients b_k and 1-norm bounds theta_m of Higham (2005), "The scaling and squaring
+# method for the matrix exponential revisited", SIAM J. Matrix Anal. Appl. 26, Table 2.3
+_PADE = {
+    3: (1.495585217958292e-2, (120.0, 60.0, 12.0, 1.0)),
+    5: (2.539398330063230e-1, (30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0)),
+    7: (9.504178996162932e-1, (17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0)),
+}
+
+
 def batched_expm(x: np.ndarray) -> np.ndarray:
-    """Matrix exponential of a stack of matrices (..., N, N): Taylor series with scaling and squaring.
+    """Matrix exponential of a stack of matrices (..., N, N): Pade approximant with scaling and
+    squaring (Higham 2005, degrees 3, 5, 7).
 
     scipy.linalg.expm accepts stacks but loops over them in Python (about 85 us per 10 x 10
-    matrix here), which dominated the Floquet analysis. The Magnus step exponents have small norms
-    (h rho ~ 0.05), for which a vectorised truncated Taylor series is exact to round-off: the
-    matrices are scaled by 2^-s so that the largest 1-norm is <= 1/2, the series is summed (Horner)
-    until the next term is below 1e-17 relative (at most degree 18), then squared s times.
-    Checked against scipy.linalg.expm in tests/test_core_propagator.py.
+    matrix here), which dominated the Floquet analysis; this is the same algorithm vectorised over
+    the stack with one degree and scaling for the whole stack, chosen from the largest 1-norm.
+    The Magnus step exponents have small norms (h rho ~ 0.05), so degree 5 without squaring is
+    the usual case: three batched products and one batched solve. Checked against
+    scipy.linalg.expm in tests/test_core_propagator.py.
     """
     x = np.asarray(x)
     norm = float(np.max(np.sum(np.abs(x), axis=-2))) if x.size else 0.0
-    s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
-    xs = x / (2.0 ** s)
-    theta = norm / 2.0 ** s
-    # smallest degree m with theta^(m+1)/(m+1)! < 1e-17
-    m, term = 1, theta
-    while m < 18 and term * theta / (m + 1) >= 1e-17:
-        m += 1
-        term *= theta / m
-    eye = np.eye(x.shape[-1])
-    e = eye + xs / m
-    for k in range(m - 1, 0, -1):
-        e = eye + (xs @ e) / k
+    s = 0
+    for m in (3, 5, 7):
+        if norm <= _PADE[m][0]:
+            break
+    else:
+        m = 7
+        s = int(np.ceil(np.log2(norm / _PADE[7][0])))
+        x = x / (2.0 ** s)
+    b = _PADE[m][1]
+    eye = np.broadcast_to(np.eye(x.shape[-1]), x.shape)
+    x2 = x @ x
+    powers = [eye, x2]
+    for _ in range((m - 1) // 2 - 1):
+        powers.append(powers[-1] @ x2)
+    u = x @ sum(b[2 * k + 1] * powers[k] for k in range(len(powers)))
+    v = sum(b[2 * k] * powers[k] for k in range(len(powers)))
+    e = np.linalg.solve(v - u, v + u)
     for _ in range(s):
         e = e @ e
     return e
@@ -139,12 +154,17 @@ class Propagator:
         n_samples = n_samples or self.n_steps
         require(self.n_steps % n_samples == 0, "n_samples must divide n_steps")
         stride = self.n_steps // n_samples
+        # products of the `stride` steps between samples by pairwise (tree) reduction, vectorised
+        # over the blocks: log2(stride) batched products instead of n_steps sequential ones
+        blocks = e.reshape(n_samples, stride, n, n)
+        while blocks.shape[1] > 1:
+            blocks = blocks[:, 1::2] @ blocks[:, 0::2]  # later step on the left
+        blocks = blocks[:, 0]
         phi = np.eye(n)
         out = np.empty((n_samples, n, n))
-        for m in range(self.n_steps):
-            if m % stride == 0:
-                out[m // stride] = phi
-            phi = e[m] @ phi
+        for m in range(n_samples):
+            out[m] = phi
+            phi = blocks[m] @ phi
         return out, phi
 
     def apply(self, x0: np.ndarray, n_samples: int = 0, step_matrices=None):

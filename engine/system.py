@@ -162,7 +162,8 @@ class PeriodicSystem:
 
 
 def second_order_system(name: str, coordinates: Sequence[Coordinate], rotor_speed: float,
-                        n_blades: int, mck: Callable, parameters: Optional[dict] = None) -> PeriodicSystem:
+                        n_blades: int, mck: Callable, parameters: Optional[dict] = None,
+                        mode_labeler: Optional[Callable] = None) -> PeriodicSystem:
     """Build the first-order system of ``M y'' + C y' + K y = 0``.
 
     .. math:: A = \\begin{bmatrix} 0 & I \\\\ -M^{-1}K & -M^{-1}C \\end{bmatrix}
@@ -185,4 +186,4 @@ def second_order_system(name: str, coordinates: Sequence[Coordinate], rotor_spee
 
     return PeriodicSystem(name=name, states=states, rotor_speed=float(rotor_speed), n_blades=n_blades,
                           state_matrix_function=state_matrix, mck_function=mck,
-                          parameters=dict(parameters or {}))
+                          parameters=dict(parameters or {}), mode_labeler=mode_labeler)
