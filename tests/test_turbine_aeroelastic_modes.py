@@ -1,0 +1,131 @@
+"""Modes of the linearised aeroelastic turbine: Coleman = Floquet when isotropic, aerodynamic
+damping, anisotropy (shear, icing) in the harmonic spectra, CLI."""
+import json
+
+import numpy as np
+import pytest
+
+from engine.analysis import analyze
+from engine.cli import main
+from engine.coleman import isotropy_check
+from engine.turbine.model import AERO_LAG_LABEL, TurbineModel, label_aerodynamic_modes
+
+N_STEPS = 256
+
+
+def _structural(result):
+    return [m for m in result.modes if m.label != AERO_LAG_LABEL]
+
+
+@pytest.fixture(scope="module")
+def iso_system():
+    return TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False).system()
+
+
+@pytest.fixture(scope="module")
+def iso_results(iso_system):
+    col = label_aerodynamic_modes(analyze(iso_system, method="coleman"))
+    flo = label_aerodynamic_modes(analyze(iso_system, method="floquet", n_steps=N_STEPS))
+    return col, flo
+
+
+def test_isotropic_aeroelastic_system_is_time_invariant_in_mbc(iso_system):
+    assert isotropy_check(iso_system).variation < 1e-10
+
+
+def test_coleman_equals_floquet_isotropic(iso_results):
+    col, flo = iso_results
+    assert col.isotropic and flo.isotropic
+    a, b = _structural(col), _structural(flo)
+    assert len(a) == len(b) >= 12
+    for ma, mb in zip(a, b):
+        assert ma.label == mb.label
+        assert mb.frequency_hz == pytest.approx(ma.frequency_hz, rel=1e-5)
+        assert mb.damping_ratio == pytest.approx(ma.damping_ratio, rel=1e-4, abs=1e-6)
+
+
+def test_aerodynamic_damping_pattern(iso_results):
+    col, _ = iso_results
+    by = {m.label: m for m in col.modes}
+    for lab in ("1st flap BW", "1st flap FW"):
+        assert by[lab].damping_ratio > 0.3, lab          # flap modes highly damped
+    for lab in ("1st edge BW", "1st edge FW", "1st tower SS"):
+        assert 0.0 < by[lab].damping_ratio < 0.05, lab   # edge and tower SS lightly damped
+    assert "drivetrain" in by and "2nd flap BW" in by
+
+
+def test_aero_lag_modes_are_real_in_the_blade_frame(iso_results):
+    col, _ = iso_results
+    lag = [m for m in col.modes if m.label == AERO_LAG_LABEL]
+    assert lag
+    for m in lag:
+        assert abs(m.principal_eigenvalue.imag) < 1e-3 * col.rotor_speed
+        assert m.frequency_hz == pytest.approx(col.rotor_speed / (2 * np.pi), rel=1e-3)   # cyclic: 1P in MBC
+        assert m.damping_ratio > 0.5
+
+
+def _inertial_harmonic_energy(result, mode):
+    idx = [i for i, s in enumerate(result.states) if s.is_position and not s.coordinate.is_blade]
+    spec = np.abs(mode.physical_spectrum[:, idx]) ** 2
+    return mode.harmonics, spec.sum(axis=1)
+
+
+def test_shear_floquet_anisotropic_with_3p_harmonics():
+    sys_ = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, shear_exponent=0.55).system()
+    res = label_aerodynamic_modes(analyze(sys_, method="floquet", n_steps=N_STEPS))
+    assert not res.isotropic
+    mode = next(m for m in res.modes if m.label == "1st tower SS")
+    j, e = _inertial_harmonic_energy(res, mode)
+    off = e[(j % 3) != 0].sum() / e.sum()
+    assert off < 1e-6                          # inertial coordinates: only multiples of 3P
+    assert e[(j != 0) & (j % 3 == 0)].sum() / e.sum() > 1e-8   # and they are present
+
+
+def test_ice_floquet_anisotropic_with_all_harmonics():
+    sys_ = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False,
+                        ice_mass=2000.0).system()
+    res = label_aerodynamic_modes(analyze(sys_, method="floquet", n_steps=N_STEPS))
+    assert not res.isotropic
+    mode = next(m for m in res.modes if m.label == "1st tower SS")
+    j, e = _inertial_harmonic_energy(res, mode)
+    assert e[np.abs(j) == 1].sum() / e.sum() > 1e-6   # 1P side bands from the unbalanced rotor
+    assert e[np.abs(j) == 2].sum() / e.sum() > 1e-8
+
+
+def _run(capsys, argv):
+    code = main(argv)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_cli_steady_json(capsys):
+    code, out, err = _run(capsys, ["steady", "--model", "turbine", "--wind-speed", "11.4", "--rpm", "12.1",
+                                   "--pitch", "0", "--no-gravity", "--no-tilt", "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    for key in ("thrust", "torque", "power", "tip_flap_deflection", "tip_edge_deflection"):
+        assert key in doc
+    assert 5e5 < doc["thrust"] < 9e5 and 4.5e6 < doc["power"] < 6.5e6
+    assert doc["power"] == pytest.approx(doc["torque"] * 12.1 * np.pi / 30)
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["steady", "--model", "turbine", "--wind-speed", "-3", "--json"], "wind_speed"),
+    (["steady", "--model", "turbine", "--wind-speed", "11", "--pitch", "95", "--json"], "pitch"),
+    (["steady", "--model", "turbine", "--wind-speed", "11", "--pitch", "-11", "--json"], "pitch"),
+    (["steady", "--model", "turbine", "--wind-speed", "11", "--ice-mass", "-1", "--json"], "ice_mass"),
+    (["modes", "--model", "turbine", "--operating-point", "35", "--json"], "operating point"),
+    (["campbell", "--model", "turbine", "--wind-speeds", "2:10:3", "--json"], "operating point"),
+])
+def test_cli_bad_input_exit_2(capsys, argv, word):
+    code, out, err = _run(capsys, argv)
+    assert code == 2 and out == ""
+    assert word in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_modes_structure_only(capsys):
+    code, out, err = _run(capsys, ["modes", "--model", "turbine", "--operating-point", "8", "--no-aero",
+                                   "--method", "coleman", "--json"])
+    assert code == 0, err
+    labels = [m["label"] for m in json.loads(out)["modes"]]
+    assert "1st tower FA" in labels and "1st flap BW" in labels
