@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from engine.turbine.coupling import AeroConditions, AeroelasticModel
+from engine.turbine.aeroelastic import AeroConditions, AeroelasticModel
 from engine.turbine.model import TurbineModel
 from engine.turbine.steady_state import isotropic_steady_state
 

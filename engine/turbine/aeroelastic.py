@@ -117,6 +117,12 @@ class AeroConditions:
         Oye separation states (True) or quasi-steady lift (False).
     perturbation_scale : float
         Factor on :data:`PERTURBATIONS` (for the step-size insensitivity checks).
+    inflow_follows_tower_top : bool
+        Fold the steady tower-top rotation into the inflow direction: the aerodynamic inputs of
+        the steady state do not see the static tilt/roll of the tower top (equivalently, the wind
+        is aligned with the statically deflected shaft); perturbations of the tower rotation act
+        in full. With zero shaft tilt, no shear, no yaw and no gravity this makes the steady state
+        constant in the blade frames and the linear system exactly isotropic.
     """
 
     wind_speed: float
@@ -124,6 +130,7 @@ class AeroConditions:
     yaw_error: float = 0.0
     dynamic_stall: bool = True
     perturbation_scale: float = 1.0
+    inflow_follows_tower_top: bool = False
 
     def __post_init__(self):
         check_range("wind_speed", self.wind_speed, 0.0, 100.0, "m/s")
@@ -202,6 +209,8 @@ class SectionKinematics:
         self.rigid_rotation += np.outer([1.0, 0.0, 0.0], lmap[2])
         self.rigid_rotation += np.outer([0.0, 1.0, 0.0], lmap[3])
         self.rigid_rotation += np.outer(shaft, lmap[5])
+        # rotation of the tower top alone (no drivetrain twist): rotates the whole rotor
+        self.tower_rotation = np.outer([1.0, 0.0, 0.0], lmap[2]) + np.outer([0.0, 1.0, 0.0], lmap[3])
         self.blade_pitch = np.asarray(structure.params.blade_pitch, dtype=float)
         # samples of the structure's point Jacobians
         self.n_samples = int(n_samples)
@@ -215,6 +224,17 @@ class SectionKinematics:
                                  for j in range(nb)]))
         self._coef_j = fourier_coefficients(np.array(js))      # (H, B, S, 3, n)
         self._coef_j1 = fourier_coefficients(np.array(j1s))
+
+    def tower_rotation_parts(self, kin: KinematicsSample):
+        """Contributions of the tower-top rotation to J, J_psi and G (P, B, S, 3, n): the rotor
+        turned about the apex by theta = G_t q, ``theta x y0``, ``theta x (n x y0)``, ``theta``."""
+        g_t = self.tower_rotation                                                     # (3, n)
+        y0 = kin.position
+        dy0 = np.cross(self.shaft, y0)
+        jr = np.cross(g_t.T[None, None, None, :, :], y0[..., None, :], axis=-1)     # (P, B, S, n, 3)
+        jr1 = np.cross(g_t.T[None, None, None, :, :], dy0[..., None, :], axis=-1)
+        gr = np.broadcast_to(g_t, y0.shape[:3] + g_t.shape)
+        return np.swapaxes(jr, -1, -2), np.swapaxes(jr1, -1, -2), gr
 
     def at(self, psi) -> KinematicsSample:
         """Kinematics at blade-1 azimuths ``psi`` (rad, shape (P,))."""
@@ -379,9 +399,15 @@ class AeroelasticModel:
                               loads.separation_rate[..., None]], axis=-1)
         return out, loads
 
-    def aero_terms(self, psi, y, derivatives: bool = False) -> AeroTerms:
+    def aero_terms(self, psi, y, derivatives: bool = False, tower_reference=None) -> AeroTerms:
         """Generalised aerodynamic force and separation rates at states ``y`` (P, N) and azimuths
-        ``psi`` (P,); with ``derivatives`` also their Jacobians (module docstring)."""
+        ``psi`` (P,); with ``derivatives`` also their Jacobians (module docstring).
+
+        With ``conditions.inflow_follows_tower_top`` the rotation of the tower top is removed from
+        the aerodynamic inputs (not from the virtual work): entirely when ``tower_reference`` is
+        None (steady-state equations), or only its steady part ``tower_reference`` (coordinates
+        (n,)) for the linearisation.
+        """
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         y = np.atleast_2d(np.asarray(y, dtype=float))
         require(y.shape == (psi.size, self.n_states), f"states must have shape ({psi.size}, {self.n_states})")
@@ -390,9 +416,21 @@ class AeroelasticModel:
         om = self.rotor_speed
         nb, s_n = self.n_blades, self.rotor.n_sections
         jac, jac1, gmat = kin.jacobian, kin.jacobian_psi, kin.rotation_jacobian
-        pos = kin.position + np.einsum("pbsxk,pk->pbsx", jac, q)
-        vel = kin.velocity + np.einsum("pbsxk,pk->pbsx", jac, qd) + om * np.einsum("pbsxk,pk->pbsx", jac1, q)
-        rot = np.einsum("pbsxk,pk->pbsx", gmat, q)
+        # input Jacobians of (position, velocity, rotation) with respect to q
+        xq = np.concatenate([jac, om * jac1, gmat], axis=3)                          # (P, B, S, 9, n)
+        x0 = np.concatenate([kin.position, kin.velocity, np.zeros_like(kin.position)], axis=-1)
+        inputs = x0 + np.einsum("pbsik,pk->pbsi", xq, q)
+        inputs[..., 3:6] += np.einsum("pbsxk,pk->pbsx", jac, qd)
+        if self.conditions.inflow_follows_tower_top:
+            jr, jr1, gr = self.kinematics.tower_rotation_parts(kin)
+            xr = np.concatenate([jr, om * jr1, gr], axis=3)
+            if tower_reference is None:
+                xq = xq - xr
+                q_ref = q
+            else:
+                q_ref = np.broadcast_to(np.asarray(tower_reference, dtype=float), q.shape)
+            inputs = inputs - np.einsum("pbsik,pk->pbsi", xr, q_ref)
+        pos, vel, rot = inputs[..., :3], inputs[..., 3:6], inputs[..., 6:]
         induced = self.induced_velocity(kin)
         if self.conditions.dynamic_stall:
             f = np.ones((psi.size, nb, s_n))
@@ -407,11 +445,13 @@ class AeroelasticModel:
         terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,
                      loads=loads)
         if derivatives:
-            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, yproj))
+            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj))
         return AeroTerms(**terms)
 
-    def _derivatives(self, kin, induced, pos, vel, rot, f, yproj):
-        """Central differences of the section outputs in the 10 local inputs, chained."""
+    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj):
+        """Central differences of the section outputs in the local inputs (position, velocity,
+        rotation, f), chained with the input Jacobians ``xq`` (P, B, S, 9, n) and the virtual-work
+        projection ``yproj`` (P, B, S, 6, n)."""
         h = self.perturbations
         steps = [h["position"]] * 3 + [h["velocity"]] * 3 + [h["rotation"]] * 3
         n_in = 10 if f is not None else 9
@@ -430,9 +470,7 @@ class AeroelasticModel:
                     ff = f + sign * steps[i]
                 vals.append(self._section_outputs(kin, induced, *args, ff)[0])
             d[..., i] = (vals[0] - vals[1]) / (2 * steps[i])
-        om = self.rotor_speed
-        jac, jac1, gmat = kin.jacobian, kin.jacobian_psi, kin.rotation_jacobian
-        xq = np.concatenate([jac, om * jac1, gmat], axis=3)                          # (P, B, S, 9, n)
+        jac = kin.jacobian                                      # velocity input Jacobian for q'
         w = self.rotor.width
         yw = yproj * w[None, None, :, None, None]
         d_f = d[..., :6, :9]

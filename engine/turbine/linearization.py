@@ -33,7 +33,7 @@ import numpy as np
 
 from ..openfast.labels import openfast_labeler
 from ..system import PeriodicSystem
-from .coupling import AeroelasticModel, fourier_coefficients, fourier_evaluate
+from .aeroelastic import AeroelasticModel, fourier_coefficients, fourier_evaluate
 from .steady_state import SteadyState
 
 __all__ = ["AeroelasticLinearization", "linearize"]

@@ -32,7 +32,7 @@ from ..openfast.labels import openfast_labeler
 from ..system import PeriodicSystem
 from ..validation import InputError, check_finite, check_range, require
 from .aero import integrate_rotor_loads, load_aero_rotor
-from .coupling import AeroConditions, AeroelasticModel
+from .aeroelastic import AeroConditions, AeroelasticModel
 from .definition import load_turbine
 from .linearization import linearize
 from .schedule import load_operating_schedule

@@ -31,7 +31,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from ..validation import require
-from .coupling import AeroelasticModel, fourier_coefficients, fourier_evaluate
+from .aeroelastic import AeroelasticModel, fourier_coefficients, fourier_evaluate
 
 __all__ = ["SteadyState", "isotropic_steady_state", "periodic_steady_state", "solve_steady_state",
            "SteadyStateError"]
