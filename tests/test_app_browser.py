@@ -114,6 +114,23 @@ def test_select_mode_changes_animation(chromium, app_url):
         assert page.evaluate(JS_LABEL) == label2  # paused
 
 
+JS_PIXEL = ("([x, y]) => { const m = (" + JS_MODEL + ")('campbell_figure'); const v = Bokeh.index.find_one(m); "
+            "const r = v.canvas_view.el.getBoundingClientRect(); "
+            "return [r.left + v.frame.x_scale.compute(x), r.top + v.frame.y_scale.compute(y)]; }")
+
+
+def test_click_campbell_line_selects_mode(chromium, app_url):
+    with open_page(chromium, app_url, "campbell_click") as (page, errors):
+        page.get_by_text("Campbell sweep: 25 points").wait_for(timeout=60000)
+        modes, xs, ys = page.evaluate("() => { const m = (" + JS_MODEL + ")('campbell_lines'); "
+                                      "return [m.data.mode, Array.from(m.data.xs[0]), m.data.ys.map(a => Array.from(a))]; }")
+        k, s = modes.index("1st yaw"), 18
+        px, py = page.evaluate(JS_PIXEL, [xs[s], ys[k][s]])
+        page.mouse.click(px, py)
+        wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text"))
+        assert "selected_mode=1st+yaw" in page.url
+
+
 def test_method_switch_and_coleman_note_from_shared_url(chromium, app_url):
     url = app_url + "?method=coleman&stiffness_factor_1=1.1&stiffness_factor_2=0.95&stiffness_factor_3=0.95"
     with open_page(chromium, url, "coleman_note") as (page, errors):
