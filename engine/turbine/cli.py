@@ -93,8 +93,8 @@ class RotorSpeedSweep:
         return dataclasses.replace(self.template, rpm=float(rotor_speed) * 30.0 / math.pi).system()
 
 
-def _relabel_sweep(sweep):
-    results = tuple(label_aerodynamic_modes(r) for r in sweep.results)
+def _relabel_sweep(sweep, weights):
+    results = tuple(label_aerodynamic_modes(r, weights) for r in sweep.results)
     labels = []
     for tr in sweep.mode_index:
         names = [results[s].modes[k].label for s, k in enumerate(tr) if k >= 0]
@@ -127,7 +127,8 @@ class TurbineSource:
         model = model_from_args(args)
         if args.method in PERIODIC_METHODS:
             require(model.rotor_speed > 0, f"--rpm must be > 0 for method {args.method!r} (a rotor period is needed)")
-        return label_aerodynamic_modes(analyze(model.system(), method=args.method, **_analysis_options(args)))
+        return label_aerodynamic_modes(analyze(model.system(), method=args.method, **_analysis_options(args)),
+                                       model.label_mass_weights())
 
     def campbell(self, args):
         """``--wind-speeds START:STOP:COUNT``: sweep along the schedule (else None: rotor-speed sweep)."""
@@ -147,7 +148,7 @@ class TurbineSource:
         with _executor(args) as executor:
             sweep = campbell_sweep(WindSpeedSweep(template), values, args.method, parameter="wind_speed",
                                    executor=executor, **_analysis_options(args))
-        return _relabel_sweep(sweep)
+        return _relabel_sweep(sweep, template.label_mass_weights())
 
 
 def model_from_args_template(args) -> TurbineModel:

@@ -261,6 +261,19 @@ class TurbineModel:
             return dataclasses.replace(sys_, parameters=self.parameters())
         return linearize(self.aeroelastic, self.steady_state, name=name, parameters=self.parameters())
 
+    def label_mass_weights(self) -> dict:
+        """Generalised mass of every coordinate (local name -> diagonal of M, azimuth mean), kg,
+        for the energy-based labels of :func:`label_aerodynamic_modes`."""
+        s = self.structure
+        m = s.mck(2 * np.pi * np.arange(3) / 3)[0].mean(axis=0)
+        return {c.local: float(m[i, i]) for i, c in enumerate(s.coordinates)}
+
+    def modes(self, method: str = "floquet", **options) -> ModalResult:
+        """Modal analysis of :meth:`system` (engine method ``method``) with the turbine labels."""
+        from ..analysis import analyze
+        return label_aerodynamic_modes(analyze(self.system(), method=method, **options),
+                                       self.label_mass_weights())
+
     def steady(self) -> SteadyResult:
         """Thrust, torque, power and blade-tip deflections of the steady state."""
         if not self.aero:
@@ -321,27 +334,44 @@ class WindSpeedSweep:
         return self.model(wind_speed).system()
 
 
-def label_aerodynamic_modes(result: ModalResult, labeler=openfast_labeler) -> ModalResult:
-    """Label the aerodynamic lag modes of a result ``"aero lag"`` and recount the others.
+def label_aerodynamic_modes(result: ModalResult, mass_weights: dict | None = None,
+                            labeler=openfast_labeler) -> ModalResult:
+    """Label the aerodynamic lag modes ``"aero lag"`` and relabel the others.
 
-    The Oye states give modes that do not oscillate in the blade frames: real principal exponent
-    (|Im lambda_p| <= 1e-3 Omega), seen in the inertial frame at multiples of Omega (e.g. the
-    cyclic ones at 1P in Coleman coordinates). The engine's labelling by the dominant position
-    component would call them "1st flap FW" and push the counts of the structural modes
-    ("1st flap FW (6)"). Structural modes keep their labels, numbered without the lag modes.
+    - Aerodynamic lag modes: the Oye states give modes that do not oscillate in the blade frames
+      (real principal exponent, |Im lambda_p| <= 1e-3 Omega), seen in the inertial frame at
+      multiples of Omega (the cyclic ones at 1P in Coleman coordinates), or overdamped modes
+      (damping ratio >= 0.95). The engine's labelling by the dominant position component would call
+      them "1st flap FW" and push the counts of the structural modes ("1st flap FW (6)").
+    - ``mass_weights`` (local coordinate name -> generalised mass, e.g.
+      :meth:`TurbineModel.label_mass_weights`): the dominant component is chosen by kinetic-energy
+      share ``m_i |amplitude_i|^2`` (B m for a blade component) instead of the amplitude in metres,
+      which is invariant to the scaling of the coordinates; otherwise the tower fore-aft mode, in
+      which the blades flap collectively with a larger tip motion than the tower top, would be
+      called "1st flap S".
+
+    Systems without first-order states and without ``mass_weights`` are returned unchanged.
     """
     has_lag_states = any(s.order is None for s in result.states)
-    if not has_lag_states:
+    if not has_lag_states and mass_weights is None:
         return result
     om = result.rotor_speed
+    n_blades = max([s.coordinate.blade or 0 for s in result.states] + [1])
     counts = {}
     modes = []
     for m in result.modes:
         lam_p = m.principal_eigenvalue
-        if abs(lam_p.imag) <= 1e-3 * max(om, 1e-12) and om > 0:
+        if has_lag_states and om > 0 and (abs(lam_p.imag) <= 1e-3 * om or m.damping_ratio >= 0.95):
             modes.append(dataclasses.replace(m, label=AERO_LAG_LABEL))
             continue
-        comp = dominant_component(m.amplitudes)
+        amps = m.amplitudes
+        if mass_weights is not None:
+            amps = {}
+            for key, v in m.amplitudes.items():
+                local = key.split(":", 1)[0]
+                w = mass_weights.get(local, 1.0) * (n_blades if ":" in key else 1.0)
+                amps[key] = w * v ** 2
+        comp = dominant_component(amps)
         counts[comp] = counts.get(comp, 0) + 1
         modes.append(dataclasses.replace(m, label=labeler(comp, counts[comp])))
     return dataclasses.replace(result, modes=tuple(modes))
