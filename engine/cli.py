@@ -90,9 +90,11 @@ def _model_source(args):
     for src in MODEL_SOURCES.values():
         if getattr(src, "selected", None) is not None and src.selected(args):
             return src
-    require(args.model is not None, "choose a model with --model (" + ", ".join(MODEL_SOURCES) + ")")
-    if args.model not in MODEL_SOURCES:
-        raise InputError(f"unknown model {args.model!r}; choose one of {', '.join(MODEL_SOURCES)}")
+    # sources picked by --model NAME (the others claim their own options, e.g. --lin)
+    named = [k for k, src in MODEL_SOURCES.items() if getattr(src, "selected", None) is None]
+    require(args.model is not None, "choose a model with --model (" + ", ".join(named) + ") or give --lin FILES")
+    if args.model not in named:
+        raise InputError(f"unknown model {args.model!r}; choose one of {', '.join(named)}")
     return MODEL_SOURCES[args.model]
 
 
