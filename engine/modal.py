@@ -21,7 +21,7 @@ import numpy as np
 from .coleman import ColemanTransform, isotropy_check
 from .system import PeriodicSystem
 
-__all__ = ["Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
+__all__ = ["ExponentProperties", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
            "whirl_amplitudes", "label_modes", "reduce_to_principal"]
 
 
@@ -57,8 +57,33 @@ def whirl_amplitudes(a0: complex, a1: complex, b1: complex):
     return abs(a0), 0.5 * abs(a1 - 1j * b1), 0.5 * abs(a1 + 1j * b1)
 
 
+class ExponentProperties:
+    """Frequency and damping measures of anything with a characteristic exponent ``eigenvalue``
+    (lambda = sigma + i omega, 1/s): shared by analysed and identified modes."""
+
+    eigenvalue: complex
+
+    @property
+    def sigma(self) -> float:
+        """Real part of the exponent, 1/s (negative: damped)."""
+        return float(self.eigenvalue.real)
+
+    @property
+    def frequency_hz(self) -> float:
+        """omega / (2 pi), Hz."""
+        return float(self.eigenvalue.imag / (2 * np.pi))
+
+    @property
+    def damping_ratio(self) -> float:
+        return damping_ratio(self.eigenvalue)
+
+    @property
+    def log_decrement(self) -> float:
+        return log_decrement(self.eigenvalue)
+
+
 @dataclass(frozen=True)
-class Mode:
+class Mode(ExponentProperties):
     """One identified mode of a periodic system.
 
     Attributes
@@ -93,25 +118,8 @@ class Mode:
     label: str = ""
 
     @property
-    def sigma(self) -> float:
-        """Real part of the exponent, 1/s (negative: damped)."""
-        return float(self.eigenvalue.real)
-
-    @property
-    def frequency_hz(self) -> float:
-        return float(self.eigenvalue.imag / (2 * np.pi))
-
-    @property
     def principal_frequency_hz(self) -> float:
         return float(self.principal_eigenvalue.imag / (2 * np.pi))
-
-    @property
-    def damping_ratio(self) -> float:
-        return damping_ratio(self.eigenvalue)
-
-    @property
-    def log_decrement(self) -> float:
-        return log_decrement(self.eigenvalue)
 
     def response_frequencies_hz(self, rotor_speed: float) -> np.ndarray:
         """Response frequency (omega_k + j Omega)/(2 pi) of every harmonic, Hz."""

@@ -20,7 +20,7 @@ from typing import Optional
 import numpy as np
 
 from ..coleman import multiblade_matrix
-from ..modal import damping_ratio, default_label, dominant_component, log_decrement, whirl_amplitudes
+from ..modal import ExponentProperties, default_label, dominant_component, whirl_amplitudes
 from ..validation import check_choice
 from .cpp import coleman_post_process
 from .pfa import PFAResult, oscillating_modes, partial_floquet_analysis
@@ -39,7 +39,7 @@ IDENTIFICATION_METHODS = {
 
 
 @dataclass(frozen=True)
-class IdentifiedMode:
+class IdentifiedMode(ExponentProperties):
     """One identified mode (one of a complex-conjugate pair).
 
     Attributes
@@ -64,22 +64,6 @@ class IdentifiedMode:
     amplitudes: dict
     whirl_amplitudes: dict = field(default_factory=dict)
     label: str = ""
-
-    @property
-    def sigma(self) -> float:
-        return float(self.eigenvalue.real)
-
-    @property
-    def frequency_hz(self) -> float:
-        return float(self.eigenvalue.imag / (2 * np.pi))
-
-    @property
-    def damping_ratio(self) -> float:
-        return damping_ratio(self.eigenvalue)
-
-    @property
-    def log_decrement(self) -> float:
-        return log_decrement(self.eigenvalue)
 
     @property
     def amplitude(self) -> float:
