@@ -78,10 +78,13 @@ class SteadyState:
 
 
 def _newton(residual_jacobian, x0, tol, max_iter, what):
-    """Newton's method with backtracking on the residual max-norm."""
+    """Newton's method with backtracking on the residual max-norm. The factorised Jacobian is
+    kept while the residual falls by at least 10x per step (chord steps: the Jacobian of the
+    aerodynamic loads is the expensive part), and refreshed otherwise."""
     x = x0.copy()
     r, jac = residual_jacobian(x, True)
     norm = np.abs(r).max()
+    fresh = True
     for it in range(1, max_iter + 1):
         dx = jac(r) if callable(jac) else scipy.linalg.solve(jac, r)
         lam = 1.0
@@ -92,13 +95,16 @@ def _newton(residual_jacobian, x0, tol, max_iter, what):
             if n_new < norm or lam < 1e-3:
                 break
             lam *= 0.5
-        x = x_new
         step = lam * np.abs(dx).max()
+        if not fresh and n_new > 0.1 * norm:
+            # slow progress with an old Jacobian: refresh it and retry from x
+            r, jac = residual_jacobian(x, True)
+            fresh = True
+            continue
+        x = x_new
         if step <= tol * (1.0 + np.abs(x).max()) and n_new <= 1e3 * tol * (1 + norm):
-            r, _ = residual_jacobian(x, False)
-            return x, float(np.abs(r).max()), it
-        r, jac = residual_jacobian(x, True)
-        norm = np.abs(r).max()
+            return x, float(n_new), it
+        r, norm, fresh = r_new, n_new, False
     raise SteadyStateError(f"{what}: Newton iteration did not converge in {max_iter} iterations "
                            f"(residual {norm:.3g})")
 
