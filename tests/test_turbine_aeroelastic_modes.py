@@ -142,3 +142,33 @@ def test_cli_modes_structure_only(capsys):
     assert code == 0, err
     labels = [m["label"] for m in json.loads(out)["modes"]]
     assert "1st tower FA" in labels and "1st flap BW" in labels
+
+
+def test_cli_campbell_over_wind_speed(capsys):
+    code, out, err = _run(capsys, ["campbell", "--model", "turbine", "--wind-speeds", "6:18:3", "--method",
+                                   "coleman", "--no-gravity", "--no-tilt", "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["wind_speeds"] == [6.0, 12.0, 18.0]
+    assert doc["isotropic"] == [True, True, True]
+    # rotor speed from the schedule: below rated at 6 m/s, rated above
+    assert doc["rotor_speeds"][0] < doc["rotor_speeds"][1] == pytest.approx(doc["rotor_speeds"][2], rel=1e-3)
+    labels = [m["label"] for m in doc["modes"]]
+    assert "1st tower FA" in labels and "1st edge BW" in labels
+
+
+def test_cli_spectrum_shear_3p(capsys):
+    code, out, err = _run(capsys, ["modes", "--model", "turbine", "--operating-point", "11.4",
+                                   "--shear-exponent", "0.55", "--no-gravity", "--json"])
+    assert code == 0, err
+    modes = json.loads(out)["modes"]
+    idx = next(i for i, m in enumerate(modes) if m["label"] == "1st tower SS")
+    code, out, err = _run(capsys, ["spectrum", "--model", "turbine", "--operating-point", "11.4",
+                                   "--shear-exponent", "0.55", "--no-gravity", "--mode", str(idx), "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["isotropic"] is False
+    amp = np.array(doc["coordinates"]["tower_ss1"]["amplitude"])
+    j = np.array(doc["harmonics"])
+    assert amp[j == 0][0] > 0.1
+    assert np.all(amp[(j % 3) != 0] < 1e-3)

@@ -93,6 +93,20 @@ class RotorSpeedSweep:
         return dataclasses.replace(self.template, rpm=float(rotor_speed) * 30.0 / math.pi).system()
 
 
+#: Magnus steps per period for the Floquet methods when --n-steps is not given: the automatic count
+#: (2048, set by the fast Oye states) changes the eigenvalues by < 1e-7 relative against 256
+#: (benchmarks/bench_turbine_aeroelastic.py), at an eighth of the cost.
+DEFAULT_FLOQUET_STEPS = 256
+
+
+def _options(args) -> dict:
+    from ..cli import _analysis_options
+    opts = _analysis_options(args)
+    if args.method in ("floquet", "implicit-floquet") and "n_steps" not in opts:
+        opts["n_steps"] = DEFAULT_FLOQUET_STEPS
+    return opts
+
+
 def _relabel_sweep(sweep, weights):
     results = tuple(label_aerodynamic_modes(r, weights) for r in sweep.results)
     labels = []
@@ -122,18 +136,17 @@ class TurbineSource:
     def analyze(self, args):
         """Single-point modal analysis with aero-lag labels (``modes``/``spectrum``)."""
         from ..analysis import PERIODIC_METHODS, analyze
-        from ..cli import _analysis_options
         self._check(args)
         model = model_from_args(args)
         if args.method in PERIODIC_METHODS:
             require(model.rotor_speed > 0, f"--rpm must be > 0 for method {args.method!r} (a rotor period is needed)")
-        return label_aerodynamic_modes(analyze(model.system(), method=args.method, **_analysis_options(args)),
+        return label_aerodynamic_modes(analyze(model.system(), method=args.method, **_options(args)),
                                        model.label_mass_weights())
 
     def campbell(self, args):
         """``--wind-speeds START:STOP:COUNT``: sweep along the schedule (else None: rotor-speed sweep)."""
         from ..campbell import campbell_sweep
-        from ..cli import _analysis_options, _executor, parse_range
+        from ..cli import _executor, parse_range
         self._check(args)
         if getattr(args, "wind_speeds", None) is None:
             return None
@@ -147,7 +160,7 @@ class TurbineSource:
             WindSpeedSweep(template).model(float(v))
         with _executor(args) as executor:
             sweep = campbell_sweep(WindSpeedSweep(template), values, args.method, parameter="wind_speed",
-                                   executor=executor, **_analysis_options(args))
+                                   executor=executor, **_options(args))
         return _relabel_sweep(sweep, template.label_mass_weights())
 
 
