@@ -121,3 +121,22 @@ def test_anisotropic_identification_close_to_coleman_with_extra_harmonics():
         assert 1.6 < first / first_half < 2.6  # first order in the anisotropy
         assert higher < first
         assert higher / higher_half > 2.8  # second order (about 4)
+
+
+@pytest.mark.parametrize("method", ["floquet", "implicit-floquet", "hill"])
+def test_principal_exponent_and_multiplier_consistency(method):
+    """omega_p in ]-Omega/2, Omega/2], lambda = lambda_p + i j Omega, and exp(lambda T) is a
+    Floquet multiplier of the classical analysis (the identified branch changes nothing mod i Omega)."""
+    om = 1.4
+    sys = FlapwiseModel(blade_stiffness_factors=(1.1, 0.95, 0.95)).system(om)
+    rho = analyze(sys, "floquet").info["multipliers"]
+    res = analyze(sys, method)
+    for m in res.modes:
+        wp = m.principal_eigenvalue.imag
+        assert -om / 2 < wp <= om / 2
+        assert abs(m.eigenvalue - (m.principal_eigenvalue + 1j * m.harmonic_index * om)) < 1e-12 * abs(m.eigenvalue)
+        mult = np.exp(m.eigenvalue * sys.period)
+        assert np.min(np.abs(rho - mult)) < 1e-8
+        assert m.frequency_hz > 0
+        assert m.damping_ratio == pytest.approx(-m.sigma / abs(m.eigenvalue), rel=1e-14)
+        assert m.log_decrement == pytest.approx(-2 * np.pi * m.sigma / m.eigenvalue.imag, rel=1e-14)
