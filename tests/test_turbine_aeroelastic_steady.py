@@ -80,3 +80,28 @@ def test_periodic_state_with_ice_is_1p_periodic():
     assert np.abs(q[:, 3:6] - shifted).max() > 1e-3          # blades no longer equivalent
     # gravity: 1P edgewise variation of the tip in the blade frame
     assert np.ptp(q[:, 1]) > 0.05
+
+
+def test_yaw_error_periodic_and_less_power():
+    base = TurbineModel(wind_speed=8.0, rpm=9.16, pitch=0.0, gravity=False, tilt=False)
+    yawed = dataclasses.replace(base, yaw_error=20.0)
+    assert base.is_isotropic and not yawed.is_isotropic
+    s0, s1 = base.steady(), yawed.steady()
+    assert s1.periodic and s1.residual < 1e-9
+    # no skewed-wake model: power drops roughly like cos^2..cos^3 of the yaw error
+    ratio = s1.power / s0.power
+    assert np.cos(np.radians(20)) ** 3.5 < ratio < np.cos(np.radians(20)) ** 1.5
+    assert s1.tip_flap_range[1] - s1.tip_flap_range[0] > 0.05
+
+
+def test_model_input_errors_name_parameter_and_range():
+    from engine.validation import InputError
+    for kw, word in ((dict(wind_speed=-1.0), "wind_speed"), (dict(pitch=91.0), "pitch"),
+                     (dict(pitch=-10.5), "pitch"), (dict(ice_mass=-2.0), "ice_mass"),
+                     (dict(shear_exponent=1.5), "shear_exponent"), (dict(pitch_offsets=(0, 0, 20)), "pitch_offsets")):
+        with pytest.raises(InputError, match=word):
+            TurbineModel(**{"rpm": 10.0, "pitch": 0.0, **kw})
+    with pytest.raises(InputError, match="operating point"):
+        TurbineModel.operating_point(2.0)
+    with pytest.raises(InputError, match="operating point"):
+        TurbineModel(wind_speed=40.0)

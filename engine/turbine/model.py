@@ -269,8 +269,12 @@ class TurbineModel:
         return {c.local: float(m[i, i]) for i, c in enumerate(s.coordinates)}
 
     def modes(self, method: str = "floquet", **options) -> ModalResult:
-        """Modal analysis of :meth:`system` (engine method ``method``) with the turbine labels."""
+        """Modal analysis of :meth:`system` (engine method ``method``) with the turbine labels.
+        The Floquet methods use 256 Magnus steps unless ``n_steps`` is given (the automatic count,
+        driven by the fast Oye states, is 2048 and changes the eigenvalues by < 1e-7)."""
         from ..analysis import analyze
+        if method in ("floquet", "implicit-floquet"):
+            options.setdefault("n_steps", 256)
         return label_aerodynamic_modes(analyze(self.system(), method=method, **options),
                                        self.label_mass_weights())
 
