@@ -140,3 +140,18 @@ def test_principal_exponent_and_multiplier_consistency(method):
         assert m.frequency_hz > 0
         assert m.damping_ratio == pytest.approx(-m.sigma / abs(m.eigenvalue), rel=1e-14)
         assert m.log_decrement == pytest.approx(-2 * np.pi * m.sigma / m.eigenvalue.imag, rel=1e-14)
+
+
+def test_edgewise_methods_agree_and_scale_with_rotor_speed():
+    """Edgewise model (non-dimensional time): Coleman, Floquet and Hill agree at Omega = 1, and at
+    Omega = 2.5 every identified exponent is exactly 2.5 times the Omega = 1 one (same branch)."""
+    from engine.models import EdgewiseModel
+    ref = analyze(EdgewiseModel().system(1.0), "coleman")
+    assert ref.isotropic and len(ref.modes) == 4
+    for method in ("floquet", "hill"):
+        res = analyze(EdgewiseModel().system(1.0), method)
+        np.testing.assert_allclose(res.eigenvalues, ref.eigenvalues, rtol=1e-8)
+        assert [m.label for m in res.modes] == [m.label for m in ref.modes]
+        scaled = analyze(EdgewiseModel().system(2.5), method)
+        np.testing.assert_allclose(scaled.eigenvalues, 2.5 * res.eigenvalues, rtol=1e-8)
+        np.testing.assert_allclose(scaled.damping_ratios, res.damping_ratios, rtol=1e-6)
