@@ -173,12 +173,13 @@ class KinematicsSample:
 class SectionKinematics:
     """Jacobians of the aerodynamic sections from the structural model (module docstring).
 
-    J and J_psi of the structure's blade points are trigonometric polynomials of low degree in the
-    azimuth (one rotation by psi in the chain); they are sampled at ``n_samples`` azimuths and
-    interpolated exactly by their Fourier series.
+    J and J_psi of the structure's blade points are trigonometric polynomials of degree 1 in the
+    azimuth (one rotation by psi in the chain, Jacobians at q = 0); they are sampled at
+    ``n_samples`` >= 3 azimuths and interpolated exactly by their Fourier series (checked off the
+    grid in the tests).
     """
 
-    def __init__(self, structure: TurbineStructure, rotor: AeroRotor, n_samples: int = 8):
+    def __init__(self, structure: TurbineStructure, rotor: AeroRotor, n_samples: int = 4):
         self.structure = structure
         self.rotor = rotor
         b = structure.basis
