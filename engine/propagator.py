@@ -1,13 +1,22 @@
-"""Fixed-step fourth-order Magnus propagator for x' = A(t) x over one rotor period.
+"""Fixed-step Magnus propagators (orders 4 and 6) for x' = A(t) x over one rotor period.
 
-Two-point Gauss Magnus integrator (Iserles & Norsett 1999; Blanes, Casas, Oteo, Ros, Phys. Rep.
-470 (2009), eq. (4.41)): with nodes ``t_{1,2} = t_n + h (1/2 -/+ sqrt(3)/6)`` and
-``A_i = A(t_i)``
+Fourth order, two Gauss nodes (Iserles & Norsett 1999; Blanes, Casas, Oteo, Ros, Phys. Rep. 470
+(2009), eq. (4.41)): with ``t_{1,2} = t_n + h (1/2 -/+ sqrt(3)/6)`` and ``A_i = A(t_i)``
 
-.. math:: \\Omega_n = \\frac{h}{2}(A_1 + A_2) - \\frac{\\sqrt{3} h^2}{12} [A_1, A_2],
-          \\qquad x_{n+1} = e^{\\Omega_n} x_n,
+.. math:: \\Omega_n = \\frac{h}{2}(A_1 + A_2) - \\frac{\\sqrt{3} h^2}{12} [A_1, A_2].
 
-which is of order four (global error O(h^4)) and exact for constant A. The period is divided into
+Sixth order, three Gauss nodes ``t_n + h (1/2 - sqrt(15)/10, 1/2, 1/2 + sqrt(15)/10)``
+(Blanes, Casas, Ros, BIT 40 (2000); Phys. Rep. 470, eq. (4.49)):
+
+.. math:: \\alpha_1 = h A_2,\\; \\alpha_2 = \\tfrac{\\sqrt{15} h}{3}(A_3 - A_1),\\;
+          \\alpha_3 = \\tfrac{10 h}{3}(A_3 - 2 A_2 + A_1),\\;
+          C_1 = [\\alpha_1, \\alpha_2],\\; C_2 = -\\tfrac{1}{60}[\\alpha_1, 2\\alpha_3 + C_1],
+
+.. math:: \\Omega_n = \\alpha_1 + \\tfrac{1}{12}\\alpha_3
+          + \\tfrac{1}{240}[-20\\alpha_1 - \\alpha_3 + C_1, \\alpha_2 + C_2].
+
+Then ``x_{n+1} = exp(Omega_n) x_n``; both are exact for constant A, with global errors O(h^4)
+and O(h^6) (tests/test_core_methods.py measures the orders). The period is divided into
 ``2^n`` equal steps so that the stored shapes give an exact FFT of the periodic mode shapes. The
 step matrices are exponentiated in one vectorised call (:func:`batched_expm`); for large
 systems :meth:`Propagator.apply` applies them to vectors with ``expm_multiply`` instead.
@@ -15,6 +24,7 @@ systems :meth:`Propagator.apply` applies them to vectors with ``expm_multiply`` 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.sparse.linalg import expm_multiply
@@ -22,9 +32,14 @@ from scipy.sparse.linalg import expm_multiply
 from .system import PeriodicSystem
 from .validation import InputError, require
 
-__all__ = ["batched_expm", "magnus_exponents", "step_count", "shape_sample_count", "spectral_radius", "Propagator", "MAX_STEPS"]
+__all__ = ["batched_expm", "magnus_exponents", "DEFAULT_ORDER", "step_count", "shape_sample_count", "spectral_radius", "Propagator", "MAX_STEPS"]
 
 _GAUSS = np.sqrt(3.0) / 6.0
+_GAUSS3 = np.sqrt(15.0) / 10.0
+#: default propagator order (6: about four times fewer steps than 4 for the same accuracy)
+DEFAULT_ORDER = 6
+#: step-rule constant per order: (h rho)^order (Omega/rho)^2 <= accuracy (see step_count)
+_ACCURACY = {4: 1e-7, 6: 1e-6}
 #: hard limit on the number of steps per period (memory of the batched propagators)
 MAX_STEPS = 2 ** 17
 
@@ -73,16 +88,30 @@ def batched_expm(x: np.ndarray) -> np.ndarray:
     return e
 
 
-def magnus_exponents(system: PeriodicSystem, n_steps: int) -> np.ndarray:
+def _commutator(a, b):
+    return a @ b - b @ a
+
+
+def magnus_exponents(system: PeriodicSystem, n_steps: int, order: int = DEFAULT_ORDER) -> np.ndarray:
     """Magnus exponents Omega_n (dimensionless) of the ``n_steps`` steps of one period, (n, N, N)."""
+    require(order in (4, 6), f"Magnus order must be 4 or 6, got {order!r}")
     om = system.rotor_speed
     require(om > 0, f"rotor_speed must be > 0 rad/s for a periodic (Floquet) analysis, got {om!r}")
     period = 2 * np.pi / om
     h = period / n_steps
     t0 = h * np.arange(n_steps)
-    a1 = system.state_matrix_at_time(t0 + h * (0.5 - _GAUSS))
-    a2 = system.state_matrix_at_time(t0 + h * (0.5 + _GAUSS))
-    return 0.5 * h * (a1 + a2) - (np.sqrt(3.0) / 12.0) * h * h * (a1 @ a2 - a2 @ a1)
+    if order == 4:
+        a1 = system.state_matrix_at_time(t0 + h * (0.5 - _GAUSS))
+        a2 = system.state_matrix_at_time(t0 + h * (0.5 + _GAUSS))
+        return 0.5 * h * (a1 + a2) - (np.sqrt(3.0) / 12.0) * h * h * _commutator(a1, a2)
+    nodes = np.concatenate([t0 + h * (0.5 - _GAUSS3), t0 + 0.5 * h, t0 + h * (0.5 + _GAUSS3)])
+    a1, a2, a3 = np.split(system.state_matrix_at_time(nodes), 3)
+    al1 = h * a2
+    al2 = (np.sqrt(15.0) * h / 3.0) * (a3 - a1)
+    al3 = (10.0 * h / 3.0) * (a3 - 2.0 * a2 + a1)
+    c1 = _commutator(al1, al2)
+    c2 = -_commutator(al1, 2.0 * al3 + c1) / 60.0
+    return al1 + al3 / 12.0 + _commutator(-20.0 * al1 - al3 + c1, al2 + c2) / 240.0
 
 
 def spectral_radius(system: PeriodicSystem, n_azimuths: int = 16) -> float:
@@ -91,20 +120,23 @@ def spectral_radius(system: PeriodicSystem, n_azimuths: int = 16) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(system.state_matrix(psi)))))
 
 
-def step_count(system: PeriodicSystem, accuracy: float = 1e-7, minimum: int = 64) -> int:
+def step_count(system: PeriodicSystem, accuracy: float | None = None, minimum: int = 64,
+               order: int = DEFAULT_ORDER) -> int:
     """Number of steps per period, a power of two, chosen from the system's fastest dynamics.
 
-    The fourth-order Magnus error of the exponents scales with ``(h rho)^4`` times the squared
-    relative rate of change of A, ``(Omega/rho)^2`` (it vanishes for constant A), rho being the
-    spectral radius of A. We require ``(h rho)^4 (Omega/rho)^2 <= accuracy``. Calibrated on the
-    flapwise model, where the relative eigenvalue error is about 2.4e-3 times that product; the
-    default keeps it near 1e-11 (measured 1e-12..2e-11) for rotor speeds from 0.05 to 3 rad/s (tests/test_floquet.py).
+    The Magnus error of the exponents scales with ``(h rho)^order`` times the squared relative
+    rate of change of A, ``(Omega/rho)^2`` (it vanishes for constant A), rho being the spectral
+    radius of A. We require ``(h rho)^order (Omega/rho)^2 <= accuracy``. The default accuracy per
+    order was calibrated on the flapwise model (isotropic and with stiffness factors 1.2/0.9/0.9,
+    0.05..6 rad/s) and the edgewise model so that frequencies and damping ratios are within about
+    1e-9 (relative) of the converged values.
     """
     om = system.rotor_speed
     require(om > 0, f"rotor_speed must be > 0 rad/s for a periodic (Floquet) analysis, got {om!r}")
+    accuracy = _ACCURACY[order] if accuracy is None else accuracy
     rho = max(spectral_radius(system), om)
     period = 2 * np.pi / om
-    h_max = min((accuracy * (rho / om) ** 2) ** 0.25, 0.5) / rho
+    h_max = min((accuracy * (rho / om) ** 2) ** (1.0 / order), 0.5) / rho
     n = max(minimum, int(2 ** np.ceil(np.log2(period / h_max))))
     if n > MAX_STEPS:
         raise InputError(f"rotor speed {om:g} rad/s is too low for a Floquet analysis of this system: "
@@ -123,21 +155,28 @@ def shape_sample_count(system: PeriodicSystem, n_steps: int, minimum: int = 256)
 
 @dataclass(frozen=True)
 class Propagator:
-    """The discrete one-period propagator of a system with ``n_steps`` Magnus steps."""
+    """The discrete one-period propagator of a system with ``n_steps`` Magnus steps of ``order``."""
 
     system: PeriodicSystem
     n_steps: int
+    order: int = DEFAULT_ORDER
 
     def __post_init__(self):
         require(self.n_steps >= 2 and (self.n_steps & (self.n_steps - 1)) == 0,
                 f"n_steps must be a power of two >= 2, got {self.n_steps!r}")
+        require(self.order in (4, 6), f"Magnus order must be 4 or 6, got {self.order!r}")
 
     @property
     def step_size(self) -> float:
         return 2 * np.pi / self.system.rotor_speed / self.n_steps
 
+    @cached_property
+    def _exponents(self) -> np.ndarray:
+        return magnus_exponents(self.system, self.n_steps, self.order)
+
     def exponents(self) -> np.ndarray:
-        return magnus_exponents(self.system, self.n_steps)
+        """The Magnus exponents of all steps (computed once per propagator)."""
+        return self._exponents
 
     def step_matrices(self) -> np.ndarray:
         """exp(Omega_n) for every step, (n, N, N), one vectorised exponential."""

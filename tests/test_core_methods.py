@@ -122,12 +122,13 @@ def test_anisotropic_shapes_carry_extra_harmonics(anisotropic_results, isotropic
     assert min(side_band(m, fl.position_indices) for m in fl.modes) > 1e-3
 
 
-def test_floquet_error_converges_at_fourth_order():
+@pytest.mark.parametrize("order, steps", [(4, (64, 128, 256, 512)), (6, (32, 64, 128, 256))])
+def test_floquet_error_converges_at_the_propagator_order(order, steps):
     system = FlapwiseModel(blade_stiffness_factors=ANISOTROPIC).system(1.4)
-    ref = analyze(system, "floquet", n_steps=16384).eigenvalues
-    errs = [rel(analyze(system, "floquet", n_steps=n).eigenvalues, ref) for n in (64, 128, 256, 512)]
+    ref = analyze(system, "floquet", n_steps=8192, order=6).eigenvalues
+    errs = [rel(analyze(system, "floquet", n_steps=n, order=order).eigenvalues, ref) for n in steps]
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
-    assert np.all(orders > 3.7) and np.all(orders < 4.3), orders
+    assert np.all(orders > order - 0.3) and np.all(orders < order + 0.3), orders
 
 
 def test_edgewise_coleman_floquet_agree_and_scale_with_rotor_speed():

@@ -12,7 +12,7 @@ import numpy as np
 import scipy.linalg
 
 from ..modal import ModalResult, make_result
-from ..propagator import Propagator, shape_sample_count, step_count
+from ..propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from ..system import PeriodicSystem
 from ..validation import require
 
@@ -25,13 +25,14 @@ def floquet_exponents(monodromy: np.ndarray, period: float):
     return rho, np.log(rho.astype(complex)) / period, vec
 
 
-def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None) -> ModalResult:
-    """Floquet analysis with ``n_steps`` Magnus steps per period (default: automatic,
-    :func:`engine.propagator.step_count`)."""
+def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
+                     order: int = DEFAULT_ORDER) -> ModalResult:
+    """Floquet analysis with ``n_steps`` Magnus steps of ``order`` (4 or 6) per period (default:
+    automatic, :func:`engine.propagator.step_count`)."""
     require(system.rotor_speed > 0,
             f"rotor_speed must be > 0 rad/s for the floquet method, got {system.rotor_speed!r}")
-    n = n_steps or step_count(system)
-    prop = Propagator(system, n)
+    n = n_steps or step_count(system, order=order)
+    prop = Propagator(system, n, order)
     n_samples = shape_sample_count(system, n)
     phi, mono = prop.fundamental_solution(n_samples)
     period = system.period
@@ -40,5 +41,5 @@ def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None) -> Moda
     # u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m)  -> (K, P, N)
     u = np.einsum("pij,jk->kpi", phi, vec) * np.exp(-np.outer(lam, t))[:, :, None]
     return make_result(system, "floquet", lam, u,
-                       info={"n_steps": n, "step_size": prop.step_size, "multipliers": rho,
+                       info={"n_steps": n, "order": order, "step_size": prop.step_size, "multipliers": rho,
                              "n_integrations": system.n_states})

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg
 
 from ..modal import ModalResult, make_result
-from ..propagator import Propagator, shape_sample_count, step_count
+from ..propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from ..system import PeriodicSystem
 from ..validation import require
 
@@ -39,7 +39,7 @@ def _match_change(current: np.ndarray, previous: np.ndarray) -> float:
 def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = None,
                               n_steps: int | None = None, tol: float = 1e-10,
                               max_iterations: int | None = None, n_shape_samples: int | None = None,
-                              seed: int = 0) -> ModalResult:
+                              seed: int = 0, order: int = DEFAULT_ORDER) -> ModalResult:
     """Arnoldi-based Floquet analysis of the ``n_exponents`` least damped exponents.
 
     Parameters
@@ -63,8 +63,8 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
     n_exp = n_exponents or (n if n <= 24 else 12)
     require(1 <= n_exp <= n, f"n_exponents must be in [1, {n}], got {n_exp}")
     m_max = min(max_iterations or n, n)
-    steps = n_steps or step_count(system)
-    prop = Propagator(system, steps)
+    steps = n_steps or step_count(system, order=order)
+    prop = Propagator(system, steps, order)
     n_shape_samples = min(n_shape_samples or min(shape_sample_count(system, steps, minimum=64), 1024), steps)
     step_mats = prop.step_matrices() if n <= DENSE_STATE_LIMIT else None
     period = system.period
@@ -91,8 +91,8 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
         h[k + 1, k] = np.linalg.norm(a)
         m_used = k + 1
         rho, w = scipy.linalg.eig(h[:m_used, :m_used])
-        order = np.argsort(-np.abs(rho))
-        rho, w = rho[order], w[:, order]
+        rank = np.argsort(-np.abs(rho))
+        rho, w = rho[rank], w[:, rank]
         lam_all = np.log(rho.astype(complex)) / period
         current = lam_all[:n_exp] if m_used >= n_exp else None
         invariant = h[k + 1, k] <= 1e-13 * np.abs(h[:m_used, :m_used]).max()
@@ -113,5 +113,5 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
     msg = "" if converged else (f"implicit Floquet did not converge {n_exp} exponents to {tol:g} 1/s "
                                 f"within {m_used} period integrations")
     return make_result(system, "implicit-floquet", lam, u, success=converged, message=msg,
-                       info={"n_steps": steps, "n_integrations": m_used, "n_exponents": n_exp,
+                       info={"n_steps": steps, "order": order, "n_integrations": m_used, "n_exponents": n_exp,
                              "converged": converged, "eigenvalue_changes": changes})
