@@ -198,36 +198,36 @@ def _resolve(base: Path, name: str, ed: OpenFastFile, field_name: str) -> Path:
     alt = base / Path(name.replace("\\", "/")).name
     if alt.exists():
         return alt
-    raise InputError(f"{ed.path.name}, line {ed.line_of(field_name)}: field {field_name}: file "
+    raise InputError(f"{ed.path.name}, line {ed.find(field_name) + 1}: field {field_name}: file "
                      f"{name!r} not found (looked in {str(base)!r})")
 
 
 def _read_blade(path: Path) -> BladeStructure:
     f = read_openfast_file(path)
-    n = f.int("NBlInpSt", low=2)
-    t = f.table("DISTRIBUTED BLADE PROPERTIES", n,
+    n = f.integer("NBlInpSt", low=2)
+    t = f.section_table("DISTRIBUTED BLADE PROPERTIES", n,
                 ("BlFract", "StrcTwst", "BMassDen", "FlpStff", "EdgStff"))
-    adj_m = f.float("AdjBlMs", 1e-6)
-    adj_f = f.float("AdjFlSt", 1e-6)
-    adj_e = f.float("AdjEdSt", 1e-6)
+    adj_m = f.number("AdjBlMs", 1e-6)
+    adj_f = f.number("AdjFlSt", 1e-6)
+    adj_e = f.number("AdjEdSt", 1e-6)
     return BladeStructure(
         span_fraction=t["BlFract"], structural_twist=np.radians(t["StrcTwst"]),
         mass_per_length=adj_m * t["BMassDen"], flap_stiffness=adj_f * t["FlpStff"],
         edge_stiffness=adj_e * t["EdgStff"],
-        flap_damping_ratio=(f.float("BldFlDmp(1)", 0, 100) / 100, f.float("BldFlDmp(2)", 0, 100) / 100),
-        edge_damping_ratio=f.float("BldEdDmp(1)", 0, 100) / 100, source=path.name)
+        flap_damping_ratio=(f.number("BldFlDmp(1)", 0, 100) / 100, f.number("BldFlDmp(2)", 0, 100) / 100),
+        edge_damping_ratio=f.number("BldEdDmp(1)", 0, 100) / 100, source=path.name)
 
 
 def _read_tower(path: Path) -> TowerStructure:
     f = read_openfast_file(path)
-    n = f.int("NTwInpSt", low=2)
-    t = f.table("DISTRIBUTED TOWER PROPERTIES", n, ("HtFract", "TMassDen", "TwFAStif", "TwSSStif"))
+    n = f.integer("NTwInpSt", low=2)
+    t = f.section_table("DISTRIBUTED TOWER PROPERTIES", n, ("HtFract", "TMassDen", "TwFAStif", "TwSSStif"))
     return TowerStructure(
-        height_fraction=t["HtFract"], mass_per_length=f.float("AdjTwMa", 1e-6) * t["TMassDen"],
-        fa_stiffness=f.float("AdjFASt", 1e-6) * t["TwFAStif"],
-        ss_stiffness=f.float("AdjSSSt", 1e-6) * t["TwSSStif"],
-        fa_damping_ratio=(f.float("TwrFADmp(1)", 0, 100) / 100, f.float("TwrFADmp(2)", 0, 100) / 100),
-        ss_damping_ratio=(f.float("TwrSSDmp(1)", 0, 100) / 100, f.float("TwrSSDmp(2)", 0, 100) / 100),
+        height_fraction=t["HtFract"], mass_per_length=f.number("AdjTwMa", 1e-6) * t["TMassDen"],
+        fa_stiffness=f.number("AdjFASt", 1e-6) * t["TwFAStif"],
+        ss_stiffness=f.number("AdjSSSt", 1e-6) * t["TwSSStif"],
+        fa_damping_ratio=(f.number("TwrFADmp(1)", 0, 100) / 100, f.number("TwrFADmp(2)", 0, 100) / 100),
+        ss_damping_ratio=(f.number("TwrSSDmp(1)", 0, 100) / 100, f.number("TwrSSDmp(2)", 0, 100) / 100),
         source=path.name)
 
 
@@ -246,14 +246,14 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
     """
     path = Path(elastodyn_file) if elastodyn_file is not None else DEFAULT_ELASTODYN
     ed = read_openfast_file(path)
-    nb = ed.int("NumBl", low=1)
-    require(nb == 3, f"{path.name}, line {ed.line_of('NumBl')}: field NumBl: only 3-bladed rotors are "
+    nb = ed.integer("NumBl", low=1)
+    require(nb == 3, f"{path.name}, line {ed.find('NumBl') + 1}: field NumBl: only 3-bladed rotors are "
                      f"supported, got {nb}")
-    tip = ed.float("TipRad", 0)
-    hub = ed.float("HubRad", 0)
-    require(tip > hub, f"{path.name}, line {ed.line_of('TipRad')}: field TipRad: must exceed HubRad "
+    tip = ed.number("TipRad", 0)
+    hub = ed.number("HubRad", 0)
+    require(tip > hub, f"{path.name}, line {ed.find('TipRad') + 1}: field TipRad: must exceed HubRad "
                        f"({hub:g} m), got {tip:g}")
-    precones = [ed.float(f"PreCone({j})", -45, 45) for j in range(1, nb + 1)]
+    precones = [ed.number(f"PreCone({j})", -45, 45) for j in range(1, nb + 1)]
     require(len(set(precones)) == 1, f"{path.name}: PreCone must be the same for every blade, got {precones}")
     base = path.parent
     blade_files = [_resolve(base, ed.string(f"BldFile({j})"), ed, f"BldFile({j})") for j in range(1, nb + 1)]
@@ -264,18 +264,18 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
             cache[bf] = _read_blade(bf)
         blades.append(cache[bf])
     tower = _read_tower(_resolve(base, ed.string("TwrFile"), ed, "TwrFile"))
-    tower_height = ed.float("TowerHt", 0)
-    tower_base = ed.float("TowerBsHt", -1e3, 1e3)
-    require(tower_height > tower_base, f"{path.name}, line {ed.line_of('TowerHt')}: field TowerHt: must "
+    tower_height = ed.number("TowerHt", 0)
+    tower_base = ed.number("TowerBsHt", -1e3, 1e3)
+    require(tower_height > tower_base, f"{path.name}, line {ed.find('TowerHt') + 1}: field TowerHt: must "
                                        f"exceed TowerBsHt ({tower_base:g} m), got {tower_height:g}")
     return TurbineDefinition(
         n_blades=nb, tip_radius=tip, hub_radius=hub, precone=np.radians(precones[0]),
-        shaft_tilt=np.radians(ed.float("ShftTilt", -90, 90)), overhang=ed.float("OverHang"),
-        twr2shft=ed.float("Twr2Shft"), tower_height=tower_height, tower_base_height=tower_base,
-        hub_mass=ed.float("HubMass", 0), hub_inertia=ed.float("HubIner", 0), hub_cm=ed.float("HubCM"),
-        nacelle_mass=ed.float("NacMass", 0), nacelle_yaw_inertia=ed.float("NacYIner", 0),
-        nacelle_cm=(ed.float("NacCMxn"), ed.float("NacCMyn"), ed.float("NacCMzn")),
-        generator_inertia=ed.float("GenIner", 0), gearbox_ratio=ed.float("GBRatio", 1e-6),
-        drivetrain_stiffness=ed.float("DTTorSpr", 1e-6), drivetrain_damping=ed.float("DTTorDmp", 0),
-        rated_rotor_speed=ed.float("RotSpeed", 0) * np.pi / 30, blades=tuple(blades), tower=tower,
+        shaft_tilt=np.radians(ed.number("ShftTilt", -90, 90)), overhang=ed.number("OverHang"),
+        twr2shft=ed.number("Twr2Shft"), tower_height=tower_height, tower_base_height=tower_base,
+        hub_mass=ed.number("HubMass", 0), hub_inertia=ed.number("HubIner", 0), hub_cm=ed.number("HubCM"),
+        nacelle_mass=ed.number("NacMass", 0), nacelle_yaw_inertia=ed.number("NacYIner", 0),
+        nacelle_cm=(ed.number("NacCMxn"), ed.number("NacCMyn"), ed.number("NacCMzn")),
+        generator_inertia=ed.number("GenIner", 0), gearbox_ratio=ed.number("GBRatio", 1e-6),
+        drivetrain_stiffness=ed.number("DTTorSpr", 1e-6), drivetrain_damping=ed.number("DTTorDmp", 0),
+        rated_rotor_speed=ed.number("RotSpeed", 0) * np.pi / 30, blades=tuple(blades), tower=tower,
         source=path.name)

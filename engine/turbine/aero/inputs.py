@@ -24,7 +24,7 @@ import numpy as np
 
 from engine.validation import InputError
 
-from .fastfile import FastTextFile
+from ..openfast_files import PATH_COMMA_FORMAT, OpenFastFile, read_openfast_file
 
 __all__ = ["AeroBladeFile", "AirfoilTable", "UnsteadyAirfoilCoefficients", "AeroDynSettings",
            "InflowWindSettings", "load_aero_blade", "load_airfoil", "load_aerodyn",
@@ -77,8 +77,8 @@ _BLADE_COLUMNS = ("BlSpn", "BlCrvAC", "BlSwpAC", "BlCrvAng", "BlTwist", "BlChord
 
 def load_aero_blade(path) -> AeroBladeFile:
     """Read an AeroDyn v15 blade file (``NumBlNds`` followed by two header lines and the table)."""
-    f = FastTextFile.read(path)
-    n = f.integer("NumBlNds", low=2)
+    f = read_openfast_file(path, PATH_COMMA_FORMAT)
+    n = f.integer("NumBlNds", low=2, high=10**6)
     start = f.find("NumBlNds") + 3
     data, where = f.table(start, n, _BLADE_COLUMNS, "blade table")
     span, chord, afid = data[:, 0], data[:, 5], data[:, 6]
@@ -172,16 +172,8 @@ class AirfoilTable:
     unsteady: Optional[UnsteadyAirfoilCoefficients]
 
 
-def _read_unsteady(f: FastTextFile, start: int) -> UnsteadyAirfoilCoefficients:
-    values = {}
-    for key in _UA_KEYS:
-        token, i = f.raw(key, start)
-        if token.lower() == "default":
-            values[key] = _UA_DEFAULTS.get(key)
-            if values[key] is None:
-                raise f.error(i, key, "\"default\" is not allowed here; give a number")
-            continue
-        values[key] = f.number(key, start=start)
+def _read_unsteady(f: OpenFastFile, start: int) -> UnsteadyAirfoilCoefficients:
+    values = {key: f.number(key, default=_UA_DEFAULTS.get(key), start=start) for key in _UA_KEYS}
     return UnsteadyAirfoilCoefficients(
         alpha0_deg=values["alpha0"], alpha1_deg=values["alpha1"], alpha2_deg=values["alpha2"],
         c_nalpha=values["C_nalpha"], t_f0=values["T_f0"], cn1=values["Cn1"], cn2=values["Cn2"],
@@ -197,13 +189,13 @@ def load_airfoil(path, n_columns: int = 4) -> AirfoilTable:
     n_columns : int
         3 (alpha, Cl, Cd) or 4 (with Cm, as AeroDyn's ``InCol_Cm = 4``).
     """
-    f = FastTextFile.read(path)
-    f.integer("NumTabs", low=1)
+    f = read_openfast_file(path, PATH_COMMA_FORMAT)
+    f.integer("NumTabs", low=1, high=10**6)
     start = f.find("NumTabs")
     re_m = f.number("Re", start=start, low=0.0)
     has_ua = f.flag("InclUAdata", start=start)
     ua = _read_unsteady(f, f.find("InclUAdata", start)) if has_ua else None
-    n_alpha = f.integer("NumAlf", start=start, low=2)
+    n_alpha = f.integer("NumAlf", start=start, low=2, high=10**6)
     first = f.find("NumAlf", start) + 1
     cols = ("Alpha", "Cl", "Cd", "Cm")[:n_columns]
     data, where = f.table(first, n_alpha, cols, "polar table")
@@ -273,7 +265,7 @@ class AeroDynSettings:
 
 def load_aerodyn(path) -> AeroDynSettings:
     """Read the AeroDyn v15 primary input file."""
-    f = FastTextFile.read(path)
+    f = read_openfast_file(path, PATH_COMMA_FORMAT)
     rho = f.number("AirDens", default=DEFAULT_AIR_DENSITY, low=1e-6, high=2000.0)
     nu = f.number("KinVisc", default=DEFAULT_KINEMATIC_VISCOSITY, low=0.0)
     wake = f.integer("WakeMod", low=0, high=3)
@@ -303,7 +295,8 @@ def load_aerodyn(path) -> AeroDynSettings:
                            tangential_induction=f.flag("TanInd"),
                            drag_in_axial_induction=f.flag("AIDrag"),
                            drag_in_tangential_induction=f.flag("TIDrag"),
-                           induction_tolerance=tol, max_iterations=f.integer("MaxIter", low=1),
+                           induction_tolerance=tol,
+                           max_iterations=f.integer("MaxIter", low=1, high=10**6),
                            airfoil_files=tuple(names), blade_files=tuple(blades))
 
 
@@ -341,7 +334,7 @@ class InflowWindSettings:
 
 def load_inflow_wind(path) -> InflowWindSettings:
     """Read the steady-wind parameters of an InflowWind input file."""
-    f = FastTextFile.read(path)
+    f = read_openfast_file(path, PATH_COMMA_FORMAT)
     return InflowWindSettings(
         path=f.path, wind_type=f.integer("WindType", low=1, high=7),
         wind_speed=f.number("HWindSpeed", low=0.0, high=200.0),
