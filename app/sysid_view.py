@@ -94,13 +94,23 @@ def _note(key: str) -> pn.Card:
 
 def render_figures(study) -> dict:
     """Bokeh figures of every plot of :data:`FIGURES` for ``study`` (None: placeholders), named by
-    their key (thread-safe: one render at a time)."""
+    their key (thread-safe: one render at a time). A HoloViews layout (the signals) becomes a list of
+    figures ``<key>_<i>`` sharing one time range: separate Bokeh roots lay out reliably inside
+    Panel's tabs, a Bokeh GridPlot with responsive children did not."""
     out = {}
     with _RENDER_LOCK:
         for name, fn in FIGURES.items():
-            fig = hv.render(fn(study), backend="bokeh")
-            fig.name = name
-            out[name] = fig
+            element = fn(study)
+            if isinstance(element, hv.Layout):
+                figs = [hv.render(e, backend="bokeh") for e in element]
+                for i, fig in enumerate(figs):
+                    fig.name = f"{name}_{i}"
+                    fig.x_range = figs[0].x_range
+                out[name] = figs
+            else:
+                fig = hv.render(element, backend="bokeh")
+                fig.name = name
+                out[name] = fig
     return out
 
 
@@ -171,7 +181,11 @@ class SysIdView(pn.viewable.Viewer):
         self.table = pn.widgets.Tabulator(plots.mode_table(None), disabled=True, show_index=False, name="sysid_table",
                                           sizing_mode="stretch_width", height=180, layout="fit_data_stretch")
         figs = render_figures(None)
-        self.panes = {k: pn.pane.Bokeh(fig, sizing_mode="stretch_width") for k, fig in figs.items()}
+        self.panes = {k: pn.pane.Bokeh(fig, sizing_mode="stretch_width") for k, fig in figs.items()
+                      if not isinstance(fig, list)}
+        self.signal_panes = [pn.pane.Bokeh(fig, sizing_mode="stretch_width") for fig in figs["sysid_signals"]]
+        self.signals_box = pn.GridBox(*self.signal_panes, ncols=2, sizing_mode="stretch_width")
+
         s.param.watch(self._refresh_results, ["study", "rendered"])
         s.param.watch(self._refresh_status, ["error", "running", "progress", "stale", "seconds", "runs"])
         self._refresh_status()
@@ -182,6 +196,13 @@ class SysIdView(pn.viewable.Viewer):
         figs = s.rendered if s.rendered is not None else render_figures(s.study)
         for k, pane in self.panes.items():
             pane.object = figs[k]
+        signals = figs["sysid_signals"]
+        if len(signals) == len(self.signal_panes):
+            for pane, fig in zip(self.signal_panes, signals):
+                pane.object = fig
+        else:  # placeholder (one panel) <-> one panel per signal
+            self.signal_panes = [pn.pane.Bokeh(fig, sizing_mode="stretch_width") for fig in signals]
+            self.signals_box.objects = self.signal_panes
         self.table.value = plots.mode_table(s.study).round(5)
 
     def _refresh_status(self, *events):
@@ -226,7 +247,7 @@ class SysIdView(pn.viewable.Viewer):
             self.error_alert, self.stale_alert, pn.Row(self.progress, self.status),
             "### Identified modes", self.table,
             pn.Row(p["sysid_singular_values"], p["sysid_stabilisation"], sizing_mode="stretch_width"),
-            p["sysid_signals"],
+            self.signals_box,
             pn.Row(p["sysid_damping_time"], p["sysid_damping_amplitude"], sizing_mode="stretch_width"),
             p["sysid_frequency_time"],
             _note("pfa"), _note("cpp"), _note("amplitude"), _note("reading"), sizing_mode="stretch_width")

@@ -239,7 +239,8 @@ def test_view_shows_results_errors_and_stale_note():
     assert s.error == "" and s.study is not None
     assert len(view.table.value) == 4
     np.testing.assert_allclose(view.table.value["f identified (Hz)"], s.study.identification.frequencies_hz, atol=1e-5)
-    assert {k: p.object.name for k, p in view.panes.items()} == {k: k for k in FIGURES}
+    assert {k: p.object.name for k, p in view.panes.items()} == {k: k for k in FIGURES if k != "sysid_signals"}
+    assert [p.object.name for p in view.signal_panes] == [f"sysid_signals_{i}" for i in range(4)]
     assert not view.progress.visible and "finished in" in view.status.object
     s.method = "pfa"
     assert view.stale_alert.visible
