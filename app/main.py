@@ -49,4 +49,7 @@ def create_app():
     return dashboard
 
 
-create_app().servable(title="Rotor modes dashboard")
+from app.sysid_view import SysIdView  # noqa: E402  (system-identification tab, rendered when opened)
+
+pn.Tabs(("Modal analysis", create_app()), ("System identification", SysIdView()), dynamic=True,
+        sizing_mode="stretch_width").servable(title="Rotor modes dashboard")
