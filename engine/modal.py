@@ -21,7 +21,7 @@ import numpy as np
 from .coleman import ColemanTransform, isotropy_check
 from .system import PeriodicSystem
 
-__all__ = ["ExponentProperties", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
+__all__ = ["ExponentProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
            "whirl_amplitudes", "label_modes", "reduce_to_principal"]
 
 
@@ -106,6 +106,10 @@ class Mode(ExponentProperties):
         from the j = 0 multi-blade components, scaled so the largest is 1.
     label : str
         Automatic label, e.g. ``"1st BW flap"``.
+    first_order_share : float
+        Share of the mode's participation factors (|l_i r_i| normalised to sum 1; independent of
+        the states' units) in the genuinely first-order states (e.g. dynamic-stall states): near 1
+        for a lag mode of those states, near 0 for a structural mode. 0 for systems without them.
     """
 
     eigenvalue: complex
@@ -116,6 +120,7 @@ class Mode(ExponentProperties):
     multiblade_spectrum: np.ndarray
     amplitudes: dict
     label: str = ""
+    first_order_share: float = 0.0
 
     @property
     def principal_frequency_hz(self) -> float:
@@ -204,8 +209,24 @@ def _harmonic_weights(system: PeriodicSystem) -> np.ndarray:
     return w
 
 
+def participation_factors(right: np.ndarray, left: np.ndarray) -> np.ndarray:
+    """Participation factors p_ik = |conj(l_ik) r_ik| / sum_i |conj(l_ik) r_ik| (Perez-Arriaga et
+    al. 1982) of eigenvectors ``right`` and ``left`` given as columns (N, K) or stacked blocks
+    (..., N, K) summed over the leading axes; shape (K, N)."""
+    prod = np.abs(np.conj(left) * right)
+    while prod.ndim > 2:
+        prod = prod.sum(axis=0)
+    return (prod / np.maximum(prod.sum(axis=0, keepdims=True), 1e-300)).T
+
+
+def first_order_mask(system: PeriodicSystem) -> np.ndarray:
+    """True for the genuinely first-order states (order None)."""
+    return np.array([s.order is None for s in system.states], dtype=bool)
+
+
 def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
-                max_harmonics: Optional[int] = None, multiblade_samples=None) -> list:
+                max_harmonics: Optional[int] = None, multiblade_samples=None,
+                participation: Optional[np.ndarray] = None) -> list:
     """Identify frequency and harmonic spectra of each mode from periodic-shape samples.
 
     Parameters
@@ -216,6 +237,9 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
         Periodic mode shapes u_p,k(psi_m) at psi_m = 2 pi m / P, m = 0..P-1, physical states.
     multiblade_samples : array (K, P, N), optional
         The same in multi-blade coordinates, if the method has them already.
+    participation : array (K, N), optional
+        Participation factors of every state (:func:`participation_factors`), for
+        ``Mode.first_order_share``.
 
     Returns the oscillating modes (omega_k > 0), one per conjugate pair, sorted by frequency,
     without labels (see :func:`label_modes`).
@@ -236,6 +260,9 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     if max_harmonics is None:
         max_harmonics = p // 2 - 1
     w = _harmonic_weights(system)
+    fo = first_order_mask(system)
+    shares = (np.zeros(k_modes) if participation is None or not fo.any()
+              else np.asarray(participation)[:, fo].sum(axis=1))
     modes = []
     scale = max(abs(exponents).max() if k_modes else 0.0, om, 1e-300)
     for k in range(k_modes):
@@ -265,7 +292,8 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
         uk, zk = uk / norm, zk / norm
         modes.append(Mode(eigenvalue=complex(lam), principal_eigenvalue=lam_p, harmonic_index=j_total,
                           harmonics=hj, physical_spectrum=uk, multiblade_spectrum=zk,
-                          amplitudes=_amplitudes(system, tr, zk[hj == 0][0] if np.any(hj == 0) else z0)))
+                          amplitudes=_amplitudes(system, tr, zk[hj == 0][0] if np.any(hj == 0) else z0),
+                          first_order_share=float(shares[k])))
     modes.sort(key=lambda m: (m.frequency_hz, m.sigma))
     return modes
 
@@ -323,16 +351,30 @@ def default_label(component: str, count: int) -> str:
     return f"{ordinal(count)} {component}"
 
 
-def label_modes(modes, labeler=None) -> list:
+def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: int = 3) -> list:
     """Label modes (sorted by frequency) by their dominant component, counting repeats in order of
-    frequency: the second mode dominated by yaw becomes "2nd yaw". ``labeler(component, count)``
-    may override the wording (a model's own vocabulary)."""
+    frequency: the second mode dominated by yaw becomes "2nd yaw".
+
+    ``labeler(component, count)`` may override the wording (a model's own vocabulary).
+    ``weights`` (local name -> generalised mass) makes the dominant component the one with the
+    largest kinetic-energy share ``m A^2`` (``B m A^2`` for a blade component), independent of the
+    coordinates' units. ``classifier(mode)`` may return a fixed label for non-structural modes,
+    which are then left out of the counts.
+    """
     from dataclasses import replace
     labeler = labeler or default_label
     counts = {}
     out = []
     for m in modes:
-        comp = dominant_component(m.amplitudes)
+        fixed = classifier(m) if classifier is not None else None
+        if fixed:
+            out.append(replace(m, label=fixed))
+            continue
+        amps = m.amplitudes
+        if weights:
+            amps = {k: weights.get(k.split(":", 1)[0], 1.0) * (n_blades if ":" in k else 1.0) * v * v
+                    for k, v in amps.items()}
+        comp = dominant_component(amps)
         counts[comp] = counts.get(comp, 0) + 1
         out.append(replace(m, label=labeler(comp, counts[comp])))
     return out
@@ -340,12 +382,13 @@ def label_modes(modes, labeler=None) -> list:
 
 def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *, multiblade_samples=None,
                 exact: bool = True, success: bool = True, message: str = "", info: Optional[dict] = None,
-                isotropy=None, max_harmonics: Optional[int] = None) -> ModalResult:
+                isotropy=None, max_harmonics: Optional[int] = None, participation=None) -> ModalResult:
     """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods)."""
     iso = isotropy if isotropy is not None else isotropy_check(system)
     modes = build_modes(system, exponents, shape_samples, method, max_harmonics=max_harmonics,
-                        multiblade_samples=multiblade_samples)
-    modes = label_modes(modes, system.mode_labeler)
+                        multiblade_samples=multiblade_samples, participation=participation)
+    modes = label_modes(modes, system.mode_labeler, system.kinetic_weights(), system.mode_classifier,
+                        system.n_blades)
     info = dict(info or {})
     info.setdefault("time_invariance_error", iso.variation)
     return ModalResult(method=method, model=system.name, rotor_speed=system.rotor_speed,

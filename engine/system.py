@@ -101,6 +101,15 @@ class PeriodicSystem:
     mode_labeler : callable, optional
         ``(component, count) -> label`` in the model's own vocabulary, e.g. ``("flap1:BW", 1) ->
         "1st flap BW"``; default :func:`engine.modal.default_label`.
+    label_weights : dict, optional
+        Generalised mass per local coordinate name (kg, kg m^2, ...): the dominant component of a
+        mode (its label) is chosen by kinetic-energy share ``m |amplitude|^2`` (``B m`` for a
+        blade component), which does not depend on the units of the coordinates. Default: the
+        azimuth-mean diagonal of M when ``mck_function`` is given, else plain amplitudes.
+    mode_classifier : callable, optional
+        ``Mode -> label or None``: a fixed label for modes that are not structural modes of the
+        usual vocabulary (e.g. ``"aero lag"`` for dynamic-stall state modes); they are not counted
+        in the ordinals of the others.
     """
 
     name: str
@@ -111,6 +120,8 @@ class PeriodicSystem:
     mck_function: Optional[Callable] = None
     parameters: dict = field(default_factory=dict)
     mode_labeler: Optional[Callable] = None
+    label_weights: Optional[dict] = None
+    mode_classifier: Optional[Callable] = None
 
     def __post_init__(self):
         check_finite("rotor_speed", self.rotor_speed)
@@ -145,6 +156,18 @@ class PeriodicSystem:
     def coordinates(self) -> list:
         """Position coordinates in state order."""
         return [s.coordinate for s in self.states if s.is_position]
+
+    def kinetic_weights(self) -> Optional[dict]:
+        """Generalised mass per local coordinate name for labelling (see ``label_weights``)."""
+        if self.label_weights is not None:
+            return dict(self.label_weights)
+        if self.mck_function is None:
+            return None
+        m = np.asarray(self.mck_function(2 * np.pi * np.arange(3) / 3)[0]).mean(axis=0)
+        weights = {}
+        for i, c in enumerate(self.coordinates):
+            weights.setdefault(c.local, float(m[i, i]))
+        return weights
 
     def state_matrix(self, psi) -> np.ndarray:
         """A(psi) of shape (P, N, N) in 1/s for azimuths ``psi`` (rad); scalar psi gives (N, N)."""

@@ -8,7 +8,7 @@ import pytest
 from engine.analysis import analyze
 from engine.cli import main
 from engine.coleman import isotropy_check
-from engine.turbine.model import AERO_LAG_LABEL, TurbineModel, label_aerodynamic_modes
+from engine.turbine.model import AERO_LAG_LABEL, TurbineModel
 
 N_STEPS = 256
 
@@ -24,8 +24,9 @@ def iso_system():
 
 @pytest.fixture(scope="module")
 def iso_results(iso_system):
-    col = label_aerodynamic_modes(analyze(iso_system, method="coleman"))
-    flo = label_aerodynamic_modes(analyze(iso_system, method="floquet", n_steps=N_STEPS))
+    # the turbine system carries its labelling hooks: analyze() gives the turbine labels directly
+    col = analyze(iso_system, method="coleman")
+    flo = analyze(iso_system, method="floquet", n_steps=N_STEPS)
     return col, flo
 
 
@@ -54,9 +55,8 @@ def test_aerodynamic_damping_pattern(iso_results):
     assert "drivetrain" in by and "2nd flap BW" in by
 
 
-def test_energy_labels_name_the_tower_fore_aft_mode(iso_system):
-    model = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False)
-    res = label_aerodynamic_modes(analyze(iso_system, method="coleman"), model.label_mass_weights())
+def test_energy_labels_name_the_tower_fore_aft_mode(iso_results):
+    res, _ = iso_results
     by = {m.label: m for m in res.modes}
     for lab in ("1st tower FA", "1st tower SS", "1st flap BW", "1st flap S", "1st flap FW", "1st edge BW",
                 "1st edge FW", "drivetrain", "2nd flap BW", "2nd flap S", "2nd flap FW", "2nd tower FA"):
@@ -66,13 +66,18 @@ def test_energy_labels_name_the_tower_fore_aft_mode(iso_system):
     assert by["1st tower FA"].damping_ratio > 3 * by["1st tower SS"].damping_ratio
 
 
-def test_aero_lag_modes_are_real_in_the_blade_frame(iso_results):
-    col, _ = iso_results
+def test_aero_lag_modes_by_participation_factors(iso_results):
+    """Lag modes are owned by the Oye states, structural modes by the structure, cleanly."""
+    col, flo = iso_results
+    for res in (col, flo):
+        lag = [m for m in res.modes if m.label == AERO_LAG_LABEL]
+        assert lag
+        assert min(m.first_order_share for m in lag) > 0.99
+        assert max(m.first_order_share for m in _structural(res)) < 0.01
+        assert min(m.damping_ratio for m in lag) > 0.5
+        # no structural label is pushed to a repeat count by lag modes
+        assert not any("(" in m.label for m in _structural(res) if "flap" in m.label and "1st" in m.label)
     lag = [m for m in col.modes if m.label == AERO_LAG_LABEL]
-    assert lag
-    for m in lag:
-        assert abs(m.principal_eigenvalue.imag) < 1e-3 * col.rotor_speed or m.damping_ratio >= 0.95
-        assert m.damping_ratio > 0.5
     # the cyclic lag modes appear at 1P in multi-blade coordinates
     assert sum(abs(m.frequency_hz - col.rotor_speed / (2 * np.pi)) < 1e-3 for m in lag) >= 12
 
@@ -85,7 +90,7 @@ def _inertial_harmonic_energy(result, mode):
 
 def test_shear_floquet_anisotropic_with_3p_harmonics():
     sys_ = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, shear_exponent=0.55).system()
-    res = label_aerodynamic_modes(analyze(sys_, method="floquet", n_steps=N_STEPS))
+    res = analyze(sys_, method="floquet", n_steps=N_STEPS)
     assert not res.isotropic
     mode = next(m for m in res.modes if m.label == "1st tower SS")
     j, e = _inertial_harmonic_energy(res, mode)
@@ -97,7 +102,7 @@ def test_shear_floquet_anisotropic_with_3p_harmonics():
 def test_ice_floquet_anisotropic_with_all_harmonics():
     sys_ = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False,
                         ice_mass=2000.0).system()
-    res = label_aerodynamic_modes(analyze(sys_, method="floquet", n_steps=N_STEPS))
+    res = analyze(sys_, method="floquet", n_steps=N_STEPS)
     assert not res.isotropic
     mode = next(m for m in res.modes if m.label == "1st tower SS")
     j, e = _inertial_harmonic_energy(res, mode)

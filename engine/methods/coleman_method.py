@@ -11,7 +11,7 @@ import numpy as np
 import scipy.linalg
 
 from ..coleman import ColemanTransform, isotropy_check
-from ..modal import ModalResult, make_result
+from ..modal import ModalResult, first_order_mask, make_result, participation_factors
 from ..system import PeriodicSystem
 
 __all__ = ["coleman_analysis"]
@@ -25,7 +25,13 @@ def coleman_analysis(system: PeriodicSystem, n_shape_samples: int = 64) -> Modal
     u(psi) = T(psi) z.
     """
     iso = isotropy_check(system)
-    lam, vec = scipy.linalg.eig(iso.mean)
+    has_first_order = first_order_mask(system).any()
+    if has_first_order:
+        lam, left, vec = scipy.linalg.eig(iso.mean, left=True)
+        part = participation_factors(vec, left)
+    else:
+        lam, vec = scipy.linalg.eig(iso.mean)
+        part = None
     psi = 2 * np.pi * np.arange(n_shape_samples) / n_shape_samples
     t = ColemanTransform(system).matrix(psi)  # (P, N, N)
     u = np.einsum("pij,jk->kpi", t, vec)  # (K, P, N)
@@ -34,4 +40,4 @@ def coleman_analysis(system: PeriodicSystem, n_shape_samples: int = 64) -> Modal
         f"anisotropic system: A_B varies by {iso.variation:.3g} (relative) over azimuth; the Coleman "
         "result is the azimuth-averaged approximation")
     return make_result(system, "coleman", lam, u, multiblade_samples=z, exact=iso.isotropic,
-                       message=msg, isotropy=iso)
+                       message=msg, isotropy=iso, participation=part)

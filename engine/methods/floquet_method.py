@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ..modal import ModalResult, make_result
+from ..modal import ModalResult, first_order_mask, make_result, participation_factors
 from ..propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from ..system import PeriodicSystem
 from ..validation import require
@@ -19,8 +19,12 @@ from ..validation import require
 __all__ = ["floquet_analysis", "floquet_exponents"]
 
 
-def floquet_exponents(monodromy: np.ndarray, period: float):
-    """Multipliers and principal characteristic exponents ln(rho)/T of a monodromy matrix."""
+def floquet_exponents(monodromy: np.ndarray, period: float, left: bool = False):
+    """Multipliers, principal characteristic exponents ln(rho)/T and eigenvectors of a monodromy
+    matrix (with ``left``: also the left eigenvectors, last)."""
+    if left:
+        rho, vl, vec = scipy.linalg.eig(monodromy, left=True)
+        return rho, np.log(rho.astype(complex)) / period, vec, vl
     rho, vec = scipy.linalg.eig(monodromy)
     return rho, np.log(rho.astype(complex)) / period, vec
 
@@ -36,10 +40,15 @@ def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
     n_samples = shape_sample_count(system, n)
     phi, mono = prop.fundamental_solution(n_samples)
     period = system.period
-    rho, lam, vec = floquet_exponents(mono, period)
+    part = None
+    if first_order_mask(system).any():
+        rho, lam, vec, vl = floquet_exponents(mono, period, left=True)
+        part = participation_factors(vec, vl)
+    else:
+        rho, lam, vec = floquet_exponents(mono, period)
     t = period * np.arange(n_samples) / n_samples
     # u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m)  -> (K, P, N)
     u = np.einsum("pij,jk->kpi", phi, vec) * np.exp(-np.outer(lam, t))[:, :, None]
-    return make_result(system, "floquet", lam, u,
+    return make_result(system, "floquet", lam, u, participation=part,
                        info={"n_steps": n, "order": order, "step_size": prop.step_size, "multipliers": rho,
                              "n_integrations": system.n_states})

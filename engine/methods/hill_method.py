@@ -21,7 +21,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from ..coleman import ColemanTransform, coleman_state_matrix
-from ..modal import ModalResult, make_result
+from ..modal import ModalResult, first_order_mask, make_result, participation_factors
 from ..system import PeriodicSystem
 from ..validation import require
 
@@ -86,7 +86,11 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
     coeffs = _fourier_coefficients(a_samples, 2 * n_harmonics)
     if shift is None:
         hm = hill_matrix(coeffs, n_harmonics, om)
-        lam, vec = scipy.linalg.eig(hm)
+        vl = None
+        if first_order_mask(system).any():
+            lam, vl, vec = scipy.linalg.eig(hm, left=True)
+        else:
+            lam, vec = scipy.linalg.eig(hm)
         size_total = hm.shape[0]
     else:
         hs = sparse_hill_matrix(coeffs, n_harmonics, om)
@@ -94,6 +98,7 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
         k = n_eigenvalues or 12
         require(1 <= k < size_total - 1, f"n_eigenvalues must be in [1, {size_total - 2}], got {k}")
         lam, vec = scipy.sparse.linalg.eigs(hs, k=k, sigma=complex(shift))
+        vl = None
     size = 2 * n_harmonics + 1
     x = vec.T.reshape(-1, size, n)  # (candidates, r, N): Fourier blocks X_r
     r_vals = np.arange(-n_harmonics, n_harmonics + 1)
@@ -122,4 +127,8 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
         u_samples, z_samples = w, tr.to_multiblade(w, ps)
     info = {"n_harmonics": n_harmonics, "hypermatrix_size": size_total, "coleman_form": coleman,
             "basis_candidates": int(is_basis.sum())}
-    return make_result(system, "hill", lam[chosen], u_samples, multiblade_samples=z_samples, info=info)
+    part = None
+    if vl is not None:  # participation summed over the harmonic blocks
+        part = participation_factors(vec[:, chosen].reshape(size, n, -1), vl[:, chosen].reshape(size, n, -1))
+    return make_result(system, "hill", lam[chosen], u_samples, multiblade_samples=z_samples, info=info,
+                       participation=part)

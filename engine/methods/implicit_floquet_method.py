@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ..modal import ModalResult, make_result
+from ..modal import ModalResult, first_order_mask, make_result, participation_factors
 from ..propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from ..system import PeriodicSystem
 from ..validation import require
@@ -107,11 +107,20 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
             break
         p[:, k + 1] = a / h[k + 1, k]
     keep = min(n_exp, m_used)
-    lam, vec_h = lam[:keep], vec_h[:, :keep]
+    part = None
+    if first_order_mask(system).any():
+        # left eigenvectors of H approximate those of the monodromy in the Krylov space
+        rho, yl, w = scipy.linalg.eig(h[:m_used, :m_used], left=True)
+        rank = np.argsort(-np.abs(rho))[:keep]
+        lam, vec_h = np.log(rho[rank].astype(complex)) / period, w[:, rank]
+        basis = p[:, :m_used]
+        part = participation_factors(basis @ vec_h, basis @ yl[:, rank])
+    else:
+        lam, vec_h = lam[:keep], vec_h[:, :keep]
     t = period * np.arange(n_shape_samples) / n_shape_samples
     u = np.einsum("kpi,kq->qpi", traj[:m_used], vec_h) * np.exp(-np.outer(lam, t))[:, :, None]
     msg = "" if converged else (f"implicit Floquet did not converge {n_exp} exponents to {tol:g} 1/s "
                                 f"within {m_used} period integrations")
-    return make_result(system, "implicit-floquet", lam, u, success=converged, message=msg,
+    return make_result(system, "implicit-floquet", lam, u, success=converged, message=msg, participation=part,
                        info={"n_steps": steps, "order": order, "n_integrations": m_used, "n_exponents": n_exp,
                              "converged": converged, "eigenvalue_changes": changes})

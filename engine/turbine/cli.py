@@ -16,13 +16,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..validation import require
-from .model import TurbineModel, WindSpeedSweep, label_aerodynamic_modes
+from .model import TurbineModel, WindSpeedSweep
 
 __all__ = ["TurbineSource", "RotorSpeedSweep", "register", "cmd_steady", "model_from_args"]
 
@@ -107,15 +106,6 @@ def _options(args) -> dict:
     return opts
 
 
-def _relabel_sweep(sweep, weights):
-    results = tuple(label_aerodynamic_modes(r, weights) for r in sweep.results)
-    labels = []
-    for tr in sweep.mode_index:
-        names = [results[s].modes[k].label for s, k in enumerate(tr) if k >= 0]
-        labels.append(Counter(names).most_common(1)[0][0] if names else "")
-    return dataclasses.replace(sweep, results=results, labels=labels)
-
-
 @dataclass(frozen=True)
 class TurbineSource:
     """``--model turbine`` for :data:`engine.cli.MODEL_SOURCES`."""
@@ -134,14 +124,14 @@ class TurbineSource:
         return RotorSpeedSweep(template), template.rotor_speed
 
     def analyze(self, args):
-        """Single-point modal analysis with aero-lag labels (``modes``/``spectrum``)."""
+        """Single-point modal analysis (``modes``/``spectrum``); the system carries the turbine's
+        labelling hooks (energy-weighted labels, aero lag modes)."""
         from ..analysis import PERIODIC_METHODS, analyze
         self._check(args)
         model = model_from_args(args)
         if args.method in PERIODIC_METHODS:
             require(model.rotor_speed > 0, f"--rpm must be > 0 for method {args.method!r} (a rotor period is needed)")
-        return label_aerodynamic_modes(analyze(model.system(), method=args.method, **_options(args)),
-                                       model.label_mass_weights())
+        return analyze(model.system(), method=args.method, **_options(args))
 
     def campbell(self, args):
         """``--wind-speeds START:STOP:COUNT``: sweep along the schedule (else None: rotor-speed sweep)."""
@@ -161,7 +151,7 @@ class TurbineSource:
         with _executor(args) as executor:
             sweep = campbell_sweep(WindSpeedSweep(template), values, args.method, parameter="wind_speed",
                                    executor=executor, **_options(args))
-        return _relabel_sweep(sweep, template.label_mass_weights())
+        return sweep
 
 
 def model_from_args_template(args) -> TurbineModel:

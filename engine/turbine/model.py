@@ -27,7 +27,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..modal import ModalResult, dominant_component
+from ..modal import ModalResult, label_modes
 from ..openfast.labels import openfast_labeler
 from ..system import PeriodicSystem
 from ..validation import InputError, check_finite, check_range, require
@@ -40,7 +40,7 @@ from .steady_state import SteadyState, solve_steady_state
 from .structure import StructuralParameters, TurbineStructure
 
 __all__ = ["TurbineModel", "SteadyResult", "WindSpeedSweep", "label_aerodynamic_modes",
-           "AERO_LAG_LABEL", "default_schedule"]
+           "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule"]
 
 AERO_LAG_LABEL = "aero lag"
 MAX_ICE_MASS = 20000.0   # kg; about the blade mass of the NREL 5-MW (17.7 t)
@@ -257,9 +257,13 @@ class TurbineModel:
     def system(self, name: str = "turbine") -> PeriodicSystem:
         """Linear periodic system about the steady state (structure only with ``aero=False``)."""
         if not self.aero:
-            sys_ = self.structure.system(name)
-            return dataclasses.replace(sys_, parameters=self.parameters())
-        return linearize(self.aeroelastic, self.steady_state, name=name, parameters=self.parameters())
+            sys_ = dataclasses.replace(self.structure.system(name), parameters=self.parameters())
+        else:
+            sys_ = linearize(self.aeroelastic, self.steady_state, name=name, parameters=self.parameters())
+        # labels: kinetic-energy share and the aero lag modes of the Oye states (engine.modal)
+        has_lag_states = any(s.order is None for s in sys_.states)
+        return dataclasses.replace(sys_, mode_labeler=openfast_labeler, label_weights=self.label_mass_weights(),
+                                   mode_classifier=AeroLagClassifier() if has_lag_states else None)
 
     def label_mass_weights(self) -> dict:
         """Generalised mass of every coordinate (local name -> diagonal of M, azimuth mean), kg,
@@ -275,8 +279,7 @@ class TurbineModel:
         from ..analysis import analyze
         if method in ("floquet", "implicit-floquet"):
             options.setdefault("n_steps", 256)
-        return label_aerodynamic_modes(analyze(self.system(), method=method, **options),
-                                       self.label_mass_weights())
+        return analyze(self.system(), method=method, **options)
 
     def steady(self) -> SteadyResult:
         """Thrust, torque, power and blade-tip deflections of the steady state."""
@@ -338,44 +341,28 @@ class WindSpeedSweep:
         return self.model(wind_speed).system()
 
 
+@dataclass(frozen=True)
+class AeroLagClassifier:
+    """``mode_classifier`` of the aeroelastic system: a mode whose participation factors lie
+    mostly (> 1/2) in the dynamic-stall (Oye) states (``Mode.first_order_share``, independent of
+    the states' units) is an aerodynamic lag mode, labelled ``"aero lag"`` instead of pushing the
+    counts of the structural modes ("1st flap FW (6)"). Measured at rated: lag modes have shares
+    of 1.00, structural modes 0.00 (tests/test_turbine_aeroelastic_modes.py)."""
+
+    threshold: float = 0.5
+
+    def __call__(self, mode) -> str | None:
+        return AERO_LAG_LABEL if mode.first_order_share > self.threshold else None
+
+
 def label_aerodynamic_modes(result: ModalResult, mass_weights: dict | None = None,
                             labeler=openfast_labeler) -> ModalResult:
-    """Label the aerodynamic lag modes ``"aero lag"`` and relabel the others.
-
-    - Aerodynamic lag modes: the Oye states give modes that do not oscillate in the blade frames
-      (real principal exponent, |Im lambda_p| <= 1e-3 Omega), seen in the inertial frame at
-      multiples of Omega (the cyclic ones at 1P in Coleman coordinates), or overdamped modes
-      (damping ratio >= 0.95). The engine's labelling by the dominant position component would call
-      them "1st flap FW" and push the counts of the structural modes ("1st flap FW (6)").
-    - ``mass_weights`` (local coordinate name -> generalised mass, e.g.
-      :meth:`TurbineModel.label_mass_weights`): the dominant component is chosen by kinetic-energy
-      share ``m_i |amplitude_i|^2`` (B m for a blade component) instead of the amplitude in metres,
-      which is invariant to the scaling of the coordinates; otherwise the tower fore-aft mode, in
-      which the blades flap collectively with a larger tip motion than the tower top, would be
-      called "1st flap S".
-
-    Systems without first-order states and without ``mass_weights`` are returned unchanged.
-    """
+    """Relabel a result of a turbine system built without the labelling hooks of
+    :meth:`TurbineModel.system` (e.g. the reference model): aero lag modes by
+    :class:`AeroLagClassifier` (when the system has first-order states), the others by the
+    kinetic-energy share with ``mass_weights`` (engine.modal.label_modes)."""
     has_lag_states = any(s.order is None for s in result.states)
-    if not has_lag_states and mass_weights is None:
-        return result
-    om = result.rotor_speed
     n_blades = max([s.coordinate.blade or 0 for s in result.states] + [1])
-    counts = {}
-    modes = []
-    for m in result.modes:
-        lam_p = m.principal_eigenvalue
-        if has_lag_states and om > 0 and (abs(lam_p.imag) <= 1e-3 * om or m.damping_ratio >= 0.95):
-            modes.append(dataclasses.replace(m, label=AERO_LAG_LABEL))
-            continue
-        amps = m.amplitudes
-        if mass_weights is not None:
-            amps = {}
-            for key, v in m.amplitudes.items():
-                local = key.split(":", 1)[0]
-                w = mass_weights.get(local, 1.0) * (n_blades if ":" in key else 1.0)
-                amps[key] = w * v ** 2
-        comp = dominant_component(amps)
-        counts[comp] = counts.get(comp, 0) + 1
-        modes.append(dataclasses.replace(m, label=labeler(comp, counts[comp])))
+    classifier = AeroLagClassifier() if has_lag_states else None
+    modes = label_modes(result.modes, labeler, mass_weights, classifier, n_blades)
     return dataclasses.replace(result, modes=tuple(modes))

@@ -1,6 +1,6 @@
 """Aerodynamics of the aeroelastic turbine model (MODELS.md section 3).
 
-Modules: ``fastfile`` (OpenFAST text format reader), ``inputs`` (AeroDyn, airfoil, InflowWind
+Modules: the OpenFAST text format reader is engine.turbine.openfast_files, ``inputs`` (AeroDyn, airfoil, InflowWind
 loaders), ``polar`` (interpolated polars, Oye dynamic-stall decomposition), ``rotor`` (aerodynamic
 sections and rotor geometry), ``geometry`` (rigid-rotor unit vectors), ``inflow`` (shear, yaw),
 ``bem`` (steady blade-element momentum), ``section`` (section loads for the linearisation).
