@@ -205,7 +205,8 @@ def spectrum_json(result: ModalResult, index: int, max_harmonic: int = 12) -> di
            "coordinates": {name: {"amplitude": [_finite(a) for a in np.abs(v) / top],
                                   "phase": [_finite(p) for p in np.angle(v)]} for name, v in coords.items()}}
     # whirl of every blade harmonic, per blade-local coordinate
-    whirl = {local: [blade_harmonic_whirl(phys[r, idx]) if np.abs(phys[r, idx]).max() > 1e-12 * top else ""
+    resp = mode.response_frequencies_hz(result.rotor_speed)[sel]
+    whirl = {local: [blade_harmonic_whirl(phys[r, idx], resp[r]) if np.abs(phys[r, idx]).max() > 1e-12 * top else ""
                      for r in range(len(harm))]
              for local, idx in result.blade_groups().items() if len(idx) > 1}
     if whirl:

@@ -25,7 +25,7 @@ import numpy as np
 from .system import PeriodicSystem, State
 from .validation import InputError, require
 
-__all__ = ["multiblade_matrix", "multiblade_component_names", "ColemanTransform",
+__all__ = ["multiblade_matrix", "multiblade_inverse", "multiblade_component_names", "ColemanTransform",
            "coleman_state_matrix", "time_invariance_error", "isotropy_check", "IsotropyCheck",
            "ISOTROPY_TOLERANCE"]
 
@@ -42,6 +42,18 @@ def multiblade_component_names(n_blades: int) -> list:
     if n_blades % 2 == 0 and n_blades > 1:
         names.append(f"a{n_blades // 2}")
     return names
+
+
+def multiblade_inverse(psi, n_blades: int) -> np.ndarray:
+    """Inverse of :func:`multiblade_matrix`, in closed form: the columns of B(psi) are orthogonal
+    with squared norms B (a0 and the alternating a_{B/2}) and B/2 (a_n, b_n), so
+    B^-1 = diag(1/B, 2/B, ..., 2/B[, 1/B]) B^T (for B = 3: a0 = (1/3) sum u_j,
+    a1 = (2/3) sum cos(psi_j) u_j, b1 = (2/3) sum sin(psi_j) u_j)."""
+    bm = multiblade_matrix(psi, n_blades)
+    names = multiblade_component_names(n_blades)
+    d = np.array([1.0 / n_blades if (nm == "a0" or (n_blades % 2 == 0 and nm == f"a{n_blades // 2}"))
+                  else 2.0 / n_blades for nm in names])
+    return d[:, None] * np.swapaxes(bm, -1, -2)
 
 
 def multiblade_matrix(psi, n_blades: int, derivative: int = 0) -> np.ndarray:
@@ -135,8 +147,16 @@ class ColemanTransform:
         return t
 
     def inverse(self, psi) -> np.ndarray:
-        """T(psi)^-1 of shape (P, N, N)."""
-        return np.linalg.inv(self.matrix(psi))
+        """T(psi)^-1 of shape (P, N, N), assembled from the closed-form B^-1 (no dense inverse:
+        large systems would pay O(P N^3))."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        n = self.system.n_states
+        t = np.zeros((psi.size, n, n))
+        t[:, np.arange(n), np.arange(n)] = 1.0
+        binv = multiblade_inverse(psi, self.system.n_blades)
+        for idx in self.blade_groups:
+            t[:, idx[:, None], idx[None, :]] = binv
+        return t
 
     def to_multiblade(self, x, psi) -> np.ndarray:
         """z = T(psi)^-1 x for state samples ``x`` of shape (..., P, N) at azimuths ``psi`` (P,)."""
@@ -151,7 +171,7 @@ def coleman_state_matrix(system: PeriodicSystem, psi) -> np.ndarray:
     t = tr.matrix(psi)
     dt = tr.matrix(psi, derivative=1)
     a = system.state_matrix(psi)
-    tinv = np.linalg.inv(t)
+    tinv = tr.inverse(psi)
     return tinv @ a @ t - system.rotor_speed * (tinv @ dt)
 
 

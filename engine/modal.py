@@ -307,12 +307,16 @@ def _amplitudes(system: PeriodicSystem, tr: ColemanTransform, z0: np.ndarray) ->
         if not s.is_position:
             continue
         comp = z0[idx]
-        a0 = comp[0]
-        a1 = comp[1] if len(comp) > 1 else 0.0
-        b1 = comp[2] if len(comp) > 2 else 0.0
-        sym, bw, fw = whirl_amplitudes(a0, a1, b1)
         q = s.coordinate.local
-        amps[f"{q}:S"], amps[f"{q}:BW"], amps[f"{q}:FW"] = sym, bw, fw
+        # components a0, a1, b1, ... (multiblade_component_names); whirl needs the a1/b1 pair
+        # (B >= 3); a two-bladed rotor has a0 and the alternating (teeter) component instead
+        if system.n_blades >= 3:
+            sym, bw, fw = whirl_amplitudes(comp[0], comp[1], comp[2])
+            amps[f"{q}:S"], amps[f"{q}:BW"], amps[f"{q}:FW"] = sym, bw, fw
+        else:
+            amps[f"{q}:S"] = abs(comp[0])
+            if system.n_blades == 2:
+                amps[f"{q}:alt"] = abs(comp[1])
     for i, s in enumerate(system.states):
         if s.is_position and not s.coordinate.is_blade:
             amps[s.coordinate.local if s.coordinate.local else names[i]] = abs(z0[i])
@@ -398,15 +402,19 @@ def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *
                        message=message, info=info, states=tuple(system.states))
 
 
-def blade_harmonic_whirl(blade_coefficients: np.ndarray) -> str:
+def blade_harmonic_whirl(blade_coefficients: np.ndarray, response_frequency: float = 1.0) -> str:
     """Whirl direction of one harmonic of a blade coordinate from its complex coefficients on the
     B blades (blade b at azimuth psi_1 + 2 pi (b-1)/B), METHODS.md: ``S`` if the blades move in
     phase, ``BW`` if phi_b = phi_1 + 2 pi (b-1)/B, ``FW`` if phi_b = phi_1 - 2 pi (b-1)/B.
 
     Decided by the largest of the three discrete Fourier components across the blades
-    sum_b U_b exp(-i k 2 pi (b-1)/B), k = 0 (S), 1 (BW), -1 (FW); "" if all vanish.
+    sum_b U_b exp(-i k 2 pi (b-1)/B), k = 0 (S), 1 (BW), -1 (FW); "" if all vanish. The
+    coefficients belong to exp(i w t); for a negative response frequency w the real motion is
+    cos(|w| t - phi_b), so the phases are conjugated first.
     """
     u = np.asarray(blade_coefficients, dtype=complex)
+    if response_frequency < 0:
+        u = np.conj(u)
     b = u.size
     ph = 2 * np.pi * np.arange(b) / b
     comps = {"S": abs(u.sum()), "BW": abs((u * np.exp(-1j * ph)).sum()), "FW": abs((u * np.exp(1j * ph)).sum())}

@@ -12,7 +12,6 @@ tolerance against Coleman.
 import numpy as np
 import pytest
 
-from engine import propagator
 from engine.analysis import analyze
 from engine.models.chain import RotorChainModel
 from engine.system import second_order_system
@@ -34,25 +33,6 @@ def single_blas_thread():
         return
     with threadpool_limits(limits=1, user_api="blas"):
         yield
-
-
-@pytest.fixture
-def cached_magnus_exponents(monkeypatch):
-    """Compute each propagator's Magnus exponents once.
-
-    Workaround, to be removed when the engine reuses them: Propagator.apply recomputes all step
-    exponents (two A evaluations per step and a batched commutator) on every call, i.e. once per
-    Arnoldi integration on the expm_multiply path (> 64 states). Results are unchanged."""
-    original = propagator.Propagator.exponents
-    cache = {}
-
-    def exponents(self):
-        key = id(self)
-        if key not in cache:
-            cache[key] = (self, original(self))  # keep self alive so its id is not reused
-        return cache[key][1]
-
-    monkeypatch.setattr(propagator.Propagator, "exponents", exponents)
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +62,7 @@ def test_chain_model_structure():
                                rtol=1e-14, atol=1e-13)
 
 
-def test_isotropic_chain_least_damped_modes_converge_fast(chain_coleman, cached_magnus_exponents,
+def test_isotropic_chain_least_damped_modes_converge_fast(chain_coleman,
                                                            record_property):
     sys = CHAIN.system(OMEGA)
     assert chain_coleman.isotropic and chain_coleman.exact
@@ -107,7 +87,7 @@ def test_isotropic_chain_least_damped_modes_converge_fast(chain_coleman, cached_
     assert abs(s1.eigenvalue - complex(-0.0125, np.sqrt(20 + OMEGA ** 2 - 0.0125 ** 2))) < 1e-12
 
 
-def test_anisotropic_chain_implicit_matches_classical_floquet(cached_magnus_exponents):
+def test_anisotropic_chain_implicit_matches_classical_floquet():
     """80 states (> 64, so the expm_multiply path), stiffness anisotropy on every rotor."""
     chain = RotorChainModel(n_rotors=8, blade_stiffness_factors=(1.1, 0.95, 0.95))
     sys = chain.system(OMEGA)
