@@ -310,8 +310,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _add_model_arguments(p):
-    p.add_argument("--model", help="model name: " + ", ".join(MODEL_SOURCES))
-    p.add_argument("--method", default="floquet", help="modal method: " + ", ".join(METHODS))
+    named = [k for k, src in MODEL_SOURCES.items() if getattr(src, "selected", None) is None]
+    p.add_argument("--model", help="model name: " + ", ".join(named) + " (or --lin FILES)")
+    p.add_argument("--method", default="floquet",
+                   help="modal method: " + ", ".join(METHODS) + " (with --lin also mbc-average)")
     p.add_argument("--rotor-speed", type=float, help="rotor speed, rad/s")
     p.add_argument("--rpm", type=float, help="rotor speed, rpm")
     p.add_argument("--blade-stiffness-factors", type=float, nargs="+", metavar="F",
