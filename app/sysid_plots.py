@@ -161,6 +161,7 @@ def _track_overlay(study, x: str, y: str, title: str, reference_value, logx: boo
     refs = track_references(study)
     others = [c for c in ("window start (s)", "window start (rev)", "frequency (Hz)", "damping ratio (%)",
                           "amplitude") if c not in (x, y)]
+    ref_rows = []
     for t, tr in enumerate(study.moving_window.tracks):
         label, ref = refs[t]
         df = _track_frame(study, t, tr).dropna(subset=[x, y])
@@ -170,9 +171,12 @@ def _track_overlay(study, x: str, y: str, title: str, reference_value, logx: boo
         items.append(hv.Curve(df, x, [y, *others], label=label).opts(color=c, line_width=1.5, logx=logx))
         items.append(hv.Scatter(df, x, [y, *others], label=label).opts(color=c, size=4, tools=["hover"], logx=logx))
         if ref is not None:
-            items.append(hv.HLine(reference_value(ref)).opts(color=c, line_dash="dashed", line_width=1))
+            ref_rows.append({y: reference_value(ref), "reference mode": ref.label, "color": c})
     if not items:
         return _empty(title, x, y, logx=logx)
+    if ref_rows:  # one vectorised glyph for all reference lines
+        items.insert(0, hv.HLines(pd.DataFrame(ref_rows), kdims=[y], vdims=["reference mode", "color"]).opts(
+            color="color", line_dash="dashed", line_width=1))
     w = study.moving_window
     return hv.Overlay(items).opts(
         title=f"{title} ({w.window_revolutions:g}-rev windows; dashed: linear)",

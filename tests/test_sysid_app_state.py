@@ -205,8 +205,8 @@ def test_plots_carry_the_results(damping_plus):
     tr, ref = track(st, "1st BW edge")
     bw = [c for c in curves if c.label == "1st BW edge"][0]
     np.testing.assert_allclose(bw.dimension_values("damping ratio (%)"), 100 * tr.damping_ratio)
-    hlines = [e.data for e in dt if isinstance(e, hv.HLine)]
-    assert 100 * ref.damping_ratio in hlines
+    hlines = [e for e in dt if isinstance(e, hv.HLines)][0]
+    np.testing.assert_allclose(sorted(hlines.dimension_values(0)), sorted(100 * st.reference.damping_ratios))
 
     amp = plots.damping_amplitude_plot(st)
     assert [c for c in amp if isinstance(c, hv.Curve)][0].kdims[0].name == "amplitude"
