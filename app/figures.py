@@ -17,7 +17,7 @@ def _empty(*cols):
 
 
 class TrackFigure:
-    """Tracked modes versus rotor speed (Campbell or damping): lines, labels, reference, rays,
+    """Tracked modes versus the sweep axis (Campbell or damping): lines, labels, reference, rays,
     operating point marker, current modes, selected mode and (damping) unstable points."""
 
     def __init__(self, name: str, title: str, y_title: str, height: int = 360, rays: bool = False,
@@ -79,6 +79,8 @@ class TrackFigure:
         self.fig.y_range.update(start=y0, end=y1)
         if "y_title" in data:
             self.fig.yaxis.axis_label = data["y_title"]
+        if "x_title" in data:
+            self.fig.xaxis.axis_label = data["x_title"]
         self.fig.legend.visible = bool(data.get("reference", {}).get("xs"))
 
 

@@ -21,7 +21,7 @@ from engine.modal import ModalResult
 from .models import RPM
 
 __all__ = ["campbell_data", "damping_data", "spectrum_data", "damping_values", "TRACK_COLORS",
-           "EXCITATION_ORDERS", "track_color", "nearest_track"]
+           "EXCITATION_ORDERS", "track_color", "nearest_track", "sweep_x", "x_title"]
 
 #: colours of the tracked modes (track t uses TRACK_COLORS[t % len])
 TRACK_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
@@ -49,10 +49,27 @@ def damping_title(measure: str) -> str:
     return "log decrement (-)" if measure == "log decrement" else "damping ratio (%)"
 
 
+def sweep_x(campbell: CampbellResult) -> np.ndarray:
+    """x of the sweep points: rotor speed in rpm, or the swept value (wind speed in m/s)."""
+    if campbell.parameter == "rotor_speed":
+        return np.asarray(campbell.values, dtype=float) / RPM
+    return np.asarray(campbell.values, dtype=float)
+
+
+def x_title(campbell: Optional[CampbellResult], parameter: Optional[str] = None) -> str:
+    """Axis title of the sweep's parameter (``parameter`` when there is no sweep yet)."""
+    parameter = campbell.parameter if campbell is not None else (parameter or "rotor_speed")
+    if parameter == "wind_speed":
+        return "wind speed (m/s) along the operating schedule"
+    if parameter == "rotor_speed":
+        return "rotor speed (rpm)"
+    return parameter.replace("_", " ")
+
+
 def _lines(campbell: Optional[CampbellResult], values: Optional[np.ndarray]) -> dict:
     if campbell is None or values is None:
         return {"xs": [], "ys": [], "color": [], "mode": []}
-    x = campbell.rotor_speeds / RPM
+    x = sweep_x(campbell)
     return {"xs": [x for _ in campbell.labels], "ys": [values[t] for t in range(len(campbell.labels))],
             "color": [track_color(t) for t in range(len(campbell.labels))], "mode": list(campbell.labels)}
 
@@ -61,7 +78,7 @@ def _end_labels(campbell: Optional[CampbellResult], values: Optional[np.ndarray]
     out = {"x": [], "y": [], "text": [], "color": []}
     if campbell is None or values is None:
         return out
-    x = campbell.rotor_speeds / RPM
+    x = sweep_x(campbell)
     for t, lab in enumerate(campbell.labels):
         ok = np.flatnonzero(np.isfinite(values[t]))
         if ok.size:
@@ -72,10 +89,30 @@ def _end_labels(campbell: Optional[CampbellResult], values: Optional[np.ndarray]
     return out
 
 
-def _points(result: Optional[ModalResult], y_fn, selected: Optional[int]):
+def _position(result: Optional[ModalResult], position: Optional[float]) -> float:
+    if position is not None:
+        return float(position)
+    return result.rotor_speed / RPM if result is not None else float("nan")
+
+
+def _x_range(campbell: Optional[CampbellResult], marker: float) -> tuple:
+    if campbell is None:
+        lo, hi = 0.0, 30.0
+    else:
+        x = sweep_x(campbell)
+        lo, hi = float(np.nanmin(x)), float(np.nanmax(x))
+        if campbell.parameter == "rotor_speed":
+            lo = min(0.0, lo)
+    if np.isfinite(marker):
+        lo, hi = min(lo, marker), max(hi, marker)
+    pad = 0.02 * max(hi - lo, 1e-3)
+    return (lo - (pad if lo != 0 else 0.0), hi + pad)
+
+
+def _points(result: Optional[ModalResult], y_fn, selected: Optional[int], position: Optional[float] = None):
     if result is None or not result.modes:
         return {"x": [], "y": [], "mode": []}, {"x": [], "y": [], "mode": []}
-    rpm = result.rotor_speed / RPM
+    rpm = _position(result, position)
     ys = [float(y_fn(m)) for m in result.modes]
     pts = {"x": [rpm] * len(ys), "y": ys, "mode": [m.label for m in result.modes]}
     if selected is not None and 0 <= selected < len(ys):
@@ -100,58 +137,72 @@ def _range(values_list, include_zero=False, pad=0.08):
 
 def campbell_data(campbell: Optional[CampbellResult], reference: Optional[CampbellResult],
                   result: Optional[ModalResult], selected: Optional[int] = None, show_reference: bool = True,
-                  orders: Sequence[int] = EXCITATION_ORDERS) -> dict:
-    """Campbell diagram data: tracked frequencies (Hz) over rotor speed (rpm) ``lines`` with
-    ``labels``, the isotropic ``reference`` lines, excitation ``rays`` f = n Omega/(2 pi) with
-    ``ray_labels``, the modes of the operating point (``points``), the ``selected`` mode, the
-    operating rotor speed ``marker`` (rpm) and axis ranges."""
+                  orders: Sequence[int] = EXCITATION_ORDERS, position: Optional[float] = None,
+                  parameter: Optional[str] = None) -> dict:
+    """Campbell diagram data: tracked frequencies (Hz) over the sweep axis (rotor speed in rpm, or
+    wind speed in m/s along the schedule) ``lines`` with ``labels``, the isotropic ``reference``
+    lines, excitation ``rays`` f = n Omega/(2 pi) with ``ray_labels`` (versus wind speed: n times
+    the scheduled rotor speed of each point), the modes of the operating point (``points``, at
+    ``position`` on the axis, default its rotor speed in rpm), the ``selected`` mode, the
+    ``marker`` and axis ranges."""
     f = campbell.frequency_hz if campbell is not None else None
     fr = reference.frequency_hz if (reference is not None and show_reference) else None
-    x_max = float(np.nanmax(campbell.rotor_speeds / RPM)) if campbell is not None else 30.0
-    x_min = float(np.nanmin(campbell.rotor_speeds / RPM)) if campbell is not None else 0.0
-    pts, sel = _points(result, lambda m: m.frequency_hz, selected)
+    marker = _position(result, position)
+    x_range = _x_range(campbell, marker)
+    pts, sel = _points(result, lambda m: m.frequency_hz, selected, marker)
     y_top = _range([f, fr, pts["y"]], include_zero=True)[1]
     rays = {"xs": [], "ys": []}
     ray_labels = {"x": [], "y": [], "text": []}
+    along_axis = campbell is not None and campbell.parameter != "rotor_speed"
     for n in orders:
-        xe = x_max
-        ye = n * xe / 60.0
-        if ye > y_top:
-            xe, ye = y_top * 60.0 / n, y_top
-        rays["xs"].append([0.0, xe])
-        rays["ys"].append([0.0, ye])
-        ray_labels["x"].append(xe)
-        ray_labels["y"].append(ye)
+        if along_axis:  # n P of the rotor speed of each sweep point (the schedule's)
+            xe = sweep_x(campbell)
+            ye = n * np.asarray(campbell.rotor_speeds) / (2 * np.pi)
+            rays["xs"].append(xe)
+            rays["ys"].append(ye)
+            inside = np.flatnonzero(ye <= y_top)
+            k = int(inside[-1]) if inside.size else 0
+            ray_labels["x"].append(float(xe[k]))
+            ray_labels["y"].append(float(min(ye[k], y_top)))
+        else:
+            xe = x_range[1] / 1.02
+            ye = n * xe / 60.0
+            if ye > y_top:
+                xe, ye = y_top * 60.0 / n, y_top
+            rays["xs"].append([0.0, xe])
+            rays["ys"].append([0.0, ye])
+            ray_labels["x"].append(xe)
+            ray_labels["y"].append(ye)
         ray_labels["text"].append(f"{n}P")
     return {"lines": _lines(campbell, f), "labels": _end_labels(campbell, f),
             "reference": _lines(reference if fr is not None else None, fr),
             "rays": rays, "ray_labels": ray_labels, "points": pts, "selected": sel,
-            "marker": result.rotor_speed / RPM if result is not None else float("nan"),
-            "x_range": (min(0.0, x_min), x_max * 1.02), "y_range": (0.0, y_top)}
+            "marker": marker, "x_range": x_range, "y_range": (0.0, y_top), "x_title": x_title(campbell, parameter)}
 
 
 def damping_data(campbell: Optional[CampbellResult], reference: Optional[CampbellResult],
                  result: Optional[ModalResult], selected: Optional[int] = None, measure: str = "damping ratio",
-                 show_reference: bool = True) -> dict:
-    """Damping plot data (damping ratio % or log decrement over rpm): like :func:`campbell_data`,
-    plus ``unstable`` points (negative damping) and the axis title."""
+                 show_reference: bool = True, position: Optional[float] = None,
+                 parameter: Optional[str] = None) -> dict:
+    """Damping plot data (damping ratio % or log decrement over the sweep axis): like
+    :func:`campbell_data`, plus ``unstable`` points (negative damping) and the axis title."""
     d = damping_values(campbell.eigenvalues, measure) if campbell is not None else None
     dr = damping_values(reference.eigenvalues, measure) if (reference is not None and show_reference) else None
     y_fn = (lambda m: m.log_decrement) if measure == "log decrement" else (lambda m: 100 * m.damping_ratio)
-    pts, sel = _points(result, y_fn, selected)
+    marker = _position(result, position)
+    pts, sel = _points(result, y_fn, selected, marker)
     unstable = {"x": [], "y": [], "mode": []}
     if d is not None:
-        x = campbell.rotor_speeds / RPM
+        x = sweep_x(campbell)
         for t, s in np.argwhere(np.isfinite(d) & (d < 0)):
             unstable["x"].append(float(x[s]))
             unstable["y"].append(float(d[t, s]))
             unstable["mode"].append(campbell.labels[t])
-    x_max = float(np.nanmax(campbell.rotor_speeds / RPM)) if campbell is not None else 30.0
     return {"lines": _lines(campbell, d), "labels": _end_labels(campbell, d),
             "reference": _lines(reference if dr is not None else None, dr), "points": pts, "selected": sel,
-            "unstable": unstable, "marker": result.rotor_speed / RPM if result is not None else float("nan"),
-            "x_range": (0.0, x_max * 1.02), "y_range": _range([d, dr, pts["y"]], include_zero=True),
-            "y_title": damping_title(measure)}
+            "unstable": unstable, "marker": marker, "x_range": _x_range(campbell, marker),
+            "y_range": _range([d, dr, pts["y"]], include_zero=True), "y_title": damping_title(measure),
+            "x_title": x_title(campbell, parameter)}
 
 
 def spectrum_data(result: Optional[ModalResult], index: Optional[int], coordinates: str = "multi-blade",
@@ -194,7 +245,7 @@ def nearest_track(campbell: Optional[CampbellResult], values: Optional[np.ndarra
     """Track whose curve passes closest to the clicked point (distances scaled by the axis spans)."""
     if campbell is None or values is None or x_rpm is None or y is None or not len(campbell.labels):
         return None
-    x = campbell.rotor_speeds / RPM
+    x = sweep_x(campbell)
     span_x = max(float(np.ptp(x)), 1e-9)
     fin = values[np.isfinite(values)]
     span_y = max(float(fin.max() - fin.min()), 1e-9) if fin.size else 1.0

@@ -72,8 +72,8 @@ def whirl_table(result: Optional[ModalResult], system, index: Optional[int], max
 
 
 def campbell_frame(campbell: Optional[CampbellResult], reference: Optional[CampbellResult] = None) -> pd.DataFrame:
-    """Long-format Campbell data: one row per (case, track, rotor speed) with frequency, damping
-    ratio, log decrement and sigma; ``case`` is ``anisotropic``/``isotropic reference`` or ``result``."""
+    """Long-format Campbell data: one row per (case, track, sweep point) with the wind speed (for a
+    sweep along the schedule), rotor speed, frequency, damping ratio, log decrement and sigma; ``case`` is ``anisotropic``/``isotropic reference`` or ``result``."""
     cols = ["case", "track", "mode", "rotor speed (rpm)", "rotor speed (rad/s)", "frequency (Hz)",
             "damping ratio (%)", "log decrement", "sigma (1/s)"]
     frames = []
@@ -83,12 +83,17 @@ def campbell_frame(campbell: Optional[CampbellResult], reference: Optional[Campb
         dr = damping_values(cr.eigenvalues, "damping ratio")
         ld = damping_values(cr.eigenvalues, "log decrement")
         for t, lab in enumerate(cr.labels):
-            frames.append(pd.DataFrame({
-                "case": case, "track": t, "mode": lab, "rotor speed (rpm)": cr.rotor_speeds / RPM,
-                "rotor speed (rad/s)": cr.rotor_speeds, "frequency (Hz)": cr.frequency_hz[t],
-                "damping ratio (%)": dr[t], "log decrement": ld[t], "sigma (1/s)": cr.sigma[t]}))
+            frame = {"case": case, "track": t, "mode": lab}
+            if cr.parameter == "wind_speed":
+                frame["wind speed (m/s)"] = cr.values
+            frame.update({"rotor speed (rpm)": cr.rotor_speeds / RPM, "rotor speed (rad/s)": cr.rotor_speeds,
+                          "frequency (Hz)": cr.frequency_hz[t], "damping ratio (%)": dr[t], "log decrement": ld[t],
+                          "sigma (1/s)": cr.sigma[t]})
+            frames.append(pd.DataFrame(frame))
     if not frames:
         return pd.DataFrame(columns=cols)
+    if campbell is not None and campbell.parameter == "wind_speed":
+        cols.insert(3, "wind speed (m/s)")
     return pd.concat(frames, ignore_index=True)[cols]
 
 

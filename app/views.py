@@ -12,9 +12,14 @@ from . import plots, tables
 from .animation import mode_frames
 from .animation_view import ModeAnimation
 from .figures import SpectrumFigures, TrackFigure
-from .models import CONTROLS, MODEL_REGISTRY, RPM
+from .models import AXIS_TITLES, CONTROLS, MODEL_REGISTRY, RPM
 from .notes import NOTES
 from .state import METHOD_TITLES, AppState
+
+METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
+                  "mbc-average": "MBC average (OpenFAST)"}
+AXIS_BUTTONS = {"wind_speed": "Wind speed (schedule)", "rotor_speed": "Rotor speed",
+                "operating_points": "Uploaded operating points"}
 
 __all__ = ["Dashboard"]
 
@@ -41,40 +46,64 @@ class Dashboard(pn.viewable.Viewer):
         # ---- controls -------------------------------------------------------------------------
         self.model_select = pn.widgets.Select.from_param(
             s.param.model, options={MODEL_REGISTRY[k].title: k for k in MODEL_REGISTRY}, name="Model",
-            description="Model to analyse: reference structural models now; the aeroelastic turbine when available.")
+            description="Model to analyse: the aeroelastic NREL 5-MW turbine, the reference models of MODELS.md, "
+                        "or your own OpenFAST linearisation files (upload below).")
         self.method_select = pn.widgets.RadioButtonGroup.from_param(
-            s.param.method, options={"Floquet": "floquet", "Implicit Floquet": "implicit-floquet", "Hill": "hill",
-                                     "Coleman": "coleman"}, name="Method", button_type="primary", button_style="outline",
-            description="Floquet, implicit Floquet and Hill are exact for periodic systems; Coleman is exact only "
-                        "for an isotropic rotor (otherwise the azimuth-averaged approximation).")
+            s.param.method, options={METHOD_BUTTONS[m]: m for m in s.entry.methods}, name="Method",
+            button_type="primary", button_style="outline",
+            description="Floquet, implicit Floquet and Hill are exact for periodic systems; Coleman (and OpenFAST's "
+                        "MBC average) is exact only for an isotropic rotor (otherwise the azimuth-averaged "
+                        "approximation).")
         self.control_widgets = {}
         self.control_rows = {}
         for name, c in CONTROLS.items():
             p = s.param[name]
-            if name == "gravity":
-                w = pn.widgets.Checkbox.from_param(p, name=c.title)
+            if c.kind == "bool":
+                w = pn.widgets.Checkbox.from_param(p, name=c.label)
             else:
                 w = pn.widgets.FloatSlider.from_param(p, name=c.title, step=c.step, sizing_mode="stretch_width")
             self.control_widgets[name] = w
             self.control_rows[name] = _tip(w, c.tooltip)
+        self.sweep_axis_select = pn.widgets.RadioButtonGroup.from_param(
+            s.param.sweep_axis, options={AXIS_BUTTONS[a]: a for a in s.entry.sweep_axes}, name="Sweep versus",
+            button_type="default", description=s.param.sweep_axis.doc)
         self.sweep_widgets = [
-            pn.widgets.FloatInput.from_param(s.param.sweep_min_rpm, description=s.param.sweep_min_rpm.doc, width=120),
-            pn.widgets.FloatInput.from_param(s.param.sweep_max_rpm, description=s.param.sweep_max_rpm.doc, width=120),
+            pn.widgets.FloatInput.from_param(s.param.sweep_min, description=s.param.sweep_min.doc, width=120),
+            pn.widgets.FloatInput.from_param(s.param.sweep_max, description=s.param.sweep_max.doc, width=120),
             pn.widgets.IntInput.from_param(s.param.sweep_points, description=s.param.sweep_points.doc, width=120),
         ]
+        self.sweep_box = pn.Column(self.sweep_axis_select, pn.Row(*self.sweep_widgets[:2]), self.sweep_widgets[2],
+                                   sizing_mode="stretch_width")
+        self.hidden_modes_row = _tip(pn.widgets.Checkbox.from_param(s.param.show_hidden_modes),
+                                     s.param.show_hidden_modes.doc)
         self.display_widgets = [
             pn.widgets.RadioButtonGroup.from_param(s.param.damping_measure, description=s.param.damping_measure.doc),
             _tip(pn.widgets.Checkbox.from_param(s.param.show_reference), s.param.show_reference.doc),
+            self.hidden_modes_row,
         ]
+        # ---- OpenFAST upload (per session) ----------------------------------------------------------
+        self.file_input = pn.widgets.FileInput(accept=".lin", multiple=True, name="Upload .lin files",
+                                               description="OpenFAST .lin files (all azimuths of one or more "
+                                                           "operating points), parsed in memory for this session.")
+        self.file_input.param.watch(self._on_upload, "value")
+        self.upload_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="upload_error")
+        self.upload_point_select = pn.widgets.Select(name="Uploaded operating point", options={}, visible=False,
+                                                     description=s.param.upload_point.doc)
+        self.upload_point_select.param.watch(self._on_upload_point, "value")
         self.mode_select = pn.widgets.Select(name="Selected mode", options=s.mode_labels, value=s.selected_mode or None,
                                              description="Mode shown in the spectrum and the animation (or click a "
                                                          "line in the Campbell/damping plot or a table row).")
         self.mode_select.param.watch(self._on_mode_select, "value")
         self.model_note = pn.pane.Markdown(s.entry.description, styles={"font-size": "0.9em"})
+        self.method_notes = pn.pane.Markdown("", styles={"font-size": "0.85em"})
         # ---- status -----------------------------------------------------------------------------
         self.point_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="point_error")
         self.sweep_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="sweep_error")
         self.approx_alert = pn.pane.Alert("", alert_type="warning", visible=False, name="approximation_note")
+        self.anisotropy_alert = pn.pane.Alert("", alert_type="info", visible=False, name="anisotropy_note")
+        self.sweep_note_alert = pn.pane.Alert("", alert_type="info", visible=False, name="sweep_note")
+        self.point_spinner = pn.indicators.LoadingSpinner(value=False, size=22, visible=False, name="point_running")
+        self.details = pn.pane.Markdown("", name="details", styles={"font-size": "0.9em"})
         self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False)
         self.status = pn.pane.Markdown("", name="status", margin=(0, 10))
         # ---- plots ------------------------------------------------------------------------------
@@ -107,9 +136,11 @@ class Dashboard(pn.viewable.Viewer):
         self._refreshers = {"model": self._refresh_model, "point": self._refresh_point,
                             "sweep": self._refresh_sweep, "tracks": self._refresh_tracks,
                             "spectrum": self._refresh_spectrum}
-        for kind, names in (("point", ["point", "point_error", "selected_mode"]),
-                            ("sweep", ["sweep", "sweep_error", "sweep_progress", "sweep_running"]),
-                            ("model", ["model"]), ("tracks", ["damping_measure", "show_reference"]),
+        for kind, names in (("point", ["point", "point_error", "selected_mode", "show_hidden_modes"]),
+                            ("sweep", ["sweep", "sweep_error", "sweep_progress", "sweep_running", "sweep_note"]),
+                            ("busy", ["point_running"]),
+                            ("model", ["model", "use_schedule", "upload", "upload_error", "sweep_axis"]),
+                            ("tracks", ["damping_measure", "show_reference"]),
                             ("spectrum", ["spectrum_coordinates", "spectrum_axis", "max_harmonic"])):
             s.param.watch(lambda *events, kind=kind: self._queue(kind, events), names)
         self._refresh_model()
@@ -119,6 +150,8 @@ class Dashboard(pn.viewable.Viewer):
     def _queue(self, kind, events):
         if kind == "sweep" and any(e.name == "sweep" for e in events):
             kind = "sweep+tracks"
+        if kind == "point" and any(e.name == "show_hidden_modes" for e in events):
+            self._dirty.add("sweep+tracks")
         first = not self._dirty
         self._dirty.add(kind)
         if not first:
@@ -134,6 +167,8 @@ class Dashboard(pn.viewable.Viewer):
         dirty, self._dirty = self._dirty, set()
         if "model" in dirty:
             self._refresh_model()
+        if "busy" in dirty:
+            self._update_status()
         if "point" in dirty:
             self._refresh_point()  # includes tracks and spectrum
             dirty -= {"tracks", "spectrum"}
@@ -149,10 +184,12 @@ class Dashboard(pn.viewable.Viewer):
     # ---- plot updates (data from the pure functions of app.plots) --------------------------------
     def _refresh_tracks(self, *events):
         s = self.state
+        pos = s.position
         self.campbell_fig.update(plots.campbell_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
-                                                     s.show_reference))
+                                                     s.show_reference, position=pos, parameter=s.sweep_parameter))
         self.damping_fig.update(plots.damping_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
-                                                   s.damping_measure, s.show_reference))
+                                                   s.damping_measure, s.show_reference, position=pos,
+                                                   parameter=s.sweep_parameter))
 
     def _refresh_spectrum(self, *events):
         s = self.state
@@ -171,6 +208,18 @@ class Dashboard(pn.viewable.Viewer):
         t = plots.nearest_track(cr, values, x, y)
         if t is not None:
             s.select_track(t)
+
+    def _on_upload(self, event):
+        values = event.new if isinstance(event.new, list) else [event.new]
+        names = self.file_input.filename
+        names = names if isinstance(names, list) else [names]
+        if not values or values == [None]:
+            return
+        self.state.set_upload(list(zip(names, values)))
+
+    def _on_upload_point(self, event):
+        if event.new is not None and event.new != self.state.upload_point:
+            self.state.upload_point = int(event.new)
 
     def _on_mode_select(self, event):
         if event.new and event.new != self.state.selected_mode:
@@ -191,10 +240,30 @@ class Dashboard(pn.viewable.Viewer):
 
     # ---- refreshers -------------------------------------------------------------------------------
     def _refresh_model(self, *events):
-        entry = self.state.entry
+        s = self.state
+        entry = s.entry
         for name, w in self.control_rows.items():
             w.visible = name in entry.controls
+        scheduled = "use_schedule" in entry.controls and s.use_schedule
+        for name in ("rotor_speed_rpm", "pitch_deg"):  # they follow the schedule
+            self.control_widgets[name].disabled = bool(scheduled)
         self.model_note.object = entry.description
+        self.method_select.options = {METHOD_BUTTONS[m]: m for m in entry.methods}
+        self.method_notes.object = "\n".join(f"- **{m}**: {METHOD_TITLES[m]}" for m in entry.methods)
+        self.sweep_axis_select.options = {AXIS_BUTTONS[a]: a for a in entry.sweep_axes}
+        self.sweep_box.visible = not entry.needs_source
+        unit = AXIS_TITLES.get(s.sweep_axis, ("", "rpm"))[1]
+        self.sweep_widgets[0].name = f"Sweep from ({unit})"
+        self.sweep_widgets[1].name = f"Sweep to ({unit})"
+        self.hidden_modes_row.visible = bool(entry.hidden_labels)
+        self.upload_alert.object = s.upload_error
+        self.upload_alert.visible = bool(s.upload_error)
+        up = s.upload
+        titles = up.point_titles() if up is not None else []
+        self.upload_point_select.options = {t: k for k, t in enumerate(titles)}
+        self.upload_point_select.visible = entry.needs_source and len(titles) > 1
+        if titles and 0 <= s.upload_point < len(titles):
+            self.upload_point_select.value = s.upload_point
 
     def _refresh_point(self, *events):
         s = self.state
@@ -203,6 +272,12 @@ class Dashboard(pn.viewable.Viewer):
         note = s.approximation_note
         self.approx_alert.object = note
         self.approx_alert.visible = bool(note)
+        aniso = s.anisotropy_note
+        self.anisotropy_alert.object = aniso
+        self.anisotropy_alert.visible = bool(aniso)
+        details = s.details
+        self.details.object = ("#### Operating state\n" + "\n".join(f"- **{k}**: {v}" for k, v in details.items())
+                               if details else "")
         labels = s.mode_labels
         self.mode_select.options = labels
         if s.selected_mode in labels:
@@ -228,6 +303,8 @@ class Dashboard(pn.viewable.Viewer):
         s = self.state
         self.sweep_alert.object = s.sweep_error
         self.sweep_alert.visible = bool(s.sweep_error)
+        self.sweep_note_alert.object = s.sweep_note
+        self.sweep_note_alert.visible = bool(s.sweep_note)
         self.progress.value = int(round(100 * s.sweep_progress))
         self.progress.visible = s.sweep_running
         if events == (None,):
@@ -237,6 +314,9 @@ class Dashboard(pn.viewable.Viewer):
     def _update_status(self):
         s = self.state
         parts = []
+        self.point_spinner.value = self.point_spinner.visible = bool(s.point_running)
+        if s.point_running:
+            parts.append("Computing the operating point ...")
         if s.result is not None:
             parts.append(f"Operating point: {s.result.rotor_speed / RPM:.2f} rpm "
                          f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "
@@ -254,10 +334,10 @@ class Dashboard(pn.viewable.Viewer):
         controls = pn.Column(
             "### Model and operating point", self.model_select, self.model_note,
             *[self.control_rows[n] for n in CONTROLS],
+            "### OpenFAST linearisation files", self.file_input, self.upload_alert, self.upload_point_select,
             "### Method", self.method_select,
-            pn.pane.Markdown("\n".join(f"- **{k}**: {v}" for k, v in METHOD_TITLES.items()),
-                             styles={"font-size": "0.85em"}),
-            "### Campbell sweep", pn.Row(*self.sweep_widgets[:2]), self.sweep_widgets[2],
+            self.method_notes,
+            "### Campbell sweep", self.sweep_box,
             "### Display", *self.display_widgets, self.mode_select,
             width=340, name="controls")
         campbell = pn.Column(
@@ -266,7 +346,7 @@ class Dashboard(pn.viewable.Viewer):
             pn.Row(self.campbell_download),
             NOTES.card("campbell"), NOTES.card("damping"), sizing_mode="stretch_width")
         table = pn.Column("### Modes at the operating point", self.mode_table, pn.Row(self.table_download),
-                          NOTES.card("table"), sizing_mode="stretch_width")
+                          self.details, NOTES.card("table"), sizing_mode="stretch_width")
         spectrum = pn.Column(
             pn.Row(pn.widgets.RadioButtonGroup.from_param(s.param.spectrum_coordinates,
                                                           description=s.param.spectrum_coordinates.doc),
@@ -283,8 +363,8 @@ class Dashboard(pn.viewable.Viewer):
             "(Coleman, Floquet, implicit Floquet, Hill). Settings are kept in the page address: copy it to share.",
             sizing_mode="stretch_width")
         main = pn.Column(
-            header, self.point_alert, self.sweep_alert, self.approx_alert,
-            pn.Row(self.progress, self.status),
+            header, self.point_alert, self.sweep_alert, self.approx_alert, self.anisotropy_alert, self.sweep_note_alert,
+            pn.Row(self.progress, self.point_spinner, self.status),
             pn.Row(campbell, pn.Column(table, sizing_mode="stretch_width"), sizing_mode="stretch_width"),
             pn.Row(pn.Column("### Harmonic spectrum of the selected mode", spectrum, sizing_mode="stretch_width"),
                    pn.Column("### Mode shape animation", animation), sizing_mode="stretch_width"),

@@ -16,7 +16,7 @@ from engine.models import FlapwiseModel
 
 @pytest.fixture(scope="module")
 def state():
-    return AppState(sweep_points=8)
+    return AppState(model="flapwise", sweep_points=8)
 
 
 def test_state_modules_do_not_import_panel():
@@ -37,7 +37,7 @@ def test_point_matches_engine(state):
 
 
 def test_rotor_speed_changes_numbers():
-    s = AppState(sweep_points=5)
+    s = AppState(model="flapwise", sweep_points=5)
     f_before = s.result.frequencies_hz.copy()
     s.rotor_speed_rpm = 20.0
     assert s.result.rotor_speed == pytest.approx(20.0 * RPM)
@@ -49,7 +49,7 @@ def test_rotor_speed_changes_numbers():
 
 
 def test_anisotropy_gives_reference_and_deltas():
-    s = AppState(sweep_points=5)
+    s = AppState(model="flapwise", sweep_points=5)
     assert s.reference is None and s.campbell_reference is None
     s.stiffness_factor_1 = 1.1
     s.stiffness_factor_2 = 0.95
@@ -68,7 +68,7 @@ def test_anisotropy_gives_reference_and_deltas():
 
 
 def test_coleman_approximation_note():
-    s = AppState(sweep_points=4, method="coleman")
+    s = AppState(model="flapwise", sweep_points=4, method="coleman")
     assert s.approximation_note == ""  # isotropic: Coleman is exact
     s.stiffness_factor_1 = 1.2
     assert "approximation" in s.approximation_note
@@ -77,7 +77,7 @@ def test_coleman_approximation_note():
 
 
 def test_error_is_reported_and_app_recovers():
-    s = AppState(sweep_points=4)
+    s = AppState(model="flapwise", sweep_points=4)
     good = s.result
     s.rotor_speed_rpm = 0.0  # floquet needs a rotor period
     assert "rotor_speed must be > 0" in s.point_error
@@ -88,8 +88,8 @@ def test_error_is_reported_and_app_recovers():
 
 
 def test_sweep_error_message():
-    s = AppState(sweep_points=4)
-    s.sweep_min_rpm = 40.0  # above sweep_max_rpm
+    s = AppState(model="flapwise", sweep_points=4)
+    s.sweep_min = 40.0  # above sweep_max
     assert "sweep range" in s.sweep_error
 
 
@@ -139,7 +139,7 @@ def test_unstable_points_flagged(state):
 
 
 def test_spectrum_data_anisotropic():
-    s = AppState(sweep_points=4, stiffness_factor_1=1.1, stiffness_factor_2=0.95, stiffness_factor_3=0.95)
+    s = AppState(model="flapwise", sweep_points=4, stiffness_factor_1=1.1, stiffness_factor_2=0.95, stiffness_factor_3=0.95)
     sp = plots.spectrum_data(s.result, 0, "multi-blade", "harmonic j", 6)
     rows = sp["rows"]
     assert max(rows["amplitude"]) == pytest.approx(1.0)
@@ -205,7 +205,7 @@ def test_controls_have_units_and_tooltips():
         lo, hi = c.bounds
         assert lo <= c.default <= hi
     for entry in MODEL_REGISTRY.values():
-        assert entry.controls[0] == "rotor_speed_rpm"
+        assert not entry.controls or entry.controls[0] == "rotor_speed_rpm"
 
 
 def test_thread_runner_supersedes_and_cancels():

@@ -1,0 +1,198 @@
+"""Uploaded OpenFAST linearisation files as a dashboard model (issue 6, item 5).
+
+The user uploads ``.lin`` files; :func:`parse_uploads` parses them in memory (no file is written)
+with :func:`engine.openfast.parse_lin_text`, groups them into operating points by OpenFAST's
+naming ``<case>.<k>.lin`` (``ws03.0.13.lin`` is azimuth step 13 of case ``ws03.0``) and checks each
+group with :func:`engine.openfast.lin_set_from_files`. The result, an :class:`LinUpload`, belongs
+to one session (``AppState.upload``): the registry entry ``openfast`` is shared, but it only
+analyses the ``source`` its session passes, and the caches are keyed by a digest of the file
+contents, so one session's files never appear in another's.
+
+Methods: ``mbc-average`` (OpenFAST's convention: MBC3 per file, averaged over azimuth) and
+``floquet`` (periodic fit of A(psi) over the azimuths, then the engine's Floquet analysis).
+A Campbell diagram needs several operating points; with one set the page shows that point only.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from engine.validation import InputError, require
+
+from .sweep import SweepPlan, compact_result
+
+__all__ = ["LinUpload", "parse_uploads", "register", "MAX_UPLOAD_FILE_BYTES", "MAX_UPLOAD_TOTAL_BYTES",
+           "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE"]
+
+try:
+    from engine.openfast import MAX_LIN_FILE_BYTES
+except ImportError:  # pragma: no cover
+    MAX_LIN_FILE_BYTES = 200 * 1024 * 1024
+
+#: per-file limit (the browser sends the files over the websocket, whose default limit is 20 MB)
+MAX_UPLOAD_FILE_BYTES = min(MAX_LIN_FILE_BYTES, 10 * 1024 * 1024)
+MAX_UPLOAD_TOTAL_BYTES = 20 * 1024 * 1024
+MAX_UPLOAD_FILES = 200
+
+SINGLE_SET_NOTE = ("One operating point uploaded: a Campbell diagram needs linearisations at several wind or "
+                   "rotor speeds, so only the operating point is shown.")
+
+_CASE_RE = re.compile(r"^(.*)\.(\d+)\.lin$", re.IGNORECASE)
+
+
+@dataclass(frozen=True, eq=False)
+class LinUpload:
+    """Linearisation sets uploaded by one session, sorted by wind speed (else rotor speed).
+
+    Attributes
+    ----------
+    sets : tuple of engine.openfast.LinSet
+    names : tuple of str
+        Case name of each set (file name without ``.<k>.lin``).
+    key : str
+        SHA-256 of the uploaded names and contents (cache key).
+    parameter : str
+        ``wind_speed`` when every set gives a distinct wind speed, else ``rotor_speed``.
+    """
+
+    sets: tuple
+    names: tuple
+    key: str
+    parameter: str = "wind_speed"
+    warnings: tuple = field(default=())
+
+    def point_titles(self) -> list:
+        out = []
+        for name, s in zip(self.names, self.sets):
+            ws = f"{s.wind_speed:g} m/s, " if math.isfinite(s.wind_speed) else ""
+            out.append(f"{name}: {ws}{s.rotor_speed * 30 / math.pi:.2f} rpm, {s.n_files} file(s)")
+        return out
+
+
+def parse_uploads(files) -> LinUpload:
+    """Parse uploaded ``(name, bytes)`` pairs into operating-point sets.
+
+    Raises InputError naming the file (and line, from the parser) for files that are too large,
+    not text, malformed or that do not belong together.
+    """
+    from engine.openfast import parse_lin_text
+    from engine.openfast.lin_set import lin_set_from_files
+    files = list(files)
+    require(len(files) >= 1, "no .lin files uploaded")
+    require(len(files) <= MAX_UPLOAD_FILES, f"at most {MAX_UPLOAD_FILES} files per upload, got {len(files)}")
+    total = sum(len(b) for _, b in files)
+    require(total <= MAX_UPLOAD_TOTAL_BYTES,
+            f"the upload is {total / 1e6:.1f} MB; the limit is {MAX_UPLOAD_TOTAL_BYTES / 1e6:.0f} MB in total")
+    digest = hashlib.sha256()
+    groups: dict = {}
+    for name, data in sorted(files, key=lambda f: f[0]):
+        name = str(name)
+        if len(data) > MAX_UPLOAD_FILE_BYTES:
+            raise InputError(f"{name}: file is {len(data)} bytes, more than the upload limit of "
+                             f"{MAX_UPLOAD_FILE_BYTES} bytes")
+        if not name.lower().endswith(".lin"):
+            raise InputError(f"{name}: not a .lin file (OpenFAST linearisation files end in .lin)")
+        try:
+            text = bytes(data).decode("utf-8")
+        except UnicodeDecodeError:
+            raise InputError(f"{name}: not a text file (invalid UTF-8); expected an OpenFAST .lin file") from None
+        digest.update(name.encode() + b"\0" + bytes(data) + b"\0")
+        m = _CASE_RE.match(name)
+        groups.setdefault(m.group(1) if m else name, []).append(parse_lin_text(text, name))
+    sets = [(case, lin_set_from_files(lins)) for case, lins in groups.items()]
+    ref = sets[0][1]
+    for case, s in sets[1:]:
+        if s.layout.state_names != ref.layout.state_names:
+            raise InputError(f"operating points {sets[0][0]} and {case} have different state lists ({ref.n_states} "
+                             f"vs {s.n_states} states); upload the files of one model")
+    winds = [s.wind_speed for _, s in sets]
+    by_wind = all(math.isfinite(w) for w in winds) and len({round(w, 6) for w in winds}) == len(winds)
+    sets.sort(key=lambda cs: cs[1].wind_speed if by_wind else cs[1].rotor_speed)
+    return LinUpload(sets=tuple(s for _, s in sets), names=tuple(c for c, _ in sets), key=digest.hexdigest(),
+                     parameter="wind_speed" if by_wind else "rotor_speed",
+                     warnings=tuple(w for _, s in sets for w in s.warnings))
+
+
+@dataclass(frozen=True)
+class _StatesView:
+    """What the whirl table and the animation need of a system: its states and blade count."""
+
+    states: tuple
+    n_blades: int
+
+
+def _analyze_set(linset, method: str):
+    """Modes of one set; the azimuth-fit warnings come back as text."""
+    from engine.openfast import lin_modes
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = lin_modes(linset, method)
+    notes = tuple(dict.fromkeys(str(w.message) for w in caught))
+    return compact_result(result), notes
+
+
+@dataclass(frozen=True)
+class LinSetPoint:
+    """Picklable sweep point: set number ``index`` of ``sets``."""
+
+    sets: tuple
+
+    def __call__(self, index: int, method: str):
+        return _analyze_set(self.sets[int(index)], method)[0]
+
+
+def _source(source) -> LinUpload:
+    if not isinstance(source, LinUpload):
+        raise InputError("no OpenFAST linearisation files uploaded yet: choose .lin files (one set per operating "
+                         "point, all azimuths) with the upload button")
+    return source
+
+
+def _point(settings: dict, rpm: float, method: str, source=None):
+    from .models import PointData
+    up = _source(source)
+    k = int(settings.get("upload_point", 0))
+    require(0 <= k < len(up.sets), f"operating point {k} not uploaded (0 to {len(up.sets) - 1})")
+    s = up.sets[k]
+    result, notes = _analyze_set(s, method)
+    details = {"files": ", ".join(f.path for f in s.files),
+               "operating point": (f"{s.wind_speed:g} m/s, " if math.isfinite(s.wind_speed) else "")
+               + f"{s.rotor_speed * 30 / math.pi:.3f} rpm ({s.rotor_speed:.4f} rad/s)",
+               "azimuths": ", ".join(f"{math.degrees(a):.1f}" for a in s.azimuths) + " deg (OpenFAST: 0 = blade 1 up)",
+               "states": f"{s.n_states}"}
+    if "natural_frequencies_hz" in result.info:
+        details["OpenFAST natural frequencies"] = ", ".join(f"{f:.3f}" for f in result.info["natural_frequencies_hz"][:8]) + " Hz ..."
+    for i, n in enumerate(notes + tuple(s.warnings)):
+        details[f"note {i + 1}"] = n
+    return PointData(result, _StatesView(tuple(result.states), max(s.layout.n_blades, 1)), details, s.wind_speed)
+
+
+def _sweep(settings, axis, lo, hi, n, method, source=None) -> SweepPlan:
+    up = _source(source)
+    if len(up.sets) < 2:
+        raise InputError(SINGLE_SET_NOTE)
+    values = np.array([s.wind_speed if up.parameter == "wind_speed" else s.rotor_speed for s in up.sets])
+    return SweepPlan(LinSetPoint(up.sets), tuple(range(len(up.sets))), values, up.parameter)
+
+
+def register():
+    from .models import ModelEntry, register_model
+    try:
+        import engine.openfast  # noqa: F401
+    except ImportError:  # pragma: no cover
+        return
+    register_model(ModelEntry(
+        name="openfast", title="OpenFAST linearisation files (upload)", controls=(),
+        point=_point, sweep=_sweep, sweep_defaults={"operating_points": (0.0, 1.0, 2)},
+        methods=("mbc-average", "floquet"), default_method="mbc-average", needs_source=True,
+        description="Your OpenFAST linearisation: upload the .lin files (all azimuths of one or more operating "
+                    f"points; at most {MAX_UPLOAD_FILE_BYTES // 2 ** 20} MB per file, "
+                    f"{MAX_UPLOAD_TOTAL_BYTES // 2 ** 20} MB in total). **mbc-average** is OpenFAST's own "
+                    "answer (MBC3 averaged over azimuth, which drops the periodic anisotropy); **floquet** fits "
+                    "A(psi) over the azimuths and runs the exact periodic analysis. The files stay in this "
+                    "browser session only."))
