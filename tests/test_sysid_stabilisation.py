@@ -97,3 +97,18 @@ def test_bad_ranks_are_input_errors():
         stabilisation_diagram(noisy(0.0).free_decay(1.0), ranks=[0, 2])
     with pytest.raises(InputError, match="unknown method"):
         stabilisation_diagram(noisy(0.0).free_decay(1.0), method="foo")
+
+
+def test_noise_fitting_poles_are_not_marked_stable():
+    """Noise-free linear record: at ranks above 8 the extra poles fit round-off (1.2..3.8 Hz) and
+    repeat from rank to rank; the amplitude criterion keeps them out of the stable set."""
+    from engine.sysid import simulate_edgewise
+    from engine.sysid.stabilisation import stabilisation_diagram
+    rec = simulate_edgewise().free_decay()
+    loose = stabilisation_diagram(rec, ranks=range(2, 21, 2), amplitude_tolerance=0.0)
+    strict = stabilisation_diagram(rec, ranks=range(2, 21, 2))
+    assert sum(p.stable and p.frequency_hz > 1.0 for p in loose.points) > 0
+    assert sum(p.stable and p.frequency_hz > 1.0 for p in strict.points) == 0
+    # the four physical modes (0.19..0.78 Hz) stay stable
+    stable_f = {round(p.frequency_hz, 2) for p in strict.points if p.stable}
+    assert {0.19, 0.46, 0.62, 0.78} <= stable_f

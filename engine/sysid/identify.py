@@ -195,7 +195,10 @@ def _whirl(record: SignalRecord, analysed: SignalRecord, syn: SynthesisResult, m
     spr = int(round(record.samples_per_revolution))
     n_use = (analysed.n_samples // spr) * spr if analysed.n_samples >= spr else analysed.n_samples
     t = analysed.time[:n_use]
-    x = syn.complex_contribution(mode, t) * np.exp(-syn.eigenvalues[mode] * (t - syn.start_time))[None, :]
+    with np.errstate(over="ignore", invalid="ignore"):  # growing spurious poles at high rank
+        x = syn.complex_contribution(mode, t) * np.exp(-syn.eigenvalues[mode] * (t - syn.start_time))[None, :]
+    if not np.all(np.isfinite(x)):
+        return {}
     names = analysed.names
     if names[:3] == ("a0", "a1", "b1"):
         mb = x[:3]

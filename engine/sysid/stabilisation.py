@@ -83,7 +83,8 @@ class StabilisationResult:
 def stabilisation_diagram(record: SignalRecord, ranks: Sequence[int] = tuple(range(2, 21, 2)), *,
                           method: str = "pfa-cpp", block_rows: Optional[int] = None,
                           frequency_tolerance: float = 0.01,
-                          damping_tolerance: float = 0.002) -> StabilisationResult:
+                          damping_tolerance: float = 0.002,
+                          amplitude_tolerance: float = 1e-3) -> StabilisationResult:
     """Identify the modes of ``record`` at every rank in ``ranks`` (ascending).
 
     Parameters
@@ -97,6 +98,10 @@ def stabilisation_diagram(record: SignalRecord, ranks: Sequence[int] = tuple(ran
         Relative frequency change allowed between successive ranks for a stable estimate.
     damping_tolerance : float
         Absolute damping-ratio change allowed for a stable estimate.
+    amplitude_tolerance : float
+        Estimates whose synthesised amplitude is below this fraction of the largest at the same
+        rank are never stable: at high rank the extra poles fit round-off or noise, and such poles
+        can repeat from rank to rank without being modes of the system.
     """
     require(method in IDENTIFICATION_METHODS, f"unknown method {method!r}; choose one of "
                                               f"{', '.join(IDENTIFICATION_METHODS)}")
@@ -115,9 +120,10 @@ def stabilisation_diagram(record: SignalRecord, ranks: Sequence[int] = tuple(ran
         res = identify(record, method, int(r), block_rows)
         sv = res.singular_values
         f, z = res.frequencies_hz, res.damping_ratios
+        top = max((m.amplitude for m in res.modes), default=0.0)
         for m in res.modes:
             stable = False
-            if previous is not None and previous[0].size:
+            if previous is not None and previous[0].size and m.amplitude >= amplitude_tolerance * top:
                 rel = np.abs(previous[0] - m.frequency_hz) / max(abs(m.frequency_hz), 1e-300)
                 dz = np.abs(previous[1] - m.damping_ratio)
                 stable = bool(np.any((rel <= frequency_tolerance) & (dz <= damping_tolerance)))
