@@ -88,7 +88,7 @@ def test_csv_source(tmp_path, capsys):
     (["--model", "edgewise", "--rank", "80", "--record", "0.5", "--decay-revs", "1"], "rank 80 too large"),
     (["--model", "edgewise", "--method", "era"], "unknown method 'era'"),
     (["--model", "edgewise", "--noise", "-1"], "--noise must be >= 0"),
-    (["--model", "turbine"], "unknown model 'turbine' for identify"),
+    (["--model", "chain"], "unknown model 'chain' for identify; choose edgewise, flapwise, turbine"),
     (["--rank", "8"], "give a signal source"),
     (["--model", "flapwise"], "needs exactly one of --rotor-speed"),
     (["--model", "flapwise", "--rpm", "12", "--nonlinear-damping", "1", "1"], "only defined for --model edgewise"),

@@ -2,11 +2,13 @@
 virtual-work input vector against independent code paths and hand limits, input errors, and the
 identification chain (excitation, free decay, PFA with Coleman post-processing) against the
 engine's Coleman/Floquet results for the same system (isotropic and in shear)."""
+import json
 import math
 
 import numpy as np
 import pytest
 
+from engine.cli import main
 from engine.sysid import Excitation, identify, simulate_system
 from engine.turbine.excitation import (TurbineExcitation, _generalised_force_direct, force_input, force_keys,
                                        simulate_turbine)
@@ -229,3 +231,47 @@ def test_identification_in_shear_matches_floquet():
     # measured: 1e-4 in frequency and 0.05 % in damping ratio (acceptance 1 % and 10 %)
     _check(ss, floquet, ["1st tower SS"], 1e-3, 0.02)
     _check(edge, floquet, ["1st edge BW", "1st edge FW"], 1e-3, 0.02)
+
+
+# --------------------------------------------------------------------------------------------------
+def test_cli_identify_turbine_edge_excitation(iso, capsys):
+    """``identify --model turbine``: edgewise tip force at the blade edge frequency (default), JSON
+    modes match the Coleman edge whirl modes."""
+    model, _ = iso
+    code = main(["identify", "--model", "turbine", "--operating-point", "11.4", "--no-gravity", "--no-tilt",
+                 "--excitation", "edge", "--excitation-revs", "1.5", "--decay-revs", "1.5",
+                 "--samples-per-rev", "32", "--method", "pfa-cpp", "--rank", "16", "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    doc = json.loads(out.out)
+    exc = doc["excitation"]
+    assert exc["force"] == "tip_edge_1" and exc["amplitude_n"] == 1e4
+    assert exc["frequency_hz"] == pytest.approx(model.structure.basis.blade_frequencies_hz[1])
+    assert doc["signals"][:3] == ["a0", "a1", "b1"] and doc["record_revolutions"] == pytest.approx(1.0, abs=0.05)
+    assert doc["operating_point"]["isotropic"] is True
+    freqs = np.array([m["frequency_hz"] for m in doc["modes"]])
+    assert np.all(np.diff(freqs) >= 0)
+    coleman = {m.label: m for m in model.modes("coleman").modes}
+    for lab in ("1st edge BW", "1st edge FW"):
+        ref = coleman[lab]
+        got = doc["modes"][int(np.argmin(np.abs(freqs - ref.frequency_hz)))]
+        assert got["frequency_hz"] == pytest.approx(ref.frequency_hz, rel=1e-3), lab
+        assert got["damping_ratio"] == pytest.approx(ref.damping_ratio, rel=0.02), lab
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--model", "turbine", "--operating-point", "11.4", "--excitation", "twr"],
+     "unknown --excitation 'twr'; choose one of tower-ss, tower-fa, edge, flap"),
+    (["--model", "edgewise", "--excitation", "edge"], "--excitation is only used with --model turbine"),
+    (["--model", "turbine"], "needs --wind-speed WS"),
+    (["--model", "turbine", "--operating-point", "11.4", "--excitation-revs", "1.01"], "must be an integer"),
+    (["--model", "turbine", "--operating-point", "11.4", "--blade-coordinate", "edge"], "unknown blade coordinate 'edge'"),
+    (["--model", "turbine", "--operating-point", "11.4", "--excitation-frequency", "-1"],
+     "--excitation-frequency must be >= 0 Hz"),
+    (["--model", "turbine", "--operating-point", "11.4", "--nonlinear-damping", "1", "1"], "only defined for --model edgewise"),
+])
+def test_cli_identify_turbine_bad_input_exits_2(argv, message, capsys):
+    code = main(["identify", *argv, "--json"])
+    out = capsys.readouterr()
+    assert code == 2 and out.out == ""
+    assert message in out.err and len(out.err.strip().splitlines()) == 1

@@ -7,6 +7,9 @@ Registered in :mod:`engine.cli` through ``EXTRA_COMMANDS`` (``register(subparser
   model's cubic damping (``--nonlinear-damping GT GB``) and stiffness (``--nonlinear-stiffness DT
   DB``), ``--excitation-scale S`` and measurement noise ``--noise SIGMA`` (standard deviation
   relative to each signal's RMS over the free decay, seeded by ``--seed``);
+- ``--model turbine``: the aeroelastic turbine linearised about its steady state, excited by a
+  tower-top or blade-tip force (``--excitation tower-ss|tower-fa|edge|flap``, options in
+  :mod:`engine.turbine.excitation_cli`);
 - ``--csv FILE --blades C1 C2 C3 [--tower COL ...]`` with ``--rotor-speed R`` (rad/s),
   ``--azimuth COL`` or ``--rotor-speed-column COL``.
 
@@ -32,6 +35,7 @@ from .moving_window import moving_window_analysis
 from .signals_csv import ColumnMapping, read_signals_csv
 from .stabilisation import stabilisation_diagram
 from .simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
+from ..turbine.excitation_cli import add_arguments as add_turbine_arguments, reject_turbine_options, turbine_record
 
 __all__ = ["register", "cmd_identify", "identify_json"]
 
@@ -42,7 +46,7 @@ def register(subparsers) -> None:
     """Add the ``identify`` subcommand to the engine's argument parser."""
     p = subparsers.add_parser("identify", help="identify modes from a simulated or measured free decay")
     src = p.add_argument_group("signal source")
-    src.add_argument("--model", help="simulate a model: edgewise, flapwise")
+    src.add_argument("--model", help="simulate a model: edgewise, flapwise, turbine")
     src.add_argument("--csv", metavar="FILE", help="measured signals (time column plus named channels)")
     p.add_argument("--method", default="pfa-cpp", help="identification: " + ", ".join(IDENTIFICATION_METHODS))
     p.add_argument("--rank", type=int, default=8, help="rank r of the projected transition matrix (default 8)")
@@ -50,8 +54,8 @@ def register(subparsers) -> None:
     p.add_argument("--step", type=float, metavar="REVS", help="moving window step, revolutions (default window/4)")
     p.add_argument("--record", type=float, metavar="REVS",
                    help="analyse only the first REVS revolutions of the free decay (default: all of it)")
-    p.add_argument("--start", type=float, default=0.0, metavar="REVS",
-                   help="skip REVS revolutions at the start of the free decay (default 0)")
+    p.add_argument("--start", type=float, metavar="REVS",
+                   help="skip REVS revolutions at the start of the free decay (default 0; turbine 0.5)")
     p.add_argument("--block-rows", type=int, help="samples per Hankel column (default automatic)")
     p.add_argument("--stabilisation", type=int, metavar="MAXRANK",
                    help="also output stabilisation data for ranks 2, 4, ..., MAXRANK")
@@ -66,7 +70,7 @@ def register(subparsers) -> None:
     sim.add_argument("--noise", type=float, default=0.0,
                      help="measurement noise, standard deviation relative to each signal's RMS")
     sim.add_argument("--seed", type=int, default=0, help="seed of the noise generator")
-    sim.add_argument("--decay-revs", type=float, default=16.0, help="free decay simulated, revolutions")
+    sim.add_argument("--decay-revs", type=float, help="free decay simulated, revolutions (default 16; turbine 2)")
     sim.add_argument("--samples-per-rev", type=int, default=64, help="samples per revolution (default 64)")
     csvg = p.add_argument_group("measured signals (--csv)")
     csvg.add_argument("--blades", nargs="+", metavar="COL", help="blade 1..B columns")
@@ -78,20 +82,24 @@ def register(subparsers) -> None:
     csvg.add_argument("--initial-azimuth", type=float, default=0.0, help="blade-1 azimuth at the first sample, rad")
     csvg.add_argument("--blade-coordinate", default="blade",
                       help="name of the blade coordinate in whirl amplitudes and labels (e.g. edge, flap)")
+    add_turbine_arguments(p)
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
     p.set_defaults(func=cmd_identify)
 
 
 def _simulated_record(args):
     name = args.model
-    require(name in ("edgewise", "flapwise"), f"unknown model {name!r} for identify; choose edgewise, flapwise")
+    if name == "turbine":
+        return turbine_record(args, args.decay_revs)
+    require(name in ("edgewise", "flapwise"), f"unknown model {name!r} for identify; choose edgewise, flapwise, turbine")
+    reject_turbine_options(args)
     require(args.blade_coordinate == "blade", "--blade-coordinate is only used with --csv")
     for opt in ("blades", "azimuth", "rotor_speed_column"):
         require(getattr(args, opt) in (None, []), f"--{opt.replace('_', '-')} is only used with --csv")
     scale = args.excitation_scale
     require(math.isfinite(scale), f"--excitation-scale must be a finite number, got {scale!r}")
     noise = check_nonnegative("--noise", args.noise)
-    decay = check_positive("--decay-revs", args.decay_revs, "revolutions")
+    decay = check_positive("--decay-revs", 16.0 if args.decay_revs is None else args.decay_revs, "revolutions")
     common = dict(decay_revolutions=decay, samples_per_revolution=args.samples_per_rev, noise=noise,
                   seed=args.seed)
     if name == "edgewise":
@@ -111,7 +119,7 @@ def _simulated_record(args):
         om = check_positive("rotor speed", om, "rad/s")
         exc = replace(FLAPWISE_PROTOCOL, scale=scale)
         sim = simulate_flapwise(FlapwiseModel(), rotor_speed=om, excitation=exc, **common)
-    start = check_nonnegative("--start", args.start, "revolutions")
+    start = check_nonnegative("--start", args.start or 0.0, "revolutions")
     revs = None if args.record is None else check_positive("--record", args.record, "revolutions")
     return sim.free_decay(revs, start), {"model": name, "rotor_speed": om}
 
@@ -121,13 +129,14 @@ def _csv_record(args):
     require(args.nonlinear_damping is None and args.nonlinear_stiffness is None and args.noise == 0,
             "--nonlinear-damping, --nonlinear-stiffness and --noise are only used with --model")
     require(args.rpm is None, "--rpm is not used with --csv (give --rotor-speed in rad/s)")
+    reject_turbine_options(args)
     mapping = ColumnMapping(blades=tuple(args.blades or ()), tower=tuple(args.tower or ()),
                             time=args.time_column, azimuth=args.azimuth, azimuth_unit=args.azimuth_unit,
                             rotor_speed_column=args.rotor_speed_column, rotor_speed=args.rotor_speed,
                             initial_azimuth=args.initial_azimuth, blade_coordinate=args.blade_coordinate)
     rec = read_signals_csv(args.csv, mapping)
     spr = rec.samples_per_revolution
-    start = int(round(check_nonnegative("--start", args.start, "revolutions") * spr))
+    start = int(round(check_nonnegative("--start", args.start or 0.0, "revolutions") * spr))
     stop = rec.n_samples if args.record is None else start + int(round(
         check_positive("--record", args.record, "revolutions") * spr))
     require(stop <= rec.n_samples and stop - start >= 2,

@@ -241,7 +241,7 @@ def _all_positions(system: PeriodicSystem, function, n_states: int) -> PeriodicS
 def simulate_turbine(model, excitation: TurbineExcitation, *, decay_revolutions: float = 2.0,
                      samples_per_revolution: int = 64, blade_coordinate: str = "edge1", noise: float = 0.0,
                      seed: Optional[int] = 0, system: Optional[PeriodicSystem] = None, method: str = "DOP853",
-                     rtol: float = 1e-9, atol: float = 1e-12) -> SimulationResult:
+                     rtol: float = 1e-8, atol: float = 1e-12) -> SimulationResult:
     """Forced response and free decay of the turbine linearised about its steady state.
 
     .. math:: \\dot x = A(\\Omega t) x + b(\\Omega t) \\cos(2\\pi f t)\\ (t < T_e), \\qquad
