@@ -1,8 +1,10 @@
 """Entry point: ``panel serve app/main.py`` (one :class:`app.views.Dashboard` per browser session).
 
 Each session gets its own :class:`app.state.AppState` with a :class:`app.state.ThreadRunner`, so
-computations run off the event loop, newer requests supersede older ones and sessions never wait
-for each other's sweeps. Settings are synchronised with the page URL (shareable links).
+computations run off the event loop and newer requests supersede older ones. Campbell sweeps run
+in a process pool shared by the sessions (:mod:`app.pool`; ``ROTORMODES_SWEEP_WORKERS=0`` runs
+them in the session's thread instead), each with at most one point per worker in flight, so
+concurrent sessions' sweeps interleave. Settings are synchronised with the page URL (shareable links).
 """
 import os
 import sys
@@ -13,6 +15,7 @@ from panel.io.state import set_curdoc
 if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a script
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+from app.pool import pool_workers, shared_sweep_pool  # noqa: E402
 from app.state import AppState, SyncRunner, ThreadRunner  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
@@ -39,7 +42,9 @@ def create_app():
     doc = pn.state.curdoc
     served = doc is not None and doc.session_context is not None
     runner = ThreadRunner(_deliver_to(doc)) if served else SyncRunner()
-    state = AppState(runner=runner, autorun=False)
+    # served: sweeps in the server-wide process pool (app.pool), at most one point per worker in flight
+    state = AppState(runner=runner, autorun=False, sweep_executor=shared_sweep_pool() if served else None,
+                     sweep_in_flight=max(1, pool_workers()))
     if served and pn.state.location is not None:
         pn.state.location.sync(state, {name: name for name in AppState.SETTINGS})
         pn.state.on_session_destroyed(lambda ctx: state.shutdown())

@@ -43,7 +43,9 @@ def mode_table(result: Optional[ModalResult], reference: Optional[ModalResult] =
                 row["Δ frequency vs isotropic (Hz)"] = np.nan
                 row["Δ damping vs isotropic (%-pt)"] = np.nan
         rows.append(row)
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(rows)
+    # the long text last, so the comparison columns stay in view
+    return df[[c for c in df.columns if c != "dominant components"] + ["dominant components"]]
 
 
 def whirl_table(result: Optional[ModalResult], system, index: Optional[int], max_harmonic: int = 6) -> pd.DataFrame:

@@ -230,7 +230,7 @@ def test_turbine_shear_shows_isotropic_reference(chromium, app_url):
             handle.press("ArrowRight")
         wait_until(page, lambda: note.is_visible(), 60)
         assert page.get_by_text("Coleman is only an approximation").is_visible()
-        assert page.locator(".tabulator-col", has_text="Δ frequency vs isotropic").count() == 1
+        wait_until(page, lambda: page.locator(".tabulator-col", has_text="Δ frequency vs isotropic").count() == 1, 10)
         assert "shear_exponent=0.2" in page.url
 
 
