@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AnimationFrames", "mode_frames", "coordinate_kind", "KINDS"]
+__all__ = ["AnimationFrames", "mode_frames", "coordinate_kind", "KINDS", "loop_revolutions"]
 
 KINDS = ("flap", "edge", "tilt", "yaw", "roll", "tower_fa", "tower_ss", "azimuth")
 
@@ -75,25 +75,50 @@ class AnimationFrames:
                 self.rest_side_y[frame] + amplitude * self.delta_side_y[frame])
 
 
-def _responses(result, mode, times):
-    """x_i(t) for every state i, shape (F, N) (decay left out)."""
-    phase = np.exp(1j * (mode.eigenvalue.imag + mode.harmonics[:, None] * result.rotor_speed) * times[None, :])
+def _responses(result, mode, times, omega=None):
+    """x_i(t) for every state i, shape (F, N) (decay left out; modal frequency ``omega`` rad/s,
+    default the mode's)."""
+    w = mode.eigenvalue.imag if omega is None else omega
+    phase = np.exp(1j * (w + mode.harmonics[:, None] * result.rotor_speed) * times[None, :])
     return np.real(np.einsum("jn,jf->fn", mode.physical_spectrum, phase))
 
 
+def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4) -> tuple:
+    """Revolutions ``k`` and drawn modal frequency ``omega'`` of a seamless animation loop.
+
+    The response sum_j U_j e^{i(omega + j Omega) t} repeats after T = 2 pi k / Omega only if
+    omega T / (2 pi) = omega k / Omega is an integer m. We take the k <= ``max_revolutions`` whose
+    omega k / Omega is nearest to an integer m >= 1 and draw omega' = m Omega / k (relative change
+    usually a few per cent; the rotor speed and the harmonic content are exact).
+    """
+    ratio = omega / rotor_speed
+    best = min(range(1, max_revolutions + 1),
+               key=lambda k: (abs(ratio * k - max(1, round(ratio * k))) / max(ratio * k, 1e-12), k))
+    m = max(1, round(ratio * best))
+    return best, m * rotor_speed / best
+
+
 def mode_frames(result, index: int, system, geometry: dict | None = None, n_frames: int = 240,
-                revolutions: float = 2.0, rotor_radius: float = 0.6) -> AnimationFrames:
+                revolutions: float | None = None, rotor_radius: float = 0.6) -> AnimationFrames:
     """Frames of mode ``index`` of ``result`` (a ModalResult of ``system``) over ``revolutions``
-    rotor turns (or over 4 mode periods at standstill)."""
+    rotor turns (default: a seamless loop, :func:`loop_revolutions`), or over 4 mode periods at
+    standstill (seamless too)."""
     geometry = geometry or {}
     mode = result.modes[index]
     om = result.rotor_speed
+    omega = mode.eigenvalue.imag
+    note = ""
     if om > 0:
+        if revolutions is None:
+            revolutions, omega = loop_revolutions(max(mode.eigenvalue.imag, 1e-9), om)
+            change = omega / max(mode.eigenvalue.imag, 1e-12) - 1
+            if abs(change) > 1e-9:
+                note = f" (loop: drawn at {omega / (2 * np.pi):.3f} Hz, {100 * change:+.1f} %)"
         t_end = revolutions * 2 * np.pi / om
     else:
         t_end = 4 * 2 * np.pi / max(mode.eigenvalue.imag, 1e-6)
     times = np.linspace(0.0, t_end, n_frames, endpoint=False)
-    x = _responses(result, mode, times)  # (F, N)
+    x = _responses(result, mode, times, omega)  # (F, N)
     b = system.n_blades
     f = n_frames
     # generalised deflections per drawn kind
@@ -151,4 +176,4 @@ def mode_frames(result, index: int, system, geometry: dict | None = None, n_fram
         rest_front_x=rest[..., 1], rest_front_y=rest[..., 2], delta_front_x=delta[..., 1], delta_front_y=delta[..., 2],
         rest_side_x=rest[..., 0], rest_side_y=rest[..., 2], delta_side_x=delta[..., 0], delta_side_y=delta[..., 2],
         segments=segments, psi_deg=np.degrees(psi) % 360.0, time_s=times,
-        title=f"{mode.label}: {mode.frequency_hz:.3f} Hz")
+        title=f"{mode.label}: {mode.frequency_hz:.3f} Hz{note}")
