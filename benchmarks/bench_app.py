@@ -1,16 +1,20 @@
 """Benchmark of the dashboard: slider change to updated views, and Campbell sweep times.
 
-1. Server side (no browser): a rotor-speed change on :class:`app.state.AppState` with a
-   :class:`app.views.Dashboard` attached, until the mode table, Campbell/damping/spectrum data and
-   the animation frames are updated (cold cache: every value new). Baseline in the same run: the
-   bare engine call ``analyze(model.system(Omega), method)`` at the same points; the ratio is the
+1. Server side (no browser): a rotor-speed change (reference models) or wind-speed change (the
+   aeroelastic turbine, rotor speed and pitch from the schedule; also with shear, which adds the
+   periodic steady state and the isotropic reference) on :class:`app.state.AppState` with a
+   :class:`app.views.Dashboard` attached, until the mode table, Campbell/damping/spectrum data, the
+   steady loads and the animation frames are updated (cold cache: every value new). Baseline in the
+   same run: the bare engine call (``analyze(system, method)``) at the same points; the ratio is the
    dashboard's overhead.
-2. Campbell sweeps (cold cache) per model and method, against a plain loop of ``analyze`` calls
-   without tracking.
-3. ``--browser``: the served app in headless Chromium: key press on the rotor-speed slider to the
-   changed mode table, median of N presses (includes the websocket round trip and rendering).
+2. Campbell sweeps (cold cache) per model and method, against a plain loop over the same point
+   function without tracking; the turbine along its schedule (Coleman, Floquet) and versus rotor
+   speed, and once on the shared process pool of :mod:`app.pool`.
+3. ``--browser``: the served app in headless Chromium: key press on the wind-speed slider of the
+   default turbine to the changed mode table, median of N presses (websocket round trip, rendering).
 
-Run: ``.venv/bin/python benchmarks/bench_app.py [--points 25] [--browser]``; prints a table and JSON.
+Run: ``.venv/bin/python benchmarks/bench_app.py [--points 25] [--turbine-points 11] [--quick] [--browser]``;
+prints a table and JSON. The machines are shared: compare ratios within one run.
 """
 from __future__ import annotations
 
@@ -35,42 +39,61 @@ from engine.analysis import analyze  # noqa: E402
 METHODS = ("coleman", "floquet", "implicit-floquet", "hill")
 
 
-def slider_latency(model: str, method: str, n: int = 8):
-    """Median seconds from a rotor-speed change to updated views (server side) and of the bare
-    engine analysis at the same speeds."""
-    state = AppState(model=model, method=method, sweep_points=3, autorun=False)
+def _engine_point(model: str, method: str, settings: dict, rpm: float):
+    """The bare engine call the dashboard wraps (baseline)."""
+    entry = MODEL_REGISTRY[model]
+    if model == "nrel5mw":
+        from app.model_turbine import turbine_model
+        m = turbine_model(settings, rpm)
+        return analyze(m.system(), method=method)
+    return analyze(entry.factory(settings)(float(rpm) * RPM), method=method)
+
+
+def slider_latency(model: str, method: str, n: int = 8, control: str = "rotor_speed_rpm", values=None,
+                   settings=None):
+    """Median seconds from a control change to updated views (server side, cold cache) and of the
+    bare engine analysis at the same values."""
+    state = AppState(model=model, method=method, sweep_points=2, autorun=False, **(settings or {}))
+    state.runner.submit = _no_sweep(state.runner.submit)
     Dashboard(state)
     state.request_point()
-    rpms = np.linspace(8.0, 16.0, n) + 0.0137  # values never seen before (cold cache)
+    values = values if values is not None else np.linspace(8.0, 16.0, n) + 0.0137  # never seen before
     app_t, eng_t = [], []
-    entry = MODEL_REGISTRY[model]
-    factory = entry.factory(state.settings)
-    for rpm in rpms:
+    for v in values:
         clear_caches()
         t0 = time.perf_counter()
-        state.rotor_speed_rpm = float(rpm)
+        setattr(state, control, float(v))
         app_t.append(time.perf_counter() - t0)
         assert state.point_error == "", state.point_error
         t0 = time.perf_counter()
-        analyze(factory(float(rpm) * RPM), method=method)
+        _engine_point(model, method, state.settings, state.rotor_speed_rpm)
         eng_t.append(time.perf_counter() - t0)
     return statistics.median(app_t), statistics.median(eng_t)
 
 
-def sweep_time(model: str, method: str, points: int, settings=None):
+def _no_sweep(submit):
+    """Runner submit that skips sweeps (slider latency only)."""
+    def f(kind, *a, **k):
+        if kind != "sweep":
+            submit(kind, *a, **k)
+    return f
+
+
+def sweep_time(model: str, method: str, points: int, settings=None, axis=None, lo=1.0, hi=30.0, executor=None,
+               in_flight=2):
     entry = MODEL_REGISTRY[model]
-    state = AppState(model=model, autorun=False)
-    settings = settings if settings is not None else state.settings
+    state = AppState(model=model, autorun=False, **(settings or {}))
+    settings = state.settings
     clear_caches()
     t0 = time.perf_counter()
-    out = compute_sweep(model, method, settings, 1.0, 30.0, points)
+    out = compute_sweep(model, method, settings, lo, hi, points, axis=axis, executor=executor,
+                        max_in_flight=in_flight)
     t_app = time.perf_counter() - t0
     assert out.error == "", out.error
-    factory = entry.factory(settings)
-    speeds = np.linspace(max(1.0, entry.min_rpm), 30.0, points) * RPM
+    plan = entry.plan_sweep(settings, axis or entry.sweep_axes[0], lo, hi, points, method)
     t0 = time.perf_counter()
-    for om in speeds:
-        analyze(factory(om), method=method)
+    for x in plan.inputs:
+        plan.point_fn(x, method)
     t_base = time.perf_counter() - t0
     if entry.isotropic_settings(settings) is not None:
         t_base *= 2  # the app also sweeps the isotropic reference
@@ -112,7 +135,7 @@ def browser_latency(presses: int = 10):
             cells = page.locator(".tabulator-cell[tabulator-field='frequency (Hz)']")
             cells.first.wait_for(timeout=60000)
             load = time.time() - t0
-            handle = page.locator(".noUi-handle").first
+            handle = page.locator(".noUi-handle").nth(1)  # the wind speed of the default turbine
             handle.focus()
             lat = []
             for _ in range(presses):
@@ -132,34 +155,61 @@ def browser_latency(presses: int = 10):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--points", type=int, default=25, help="sweep points")
+    ap.add_argument("--points", type=int, default=25, help="sweep points of the reference models")
+    ap.add_argument("--turbine-points", type=int, default=11, help="sweep points of the turbine (4 to 24 m/s)")
+    ap.add_argument("--quick", action="store_true", help="turbine only, Coleman and Floquet")
     ap.add_argument("--browser", action="store_true", help="also measure in headless Chromium")
     args = ap.parse_args()
     pn.extension("tabulator")
     out = {"slider": {}, "sweep": {}}
-    print("slider change -> updated views (server side, median, cold cache)")
-    print(f"{'model':10s} {'method':17s} {'app ms':>8s} {'engine ms':>10s} {'ratio':>6s}")
-    for model in MODEL_REGISTRY:
-        for method in METHODS:
-            app_s, eng_s = slider_latency(model, method)
-            out["slider"][f"{model}/{method}"] = {"app_ms": 1000 * app_s, "engine_ms": 1000 * eng_s,
-                                                 "ratio": app_s / eng_s}
-            print(f"{model:10s} {method:17s} {1000 * app_s:8.1f} {1000 * eng_s:10.1f} {app_s / eng_s:6.2f}")
-    print(f"\nCampbell sweep, {args.points} points (cold cache); baseline: analyze() loop without tracking")
-    print(f"{'case':32s} {'app s':>7s} {'loop s':>7s} {'ratio':>6s}")
-    cases = [(m, meth, None, m) for m in MODEL_REGISTRY for meth in METHODS]
-    aniso = {"stiffness_factor_1": 1.1, "stiffness_factor_2": 0.95, "stiffness_factor_3": 0.95}
-    cases += [("flapwise", meth, aniso, "flapwise anisotropic") for meth in ("floquet", "coleman")]
-    for model, method, settings, name in cases:
-        t_app, t_base = sweep_time(model, method, args.points, settings)
-        key = f"{name}/{method}"
-        out["sweep"][key] = {"app_s": t_app, "loop_s": t_base, "ratio": t_app / t_base}
-        print(f"{key:32s} {t_app:7.2f} {t_base:7.2f} {t_app / t_base:6.2f}")
+    print("control change -> updated views (server side, median, cold cache)")
+    print(f"{'case':40s} {'app ms':>8s} {'engine ms':>10s} {'ratio':>6s}")
+    cases = []
+    if not args.quick:
+        cases += [(m, meth, "rotor_speed_rpm", None, None, f"{m}/{meth}") for m in ("flapwise", "edgewise")
+                  for meth in METHODS]
+    ws = np.array([9.37, 10.53, 13.71, 15.29, 17.13])
+    cases += [("nrel5mw", meth, "wind_speed", ws, None, f"turbine wind speed/{meth}") for meth in ("coleman", "floquet")]
+    cases += [("nrel5mw", "coleman", "wind_speed", ws, {"shear_exponent": 0.2},
+               "turbine shear 0.2 (+ isotropic ref)/coleman")]
+    for model, method, control, values, settings, name in cases:
+        n = 3 if method == "floquet" and model == "nrel5mw" else 8
+        app_s, eng_s = slider_latency(model, method, n=n, control=control,
+                                      values=None if values is None else values[:n], settings=settings)
+        out["slider"][name] = {"app_ms": 1000 * app_s, "engine_ms": 1000 * eng_s, "ratio": app_s / eng_s}
+        print(f"{name:40s} {1000 * app_s:8.1f} {1000 * eng_s:10.1f} {app_s / eng_s:6.2f}")
+    print("\nCampbell sweeps (cold cache); baseline: a loop over the same point function without tracking")
+    print(f"{'case':44s} {'app s':>7s} {'loop s':>7s} {'ratio':>6s}")
+    sweeps = []
+    if not args.quick:
+        sweeps += [(m, meth, None, None, 1.0, 30.0, args.points, f"{m}/{meth}") for m in ("flapwise", "edgewise")
+                   for meth in METHODS]
+        aniso = {"stiffness_factor_1": 1.1, "stiffness_factor_2": 0.95, "stiffness_factor_3": 0.95}
+        sweeps += [("flapwise", meth, aniso, None, 1.0, 30.0, args.points, f"flapwise anisotropic/{meth}")
+                   for meth in ("floquet", "coleman")]
+    tp = args.turbine_points
+    sweeps += [("nrel5mw", meth, None, "wind_speed", 4.0, 24.0, tp, f"turbine wind 4-24 m/s x{tp}/{meth}")
+               for meth in ("coleman", "floquet")]
+    sweeps += [("nrel5mw", "coleman", None, "rotor_speed", 4.0, 14.0, tp, f"turbine rpm 4-14 x{tp}/coleman")]
+    for model, method, settings, axis, lo, hi, pts, name in sweeps:
+        t_app, t_base = sweep_time(model, method, pts, settings, axis, lo, hi)
+        out["sweep"][name] = {"app_s": t_app, "loop_s": t_base, "ratio": t_app / t_base}
+        print(f"{name:44s} {t_app:7.2f} {t_base:7.2f} {t_app / t_base:6.2f}")
+    from app.pool import pool_workers, shared_sweep_pool
+    pool = shared_sweep_pool()
+    if pool is not None:
+        list(pool.map(abs, range(pool_workers())))
+        time.sleep(5)  # warm-up of the workers (engine import, turbine data)
+        name = f"turbine wind x{tp}/coleman, pool of {pool_workers()}"
+        t_app, t_base = sweep_time("nrel5mw", "coleman", tp, None, "wind_speed", 4.0, 24.0, executor=pool,
+                                   in_flight=pool_workers())
+        out["sweep"][name] = {"app_s": t_app, "loop_s": t_base, "ratio": t_app / t_base}
+        print(f"{name:44s} {t_app:7.2f} {t_base:7.2f} {t_app / t_base:6.2f}")
     if args.browser:
         load, lat = browser_latency()
         out["browser"] = {"page_load_s": load, "key_to_table_ms": 1000 * lat}
-        print(f"\nbrowser: page load to mode table {load:.2f} s; slider key press to updated table "
-              f"{1000 * lat:.0f} ms (median)")
+        print(f"\nbrowser (turbine, wind-speed slider): page load to mode table {load:.2f} s; key press to updated "
+              f"table {1000 * lat:.0f} ms (median)")
     print(json.dumps(out))
 
 
