@@ -160,8 +160,8 @@ def register_aeroelastic():
                     "fore-aft and side-side bending, drivetrain torsion; BEM aerodynamics with Oye dynamic stall "
                     "about the steady (or, with anisotropy, periodic) operating state. Shear, yaw error, "
                     "gravity, shaft tilt, ice on blade 1 and unequal blade stiffness make the rotor anisotropic. "
-                    "One operating point takes about 0.5 s with Coleman and 5 s with Floquet; sweeps run in "
-                    "the background.",
+                    "One operating point takes about 0.2 s with Coleman and 1 s with Floquet (the periodic "
+                    "steady state of anisotropic conditions adds about 0.5 s); sweeps run in the background.",
         geometry=_GEOMETRY))
 
 
