@@ -20,6 +20,8 @@ RUN pip install ".[app]"
 
 USER app
 EXPOSE 5006
+# Campbell sweeps run in a process pool shared by the sessions: CPUs - 1 workers by default
+# (app/pool.py); set ROTORMODES_SWEEP_WORKERS=0 to run them in the sessions' threads instead.
 
 HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
     CMD python -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=4)" || exit 1

@@ -118,14 +118,6 @@ def parse_uploads(files) -> LinUpload:
                      warnings=tuple(w for _, s in sets for w in s.warnings))
 
 
-@dataclass(frozen=True)
-class _StatesView:
-    """What the whirl table and the animation need of a system: its states and blade count."""
-
-    states: tuple
-    n_blades: int
-
-
 def _analyze_set(linset, method: str):
     """Modes of one set; the azimuth-fit warnings come back as text."""
     from engine.openfast import lin_modes
@@ -154,7 +146,7 @@ def _source(source) -> LinUpload:
 
 
 def _point(settings: dict, rpm: float, method: str, source=None):
-    from .models import PointData
+    from .models import PointData, SystemView
     up = _source(source)
     k = int(settings.get("upload_point", 0))
     require(0 <= k < len(up.sets), f"operating point {k} not uploaded (0 to {len(up.sets) - 1})")
@@ -169,7 +161,7 @@ def _point(settings: dict, rpm: float, method: str, source=None):
         details["OpenFAST natural frequencies"] = ", ".join(f"{f:.3f}" for f in result.info["natural_frequencies_hz"][:8]) + " Hz ..."
     for i, n in enumerate(notes + tuple(s.warnings)):
         details[f"note {i + 1}"] = n
-    return PointData(result, _StatesView(tuple(result.states), max(s.layout.n_blades, 1)), details, s.wind_speed)
+    return PointData(result, SystemView(tuple(result.states), max(s.layout.n_blades, 1)), details, s.wind_speed)
 
 
 def _sweep(settings, axis, lo, hi, n, method, source=None) -> SweepPlan:

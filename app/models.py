@@ -27,7 +27,7 @@ from engine.validation import InputError
 
 from .sweep import FactoryPoint, SweepPlan, compact_result
 
-__all__ = ["Control", "CONTROLS", "ModelEntry", "MODEL_REGISTRY", "register_model", "RPM", "PointData",
+__all__ = ["Control", "CONTROLS", "ModelEntry", "MODEL_REGISTRY", "register_model", "RPM", "PointData", "SystemView",
            "AXIS_TITLES", "ENGINE_METHODS", "DEFAULT_MODEL"]
 
 #: rad/s per rpm
@@ -111,6 +111,20 @@ class PointData:
     system: object
     details: dict = field(default_factory=dict)
     wind_speed: float = float("nan")
+
+
+@dataclass(frozen=True)
+class SystemView:
+    """What the dashboard keeps of a system (whirl table, animation): its states and blade count.
+    The cached results keep this instead of the system itself (a turbine system carries several MB
+    of Fourier coefficients)."""
+
+    states: tuple
+    n_blades: int
+
+    @classmethod
+    def of(cls, system) -> "SystemView":
+        return cls(tuple(system.states), int(system.n_blades))
 
 
 def _rotor_speed_values(entry, method, lo, hi, n) -> np.ndarray:

@@ -34,7 +34,7 @@ from engine.campbell import CampbellResult, SweepCancelled, track_modes
 from engine.modal import ModalResult
 from engine.validation import InputError
 
-from .models import AXIS_TITLES, CONTROLS, DEFAULT_MODEL, MODEL_REGISTRY, RPM, ModelEntry
+from .models import AXIS_TITLES, CONTROLS, DEFAULT_MODEL, MODEL_REGISTRY, RPM, ModelEntry, SystemView
 from .sweep import hide_modes, hide_tracks, run_sweep
 
 __all__ = ["AppState", "PointOutcome", "SweepOutcome", "SyncRunner", "ThreadRunner", "compute_point",
@@ -59,8 +59,8 @@ def _error_text(exc: BaseException) -> str:
 # pure computations (module level: cacheable)
 @dataclass(frozen=True)
 class PointOutcome:
-    """Single operating point: the result, its system, the isotropic reference (or None) and the
-    model's ``details`` (e.g. the turbine's steady loads)."""
+    """Single operating point: the result, its system's states (:class:`app.models.SystemView`), the
+    isotropic reference (or None) and the model's ``details`` (e.g. the turbine's steady loads)."""
 
     result: Optional[ModalResult] = None
     system: object = None
@@ -111,8 +111,8 @@ class _LRU:
             self._data.clear()
 
 
-# a turbine point holds its 70-state system (a few MB): the caches are bounded by count
-_POINT_CACHE = _LRU(96)
+# a compacted Floquet point of the turbine (with its reference) is about 2 MB: at most ~130 MB here
+_POINT_CACHE = _LRU(64)
 _SWEEP_CACHE = _LRU(32)
 
 
@@ -153,7 +153,7 @@ def compute_point(model: str, method: str, settings: dict, rotor_speed_rpm: floa
         error = "" if result.success else f"The {method} analysis did not succeed: {result.message}"
     except Exception as exc:  # shown in the page; the app keeps working
         return PointOutcome(error=_error_text(exc), seconds=time.perf_counter() - t0)
-    out = PointOutcome(result=result, system=data.system, reference=reference, error=error,
+    out = PointOutcome(result=result, system=SystemView.of(data.system), reference=reference, error=error,
                        seconds=time.perf_counter() - t0, details=dict(data.details),
                        wind_speed=float(getattr(data, "wind_speed", math.nan)))
     _POINT_CACHE.put(key, out)
