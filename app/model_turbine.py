@@ -161,7 +161,8 @@ def register_aeroelastic():
                     "about the steady (or, with anisotropy, periodic) operating state. Shear, yaw error, "
                     "gravity, shaft tilt, ice on blade 1 and unequal blade stiffness make the rotor anisotropic. "
                     "One operating point takes about 0.2 s with Coleman and 1 s with Floquet (the periodic "
-                    "steady state of anisotropic conditions adds about 0.5 s); sweeps run in the background.",
+                    "steady state of anisotropic conditions adds about 0.5 s), Hill about 7 s, implicit Floquet "
+                    "about 20 s (the few least damped modes); sweeps run in the background.",
         geometry=_GEOMETRY))
 
 

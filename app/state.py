@@ -6,7 +6,8 @@ spectrum and animation) and, when the setting affects it, a new Campbell sweep (
 through a runner:
 
 - :class:`SyncRunner` (default, used by the tests): runs the job immediately.
-- :class:`ThreadRunner`: one worker thread per kind of job and session; a newer request
+- :class:`ThreadRunner`: worker threads per kind of job and session (two for single points, so a
+  new request never waits behind a long superseded one; one for sweeps); a newer request
   supersedes an older one (queued jobs are skipped, a running sweep stops at its next point via
   ``should_stop``), results of superseded jobs are dropped, and the ``deliver`` callable given by
   the GUI hands results back to the session's event loop. Sweeps may use a process pool shared by
@@ -232,11 +233,15 @@ class SyncRunner:
 
 
 class ThreadRunner:
-    """One worker thread per job kind; newer requests supersede older ones.
+    """Worker threads per job kind (:attr:`WORKERS`); newer requests supersede older ones.
 
     ``deliver(callback)`` must run ``callback()`` on the session's event loop (the GUI passes a
     function scheduling it on the Bokeh document); results of superseded jobs are never delivered.
     """
+
+    #: worker threads per job kind: a new single-point request does not wait behind a long
+    #: superseded one (an implicit Floquet analysis of the turbine takes 20 s), whose result is dropped
+    WORKERS = {"point": 2}
 
     def __init__(self, deliver: Callable, progress_interval: float = 0.1):
         self.deliver = deliver
@@ -248,7 +253,8 @@ class ThreadRunner:
     def _pool(self, kind):
         with self._lock:
             if kind not in self._pools:
-                self._pools[kind] = ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"app-{kind}")
+                self._pools[kind] = ThreadPoolExecutor(max_workers=self.WORKERS.get(kind, 1),
+                                                       thread_name_prefix=f"app-{kind}")
             return self._pools[kind]
 
     def current(self, kind) -> int:

@@ -274,3 +274,26 @@ def test_animation_loops_seamlessly(state):
     x_end = _responses(state.result, m, np.array([period]), w)
     np.testing.assert_allclose(x_end, x0, atol=1e-9 * np.abs(x0).max())
     assert (period * state.result.rotor_speed / (2 * np.pi)) == pytest.approx(round(period * state.result.rotor_speed / (2 * np.pi)))
+
+
+def test_thread_runner_new_point_does_not_wait_for_a_long_superseded_one():
+    delivered = []
+    runner = ThreadRunner(deliver=lambda cb: cb())
+    started, release = threading.Event(), threading.Event()
+
+    def long_job(stop, progress):
+        started.set()
+        release.wait(5)
+        return "long"
+
+    runner.submit("point", long_job, delivered.append)
+    started.wait(2)
+    runner.submit("point", lambda stop, progress: "new", delivered.append)
+    deadline = time.time() + 5
+    while "new" not in delivered and time.time() < deadline:
+        time.sleep(0.01)
+    assert delivered == ["new"]  # delivered while the long job still runs
+    release.set()
+    time.sleep(0.05)
+    runner.shutdown()
+    assert delivered == ["new"]  # the superseded long job delivers nothing
