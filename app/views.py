@@ -102,7 +102,7 @@ class Dashboard(pn.viewable.Viewer):
         self.approx_alert = pn.pane.Alert("", alert_type="warning", visible=False, name="approximation_note")
         self.anisotropy_alert = pn.pane.Alert("", alert_type="info", visible=False, name="anisotropy_note")
         self.sweep_note_alert = pn.pane.Alert("", alert_type="info", visible=False, name="sweep_note")
-        self.point_spinner = pn.indicators.LoadingSpinner(value=False, size=22, visible=False, name="point_running")
+        self.point_spinner = pn.indicators.LoadingSpinner(value=False, size=22, name="point_running")
         self.details = pn.pane.Markdown("", name="details", styles={"font-size": "0.9em"})
         self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False)
         self.status = pn.pane.Markdown("", name="status", margin=(0, 10))
@@ -167,8 +167,8 @@ class Dashboard(pn.viewable.Viewer):
         dirty, self._dirty = self._dirty, set()
         if "model" in dirty:
             self._refresh_model()
-        if "busy" in dirty:
-            self._update_status()
+        if "busy" in dirty and not dirty & {"point", "sweep", "sweep+tracks"}:  # the spinner only
+            self.point_spinner.value = bool(self.state.point_running)
         if "point" in dirty:
             self._refresh_point()  # includes tracks and spectrum
             dirty -= {"tracks", "spectrum"}
@@ -314,9 +314,8 @@ class Dashboard(pn.viewable.Viewer):
     def _update_status(self):
         s = self.state
         parts = []
-        self.point_spinner.value = self.point_spinner.visible = bool(s.point_running)
-        if s.point_running:
-            parts.append("Computing the operating point ...")
+        if self.point_spinner.value != bool(s.point_running):  # value only: a visibility change re-lays out the page
+            self.point_spinner.value = bool(s.point_running)
         if s.result is not None:
             parts.append(f"Operating point: {s.result.rotor_speed / RPM:.2f} rpm "
                          f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "
