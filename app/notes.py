@@ -32,10 +32,12 @@ Seen from the ground it whirls **backward** (BW, against the rotation; in the ro
 blades vibrate at ω + Ω) or **forward** (FW, with the rotation; blades at |ω − Ω|). In the **symmetric** (S, collective) mode all
 blades move in phase. The table classifies each harmonic j of each blade coordinate as S, BW or FW."""),
     "table": ("Reading the mode table", """
-Frequency in Hz, damping ratio in %, log decrement, and the dominant components of the mode shape
-(normalised amplitudes: ``flap:BW`` is the backward-whirl part of the blade flap motion, ``tilt`` the
-nacelle tilt). With an anisotropic rotor the last columns give each mode's change of frequency and
-damping against the isotropic reference. Click a row to select the mode."""),
+Frequency f in Hz, damping ratio ζ in %, logarithmic decrement δ, and the dominant components of
+the mode shape (normalised amplitudes: ``flap:BW`` is the backward-whirl part of the blade flap
+motion, ``tilt`` the nacelle tilt; for the turbine, shares of the kinetic energy). With an
+anisotropic rotor the columns Δf and Δζ give each mode's change of frequency (Hz) and damping ratio
+(percentage points) against the isotropic reference. The CSV download has the full column names.
+Click a row to select the mode."""),
     "animation": ("About the animation", """
 The selected mode is drawn as the rotor turns: x(t) = Re Σ_j U_j e^{i(ω + jΩ)t}, decay left out.
 Blade 1 is red. In a backward whirl the blade tips trace a wave that travels against the rotation;

@@ -18,6 +18,10 @@ from .state import METHOD_TITLES, AppState
 
 METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
                   "mbc-average": "MBC average (OpenFAST)"}
+#: short column titles of the mode table (the CSV keeps the full names; see the table's note)
+TABLE_TITLES = {"frequency (Hz)": "f (Hz)", "damping ratio (%)": "ζ (%)", "log decrement": "δ",
+                "Δ frequency vs isotropic (Hz)": "Δf vs iso (Hz)", "Δ damping vs isotropic (%-pt)": "Δζ vs iso (%-pt)",
+                "dominant components": "dominant components"}
 AXIS_BUTTONS = {"wind_speed": "Wind speed (schedule)", "rotor_speed": "Rotor speed",
                 "operating_points": "Uploaded operating points"}
 
@@ -102,7 +106,7 @@ class Dashboard(pn.viewable.Viewer):
         self.approx_alert = pn.pane.Alert("", alert_type="warning", visible=False, name="approximation_note")
         self.anisotropy_alert = pn.pane.Alert("", alert_type="info", visible=False, name="anisotropy_note")
         self.sweep_note_alert = pn.pane.Alert("", alert_type="info", visible=False, name="sweep_note")
-        self.point_spinner = pn.indicators.LoadingSpinner(value=False, size=22, name="point_running")
+        self.point_spinner = pn.indicators.LoadingSpinner(value=False, size=22)
         self.details = pn.pane.Markdown("", name="details", styles={"font-size": "0.9em"})
         self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False)
         self.status = pn.pane.Markdown("", name="status", margin=(0, 10))
@@ -116,7 +120,8 @@ class Dashboard(pn.viewable.Viewer):
         # ---- tables -----------------------------------------------------------------------------
         self.mode_table = pn.widgets.Tabulator(tables.mode_table(None), disabled=True, selectable=1, show_index=False,
                                                sizing_mode="stretch_width", height=230, name="mode_table",
-                                               formatters={}, layout="fit_data_stretch")
+                                               formatters={}, layout="fit_data_stretch", titles=TABLE_TITLES,
+                                               frozen_columns=["mode"])
         self.mode_table.param.watch(self._on_table_selection, "selection")
         self.whirl_table = pn.widgets.Tabulator(tables.whirl_table(None, None, None), disabled=True, show_index=False,
                                                 sizing_mode="stretch_width", height=260, name="whirl_table")

@@ -141,7 +141,7 @@ def test_method_switch_and_coleman_note_from_shared_url(chromium, app_url):
         note = page.get_by_text("Coleman is only an approximation")
         wait_until(page, lambda: note.is_visible())
         # the isotropic reference columns appear in the table
-        assert page.locator(".tabulator-col", has_text="Δ frequency vs isotropic").count() == 1
+        assert page.locator(".tabulator-col", has_text="Δf vs iso").count() == 1
         freq_coleman = first_frequency(page)
         page.get_by_role("button", name="Floquet", exact=True).click()
         wait_until(page, lambda: not note.is_visible())
@@ -230,7 +230,7 @@ def test_turbine_shear_shows_isotropic_reference(chromium, app_url):
             handle.press("ArrowRight")
         wait_until(page, lambda: note.is_visible(), 60)
         assert page.get_by_text("Coleman is only an approximation").is_visible()
-        wait_until(page, lambda: page.locator(".tabulator-col", has_text="Δ frequency vs isotropic").count() == 1, 10)
+        wait_until(page, lambda: page.locator(".tabulator-col", has_text="Δf vs iso").count() == 1, 10)
         assert "shear_exponent=0.2" in page.url
 
 
