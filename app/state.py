@@ -599,6 +599,9 @@ class AppState(param.Parameterized):
         if key == self._last_sweep and not force:
             return
         self._last_sweep = key
+        if entry.needs_source and source is None:  # nothing uploaded yet: the point shows the message
+            self._apply_sweep(SweepOutcome())
+            return
         executor, in_flight = self.sweep_executor, self.sweep_in_flight
         self.sweep_running = True
         self.sweep_progress = 0.0
@@ -659,7 +662,7 @@ class AppState(param.Parameterized):
             self.sweep_error = outcome.error
             self.sweep_note = outcome.note
             self.sweep_seconds = outcome.seconds
-            if outcome.campbell is not None or outcome.note:
+            if outcome.campbell is not None or outcome.note or not outcome.error:
                 self.sweep = outcome
             self.sweep_progress = 1.0
             self.sweep_running = False

@@ -243,6 +243,12 @@ def test_upload_lin_files_and_corrupted_file(chromium, app_url, tmp_path):
         assert page.get_by_text("One operating point uploaded").is_visible()
         assert page.get_by_role("button", name="MBC average (OpenFAST)").is_visible()
         assert page.get_by_text("ws03.0.13.lin").count() >= 1  # the files of the shown point
+        # another session choosing the upload model does not see these files
+        def no_files(pg):
+            return pg.get_by_text("no OpenFAST linearisation files uploaded yet").first.is_visible()
+
+        with open_page(chromium, app_url + "?model=openfast", "upload_other_session", ready=no_files) as (other, _):
+            assert table_modes(other) == []
         page.get_by_role("button", name="Floquet", exact=True).click()
         wait_until(page, lambda: "method=floquet" in page.url and page.get_by_text("method floquet").count() > 0, 30)
         # a corrupted file: text in a number

@@ -49,7 +49,9 @@ def test_upload_shows_openfast_modes(session):
 def test_upload_is_per_session(session):
     other = AppState(model="openfast", autorun=False)
     other.request_point()
+    other.request_sweep()
     assert other.upload is None and "no OpenFAST linearisation files uploaded" in other.point_error
+    assert other.sweep_error == "" and other.campbell is None  # one message, not two
     assert session.result is not None and session.point_error == ""
 
 
