@@ -14,21 +14,23 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-from collections import Counter
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from engine.analysis import analyze
-from engine.campbell import CampbellResult, SweepCancelled, track_modes
+from engine.campbell import CampbellResult, SweepCancelled, tracked_campbell
 from engine.modal import ModalResult
 
 __all__ = ["SweepPlan", "FactoryPoint", "run_sweep", "compact_result", "hide_modes", "hide_tracks",
-           "MAX_HARMONIC"]
+           "MAX_HARMONIC", "SWEEP_HARMONIC"]
 
 #: largest |j| kept in the mode spectra of cached results (the spectrum view shows at most 20)
 MAX_HARMONIC = 20
+#: sweep points keep only the identified harmonic (j = 0: the mean shape the MAC tracking uses), so
+#: little is pickled back from worker processes
+SWEEP_HARMONIC = 0
 
 
 def compact_result(result: ModalResult, max_harmonic: int = MAX_HARMONIC) -> ModalResult:
@@ -86,7 +88,7 @@ class FactoryPoint:
     factory: Callable
 
     def __call__(self, rotor_speed: float, method: str) -> ModalResult:
-        return compact_result(analyze(self.factory(float(rotor_speed)), method=method))
+        return compact_result(analyze(self.factory(float(rotor_speed)), method=method), SWEEP_HARMONIC)
 
 
 def _evaluate(plan: SweepPlan, method: str, executor, max_in_flight: int, progress, should_stop) -> list:
@@ -134,19 +136,4 @@ def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 
     (``results=()``): the dashboard only needs the tracked exponents.
     """
     results = _evaluate(plan, method, executor, max(1, int(max_in_flight)), progress, should_stop)
-    tracks, macs = track_modes(results)
-    n_t, n_p = len(tracks), len(results)
-    eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
-    labels = []
-    for t, tr in enumerate(tracks):
-        names = []
-        for s, k in enumerate(tr):
-            if k >= 0:
-                eig[t, s] = results[s].modes[k].eigenvalue
-                names.append(results[s].modes[k].label)
-        labels.append(Counter(names).most_common(1)[0][0] if names else "")
-    return CampbellResult(method=method, model=results[0].model if results else "", parameter=plan.parameter,
-                          values=np.asarray(plan.values, dtype=float),
-                          rotor_speeds=np.array([r.rotor_speed for r in results]), labels=labels,
-                          eigenvalues=eig, mac=np.array(macs, dtype=float).reshape(n_t, n_p),
-                          mode_index=np.array(tracks, dtype=int).reshape(n_t, n_p), results=())
+    return tracked_campbell(results, method, plan.parameter, plan.values, keep_results=False)

@@ -25,7 +25,7 @@ from .analysis import analyze
 from .modal import ModalResult
 from .validation import check_finite, require
 
-__all__ = ["CampbellResult", "campbell_sweep", "track_modes", "mac_matrix", "SweepCancelled"]
+__all__ = ["CampbellResult", "campbell_sweep", "tracked_campbell", "track_modes", "mac_matrix", "SweepCancelled"]
 
 
 class SweepCancelled(RuntimeError):
@@ -188,9 +188,17 @@ def campbell_sweep(system_factory: Callable, values: Sequence[float], method: st
             results.append(f.result())
             if progress:
                 progress(i + 1, total)
+    return tracked_campbell(results, method, parameter, vals)
+
+
+def tracked_campbell(results: Sequence[ModalResult], method: str, parameter: str, values,
+                     keep_results: bool = True) -> CampbellResult:
+    """Track the modes of per-point results (:func:`track_modes`) into a :class:`CampbellResult`;
+    each track is labelled with its most frequent label. ``keep_results=False`` drops the
+    per-point results (shapes, spectra) to keep the result small."""
     tracks, macs = track_modes(results)
-    n_t = len(tracks)
-    eig = np.full((n_t, total), np.nan + 1j * np.nan)
+    n_t, n_p = len(tracks), len(results)
+    eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
     labels = []
     for t, tr in enumerate(tracks):
         names = []
@@ -199,7 +207,9 @@ def campbell_sweep(system_factory: Callable, values: Sequence[float], method: st
                 eig[t, s] = results[s].modes[k].eigenvalue
                 names.append(results[s].modes[k].label)
         labels.append(Counter(names).most_common(1)[0][0] if names else "")
-    rs = np.array([r.rotor_speed for r in results])
-    return CampbellResult(method=method, model=results[0].model, parameter=parameter, values=vals,
-                          rotor_speeds=rs, labels=labels, eigenvalues=eig, mac=np.array(macs, dtype=float),
-                          mode_index=np.array(tracks, dtype=int), results=tuple(results))
+    return CampbellResult(method=method, model=results[0].model if n_p else "", parameter=parameter,
+                          values=np.asarray(values, dtype=float),
+                          rotor_speeds=np.array([r.rotor_speed for r in results]), labels=labels,
+                          eigenvalues=eig, mac=np.array(macs, dtype=float).reshape(n_t, n_p),
+                          mode_index=np.array(tracks, dtype=int).reshape(n_t, n_p),
+                          results=tuple(results) if keep_results else ())

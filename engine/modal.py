@@ -21,7 +21,7 @@ import numpy as np
 from .coleman import ColemanTransform, isotropy_check
 from .system import PeriodicSystem
 
-__all__ = ["ExponentProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
+__all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
            "whirl_amplitudes", "label_modes", "reduce_to_principal"]
 
 
@@ -136,8 +136,24 @@ class Mode(ExponentProperties):
         return spec[int(np.flatnonzero(self.harmonics == 0)[0])]
 
 
+class ModeListProperties:
+    """Arrays over ``self.modes`` (analysed or identified modes)."""
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return np.array([m.frequency_hz for m in self.modes])
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        return np.array([m.damping_ratio for m in self.modes])
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return np.array([m.eigenvalue for m in self.modes])
+
+
 @dataclass(frozen=True)
-class ModalResult:
+class ModalResult(ModeListProperties):
     """Result of :func:`engine.analyze`.
 
     Attributes
@@ -186,18 +202,6 @@ class ModalResult:
             if s.is_position and s.coordinate.is_blade:
                 groups.setdefault(s.coordinate.local, {})[s.coordinate.blade] = i
         return {q: [g[b] for b in sorted(g)] for q, g in groups.items()}
-
-    @property
-    def frequencies_hz(self) -> np.ndarray:
-        return np.array([m.frequency_hz for m in self.modes])
-
-    @property
-    def damping_ratios(self) -> np.ndarray:
-        return np.array([m.damping_ratio for m in self.modes])
-
-    @property
-    def eigenvalues(self) -> np.ndarray:
-        return np.array([m.eigenvalue for m in self.modes])
 
 
 def _harmonic_weights(system: PeriodicSystem) -> np.ndarray:

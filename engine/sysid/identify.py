@@ -20,7 +20,7 @@ from typing import Optional
 import numpy as np
 
 from ..coleman import multiblade_matrix
-from ..modal import ExponentProperties, default_label, dominant_component, whirl_amplitudes
+from ..modal import ExponentProperties, ModeListProperties, default_label, dominant_component, whirl_amplitudes
 from ..validation import check_choice
 from .cpp import coleman_post_process
 from .pfa import PFAResult, oscillating_modes, partial_floquet_analysis
@@ -83,7 +83,7 @@ def _finite_or_none(x: float):
 
 
 @dataclass(frozen=True)
-class IdentificationResult:
+class IdentificationResult(ModeListProperties):
     """Result of :func:`identify`.
 
     Attributes
@@ -125,17 +125,6 @@ class IdentificationResult:
     def singular_values(self) -> np.ndarray:
         return self.pfa.singular_values
 
-    @property
-    def frequencies_hz(self) -> np.ndarray:
-        return np.array([m.frequency_hz for m in self.modes])
-
-    @property
-    def damping_ratios(self) -> np.ndarray:
-        return np.array([m.damping_ratio for m in self.modes])
-
-    @property
-    def eigenvalues(self) -> np.ndarray:
-        return np.array([m.eigenvalue for m in self.modes])
 
     @property
     def fit_error(self) -> float:
