@@ -24,7 +24,7 @@ import numpy as np
 
 from engine.validation import InputError, require
 
-from .sweep import SweepPlan, compact_result
+from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
 
 __all__ = ["LinUpload", "parse_uploads", "register", "MAX_UPLOAD_FILE_BYTES", "MAX_UPLOAD_TOTAL_BYTES",
            "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE"]
@@ -118,14 +118,14 @@ def parse_uploads(files) -> LinUpload:
                      warnings=tuple(w for _, s in sets for w in s.warnings))
 
 
-def _analyze_set(linset, method: str):
+def _analyze_set(linset, method: str, max_harmonic: int = MAX_HARMONIC):
     """Modes of one set; the azimuth-fit warnings come back as text."""
     from engine.openfast import lin_modes
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = lin_modes(linset, method)
     notes = tuple(dict.fromkeys(str(w.message) for w in caught))
-    return compact_result(result), notes
+    return compact_result(result, max_harmonic), notes
 
 
 @dataclass(frozen=True)
@@ -135,7 +135,7 @@ class LinSetPoint:
     sets: tuple
 
     def __call__(self, index: int, method: str):
-        return _analyze_set(self.sets[int(index)], method)[0]
+        return _analyze_set(self.sets[int(index)], method, SWEEP_HARMONIC)[0]
 
 
 def _source(source) -> LinUpload:

@@ -24,7 +24,7 @@ import numpy as np
 from engine.analysis import analyze
 from engine.validation import InputError
 
-from .sweep import SweepPlan, compact_result
+from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
 
 __all__ = ["register_aeroelastic", "register_structure", "turbine_model", "TurbineSweepPoint",
            "TurbineStructureFactory", "AERO_LAG"]
@@ -54,10 +54,10 @@ def turbine_model(settings: dict, rpm: float):
                         tilt=bool(settings["tilt"]))
 
 
-def _labelled(model, system, method: str):
+def _labelled(model, system, method: str, max_harmonic: int = MAX_HARMONIC):
     from engine.turbine.model import label_aerodynamic_modes
     result = analyze(system, method=method)
-    return compact_result(label_aerodynamic_modes(result, model.label_mass_weights()))
+    return compact_result(label_aerodynamic_modes(result, model.label_mass_weights()), max_harmonic)
 
 
 def _steady_details(model) -> dict:
@@ -98,7 +98,7 @@ class TurbineSweepPoint:
 
     def __call__(self, value: float, method: str):
         model = self.model(value)
-        return _labelled(model, model.system(), method)
+        return _labelled(model, model.system(), method, SWEEP_HARMONIC)
 
 
 def _sweep(settings: dict, axis: str, lo: float, hi: float, n: int, method: str, source=None) -> SweepPlan:

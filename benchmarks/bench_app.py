@@ -100,6 +100,46 @@ def sweep_time(model: str, method: str, points: int, settings=None, axis=None, l
     return t_app, t_base
 
 
+def concurrent_latency(repeats: int = 2):
+    """Median single-point latency (turbine, Coleman, cold) while two sessions run Floquet sweeps,
+    with the sweeps in threads (no pool) or on the shared process pool; and the sweep times."""
+    import threading
+    from app.pool import shared_sweep_pool
+    from app.state import compute_point
+    settings = AppState(autorun=False).settings
+    compute_point("nrel5mw", "coleman", settings, 12.0)
+    pool = shared_sweep_pool()
+    if pool is None:
+        return None
+    list(pool.map(abs, [1]))
+    time.sleep(5)
+    lat = {"idle": [], "threads": [], "pool": []}
+    sweeps = {"threads": [], "pool": []}
+    ws = 7.0
+    for rep in range(repeats):
+        for name, ex in (("idle", None), ("threads", None), ("pool", pool)):
+            clear_caches()
+            jobs = []
+            if name != "idle":
+                def sweep(extra, ex=ex, name=name):
+                    t0 = time.perf_counter()
+                    compute_sweep("nrel5mw", "floquet", {**settings, **extra}, 6.0, 16.0, 3, axis="wind_speed",
+                                  executor=ex, max_in_flight=1, with_reference=False)
+                    sweeps[name].append(time.perf_counter() - t0)
+                jobs = [threading.Thread(target=sweep, args=(e,)) for e in ({}, {"ice_mass": 10.0 * rep + 1})]
+                for j in jobs:
+                    j.start()
+                time.sleep(0.3)
+            for _ in range(4):
+                ws += 0.0131
+                t0 = time.perf_counter()
+                compute_point("nrel5mw", "coleman", {**settings, "wind_speed": ws}, 12.0)
+                lat[name].append(time.perf_counter() - t0)
+            for j in jobs:
+                j.join()
+    return ({k: statistics.median(v) for k, v in lat.items()}, {k: statistics.median(v) for k, v in sweeps.items()})
+
+
 def browser_latency(presses: int = 10):
     """Median key press -> changed mode table in the served app (headless Chromium)."""
     import os
@@ -205,6 +245,13 @@ def main():
                                    in_flight=pool_workers())
         out["sweep"][name] = {"app_s": t_app, "loop_s": t_base, "ratio": t_app / t_base}
         print(f"{name:44s} {t_app:7.2f} {t_base:7.2f} {t_app / t_base:6.2f}")
+    conc = concurrent_latency()
+    if conc is not None:
+        lat, sw = conc
+        out["concurrent"] = {"point_ms": {k: 1000 * v for k, v in lat.items()}, "sweep_s": sw}
+        print("\nturbine point (Coleman) while two sessions sweep (Floquet, 3 points each): median "
+              + ", ".join(f"{k} {1000 * v:.0f} ms" for k, v in lat.items())
+              + "; sweep " + ", ".join(f"{k} {v:.1f} s" for k, v in sw.items()))
     if args.browser:
         load, lat = browser_latency()
         out["browser"] = {"page_load_s": load, "key_to_table_ms": 1000 * lat}
