@@ -5,8 +5,8 @@
   yaw error, gravity, shaft tilt, ice on blade 1, blade stiffness factors, aerodynamics on/off.
   Campbell sweeps along the schedule (versus wind speed) or versus rotor speed at fixed wind speed
   and pitch. The steady state (thrust, torque, power, tip deflections) is shown with the modes.
-  Modes of the dynamic-stall states are labelled "aero lag" (:func:`label_aerodynamic_modes`) and
-  hidden unless asked for.
+  Modes and labels are the engine's (:meth:`TurbineModel.modes`); the modes of the dynamic-stall
+  states, labelled "aero lag", are hidden unless asked for.
 - ``nrel5mw-structure``: the structural model alone (engine.turbine.structure).
 
 The isotropic reference of the aeroelastic turbine is the same operating point (wind speed, rotor
@@ -21,7 +21,6 @@ from typing import Optional
 
 import numpy as np
 
-from engine.analysis import analyze
 from engine.validation import InputError
 
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
@@ -54,10 +53,10 @@ def turbine_model(settings: dict, rpm: float):
                         tilt=bool(settings["tilt"]))
 
 
-def _labelled(model, system, method: str, max_harmonic: int = MAX_HARMONIC):
-    from engine.turbine.model import label_aerodynamic_modes
-    result = analyze(system, method=method)
-    return compact_result(label_aerodynamic_modes(result, model.label_mass_weights()), max_harmonic)
+def _labelled(model, method: str, max_harmonic: int = MAX_HARMONIC):
+    """The engine's turbine analysis (:meth:`TurbineModel.modes`: its labels, aero-lag modes and
+    Floquet step count), compacted."""
+    return compact_result(model.modes(method), max_harmonic)
 
 
 def _steady_details(model) -> dict:
@@ -76,10 +75,10 @@ def _steady_details(model) -> dict:
 
 
 def _point(settings: dict, rpm: float, method: str, source=None):
-    from .models import PointData
+    from .models import PointData, SystemView
     model = turbine_model(settings, rpm)
-    system = model.system()
-    return PointData(_labelled(model, system, method), system, _steady_details(model), model.wind_speed)
+    result = _labelled(model, method)
+    return PointData(result, SystemView.of_result(result), _steady_details(model), model.wind_speed)
 
 
 @dataclass(frozen=True)
@@ -97,8 +96,7 @@ class TurbineSweepPoint:
         return dataclasses.replace(self.template, rpm=float(value) * 30.0 / math.pi)
 
     def __call__(self, value: float, method: str):
-        model = self.model(value)
-        return _labelled(model, model.system(), method, SWEEP_HARMONIC)
+        return _labelled(self.model(value), method, SWEEP_HARMONIC)
 
 
 def _sweep(settings: dict, axis: str, lo: float, hi: float, n: int, method: str, source=None) -> SweepPlan:
@@ -160,9 +158,9 @@ def register_aeroelastic():
                     "fore-aft and side-side bending, drivetrain torsion; BEM aerodynamics with Oye dynamic stall "
                     "about the steady (or, with anisotropy, periodic) operating state. Shear, yaw error, "
                     "gravity, shaft tilt, ice on blade 1 and unequal blade stiffness make the rotor anisotropic. "
-                    "One operating point takes about 0.2 s with Coleman and 1 s with Floquet (the periodic "
-                    "steady state of anisotropic conditions adds about 0.5 s), Hill about 7 s, implicit Floquet "
-                    "about 20 s (the few least damped modes); sweeps run in the background.",
+                    "One operating point takes about 0.2 s with Coleman and 0.7 s with Floquet (the periodic "
+                    "steady state of anisotropic conditions adds about 0.5 s), Hill about 8 s, implicit Floquet "
+                    "about 10 s (the few least damped modes); sweeps run in the background.",
         geometry=_GEOMETRY))
 
 

@@ -126,6 +126,11 @@ class SystemView:
     def of(cls, system) -> "SystemView":
         return cls(tuple(system.states), int(system.n_blades))
 
+    @classmethod
+    def of_result(cls, result) -> "SystemView":
+        """From a ModalResult's state descriptions (blades numbered 1..B)."""
+        return cls(tuple(result.states), max([s.coordinate.blade or 0 for s in result.states] + [1]))
+
 
 def _rotor_speed_values(entry, method, lo, hi, n) -> np.ndarray:
     """Rotor speeds of a sweep in rad/s (validated; the periodic methods need Omega > 0)."""

@@ -240,7 +240,7 @@ class ThreadRunner:
     """
 
     #: worker threads per job kind: a new single-point request does not wait behind a long
-    #: superseded one (an implicit Floquet analysis of the turbine takes 20 s), whose result is dropped
+    #: superseded one (an implicit Floquet analysis of the turbine takes 10 s), whose result is dropped
     WORKERS = {"point": 2}
 
     def __init__(self, deliver: Callable, progress_interval: float = 0.1):

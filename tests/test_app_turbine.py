@@ -27,7 +27,8 @@ def test_default_is_the_turbine_on_its_schedule(turbine):
     assert s.rotor_speed_rpm == pytest.approx(op.rpm, abs=1e-4) and s.pitch_deg == pytest.approx(op.pitch_deg, abs=1e-4)
     assert (s.sweep_min, s.sweep_max, s.sweep_points) == (4.0, 24.0, 11)
     assert s.point_error == ""
-    # the same numbers as the engine's model at the operating point (isotropic: no gravity, no tilt)
+    # the same numbers and labels as the engine's model at the operating point (isotropic: no gravity,
+    # no tilt)
     ref = TurbineModel.operating_point(11.4, gravity=False, tilt=False).modes("coleman")
     raw = s.point.result
     np.testing.assert_allclose(raw.frequencies_hz, ref.frequencies_hz, rtol=1e-9)
