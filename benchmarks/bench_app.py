@@ -44,8 +44,7 @@ def _engine_point(model: str, method: str, settings: dict, rpm: float):
     entry = MODEL_REGISTRY[model]
     if model == "nrel5mw":
         from app.model_turbine import turbine_model
-        m = turbine_model(settings, rpm)
-        return analyze(m.system(), method=method)
+        return turbine_model(settings, rpm).modes(method)  # what the dashboard wraps
     return analyze(entry.factory(settings)(float(rpm) * RPM), method=method)
 
 
