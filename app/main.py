@@ -10,38 +10,21 @@ import os
 import sys
 
 import panel as pn
-from panel.io.state import set_curdoc
 
 if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a script
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from app.pool import pool_workers, shared_sweep_pool  # noqa: E402
-from app.state import AppState, SyncRunner, ThreadRunner  # noqa: E402
+from app.session import is_served, session_runner  # noqa: E402
+from app.state import AppState  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
 pn.extension("tabulator", notifications=False, sizing_mode="stretch_width")
 
 
-def _deliver_to(doc):
-    """A ``deliver`` for ThreadRunner: run the callback on ``doc``'s event loop (document locked)."""
-
-    def deliver(callback):
-        if doc is None or doc.session_context is None:
-            callback()
-            return
-        try:
-            with set_curdoc(doc):
-                pn.state.execute(callback, schedule=True)
-        except Exception:  # session already closed
-            pass
-
-    return deliver
-
-
 def create_app():
-    doc = pn.state.curdoc
-    served = doc is not None and doc.session_context is not None
-    runner = ThreadRunner(_deliver_to(doc)) if served else SyncRunner()
+    served = is_served()
+    runner = session_runner()
     # served: sweeps in the server-wide process pool (app.pool), at most one point per worker in flight
     state = AppState(runner=runner, autorun=False, sweep_executor=shared_sweep_pool() if served else None,
                      sweep_in_flight=max(1, pool_workers()))

@@ -81,7 +81,7 @@ def parse_uploads(files) -> LinUpload:
     not text, malformed or that do not belong together.
     """
     from engine.openfast import parse_lin_text
-    from engine.openfast.lin_set import lin_set_from_files
+    from engine.openfast import lin_set_from_files
     files = list(files)
     require(len(files) >= 1, "no .lin files uploaded")
     require(len(files) <= MAX_UPLOAD_FILES, f"at most {MAX_UPLOAD_FILES} files per upload, got {len(files)}")

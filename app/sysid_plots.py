@@ -9,7 +9,6 @@ HoloViews elements are fine.
 """
 from __future__ import annotations
 
-from typing import Optional
 
 import holoviews as hv
 import holoviews.plotting.bokeh  # noqa: F401  (registers the Bokeh backend the options below are for)

@@ -13,11 +13,9 @@ they are repeated here so that this tab does not import the modal-analysis tab's
 from __future__ import annotations
 
 import functools
-import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from typing import Callable, Optional
+from typing import Optional
 
 import param
 
@@ -26,6 +24,7 @@ from engine.sysid import EDGEWISE_PROTOCOL, IDENTIFICATION_METHODS, Identificati
 from engine.sysid import simulate_edgewise
 from engine.sysid.pfa import default_block_rows
 from engine.validation import InputError
+from .runners import SyncRunner, ThreadRunner  # noqa: F401  (re-exported for the views and tests)
 
 __all__ = ["SysIdState", "SyncRunner", "ThreadRunner", "StudyOutcome", "CASES", "METHODS", "compute_study", "max_rank",
            "DECAY_REVOLUTIONS", "clear_simulation_cache"]
@@ -158,57 +157,6 @@ def compute_study(settings: dict, progress=None) -> StudyOutcome:
 def clear_simulation_cache():
     """Forget cached simulations (benchmarks measure cold runs)."""
     _simulation.cache_clear()
-
-
-class SyncRunner:
-    """Runs every job at once in the caller's thread (tests, scripts)."""
-
-    def submit(self, kind: str, job: Callable, on_done: Callable, on_progress: Optional[Callable] = None):
-        on_done(job(lambda: False, on_progress or (lambda f: None)))
-
-    def shutdown(self):
-        pass
-
-
-class ThreadRunner:
-    """One worker thread per session; a newer request supersedes an older one.
-
-    ``job(stop, progress)`` runs in the worker; ``stop()`` is True once a newer request exists.
-    ``deliver(callback)`` must run ``callback()`` on the session's event loop (the GUI schedules it
-    on the Bokeh document); results and progress of superseded jobs are never delivered.
-    """
-
-    def __init__(self, deliver: Callable):
-        self.deliver = deliver
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="app-sysid")
-        self._generation = 0
-        self._lock = threading.Lock()
-
-    def submit(self, kind: str, job: Callable, on_done: Callable, on_progress: Optional[Callable] = None):
-        with self._lock:
-            self._generation += 1
-            gen = self._generation
-
-        def superseded():
-            return self._generation != gen
-
-        def progress(fraction):
-            if on_progress and not superseded():
-                self.deliver(lambda: None if superseded() else on_progress(fraction))
-
-        def work():
-            if superseded():
-                return  # a newer request is queued behind this one
-            outcome = job(superseded, progress)
-            if not superseded():
-                self.deliver(lambda: None if superseded() else on_done(outcome))
-
-        self._pool.submit(work)
-
-    def shutdown(self):
-        with self._lock:
-            self._generation += 1
-        self._pool.shutdown(wait=False, cancel_futures=True)
 
 
 class SysIdState(param.Parameterized):

@@ -12,10 +12,10 @@ import threading
 import holoviews as hv
 import panel as pn
 import param
-from panel.io.state import set_curdoc
 
 from . import sysid_plots as plots
-from .sysid_state import CASES, DECAY_REVOLUTIONS, METHODS, SyncRunner, SysIdState, ThreadRunner
+from .session import is_served, session_runner
+from .sysid_state import CASES, DECAY_REVOLUTIONS, METHODS, SysIdState
 
 __all__ = ["SysIdView", "render_figures", "FIGURES"]
 
@@ -114,22 +114,6 @@ def render_figures(study) -> dict:
     return out
 
 
-def _deliver_to(doc):
-    """``deliver`` for ThreadRunner: run the callback on ``doc``'s event loop (document locked)."""
-
-    def deliver(callback):
-        if doc is None or doc.session_context is None:
-            callback()
-            return
-        try:
-            with set_curdoc(doc):
-                pn.state.execute(callback, schedule=True)
-        except Exception:  # session already closed
-            pass
-
-    return deliver
-
-
 class SysIdView(pn.viewable.Viewer):
     """The identification tab of one session."""
 
@@ -137,10 +121,8 @@ class SysIdView(pn.viewable.Viewer):
 
     def __init__(self, state: SysIdState | None = None, **params):
         if state is None:
-            doc = pn.state.curdoc
-            served = doc is not None and doc.session_context is not None
-            runner = ThreadRunner(_deliver_to(doc)) if served else SyncRunner()
-            state = SysIdState(runner=runner)
+            served = is_served()
+            state = SysIdState(runner=session_runner())
             if served:
                 pn.state.on_session_destroyed(lambda ctx: state.shutdown())
         if state.render is None:

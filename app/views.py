@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import io
 
-import numpy as np
 import panel as pn
 import param
 from panel.io.state import set_curdoc

@@ -22,7 +22,6 @@ import json
 import math
 import sys
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -22,7 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .system import PeriodicSystem, State
+from .system import PeriodicSystem
 from .validation import InputError, require
 
 __all__ = ["multiblade_matrix", "multiblade_inverse", "multiblade_component_names", "ColemanTransform",

@@ -21,7 +21,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .validation import check_finite, check_positive, require
+from .validation import check_finite, require
 
 __all__ = ["Coordinate", "State", "PeriodicSystem", "second_order_system"]
 

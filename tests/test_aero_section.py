@@ -1,7 +1,6 @@
 """Section loads: consistency with the steady BEM, the Oye state, the quasi-steady local
 aerodynamic damping formula (MODELS.md section 3) by numerical differentiation, and step-size
 insensitivity of the numerical derivatives the linearisation uses."""
-import dataclasses
 
 import numpy as np
 import pytest

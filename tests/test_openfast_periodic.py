@@ -6,7 +6,6 @@ fitted A(psi) must reproduce the model's A(psi) between the file azimuths, Floqu
 reproduce the engine's direct Floquet result, and the azimuth-averaged MBC (OpenFAST's answer)
 must differ from it by the amount second-order perturbation theory predicts from the harmonics.
 """
-import warnings
 from pathlib import Path
 
 import numpy as np

@@ -1,12 +1,11 @@
 """Aeroelastic coupling: section kinematics against the structure, rigid-rotor loads against the
 BEM, linearisation against brute-force differences and step-size insensitivity."""
 import dataclasses
-import math
 
 import numpy as np
 import pytest
 
-from engine.turbine.aeroelastic import AeroConditions, AeroelasticModel
+from engine.turbine.aeroelastic import AeroelasticModel
 from engine.turbine.model import TurbineModel
 from engine.turbine.steady_state import isotropic_steady_state
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..system import Coordinate, PeriodicSystem, State
-from ..validation import check_nonnegative, check_positive, require
+from ..validation import check_nonnegative, require
 from .flapwise import FlapwiseModel
 
 __all__ = ["RotorChainModel"]

@@ -7,12 +7,12 @@ MODELS.md section 1. Degrees of freedom ``u = [theta_1, theta_2, theta_3, theta_
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..system import Coordinate, PeriodicSystem, second_order_system
-from ..validation import check_finite, check_nonnegative, check_positive, require
+from ..validation import check_nonnegative, check_positive, require
 
 __all__ = ["FlapwiseModel"]
 

@@ -12,14 +12,14 @@ Bad files raise :class:`engine.validation.InputError` naming the file and line.
 """
 from .campbell import group_lin_files, lin_campbell
 from .lin_file import LinFile, VariableTable, parse_lin_text, read_lin_file
-from .lin_set import LinSet, load_lin_set
+from .lin_set import LinSet, lin_set_from_files, load_lin_set
 from .mbc import MBCResult, mbc_average
 from .modes import LIN_METHODS, lin_modes, mbc_average_modes
 from .periodic import (AzimuthSamplingWarning, PeriodicFit, averaging_eigenvalue_shift, periodic_fit,
                        periodic_system)
 from .writer import write_lin_file, write_system_lin_files
 
-__all__ = ["LinFile", "VariableTable", "LinSet", "read_lin_file", "parse_lin_text", "load_lin_set",
+__all__ = ["LinFile", "VariableTable", "LinSet", "read_lin_file", "parse_lin_text", "load_lin_set", "lin_set_from_files",
            "MBCResult", "mbc_average", "mbc_average_modes", "periodic_system", "periodic_fit", "PeriodicFit",
            "AzimuthSamplingWarning", "averaging_eigenvalue_shift", "lin_modes", "LIN_METHODS", "lin_campbell",
            "group_lin_files", "write_lin_file", "write_system_lin_files"]

@@ -63,7 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..system import Coordinate, State
-from ..validation import check_finite, check_range, require
+from ..validation import check_range, require
 from .aero import AeroRotor, free_wind, rotor_frames, section_loads, steady_bem
 from .aero.geometry import chord_axis as _chord_axis
 from .structure import TurbineStructure

@@ -18,7 +18,6 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-import numpy as np
 
 from ..validation import require
 from .model import TurbineModel, WindSpeedSweep

@@ -8,7 +8,7 @@ shaft axis pointing downwind; blade-1 azimuth zero pointing down.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np

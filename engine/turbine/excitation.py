@@ -29,8 +29,6 @@ inertial (tower, drivetrain) coordinates as a :class:`engine.sysid.SignalRecord`
 """
 from __future__ import annotations
 
-import dataclasses
-import math
 import re
 from dataclasses import dataclass
 from typing import Optional
@@ -40,7 +38,7 @@ import numpy as np
 from ..sysid.signals import SignalRecord
 from ..sysid.simulate import SimulationResult, simulate_system
 from ..system import Coordinate, PeriodicSystem, State
-from ..validation import InputError, check_finite, check_nonnegative, check_positive, require
+from ..validation import check_finite, check_nonnegative, check_positive, require
 from .aero.geometry import rotor_frames
 from .aeroelastic import fourier_coefficients, fourier_evaluate
 

@@ -27,7 +27,6 @@ tower and drivetrain coordinates.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 

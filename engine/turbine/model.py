@@ -30,7 +30,7 @@ import numpy as np
 from ..modal import ModalResult, label_modes
 from ..openfast.labels import openfast_labeler
 from ..system import PeriodicSystem
-from ..validation import InputError, check_finite, check_range, require
+from ..validation import check_finite, check_range, require
 from .aero import integrate_rotor_loads, load_aero_rotor
 from .aeroelastic import AeroConditions, AeroelasticModel
 from .definition import load_turbine

@@ -33,12 +33,12 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..system import Coordinate, PeriodicSystem, second_order_system
-from ..validation import InputError, check_choice, check_finite, check_nonnegative, check_positive, check_range, require
+from ..validation import check_choice, check_finite, check_nonnegative, check_positive, check_range, require
 from ..openfast.labels import openfast_labeler
 from .beam import BladeBeam, TowerBeam, rot_y, rot_z
 from .definition import TurbineDefinition

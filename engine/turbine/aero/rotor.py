@@ -17,7 +17,7 @@ import numpy as np
 
 from engine.validation import InputError
 
-from .inputs import (AeroBladeFile, AeroDynSettings, InflowWindSettings, load_aero_blade,
+from .inputs import (AeroBladeFile, AeroDynSettings, load_aero_blade,
                      load_aerodyn, load_airfoil, load_inflow_wind)
 from .polar import DEFAULT_TAU_F, AirfoilPolar
 

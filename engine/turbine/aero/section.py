@@ -39,7 +39,6 @@ depend on positions except through the inputs the caller evaluates (wind at the 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
