@@ -330,11 +330,10 @@ def _amplitudes(system: PeriodicSystem, tr: ColemanTransform, z0: np.ndarray) ->
     return amps
 
 
-_ORDINALS = {1: "1st", 2: "2nd", 3: "3rd"}
-
-
 def ordinal(n: int) -> str:
-    return _ORDINALS.get(n, f"{n}th")
+    """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st, 22nd."""
+    suffix = "th" if 11 <= n % 100 <= 13 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
 
 
 def dominant_component(amplitudes: dict) -> str:

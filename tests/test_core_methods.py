@@ -150,3 +150,9 @@ def test_sparse_shift_invert_hill_finds_the_band_of_interest(anisotropic_results
     assert {m.label for m in band.modes} == {"1st yaw", "1st tilt"}
     for m in band.modes:
         assert abs(m.eigenvalue - dense[m.label].eigenvalue) / abs(m.eigenvalue) < 1e-10
+
+
+def test_ordinals_of_labels():
+    from engine.modal import ordinal
+    assert [ordinal(i) for i in (1, 2, 3, 4, 11, 12, 13, 21, 22, 112)] == \
+        ["1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "112th"]
