@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from browser_helpers import wait_until
+
 pytestmark = pytest.mark.browser
 
 ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
@@ -46,18 +48,6 @@ def open_page(chromium, url, name, ready=None):
         page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
         context.close()
     assert errors == [], errors
-
-
-def wait_until(page, predicate, timeout=20.0):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        try:
-            if predicate():
-                return
-        except Exception:
-            pass
-        page.wait_for_timeout(50)
-    raise AssertionError("condition not met within %.0f s" % timeout)
 
 
 def first_frequency(page):
@@ -101,7 +91,8 @@ def test_select_mode_changes_animation(chromium, app_url):
         assert frames0 is not None
         page.locator(".tabulator-row", has_text="1st yaw").first.click()
         wait_until(page, lambda: page.evaluate(JS_FRAMES) != frames0)
-        assert "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text")
+        # frames and title are separate model updates: wait for the title too (it raced in CI)
+        wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text"))
         # the spectrum follows the selected mode
         wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('spectrum_amplitude').title.text"))
         # play: the drawn blade moves frame by frame in the browser

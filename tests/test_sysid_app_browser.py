@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from browser_helpers import wait_until
+
 pytestmark = pytest.mark.browser
 
 ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
@@ -20,19 +22,6 @@ JS_SINGULAR_VALUES = """() => {
     }
   }
   return 0; }"""
-
-
-def wait_until(page, predicate, timeout=20.0):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        try:
-            value = predicate()
-            if value:
-                return value
-        except Exception:
-            pass
-        page.wait_for_timeout(50)
-    raise AssertionError("condition not met within %.0f s" % timeout)
 
 
 def identified_frequencies(page):
