@@ -368,12 +368,14 @@ class AppState(param.Parameterized):
         return () if self.show_hidden_modes else self.entry.hidden_labels
 
     def _filtered(self, name, obj, fn):
-        key = (name, id(obj), self._hidden())
+        # the memo holds ``obj`` itself: an id() alone could be reused by a new object once the
+        # old one is garbage-collected, returning the filtered old result
+        hidden = self._hidden()
         hit = self._memo.get(name)
-        if hit is None or hit[0] != key:
-            hit = (key, fn(obj, self._hidden()))
+        if hit is None or hit[0] is not obj or hit[1] != hidden:
+            hit = (obj, hidden, fn(obj, hidden))
             self._memo[name] = hit
-        return hit[1]
+        return hit[2]
 
     @property
     def result(self) -> Optional[ModalResult]:

@@ -44,7 +44,7 @@ def test_mbc_average_modes_on_rotating_set():
     np.testing.assert_allclose(r.frequencies_hz[:3], [0.4560, 0.6148, 0.7558], atol=5e-5)
     bw = r.modes[0].amplitudes
     assert bw["flap1:BW"] == 1.0 and bw["flap1:FW"] < 0.05
-    assert "flap1:a0" in r.multiblade_names[0:4] or r.multiblade_names[1] == "flap1:a0"
+    assert r.multiblade_names[1:4] == ["flap1:a0", "flap1:a1", "flap1:b1"]
 
 
 def test_isotropic_mbc_average_is_exact_and_equals_floquet(tmp_path):
@@ -63,7 +63,7 @@ def test_campbell_over_operating_points(tmp_path):
         system = FlapwiseModel(blade_stiffness_factors=(1.1, 0.95, 0.95)).system(om)
         write_system_lin_files(system, tmp_path / f"op{k}", 2 * np.pi * np.arange(8) / 8, basename=f"op{k}")
     c = lin_campbell(str(tmp_path), method="floquet")
-    assert c.parameter == "wind_speed" or c.parameter == "rotor_speed"
+    assert c.parameter == "rotor_speed"  # the sets differ in rotor speed only
     np.testing.assert_allclose(c.rotor_speeds, [0.8, 1.0, 1.2])
     assert c.eigenvalues.shape == (5, 3) and not np.isnan(c.eigenvalues).any()
     # tracks keep their identity: each track equals the direct Floquet result at each speed

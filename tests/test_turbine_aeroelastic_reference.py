@@ -1,5 +1,5 @@
 """Cross-check of the aeroelastic model against the independent reference coupling
-(engine/turbine/reference_aeroelastic.py: exact Jacobians of massless points at the sections,
+(tests/reference_aeroelastic.py, kept with the tests as an independent implementation: exact Jacobians of massless points at the sections,
 brute-force state differences), same structure and aerodynamics library."""
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ import pytest
 from engine.analysis import analyze
 from engine.turbine.model import TurbineModel, label_aerodynamic_modes
 
-ref = pytest.importorskip("engine.turbine.reference_aeroelastic")
+import reference_aeroelastic as ref
 
 
 @pytest.fixture(scope="module")
@@ -34,3 +34,7 @@ def test_aeroelastic_modes_agree(pair):
     for lab in ("1st tower SS", "1st edge BW", "1st edge FW", "drivetrain", "2nd flap BW"):
         assert da[lab].frequency_hz == pytest.approx(db[lab].frequency_hz, rel=0.02), lab
         assert da[lab].damping_ratio == pytest.approx(db[lab].damping_ratio, rel=0.15), lab
+    # the heavily damped 1st flap modes differ most (measured 3.5-7 % in frequency): the reference
+    # turns the section frames with tower-top and drivetrain rotation only, not with blade slopes
+    for lab in ("1st flap BW", "1st flap FW"):
+        assert da[lab].frequency_hz == pytest.approx(db[lab].frequency_hz, rel=0.08), lab

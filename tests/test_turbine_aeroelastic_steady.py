@@ -53,7 +53,6 @@ def test_periodic_state_in_shear_satisfies_equations(shear):
     prev = np.roll(np.arange(m), 1)
     res = (y - y[prev]) - 0.5 * h * (f + f[prev])      # the cyclic trapezoidal equations
     assert np.abs(res).max() < 1e-9 * np.abs(y).max()
-    assert st.periodicity_error < 1e-12
     q = y[:, :am.n]
     # the rotor sees the shear: blade deflection varies over the revolution
     assert np.ptp(q[:, 0]) > 0.05

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from engine.analysis import analyze
-from engine.turbine.reference_aeroelastic import AeroelasticTurbine, OperatingConditions
+from reference_aeroelastic import AeroelasticTurbine, OperatingConditions
 from engine.validation import InputError
 
 

@@ -96,10 +96,6 @@ def fourier_evaluate(coef: np.ndarray, n_samples: int, psi) -> np.ndarray:
     return out.reshape((psi.size,) + coef.shape[1:])
 
 
-def _dot(a, b):
-    return np.einsum("...k,...k->...", a, b)
-
-
 # ==================================================================================================
 @dataclass(frozen=True)
 class AeroConditions:

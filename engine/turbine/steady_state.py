@@ -55,8 +55,6 @@ class SteadyState:
         False: constant in the blade frames (isotropic); True: periodic over one revolution.
     residual : float
         Max-norm of the discrete equations at the solution (scaled like y).
-    periodicity_error : float
-        |y(T) - y(0)| of the interpolant (0 by construction for the cyclic grid), reported for checks.
     iterations : int
         Newton iterations.
     """
@@ -66,7 +64,6 @@ class SteadyState:
     periodic: bool
     residual: float
     iterations: int
-    periodicity_error: float = 0.0
     _coef: np.ndarray = field(default=None, repr=False)
 
     def at(self, psi) -> np.ndarray:
@@ -179,9 +176,8 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
     x, res, it = _newton(res_jac, y0.ravel(), tol, max_iter, "periodic steady state")
     y = x.reshape(mi, nstate)
     coef = fourier_coefficients(y)
-    per = float(np.abs(fourier_evaluate(coef, mi, [2 * np.pi]) - y[:1]).max())
     return SteadyState(azimuths=psi, states=y, periodic=True, residual=res, iterations=it,
-                       periodicity_error=per, _coef=coef)
+                       _coef=coef)
 
 
 def solve_steady_state(model: AeroelasticModel, isotropic: bool, n_intervals: int = 48) -> SteadyState:

@@ -104,11 +104,6 @@ class AeroRotor:
         """pi R^2 with R the tip radius projected on the rotor plane, m^2."""
         return float(np.pi * (self.tip_radius * np.cos(self.precone)) ** 2)
 
-    def section_polar_groups(self):
-        """``[(polar, section indices)]`` grouping sections by airfoil (for vectorised lookups)."""
-        return [(self.polars[k], np.flatnonzero(self.airfoil_index == k))
-                for k in np.unique(self.airfoil_index)]
-
 
 def _resolve_airfoil(settings: AeroDynSettings, name: str, k: int, airfoil_dir: Optional[Path]) -> Path:
     base = settings.path.parent

@@ -37,16 +37,16 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-from ..openfast.labels import openfast_labeler
-from ..system import Coordinate, PeriodicSystem, State
-from ..validation import check_choice, check_finite, check_range, require
-from .aero import load_aero_rotor, steady_bem
-from .aero.geometry import chord_axis as _chord_axis
-from .aero.geometry import rotor_frames
-from .aero.inflow import free_wind
-from .aero.section import integrate_rotor_loads, section_loads
-from .definition import TurbineDefinition, load_turbine
-from .structure import StructuralParameters, TurbineStructure, structural_basis
+from engine.openfast.labels import openfast_labeler
+from engine.system import Coordinate, PeriodicSystem, State
+from engine.validation import check_choice, check_finite, check_range, require
+from engine.turbine.aero import load_aero_rotor, steady_bem
+from engine.turbine.aero.geometry import chord_axis as _chord_axis
+from engine.turbine.aero.geometry import rotor_frames
+from engine.turbine.aero.inflow import free_wind
+from engine.turbine.aero.section import integrate_rotor_loads, section_loads
+from engine.turbine.definition import TurbineDefinition, load_turbine
+from engine.turbine.structure import StructuralParameters, TurbineStructure, structural_basis
 
 __all__ = ["OperatingConditions", "AeroelasticTurbine", "SteadyState", "default_turbine", "default_rotor"]
 
@@ -210,7 +210,7 @@ class AeroelasticTurbine:
                               math.radians(c.yaw_error_deg))
         # blade j at grid index i has azimuth index (i + j m / B) mod m
         idx = (np.arange(self.m)[:, None] + np.arange(nb)[None, :] * (self.m // nb)) % self.m  # (m, B)
-        from .aero.section import frozen_induced_velocity
+        from engine.turbine.aero.section import frozen_induced_velocity
         ind = frozen_induced_velocity(r, self.bem)   # (m, ns, 3) at blade azimuth
         self.induced = ind[idx].reshape(self.m, nb * ns, 3)
         fr = rotor_frames(self.azimuth[idx].ravel(), r.shaft_tilt, r.precone)
