@@ -63,7 +63,7 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05):
     for s, res in enumerate(results):
         vec = _tracking_vectors(res)
         freq = res.frequencies_hz
-        if s == 0 or prev_vec is None or len(prev_vec) == 0:
+        if s == 0 or len(prev_vec) == 0:
             start = len(tracks)
             for i in range(len(res.modes)):
                 tracks.append([-1] * n_points)
@@ -87,7 +87,6 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05):
                     tracks.append([-1] * n_points)
                     macs.append([np.nan] * n_points)
                     tracks[-1][s] = c
-        # carry forward: a track whose mode vanished keeps its last shape for later matching
         prev_vec, prev_freq = vec, freq
     return tracks, macs
 

@@ -139,8 +139,6 @@ class ColemanTransform:
         t = np.zeros((psi.size, n, n))
         if derivative == 0:
             t[:, np.arange(n), np.arange(n)] = 1.0
-        for idx in self.blade_groups:
-            t[:, idx[:, None], idx[None, :]] = 0.0
         bm = multiblade_matrix(psi, self.system.n_blades, derivative)
         for idx in self.blade_groups:
             t[:, idx[:, None], idx[None, :]] = bm
@@ -206,6 +204,9 @@ def isotropy_check(system: PeriodicSystem, n_azimuths: int = 64,
 
     The grid is offset by an irrational fraction of a step so it never lines up with a symmetry of
     the model. A system counts as isotropic if A_B is constant to ``tolerance`` (relative)."""
-    psi = 2 * np.pi * (np.arange(n_azimuths) + 0.3819660112501051) / n_azimuths
-    a_b = coleman_state_matrix(system, psi)
-    return IsotropyCheck(a_b, time_invariance_error(a_b), tolerance)
+    def compute():
+        psi = 2 * np.pi * (np.arange(n_azimuths) + 0.3819660112501051) / n_azimuths
+        a_b = coleman_state_matrix(system, psi)
+        return IsotropyCheck(a_b, time_invariance_error(a_b), tolerance)
+
+    return system.cached(f"isotropy/{n_azimuths}/{tolerance!r}", compute)

@@ -116,8 +116,11 @@ def magnus_exponents(system: PeriodicSystem, n_steps: int, order: int = DEFAULT_
 
 def spectral_radius(system: PeriodicSystem, n_azimuths: int = 16) -> float:
     """max over azimuth of the largest |eigenvalue| of A(psi), 1/s: the fastest dynamics."""
-    psi = 2 * np.pi * np.arange(n_azimuths) / n_azimuths
-    return float(np.max(np.abs(np.linalg.eigvals(system.state_matrix(psi)))))
+    def compute():
+        psi = 2 * np.pi * np.arange(n_azimuths) / n_azimuths
+        return float(np.max(np.abs(np.linalg.eigvals(system.state_matrix(psi)))))
+
+    return system.cached(f"spectral_radius/{n_azimuths}", compute)
 
 
 def step_count(system: PeriodicSystem, accuracy: float | None = None, minimum: int = 64,

@@ -135,6 +135,14 @@ class PeriodicSystem:
                         f"state {s.name!r}: blade must be in 1..{self.n_blades}, got {s.coordinate.blade}")
 
     # ----------------------------------------------------------------------------------------------
+    def cached(self, key: str, compute: Callable):
+        """``compute()`` once per system and ``key`` (derived quantities such as the isotropy check
+        or the spectral radius, which several methods and the result assembly need)."""
+        cache = self.__dict__.setdefault("_derived_cache", {})  # frozen: bypass __setattr__
+        if key not in cache:
+            cache[key] = compute()
+        return cache[key]
+
     @property
     def n_states(self) -> int:
         return len(self.states)
@@ -159,6 +167,9 @@ class PeriodicSystem:
 
     def kinetic_weights(self) -> Optional[dict]:
         """Generalised mass per local coordinate name for labelling (see ``label_weights``)."""
+        return self.cached("kinetic_weights", self._kinetic_weights)
+
+    def _kinetic_weights(self) -> Optional[dict]:
         if self.label_weights is not None:
             return dict(self.label_weights)
         if self.mck_function is None:

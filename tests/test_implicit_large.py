@@ -5,8 +5,8 @@ dynamics (separation of the wanted multipliers), not on N. The isotropic chain h
 analysis as exact reference; the anisotropic variant is checked against the classical Floquet
 analysis with the same discrete propagator (same step count), which isolates the Arnoldi error.
 
-The step count is fixed at 128 per period (not the automatic ~1024) to keep the test fast: the
-fourth-order Magnus error at h = T/128 is then about 5e-6 relative (measured), hence the
+The step count is fixed at 128 per period (not the automatic count) to keep the test fast: the
+sixth-order Magnus error at h = T/128 is then about 7e-8 relative (measured), hence the 1e-6
 tolerance against Coleman.
 """
 import numpy as np
@@ -77,7 +77,7 @@ def test_isotropic_chain_least_damped_modes_converge_fast(chain_coleman,
     assert len(res.modes) == 5
     got = sorted(res.modes, key=lambda m: -m.sigma)
     for m, r in zip(got, ref):
-        assert abs(m.eigenvalue - r.eigenvalue) < 2e-5 * abs(r.eigenvalue)
+        assert abs(m.eigenvalue - r.eigenvalue) < 1e-6 * abs(r.eigenvalue)
         assert abs(m.sigma - r.sigma) < 2e-3 * abs(r.sigma)
         assert m.label == r.label
     # rotor 1 first, then rotor 2 (damping grows along the chain)

@@ -1,7 +1,7 @@
 """Classical Floquet analysis (METHODS.md, "Classical Floquet analysis").
 
 Fundamental solution phi(t) over one period from the N unit initial conditions (phi(0) = I) with
-the fourth-order Magnus propagator over 2^n steps, monodromy C = phi(T), multipliers rho_k =
+the Magnus propagator (sixth order by default, engine.propagator) over 2^n steps, monodromy C = phi(T), multipliers rho_k =
 eig(C), exponents lambda_p,k = ln(rho_k)/T (principal branch, omega_p in ]-Omega/2, Omega/2]),
 periodic mode shapes u_k(t) = phi(t) v_k exp(-lambda_k t). The modal frequency is identified
 afterwards from the harmonic content of u_k (engine.modal.build_modes).
