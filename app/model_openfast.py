@@ -1,9 +1,9 @@
 """Uploaded OpenFAST linearisation files as a dashboard model (issue 6, item 5).
 
 The user uploads ``.lin`` files; :func:`parse_uploads` parses them in memory (no file is written)
-with :func:`engine.openfast.parse_lin_text`, groups them into operating points by OpenFAST's
+with :func:`engine.models.openfast_lin.parse_lin_text`, groups them into operating points by OpenFAST's
 naming ``<case>.<k>.lin`` (``ws03.0.13.lin`` is azimuth step 13 of case ``ws03.0``) and checks each
-group with :func:`engine.openfast.lin_set_from_files`. The result, an :class:`LinUpload`, belongs
+group with :func:`engine.models.openfast_lin.lin_set_from_files`. The result, an :class:`LinUpload`, belongs
 to one session (``AppState.upload``): the registry entry ``openfast`` is shared, but it only
 analyses the ``source`` its session passes, and the caches are keyed by a digest of the file
 contents, so one session's files never appear in another's.
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from engine.validation import InputError, require
+from engine.core.validation import InputError, require
 
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
 
@@ -30,7 +30,7 @@ __all__ = ["LinUpload", "parse_uploads", "register", "MAX_UPLOAD_FILE_BYTES", "M
            "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE"]
 
 try:
-    from engine.openfast import MAX_LIN_FILE_BYTES
+    from engine.models.openfast_lin import MAX_LIN_FILE_BYTES
 except ImportError:  # pragma: no cover
     MAX_LIN_FILE_BYTES = 200 * 1024 * 1024
 
@@ -51,7 +51,7 @@ class LinUpload:
 
     Attributes
     ----------
-    sets : tuple of engine.openfast.LinSet
+    sets : tuple of engine.models.openfast_lin.LinSet
     names : tuple of str
         Case name of each set (file name without ``.<k>.lin``).
     key : str
@@ -80,8 +80,8 @@ def parse_uploads(files) -> LinUpload:
     Raises InputError naming the file (and line, from the parser) for files that are too large,
     not text, malformed or that do not belong together.
     """
-    from engine.openfast import parse_lin_text
-    from engine.openfast import lin_set_from_files
+    from engine.models.openfast_lin import parse_lin_text
+    from engine.models.openfast_lin import lin_set_from_files
     files = list(files)
     require(len(files) >= 1, "no .lin files uploaded")
     require(len(files) <= MAX_UPLOAD_FILES, f"at most {MAX_UPLOAD_FILES} files per upload, got {len(files)}")
@@ -120,7 +120,7 @@ def parse_uploads(files) -> LinUpload:
 
 def _analyze_set(linset, method: str, max_harmonic: int = MAX_HARMONIC):
     """Modes of one set; the azimuth-fit warnings come back as text."""
-    from engine.openfast import lin_modes
+    from engine.models.openfast_lin import lin_modes
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = lin_modes(linset, method)
@@ -175,7 +175,7 @@ def _sweep(settings, axis, lo, hi, n, method, source=None) -> SweepPlan:
 def register():
     from .models import ModelEntry, register_model
     try:
-        import engine.openfast  # noqa: F401
+        import engine.models.openfast_lin  # noqa: F401
     except ImportError:  # pragma: no cover
         return
     register_model(ModelEntry(

@@ -1,13 +1,13 @@
 """NREL 5-MW entries of the dashboard registry (issue 3).
 
-- ``nrel5mw``: the aeroelastic turbine (:class:`engine.turbine.model.TurbineModel`), the default
+- ``nrel5mw``: the aeroelastic turbine (:class:`engine.models.turbine.model.TurbineModel`), the default
   model. Wind speed with rotor speed and pitch from the operating schedule (or set by hand), shear,
   yaw error, gravity, shaft tilt, ice on blade 1, blade stiffness factors, aerodynamics on/off.
   Campbell sweeps along the schedule (versus wind speed) or versus rotor speed at fixed wind speed
   and pitch. The steady state (thrust, torque, power, tip deflections) is shown with the modes.
   Modes and labels are the engine's (:meth:`TurbineModel.modes`); the modes of the dynamic-stall
   states, labelled "aero lag", are hidden unless asked for.
-- ``nrel5mw-structure``: the structural model alone (engine.turbine.structure).
+- ``nrel5mw-structure``: the structural model alone (engine.models.turbine.structure).
 
 The isotropic reference of the aeroelastic turbine is the same operating point (wind speed, rotor
 speed, pitch) without shear, yaw error, gravity, tilt and ice, every blade at the mean stiffness.
@@ -21,7 +21,7 @@ from typing import Optional
 
 import numpy as np
 
-from engine.validation import InputError
+from engine.core.validation import InputError
 
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
 
@@ -41,9 +41,9 @@ def _factors(settings: dict) -> tuple:
 
 
 def turbine_model(settings: dict, rpm: float):
-    """The :class:`~engine.turbine.model.TurbineModel` of the dashboard settings (rpm and pitch
+    """The :class:`~engine.models.turbine.model.TurbineModel` of the dashboard settings (rpm and pitch
     from the schedule when ``use_schedule``); bad values raise the engine's InputError."""
-    from engine.turbine.model import TurbineModel
+    from engine.models.turbine.model import TurbineModel
     scheduled = bool(settings.get("use_schedule", 1.0))
     return TurbineModel(wind_speed=float(settings["wind_speed"]), rpm=None if scheduled else float(rpm),
                         pitch=None if scheduled else float(settings["pitch_deg"]),
@@ -61,7 +61,7 @@ def _labelled(model, method: str, max_harmonic: int = MAX_HARMONIC):
 
 def _steady_details(model) -> dict:
     st = model.steady()
-    d = {"operating point": f"{model.wind_speed:.2f} m/s, {model.rpm:.3f} rpm, pitch {model.pitch:.2f} deg"}
+    d = {"operating point": f"{model.wind_speed:.2f} m/s, {model.operating_rpm:.3f} rpm, pitch {model.operating_pitch:.2f} deg"}
     if model.aero:
         d["aerodynamic thrust"] = f"{st.thrust / 1e3:.1f} kN"
         d["aerodynamic torque"] = f"{st.torque / 1e3:.1f} kN m"
@@ -143,7 +143,7 @@ def _isotropic(settings: dict) -> Optional[dict]:
 def register_aeroelastic():
     from .models import ModelEntry, register_model
     try:
-        import engine.turbine.model  # noqa: F401
+        import engine.models.turbine.model  # noqa: F401
     except ImportError:  # pragma: no cover - the turbine package is optional for the dashboard
         return
     register_model(ModelEntry(
@@ -165,7 +165,7 @@ def register_aeroelastic():
 
 
 # --------------------------------------------------------------------------------------------------
-# NREL 5-MW structural model alone (engine.turbine.structure)
+# NREL 5-MW structural model alone (engine.models.turbine.structure)
 @dataclass(frozen=True)
 class TurbineStructureFactory:
     """``rotor_speed -> PeriodicSystem`` of the NREL 5-MW structure (picklable; the turbine data and
@@ -177,7 +177,7 @@ class TurbineStructureFactory:
     blade_stiffness_factors: tuple = (1.0, 1.0, 1.0)
 
     def __call__(self, rotor_speed: float):
-        from engine.turbine.structure import StructuralParameters, TurbineStructure
+        from engine.models.turbine.structure import StructuralParameters, TurbineStructure
         turbine, basis = _turbine_data()
         params = StructuralParameters(rotor_speed=rotor_speed, pitch=math.radians(self.pitch_deg),
                                       gravity=self.gravity, ice_mass=self.ice_mass,
@@ -191,8 +191,8 @@ _TURBINE_DATA = None
 def _turbine_data():
     global _TURBINE_DATA
     if _TURBINE_DATA is None:
-        from engine.turbine.definition import load_turbine
-        from engine.turbine.structure import structural_basis
+        from engine.models.turbine.definition import load_turbine
+        from engine.models.turbine.structure import structural_basis
         turbine = load_turbine()
         _TURBINE_DATA = (turbine, structural_basis(turbine))
     return _TURBINE_DATA
@@ -215,7 +215,7 @@ def _structure_isotropic(settings: dict) -> Optional[dict]:
 def register_structure():
     from .models import ModelEntry, register_model
     try:
-        import engine.turbine.structure  # noqa: F401
+        import engine.models.turbine.structure  # noqa: F401
     except ImportError:  # pragma: no cover
         return
     register_model(ModelEntry(

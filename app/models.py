@@ -21,9 +21,9 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from engine.analysis import PERIODIC_METHODS, analyze
+from engine.methods.registry import PERIODIC_METHODS, analyze
 from engine.models import EdgewiseModel, FlapwiseModel
-from engine.validation import InputError
+from engine.core.validation import InputError
 
 from .sweep import FactoryPoint, SweepPlan, compact_result
 

@@ -15,8 +15,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from engine.campbell import CampbellResult
-from engine.modal import ModalResult
+from engine.sweep.campbell import CampbellResult
+from engine.modal.results import ModalResult
 
 from .models import RPM
 

@@ -36,7 +36,7 @@ def pool_workers() -> int:
 def _warm_up():
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     try:
-        from engine.turbine.model import TurbineModel
+        from engine.models.turbine.model import TurbineModel
         TurbineModel(wind_speed=11.4, gravity=False, tilt=False).structure  # loads the turbine data
     except Exception:  # pragma: no cover - the turbine is optional
         pass

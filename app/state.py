@@ -30,9 +30,9 @@ from typing import Callable, Optional
 import numpy as np
 import param
 
-from engine.campbell import CampbellResult, SweepCancelled, track_modes
-from engine.modal import ModalResult
-from engine.validation import InputError
+from engine.sweep.campbell import CampbellResult, SweepCancelled, track_modes
+from engine.modal.results import ModalResult
+from engine.core.validation import InputError
 
 from .models import AXIS_TITLES, CONTROLS, DEFAULT_MODEL, MODEL_REGISTRY, RPM, ModelEntry, SystemView
 from .sweep import hide_modes, hide_tracks, run_sweep
@@ -232,7 +232,7 @@ def _control_param(c, **extra):
 def _scheduled(wind_speed: float):
     """(rpm, pitch in deg) of the turbine's operating schedule, or None outside the schedule."""
     try:
-        from engine.turbine.model import default_schedule
+        from engine.models.turbine.model import default_schedule
         op = default_schedule().at(float(wind_speed))
     except (ImportError, InputError):
         return None

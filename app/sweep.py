@@ -6,8 +6,8 @@ run in a worker process), the inputs, the swept values and the parameter name. :
 evaluates it serially or on an executor with at most ``max_in_flight`` points submitted at a time,
 so that with one process pool shared by all sessions a long sweep of one user never queues more
 than a few points ahead of another user's (the pool's queue is first in, first out). Modes are
-tracked with the engine's :func:`engine.campbell.track_modes` (MAC), as in
-:func:`engine.campbell.campbell_sweep`, whose loop cannot post-process each point in the worker
+tracked with the engine's :func:`engine.sweep.campbell.track_modes` (MAC), as in
+:func:`engine.sweep.campbell.campbell_sweep`, whose loop cannot post-process each point in the worker
 (labels, compaction) nor bound the submissions.
 """
 from __future__ import annotations
@@ -19,9 +19,9 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from engine.analysis import analyze
-from engine.campbell import CampbellResult, SweepCancelled, tracked_campbell
-from engine.modal import ModalResult
+from engine.methods.registry import analyze
+from engine.sweep.campbell import CampbellResult, SweepCancelled, tracked_campbell
+from engine.modal.results import ModalResult
 
 __all__ = ["SweepPlan", "FactoryPoint", "run_sweep", "compact_result", "hide_modes", "hide_tracks",
            "MAX_HARMONIC", "SWEEP_HARMONIC"]
@@ -132,7 +132,7 @@ def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 
     """Evaluate ``plan`` and track the modes over the points.
 
     ``progress(done, total)`` after each point; ``should_stop()`` is polled while waiting and
-    raises :class:`engine.campbell.SweepCancelled`. The result keeps no per-point results
+    raises :class:`engine.sweep.campbell.SweepCancelled`. The result keeps no per-point results
     (``results=()``): the dashboard only needs the tracked exponents.
     """
     results = _evaluate(plan, method, executor, max(1, int(max_in_flight)), progress, should_stop)

@@ -23,7 +23,7 @@ from engine.models import EdgewiseModel
 from engine.sysid import EDGEWISE_PROTOCOL, IDENTIFICATION_METHODS, IdentificationStudy, edgewise_study
 from engine.sysid import simulate_edgewise
 from engine.sysid.pfa import default_block_rows
-from engine.validation import InputError
+from engine.core.validation import InputError
 from .runners import SyncRunner, ThreadRunner  # noqa: F401  (re-exported for the views and tests)
 
 __all__ = ["SysIdState", "SyncRunner", "ThreadRunner", "StudyOutcome", "CASES", "METHODS", "compute_study", "max_rank",

@@ -6,8 +6,8 @@ from typing import Optional
 import numpy as np
 import pandas as pd
 
-from engine.campbell import CampbellResult
-from engine.modal import ModalResult, blade_harmonic_whirl, dominant_component
+from engine.sweep.campbell import CampbellResult
+from engine.modal.results import ModalResult, blade_harmonic_whirl, dominant_component
 
 from .models import RPM
 from .plots import damping_values
@@ -50,7 +50,7 @@ def mode_table(result: Optional[ModalResult], reference: Optional[ModalResult] =
 
 def whirl_table(result: Optional[ModalResult], system, index: Optional[int], max_harmonic: int = 6) -> pd.DataFrame:
     """Whirl direction (S, BW, FW) of each blade harmonic j of mode ``index``: for every blade-local
-    coordinate the B blade coefficients U_j are classified by :func:`engine.modal.blade_harmonic_whirl`;
+    coordinate the B blade coefficients U_j are classified by :func:`engine.modal.results.blade_harmonic_whirl`;
     harmonics whose amplitude is below 1e-3 of the mode's largest are left blank."""
     if result is None or system is None or index is None or not (0 <= index < len(result.modes)):
         return pd.DataFrame(columns=["j", "response frequency (Hz)"])

@@ -14,10 +14,10 @@ import time
 import numpy as np
 from scipy.optimize import brentq
 
-from engine.turbine.aero.bem import _induction, steady_bem
-from engine.turbine.aero.rotor import load_aero_rotor
-from engine.turbine.aero.section import rigid_section_inputs
-from engine.turbine.schedule import load_operating_schedule
+from engine.models.turbine.aero.bem import _induction, steady_bem
+from engine.models.turbine.aero.rotor import load_aero_rotor
+from engine.models.turbine.aero.section import rigid_section_inputs
+from engine.models.turbine.schedule import load_operating_schedule
 
 
 def _best(fun, repeat):

@@ -34,7 +34,7 @@ import panel as pn  # noqa: E402
 from app.models import MODEL_REGISTRY, RPM  # noqa: E402
 from app.state import AppState, clear_caches, compute_sweep  # noqa: E402
 from app.views import Dashboard  # noqa: E402
-from engine.analysis import analyze  # noqa: E402
+from engine.methods.registry import analyze  # noqa: E402
 
 METHODS = ("coleman", "floquet", "implicit-floquet", "hill")
 

@@ -31,10 +31,10 @@ from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from engine.analysis import analyze  # noqa: E402
-from engine.campbell import campbell_sweep  # noqa: E402
+from engine.methods.registry import analyze  # noqa: E402
+from engine.sweep.campbell import campbell_sweep  # noqa: E402
 from engine.models import FlapwiseModel  # noqa: E402
-from engine.propagator import Propagator, step_count  # noqa: E402
+from engine.core.propagator import Propagator, step_count  # noqa: E402
 
 
 def best_time(fn, repeats: int) -> float:

@@ -1,7 +1,7 @@
 """Benchmark: OpenFAST .lin import and the periodic model built from it.
 
 Ratios against straightforward baselines measured in the same run:
-- parsing: engine.openfast.read_lin_file vs a plain line-by-line parser (float() of every token,
+- parsing: engine.models.openfast_lin.read_lin_file vs a plain line-by-line parser (float() of every token,
   no checks) on the largest sample file and on a synthetic 400-state file;
 - MBC3 average: vectorised transformation vs dense per-file L^-1 (A L - L') with np.linalg.solve;
 - Floquet on the imported periodic system vs Floquet on the model it was written from.
@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.analysis import analyze
+from engine.methods.registry import analyze
 from engine.models import FlapwiseModel
-from engine.openfast import load_lin_set, periodic_system, read_lin_file, write_lin_file, write_system_lin_files
-from engine.openfast.mbc import mbc3_matrices
+from engine.models.openfast_lin import load_lin_set, periodic_system, read_lin_file, write_lin_file, write_system_lin_files
+from engine.models.openfast_lin.mbc import mbc3_matrices
 
 DATA = Path(__file__).resolve().parents[1] / "engine" / "data" / "openfast-lin"
 

@@ -14,9 +14,9 @@ import time
 
 import numpy as np
 
-from engine.analysis import analyze
-from engine.turbine.definition import load_turbine
-from engine.turbine.structure import StructuralBasis, StructuralParameters, TurbineStructure
+from engine.methods.registry import analyze
+from engine.models.turbine.definition import load_turbine
+from engine.models.turbine.structure import StructuralBasis, StructuralParameters, TurbineStructure
 
 
 def _best(fun, repeat):

@@ -27,10 +27,10 @@ import time
 import numpy as np
 import scipy.integrate
 
-from engine.analysis import analyze
-from engine.campbell import campbell_sweep
-from engine.turbine.model import TurbineModel, WindSpeedSweep, label_aerodynamic_modes
-from engine.turbine.steady_state import isotropic_steady_state, periodic_steady_state
+from engine.methods.registry import analyze
+from engine.sweep.campbell import campbell_sweep
+from engine.models.turbine.model import TurbineModel, WindSpeedSweep, label_aerodynamic_modes
+from engine.models.turbine.steady_state import isotropic_steady_state, periodic_steady_state
 
 
 def _best(fun, repeat):

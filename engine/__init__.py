@@ -1,10 +1,38 @@
 """Modal engine for the aeroelastic dynamics of rotating wind turbines.
 
-Public API: :func:`engine.analyze` (Coleman, Floquet, implicit Floquet, Hill behind one entry),
-:func:`engine.campbell_sweep`, the reference models in :mod:`engine.models` and the periodic
-system representation in :mod:`engine.system`. The engine never imports GUI libraries.
-"""
-from .system import Coordinate, State, PeriodicSystem, second_order_system
-from .validation import InputError
+Public API (imported on first use, so ``python -m engine`` starts fast)::
 
-__all__ = ["Coordinate", "State", "PeriodicSystem", "second_order_system", "InputError"]
+    from engine import analyze, campbell_sweep, FlapwiseModel
+    result = analyze(FlapwiseModel().system(1.4), method="floquet")
+
+- :func:`engine.analyze` (:mod:`engine.methods.registry`): Coleman, Floquet, implicit Floquet and
+  Hill behind one entry;
+- :func:`engine.campbell_sweep` (:mod:`engine.sweep.campbell`): tracked sweeps;
+- :class:`engine.PeriodicSystem` (:mod:`engine.core.system`): the periodic system with tagged states;
+- the models in :mod:`engine.models`.
+
+Layers (enforced by import-linter, see pyproject.toml): ``core`` < ``methods`` / ``modal`` <
+``sweep`` < ``io`` < ``models`` < ``sysid`` < ``cli``. The engine never imports GUI libraries.
+"""
+import importlib
+
+_LAZY = {
+    "analyze": "engine.methods.registry",
+    "METHODS": "engine.methods.registry",
+    "campbell_sweep": "engine.sweep.campbell",
+    "PeriodicSystem": "engine.core.system",
+    "Coordinate": "engine.core.system",
+    "State": "engine.core.system",
+    "second_order_system": "engine.core.system",
+    "InputError": "engine.core.validation",
+    "FlapwiseModel": "engine.models.flapwise",
+    "EdgewiseModel": "engine.models.edgewise",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'engine' has no attribute {name!r}")

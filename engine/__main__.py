@@ -1,6 +1,6 @@
 """``python -m engine``: the JSON command line (engine/cli.py)."""
 import sys
 
-from .cli import main
+from engine.cli.main import main
 
 sys.exit(main())

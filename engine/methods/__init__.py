@@ -1,2 +1,2 @@
-"""Modal methods. Each takes a :class:`engine.system.PeriodicSystem` and returns a
-:class:`engine.modal.ModalResult`; :mod:`engine.analysis` holds the registry."""
+"""Modal methods. Each takes a :class:`engine.core.system.PeriodicSystem` and returns a
+:class:`engine.modal.results.ModalResult`; :mod:`engine.methods.registry` holds the registry."""

@@ -1,10 +1,10 @@
 """Reference models (MODELS.md). Each model is a frozen dataclass of parameters whose
-``system(rotor_speed)`` method builds a :class:`engine.system.PeriodicSystem`.
+``system(rotor_speed)`` method builds a :class:`engine.core.system.PeriodicSystem`.
 
 ``MODELS`` maps the CLI model name to its class.
 """
-from .flapwise import FlapwiseModel
-from .edgewise import EdgewiseModel
+from engine.models.flapwise import FlapwiseModel
+from engine.models.edgewise import EdgewiseModel
 
 MODELS = {"flapwise": FlapwiseModel, "edgewise": EdgewiseModel}
 

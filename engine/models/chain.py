@@ -27,9 +27,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..system import Coordinate, PeriodicSystem, State
-from ..validation import check_nonnegative, require
-from .flapwise import FlapwiseModel
+from engine.core.system import Coordinate, PeriodicSystem, State
+from engine.core.validation import check_nonnegative, require
+from engine.models.flapwise import FlapwiseModel
 
 __all__ = ["RotorChainModel"]
 

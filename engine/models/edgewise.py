@@ -11,49 +11,57 @@ time), with ``C_nl = diag(g_b c_b (x3), g_t c_t)`` and ``K_nl = diag(d_b k_b (x3
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..system import Coordinate, PeriodicSystem, second_order_system
-from ..validation import check_finite, check_nonnegative, check_positive
+from engine.core.system import Coordinate, PeriodicSystem, second_order_system
+from engine.core.validation import check_positive
+from engine.models.parameters import ROTOR_SPEED, ModelBase, SweepAxis, parameter
 
 __all__ = ["EdgewiseModel"]
 
 
-@dataclass(frozen=True)
-class EdgewiseModel:
-    """Non-dimensional parameters of the edgewise model (MODELS.md section 2).
+_CONST = dict(group="constants")
 
-    Attributes
-    ----------
-    e : hub radius / tower height H
-    J_t : (3 m_b + m_t) H^2 / J_b
-    S_b : H S_b / J_b (blade static moment, scaled)
-    k_t, c_t : tower stiffness and damping, k_t H^2/(J_b Omega^2), c_t H^2/(J_b Omega)
-    k_b, c_b : blade hinge stiffness and damping, k_b/(J_b Omega^2), c_b/(J_b Omega)
-    g_t, g_b : cubic damping factors of tower and blades (nonlinear variant; 0 = linear)
-    d_t, d_b : cubic stiffness factors of tower and blades (nonlinear variant; 0 = linear)
+
+@dataclass(frozen=True)
+class EdgewiseModel(ModelBase):
+    """The non-dimensional edgewise model (MODELS.md section 2) at one rotor speed.
+
+    The non-dimensional constants (MODELS.md names; per unit psi = Omega t) default to the MODELS.md
+    values; ``g_*``, ``d_*`` are the cubic factors of the nonlinear variant (0: linear), used by the
+    time simulations of the identification.
     """
 
-    e: float = 0.04
-    J_t: float = 400.0
-    S_b: float = 2.0
-    k_t: float = 600.0
-    c_t: float = 8.0
-    k_b: float = 15.0
-    c_b: float = 0.1
-    g_t: float = 0.0
-    g_b: float = 0.0
-    d_t: float = 0.0
-    d_b: float = 0.0
+    NAME: ClassVar[str] = "edgewise"
+    TITLE: ClassVar[str] = "Edgewise reference model (4 DOF, non-dimensional)"
+    DESCRIPTION: ClassVar[str] = (
+        "Three rigid edgewise-hinged blades on a laterally moving tower top (MODELS.md section 2). "
+        "The model is non-dimensional in time, so every frequency scales with the rotor speed: the "
+        "Campbell lines are straight rays.")
+    SWEEP_AXES: ClassVar[tuple] = (SweepAxis("rotor_speed", "rpm", (1.0, 30.0, 25), "rotor speed"),)
+
+    rotor_speed: float = parameter(1.0, unit="rad/s", bounds=(1e-3, 50.0), positive=True, role=ROTOR_SPEED,
+                                   step=0.01, label="Rotor speed",
+                                   doc="Mean rotor speed Omega (> 0): the model's time scale.")
+    e: float = parameter(0.04, unit="-", bounds=(0.0, 10.0), doc="Hub radius / tower height H.", **_CONST)
+    J_t: float = parameter(400.0, unit="-", bounds=(0.0, 1e9), positive=True,
+                           doc="(3 m_b + m_t) H^2 / J_b.", **_CONST)
+    S_b: float = parameter(2.0, unit="-", bounds=(0.0, 1e9), doc="H S_b / J_b (blade static moment, scaled).", **_CONST)
+    k_t: float = parameter(600.0, unit="-", bounds=(0.0, 1e9), positive=True,
+                           doc="Tower stiffness k_t H^2 / (J_b Omega^2).", **_CONST)
+    c_t: float = parameter(8.0, unit="-", bounds=(0.0, 1e9), doc="Tower damping c_t H^2 / (J_b Omega).", **_CONST)
+    k_b: float = parameter(15.0, unit="-", bounds=(0.0, 1e9), positive=True,
+                           doc="Blade hinge stiffness k_b / (J_b Omega^2).", **_CONST)
+    c_b: float = parameter(0.1, unit="-", bounds=(0.0, 1e9), doc="Blade hinge damping c_b / (J_b Omega).", **_CONST)
+    g_t: float = parameter(0.0, unit="-", doc="Cubic damping factor of the tower (nonlinear variant).", **_CONST)
+    g_b: float = parameter(0.0, unit="-", doc="Cubic damping factor of the blades (nonlinear variant).", **_CONST)
+    d_t: float = parameter(0.0, unit="-", doc="Cubic stiffness factor of the tower (nonlinear variant).", **_CONST)
+    d_b: float = parameter(0.0, unit="-", doc="Cubic stiffness factor of the blades (nonlinear variant).", **_CONST)
 
     def __post_init__(self):
-        for name in ("J_t", "k_t", "k_b"):
-            check_positive(name, getattr(self, name))
-        for name in ("e", "S_b", "c_t", "c_b"):
-            check_nonnegative(name, getattr(self, name))
-        for name in ("g_t", "g_b", "d_t", "d_b"):
-            check_finite(name, getattr(self, name))
+        self.validate_parameters()
 
     @property
     def is_linear(self) -> bool:
@@ -90,9 +98,10 @@ class EdgewiseModel:
         m, c, k = self.mck_nondimensional(psi)
         return m, rotor_speed * c, rotor_speed ** 2 * k
 
-    def system(self, rotor_speed: float = 1.0) -> PeriodicSystem:
-        """Linear periodic system at rotor speed Omega (rad/s, > 0; default 1 rad/s)."""
-        om = check_positive("rotor_speed", rotor_speed, "rad/s (the edgewise model is scaled by it)")
+    def system(self, rotor_speed: float | None = None) -> PeriodicSystem:
+        """Linear periodic system at rotor speed Omega (rad/s, > 0; default: the model's ``rotor_speed``)."""
+        om = self.rotor_speed if rotor_speed is None else check_positive(
+            "rotor_speed", rotor_speed, "rad/s (the edgewise model is scaled by it)")
         coords = [Coordinate(f"theta_{j}", "edge", j) for j in (1, 2, 3)] + [Coordinate("tower", "tower")]
         return second_order_system("edgewise", coords, om, 3, lambda psi: self.mck(psi, om),
                                    parameters={"nondimensional": True})

@@ -8,63 +8,61 @@ MODELS.md section 1. Degrees of freedom ``u = [theta_1, theta_2, theta_3, theta_
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..system import Coordinate, PeriodicSystem, second_order_system
-from ..validation import check_nonnegative, check_positive, require
+from engine.core.system import Coordinate, PeriodicSystem, second_order_system
+from engine.core.validation import check_nonnegative
+from engine.models.parameters import ROTOR_SPEED, ModelBase, SweepAxis, parameter
 
 __all__ = ["FlapwiseModel"]
 
 
-@dataclass(frozen=True)
-class FlapwiseModel:
-    """Parameters of the five-DOF flapwise model (generic multi-MW turbine, MODELS.md table).
+_CONST = dict(group="constants", positive=True)
 
-    Attributes
-    ----------
-    J_b : blade moment of inertia about the hinge, kg m^2
-    J_x, J_z : nacelle/tower tilt and yaw inertia, kg m^2
-    G_b : blade hinge stiffness, N m/rad; blade j has G_j = F_j G_b
-    G_x, G_z : tilt and yaw stiffness, N m/rad
-    c_b, c_x, c_z : blade, tilt and yaw damping, N m s/rad
-    m_b : blade mass, kg
-    L_s : tower top to hub distance, m
-    blade_stiffness_factors : (F_1, F_2, F_3), dimensionless, > 0
+
+@dataclass(frozen=True)
+class FlapwiseModel(ModelBase):
+    """The five-DOF flapwise model (generic multi-MW turbine, MODELS.md table) at one rotor speed.
+
+    Every field is a declared :func:`~engine.models.parameters.parameter` (unit, bounds, doc); the
+    physical constants default to the MODELS.md values.
     """
 
-    J_b: float = 4e6
-    J_x: float = 8e6
-    J_z: float = 6e6
-    G_b: float = 8e7
-    G_x: float = 7e8
-    G_z: float = 4e8
-    c_b: float = 1e5
-    c_x: float = 1e6
-    c_z: float = 8e5
-    m_b: float = 12e3
-    L_s: float = 4.0
-    blade_stiffness_factors: tuple = (1.0, 1.0, 1.0)
+    NAME: ClassVar[str] = "flapwise"
+    TITLE: ClassVar[str] = "Flapwise reference model (5 DOF)"
+    DESCRIPTION: ClassVar[str] = (
+        "Three rigid flap-hinged blades on a tilting and yawing nacelle (MODELS.md section 1). "
+        "Unequal blade stiffness factors make the rotor anisotropic.")
+    SWEEP_AXES: ClassVar[tuple] = (SweepAxis("rotor_speed", "rpm", (1.0, 30.0, 25), "rotor speed"),)
+
+    rotor_speed: float = parameter(1.4, unit="rad/s", bounds=(0.0, 50.0), role=ROTOR_SPEED, step=0.01,
+                                   label="Rotor speed", doc="Mean rotor speed Omega of the operating point.")
+    blade_stiffness_factors: tuple = parameter(
+        (1.0, 1.0, 1.0), unit="-", bounds=(0.01, 100.0), positive=True, isotropic="mean", group="anisotropy",
+        step=0.01, label="Blade stiffness factors",
+        doc="G_j = F_j G_b: hinge stiffness of each blade relative to G_b; unequal factors make the rotor "
+            "anisotropic (the classic case is 1.1, 0.95, 0.95).")
+    J_b: float = parameter(4e6, unit="kg m^2", doc="Blade moment of inertia about the flap hinge.", **_CONST)
+    J_x: float = parameter(8e6, unit="kg m^2", doc="Nacelle/tower tilt inertia.", **_CONST)
+    J_z: float = parameter(6e6, unit="kg m^2", doc="Nacelle/tower yaw inertia.", **_CONST)
+    G_b: float = parameter(8e7, unit="N m/rad", doc="Blade flap hinge stiffness.", **_CONST)
+    G_x: float = parameter(7e8, unit="N m/rad", doc="Tilt stiffness.", **_CONST)
+    G_z: float = parameter(4e8, unit="N m/rad", doc="Yaw stiffness.", **_CONST)
+    c_b: float = parameter(1e5, unit="N m s/rad", bounds=(0.0, 1e12), group="constants", doc="Blade hinge damping.")
+    c_x: float = parameter(1e6, unit="N m s/rad", bounds=(0.0, 1e12), group="constants", doc="Tilt damping.")
+    c_z: float = parameter(8e5, unit="N m s/rad", bounds=(0.0, 1e12), group="constants", doc="Yaw damping.")
+    m_b: float = parameter(12e3, unit="kg", doc="Blade mass.", **_CONST)
+    L_s: float = parameter(4.0, unit="m", bounds=(0.0, 1e3), group="constants", doc="Tower top to hub distance.")
 
     def __post_init__(self):
-        for name in ("J_b", "J_x", "J_z", "G_b", "G_x", "G_z", "m_b"):
-            check_positive(name, getattr(self, name))
-        for name in ("c_b", "c_x", "c_z", "L_s"):
-            check_nonnegative(name, getattr(self, name))
-        f = tuple(self.blade_stiffness_factors)
-        require(len(f) == 3, f"blade_stiffness_factors needs 3 values (one per blade), got {len(f)}")
-        for j, fj in enumerate(f, start=1):
-            check_positive(f"blade_stiffness_factors[{j}]", fj)
-        object.__setattr__(self, "blade_stiffness_factors", tuple(float(x) for x in f))
+        self.validate_parameters()
 
     @property
     def J_0(self) -> float:
         """J_0 = 3 m_b L_s^2, kg m^2."""
         return 3 * self.m_b * self.L_s ** 2
-
-    @property
-    def is_isotropic(self) -> bool:
-        return len(set(self.blade_stiffness_factors)) == 1
 
     def standstill_symmetric_frequency_hz(self) -> float:
         """Hand-derived limit: at Omega = 0 the symmetric flap mode decouples from tilt and yaw
@@ -102,9 +100,9 @@ class FlapwiseModel:
         k[:, z, z] = self.G_z
         return m, cm, k
 
-    def system(self, rotor_speed: float) -> PeriodicSystem:
-        """Periodic system at rotor speed Omega (rad/s, >= 0)."""
-        om = check_nonnegative("rotor_speed", rotor_speed, "rad/s")
+    def system(self, rotor_speed: float | None = None) -> PeriodicSystem:
+        """Periodic system at rotor speed Omega (rad/s, >= 0; default: the model's ``rotor_speed``)."""
+        om = self.rotor_speed if rotor_speed is None else check_nonnegative("rotor_speed", rotor_speed, "rad/s")
         coords = [Coordinate(f"theta_{j}", "flap", j) for j in (1, 2, 3)]
         coords += [Coordinate("tilt", "tilt"), Coordinate("yaw", "yaw")]
         return second_order_system(

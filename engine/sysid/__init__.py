@@ -12,17 +12,17 @@ Typical use::
     res = identify(sim.free_decay(0.5), "pfa-cpp", rank=8)
     mw = moving_window_analysis(sim.free_decay(), window_revolutions=1.0)
 """
-from .cpp import coleman_post_process
-from .identify import IDENTIFICATION_METHODS, IdentificationResult, IdentifiedMode, identify
-from .moving_window import ModeTrack, MovingWindowResult, WindowEstimate, moving_window_analysis
-from .pfa import PFAResult, partial_floquet_analysis
-from .signals import SignalRecord
-from .signals_csv import ColumnMapping, read_signals_csv, write_signals_csv
-from .simulate import (EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, Excitation, SimulationResult,
+from engine.sysid.cpp import coleman_post_process
+from engine.sysid.identify import IDENTIFICATION_METHODS, IdentificationResult, IdentifiedMode, identify
+from engine.sysid.moving_window import ModeTrack, MovingWindowResult, WindowEstimate, moving_window_analysis
+from engine.sysid.pfa import PFAResult, partial_floquet_analysis
+from engine.sysid.signals import SignalRecord
+from engine.io.signals_csv import ColumnMapping, read_signals_csv, write_signals_csv
+from engine.sysid.simulate import (EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, Excitation, SimulationResult,
                        simulate_edgewise, simulate_flapwise, simulate_model, simulate_system)
-from .stabilisation import StabilisationPoint, StabilisationResult, stabilisation_diagram
-from .study import IdentificationStudy, edgewise_study
-from .synthesis import SynthesisResult, synthesize
+from engine.sysid.stabilisation import StabilisationPoint, StabilisationResult, stabilisation_diagram
+from engine.sysid.study import IdentificationStudy, edgewise_study
+from engine.sysid.synthesis import SynthesisResult, synthesize
 
 __all__ = ["SignalRecord", "Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
            "simulate_edgewise", "simulate_flapwise", "simulate_model", "simulate_system", "coleman_post_process",

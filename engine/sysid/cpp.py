@@ -1,7 +1,7 @@
 """Coleman post-processing (CPP) of measured or simulated blade signals.
 
 METHODS.md, "Partial Floquet analysis": the B blade signals ``u_j(t)`` of one blade coordinate are
-transformed to multi-blade coordinates with the Coleman matrix of :mod:`engine.coleman`,
+transformed to multi-blade coordinates with the Coleman matrix of :mod:`engine.core.coleman`,
 
 .. math:: u_j = a_0 + \\sum_{n=1}^{B_t} (a_n \\cos n\\psi_j + b_n \\sin n\\psi_j), \\qquad
           \\text{for } B = 3:\\; a_0 = \\tfrac13 \\sum_j u_j,\\;
@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..coleman import multiblade_component_names, multiblade_matrix
-from ..validation import require
-from .signals import SignalRecord
+from engine.core.coleman import multiblade_component_names, multiblade_matrix
+from engine.core.validation import require
+from engine.sysid.signals import SignalRecord
 
 __all__ = ["coleman_post_process"]
 
@@ -25,7 +25,7 @@ __all__ = ["coleman_post_process"]
 def coleman_post_process(record: SignalRecord) -> SignalRecord:
     """Replace the blade signals of ``record`` by their multi-blade components.
 
-    The result's signals are ``a0, a1, b1, ...`` (:func:`engine.coleman.multiblade_component_names`)
+    The result's signals are ``a0, a1, b1, ...`` (:func:`engine.core.coleman.multiblade_component_names`)
     followed by the inertial signals in their original order; it has no blade signals any more
     (``blade_names`` None), so it is analysed as observed in the inertial frame.
 

@@ -19,14 +19,14 @@ from typing import Optional
 
 import numpy as np
 
-from ..coleman import multiblade_matrix
-from ..modal import ExponentProperties, ModeListProperties, default_label, dominant_component, whirl_amplitudes
-from ..validation import check_choice
-from .cpp import coleman_post_process
-from .pfa import PFAResult, oscillating_modes, partial_floquet_analysis
-from .signals import SignalRecord
-from .synthesis import SynthesisResult, synthesize
-from ._threads import single_threaded_blas
+from engine.core.coleman import multiblade_matrix
+from engine.modal.results import ExponentProperties, ModeListProperties, default_label, dominant_component, whirl_amplitudes
+from engine.core.validation import check_choice
+from engine.sysid.cpp import coleman_post_process
+from engine.sysid.pfa import PFAResult, oscillating_modes, partial_floquet_analysis
+from engine.sysid.signals import SignalRecord
+from engine.sysid.synthesis import SynthesisResult, synthesize
+from engine.sysid._threads import single_threaded_blas
 
 __all__ = ["IdentifiedMode", "IdentificationResult", "identify", "IDENTIFICATION_METHODS"]
 
@@ -56,7 +56,7 @@ class IdentifiedMode(ExponentProperties):
         synthesised contribution (METHODS.md whirl amplitudes, B = 3); scaled so the largest is 1.
         Empty when the record has no three blade signals.
     label : str
-        ``1st BW edge``, ``1st tower``... from the dominant whirl amplitude (engine.modal wording).
+        ``1st BW edge``, ``1st tower``... from the dominant whirl amplitude (engine.modal.results wording).
     """
 
     eigenvalue: complex
@@ -177,7 +177,7 @@ def _whirl(record: SignalRecord, analysed: SignalRecord, syn: SynthesisResult, m
     coordinates (already so after CPP; otherwise ``a = B(psi)^-1 u`` per sample), multiplied by
     ``exp(-lambda_k (t - t_0))`` and averaged over whole revolutions (the j = 0 component; constant
     for a time-invariant fit), then ``A_S = |a_0|``, ``A_BW = |a_1 - i b_1|/2``,
-    ``A_FW = |a_1 + i b_1|/2`` (engine.modal.whirl_amplitudes)."""
+    ``A_FW = |a_1 + i b_1|/2`` (engine.modal.results.whirl_amplitudes)."""
     blades = record.blade_names
     if not blades or len(blades) != 3:
         return {}

@@ -22,10 +22,10 @@ from typing import Optional, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ..validation import check_positive, check_range, require
-from .identify import IdentificationResult, identify
-from .signals import SignalRecord
-from ._threads import single_threaded_blas
+from engine.core.validation import check_positive, check_range, require
+from engine.sysid.identify import IdentificationResult, identify
+from engine.sysid.signals import SignalRecord
+from engine.sysid._threads import single_threaded_blas
 
 __all__ = ["WindowEstimate", "ModeTrack", "MovingWindowResult", "moving_window_analysis",
            "associate_modes"]

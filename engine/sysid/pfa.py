@@ -22,10 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..coleman import multiblade_matrix
-from ..modal import damping_ratio, log_decrement
-from ..validation import check_choice, require
-from .signals import SignalRecord
+from engine.core.coleman import multiblade_matrix
+from engine.modal.results import damping_ratio, log_decrement
+from engine.core.validation import check_choice, require
+from engine.sysid.signals import SignalRecord
 
 __all__ = ["PFAResult", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes", "default_block_rows",
            "SAMPLING"]

@@ -13,7 +13,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..validation import check_positive, require
+from engine.core.validation import check_positive, require
 
 __all__ = ["SignalRecord"]
 

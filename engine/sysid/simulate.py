@@ -25,10 +25,10 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..models import EdgewiseModel, FlapwiseModel
-from ..system import PeriodicSystem
-from ..validation import InputError, check_choice, check_finite, check_nonnegative, check_positive, require
-from .signals import SignalRecord
+from engine.models import EdgewiseModel, FlapwiseModel
+from engine.core.system import PeriodicSystem
+from engine.core.validation import InputError, check_choice, check_finite, check_nonnegative, check_positive, require
+from engine.sysid.signals import SignalRecord
 
 __all__ = ["Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
            "simulate_second_order", "simulate_edgewise", "simulate_flapwise", "simulate_model",
@@ -370,7 +370,7 @@ def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = N
                     decay_revolutions: float = 16.0, samples_per_revolution: int = 64, noise: float = 0.0,
                     seed: Optional[int] = 0, method: str = "DOP853", rtol: float = 1e-10,
                     atol: float = 1e-12) -> SimulationResult:
-    """Excitation and free decay of any linear :class:`engine.system.PeriodicSystem`.
+    """Excitation and free decay of any linear :class:`engine.core.system.PeriodicSystem`.
 
     .. math:: \\dot x = A(\\Omega t)\\, x + g(t), \\qquad
               g = \\cos(h \\Omega t) \\begin{bmatrix} 0 \\\\ M^{-1}(\\Omega t) f_0 \\end{bmatrix}

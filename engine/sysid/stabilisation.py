@@ -13,11 +13,11 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..validation import require
-from .identify import IDENTIFICATION_METHODS, identify
-from .pfa import default_block_rows
-from .signals import SignalRecord
-from ._threads import single_threaded_blas
+from engine.core.validation import require
+from engine.sysid.identify import IDENTIFICATION_METHODS, identify
+from engine.sysid.pfa import default_block_rows
+from engine.sysid.signals import SignalRecord
+from engine.sysid._threads import single_threaded_blas
 
 __all__ = ["StabilisationPoint", "StabilisationResult", "stabilisation_diagram"]
 

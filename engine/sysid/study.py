@@ -11,15 +11,15 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
-from ..analysis import analyze
-from ..modal import ModalResult
-from ..models import EdgewiseModel
-from ..validation import check_positive, require
-from .identify import IdentificationResult, identify
-from .moving_window import MovingWindowResult, moving_window_analysis
-from .simulate import EDGEWISE_PROTOCOL, SimulationResult, simulate_edgewise
-from .stabilisation import StabilisationResult, stabilisation_diagram
-from ._threads import single_threaded_blas
+from engine.methods.registry import analyze
+from engine.modal.results import ModalResult
+from engine.models import EdgewiseModel
+from engine.core.validation import check_positive, require
+from engine.sysid.identify import IdentificationResult, identify
+from engine.sysid.moving_window import MovingWindowResult, moving_window_analysis
+from engine.sysid.simulate import EDGEWISE_PROTOCOL, SimulationResult, simulate_edgewise
+from engine.sysid.stabilisation import StabilisationResult, stabilisation_diagram
+from engine.sysid._threads import single_threaded_blas
 
 __all__ = ["IdentificationStudy", "edgewise_study"]
 

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..validation import require
-from .signals import SignalRecord
+from engine.core.validation import require
+from engine.sysid.signals import SignalRecord
 
 __all__ = ["SynthesisResult", "synthesize"]
 

@@ -1,0 +1,189 @@
+"""``python -m engine identify``: modal identification from simulated or measured signals.
+
+Registered in :mod:`engine.cli.main` through ``EXTRA_COMMANDS`` (``register(subparsers)``). Two sources:
+
+- ``--model edgewise|flapwise``: the model is simulated with the excitation protocol of MODELS.md
+  section 2 (``f0 cos(3 psi)`` for 16 revolutions, then free decay), optionally with the edgewise
+  model's cubic damping (``--nonlinear-damping GT GB``) and stiffness (``--nonlinear-stiffness DT
+  DB``), ``--excitation-scale S`` and measurement noise ``--noise SIGMA`` (standard deviation
+  relative to each signal's RMS over the free decay, seeded by ``--seed``);
+- ``--model turbine``: the aeroelastic turbine linearised about its steady state, excited by a
+  tower-top or blade-tip force (``--excitation tower-ss|tower-fa|edge|flap``, options in
+  :mod:`engine.cli.turbine_excitation`);
+- ``--csv FILE --blades C1 C2 C3 [--tower COL ...]`` with ``--rotor-speed R`` (rad/s),
+  ``--azimuth COL`` or ``--rotor-speed-column COL``.
+
+Output ``{"modes": [{"frequency_hz", "damping_ratio", "sigma", "amplitudes": {signal: amplitude},
+...}], "singular_values": [...]}`` (modes sorted by frequency, one per conjugate pair) and with
+``--window REVS`` also ``"windows": [{"start_rev": x, "modes": [...]}, ...]`` in time order and the
+associated ``"tracks"``; with ``--stabilisation MAXRANK`` also ``"stabilisation": [{"rank",
+"frequency_hz", "damping_ratio", "sigma", "amplitude", "stable"}, ...]``. Every mode also carries
+``label``, ``whirl_amplitudes`` (``q:S``, ``q:BW``, ``q:FW``, inertial signals) and
+``harmonic_index``. The CLI only parses arguments, calls the public API and builds JSON.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from engine.models import EdgewiseModel, FlapwiseModel
+from engine.core.validation import InputError, check_nonnegative, check_positive, require
+from engine.sysid.identify import IDENTIFICATION_METHODS, identify
+from engine.sysid.moving_window import moving_window_analysis
+from engine.io.signals_csv import ColumnMapping, read_signals_csv
+from engine.sysid.stabilisation import stabilisation_diagram
+from engine.sysid.simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
+from engine.cli.turbine_excitation import add_arguments as add_turbine_arguments, reject_turbine_options, turbine_record
+
+__all__ = ["register", "cmd_identify", "identify_json"]
+
+RPM = 2 * np.pi / 60.0
+
+
+def register(subparsers) -> None:
+    """Add the ``identify`` subcommand to the engine's argument parser."""
+    p = subparsers.add_parser("identify", help="identify modes from a simulated or measured free decay")
+    src = p.add_argument_group("signal source")
+    src.add_argument("--model", help="simulate a model: edgewise, flapwise, turbine")
+    src.add_argument("--csv", metavar="FILE", help="measured signals (time column plus named channels)")
+    p.add_argument("--method", default="pfa-cpp", help="identification: " + ", ".join(IDENTIFICATION_METHODS))
+    p.add_argument("--rank", type=int, default=8, help="rank r of the projected transition matrix (default 8)")
+    p.add_argument("--window", type=float, metavar="REVS", help="moving window length, revolutions")
+    p.add_argument("--step", type=float, metavar="REVS", help="moving window step, revolutions (default window/4)")
+    p.add_argument("--record", type=float, metavar="REVS",
+                   help="analyse only the first REVS revolutions of the free decay (default: all of it)")
+    p.add_argument("--start", type=float, metavar="REVS",
+                   help="skip REVS revolutions at the start of the free decay (default 0; turbine 0.5)")
+    p.add_argument("--block-rows", type=int, help="samples per Hankel column (default automatic)")
+    p.add_argument("--stabilisation", type=int, metavar="MAXRANK",
+                   help="also output stabilisation data for ranks 2, 4, ..., MAXRANK")
+    sim = p.add_argument_group("simulation (--model)")
+    sim.add_argument("--rotor-speed", type=float, help="rotor speed, rad/s (edgewise default 1.0)")
+    sim.add_argument("--rpm", type=float, help="rotor speed, rpm (flapwise)")
+    sim.add_argument("--nonlinear-damping", type=float, nargs=2, metavar=("GT", "GB"),
+                     help="edgewise cubic damping factors g_t, g_b")
+    sim.add_argument("--nonlinear-stiffness", type=float, nargs=2, metavar=("DT", "DB"),
+                     help="edgewise cubic stiffness factors d_t, d_b")
+    sim.add_argument("--excitation-scale", type=float, default=1.0, help="factor on the excitation f0")
+    sim.add_argument("--noise", type=float, default=0.0,
+                     help="measurement noise, standard deviation relative to each signal's RMS")
+    sim.add_argument("--seed", type=int, default=0, help="seed of the noise generator")
+    sim.add_argument("--decay-revs", type=float, help="free decay simulated, revolutions (default 16; turbine 2)")
+    sim.add_argument("--samples-per-rev", type=int, default=64, help="samples per revolution (default 64)")
+    csvg = p.add_argument_group("measured signals (--csv)")
+    csvg.add_argument("--blades", nargs="+", metavar="COL", help="blade 1..B columns")
+    csvg.add_argument("--tower", nargs="+", default=[], metavar="COL", help="inertial (tower) columns")
+    csvg.add_argument("--time-column", default="time", help="time column in s (default 'time')")
+    csvg.add_argument("--azimuth", metavar="COL", help="blade-1 azimuth column")
+    csvg.add_argument("--azimuth-unit", default="rad", help="rad or deg")
+    csvg.add_argument("--rotor-speed-column", metavar="COL", help="rotor speed column, rad/s")
+    csvg.add_argument("--initial-azimuth", type=float, default=0.0, help="blade-1 azimuth at the first sample, rad")
+    csvg.add_argument("--blade-coordinate", default="blade",
+                      help="name of the blade coordinate in whirl amplitudes and labels (e.g. edge, flap)")
+    add_turbine_arguments(p)
+    p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
+    p.set_defaults(func=cmd_identify)
+
+
+def _simulated_record(args):
+    name = args.model
+    if name == "turbine":
+        return turbine_record(args, args.decay_revs)
+    require(name in ("edgewise", "flapwise"), f"unknown model {name!r} for identify; choose edgewise, flapwise, turbine")
+    reject_turbine_options(args)
+    require(args.blade_coordinate == "blade", "--blade-coordinate is only used with --csv")
+    for opt in ("blades", "azimuth", "rotor_speed_column"):
+        require(getattr(args, opt) in (None, []), f"--{opt.replace('_', '-')} is only used with --csv")
+    scale = args.excitation_scale
+    require(math.isfinite(scale), f"--excitation-scale must be a finite number, got {scale!r}")
+    noise = check_nonnegative("--noise", args.noise)
+    decay = check_positive("--decay-revs", 16.0 if args.decay_revs is None else args.decay_revs, "revolutions")
+    common = dict(decay_revolutions=decay, samples_per_revolution=args.samples_per_rev, noise=noise,
+                  seed=args.seed)
+    if name == "edgewise":
+        require(args.rpm is None, "--rpm is not used with --model edgewise (give --rotor-speed in rad/s)")
+        om = 1.0 if args.rotor_speed is None else check_positive("--rotor-speed", args.rotor_speed, "rad/s")
+        gt, gb = args.nonlinear_damping or (0.0, 0.0)
+        dt, db = args.nonlinear_stiffness or (0.0, 0.0)
+        model = EdgewiseModel(g_t=gt, g_b=gb, d_t=dt, d_b=db)
+        exc = replace(EDGEWISE_PROTOCOL, scale=scale)
+        sim = simulate_edgewise(model, rotor_speed=om, excitation=exc, **common)
+    else:
+        require(args.nonlinear_damping is None and args.nonlinear_stiffness is None,
+                "--nonlinear-damping and --nonlinear-stiffness are only defined for --model edgewise")
+        require((args.rotor_speed is None) != (args.rpm is None),
+                "--model flapwise needs exactly one of --rotor-speed (rad/s) or --rpm")
+        om = args.rotor_speed if args.rotor_speed is not None else args.rpm * RPM
+        om = check_positive("rotor speed", om, "rad/s")
+        exc = replace(FLAPWISE_PROTOCOL, scale=scale)
+        sim = simulate_flapwise(FlapwiseModel(), rotor_speed=om, excitation=exc, **common)
+    start = check_nonnegative("--start", args.start or 0.0, "revolutions")
+    revs = None if args.record is None else check_positive("--record", args.record, "revolutions")
+    return sim.free_decay(revs, start), {"model": name, "rotor_speed": om}
+
+
+def _csv_record(args):
+    require(args.model is None, "give either --model or --csv, not both")
+    require(args.nonlinear_damping is None and args.nonlinear_stiffness is None and args.noise == 0,
+            "--nonlinear-damping, --nonlinear-stiffness and --noise are only used with --model")
+    require(args.rpm is None, "--rpm is not used with --csv (give --rotor-speed in rad/s)")
+    reject_turbine_options(args)
+    mapping = ColumnMapping(blades=tuple(args.blades or ()), tower=tuple(args.tower or ()),
+                            time=args.time_column, azimuth=args.azimuth, azimuth_unit=args.azimuth_unit,
+                            rotor_speed_column=args.rotor_speed_column, rotor_speed=args.rotor_speed,
+                            initial_azimuth=args.initial_azimuth, blade_coordinate=args.blade_coordinate)
+    rec = read_signals_csv(args.csv, mapping)
+    spr = rec.samples_per_revolution
+    start = int(round(check_nonnegative("--start", args.start or 0.0, "revolutions") * spr))
+    stop = rec.n_samples if args.record is None else start + int(round(
+        check_positive("--record", args.record, "revolutions") * spr))
+    require(stop <= rec.n_samples and stop - start >= 2,
+            f"the CSV record has {rec.duration_revolutions:.4g} revolutions; --start/--record ask for more")
+    return rec.slice(start, stop), {"csv": str(args.csv), "rotor_speed": rec.rotor_speed}
+
+
+def _nan_to_none(values) -> list:
+    return [float(v) if np.isfinite(v) else None for v in values]
+
+
+def identify_json(result, windows=None) -> dict:
+    """JSON document of an identification (and optional moving-window analysis)."""
+    doc = result.to_dict()
+    doc["signals"] = list(result.analysed.names)
+    if windows is not None:
+        doc["window_revolutions"] = windows.window_revolutions
+        doc["step_revolutions"] = windows.step_revolutions
+        doc["windows"] = windows.to_dict()
+        doc["tracks"] = [{"frequency_hz": _nan_to_none(t.frequency_hz),
+                          "damping_ratio": _nan_to_none(t.damping_ratio),
+                          "sigma": _nan_to_none(t.sigma), "amplitude": _nan_to_none(t.amplitude)}
+                         for t in windows.tracks]
+    return doc
+
+
+def cmd_identify(args) -> dict:
+    """Run ``identify`` for parsed arguments; returns the JSON document."""
+    require((args.model is None) != (args.csv is None), "give a signal source: --model NAME or --csv FILE")
+    require(args.method in IDENTIFICATION_METHODS,
+            f"unknown method {args.method!r}; choose one of {', '.join(IDENTIFICATION_METHODS)}")
+    require(args.rank is not None and args.rank >= 1, f"--rank must be an integer >= 1, got {args.rank!r}")
+    if args.block_rows is not None:
+        require(args.block_rows >= 1, f"--block-rows must be >= 1, got {args.block_rows}")
+    record, source = _simulated_record(args) if args.model is not None else _csv_record(args)
+    result = identify(record, args.method, args.rank, args.block_rows)
+    windows = None
+    if args.window is not None:
+        windows = moving_window_analysis(record, check_positive("--window", args.window, "revolutions"),
+                                         method=args.method, rank=args.rank, step_revolutions=args.step,
+                                         block_rows=args.block_rows)
+    elif args.step is not None:
+        raise InputError("--step needs --window")
+    doc = {**source, "record_revolutions": record.duration_revolutions, **identify_json(result, windows)}
+    if args.stabilisation is not None:
+        require(args.stabilisation >= 2, f"--stabilisation MAXRANK must be >= 2, got {args.stabilisation}")
+        stab = stabilisation_diagram(record, range(2, args.stabilisation + 1, 2), method=args.method,
+                                     block_rows=args.block_rows)
+        doc["stabilisation"] = stab.to_dict()["points"]
+    return doc

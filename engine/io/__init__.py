@@ -1,0 +1,9 @@
+"""Input and output: OpenFAST input decks, OpenFAST linearisation files, measured-signal CSV files.
+
+``PACKAGE_DATA`` is the folder of the data shipped with the engine (turbine decks, .lin sets).
+"""
+from pathlib import Path
+
+PACKAGE_DATA = Path(__file__).resolve().parents[1] / "data"
+
+__all__ = ["PACKAGE_DATA"]

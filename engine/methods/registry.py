@@ -1,0 +1,32 @@
+"""One entry point for every modal method: ``analyze(system, method=...)``.
+
+``METHODS`` is the registry (name -> function ``(system, **options) -> ModalResult``), as in
+scipy.integrate's ``solve_ivp(method=...)``.
+"""
+from __future__ import annotations
+
+from engine.methods.coleman import coleman_analysis
+from engine.methods.floquet import floquet_analysis
+from engine.methods.hill import hill_analysis
+from engine.methods.implicit_floquet import implicit_floquet_analysis
+from engine.modal.results import ModalResult
+from engine.core.system import PeriodicSystem
+from engine.core.validation import check_choice
+
+__all__ = ["analyze", "METHODS", "PERIODIC_METHODS"]
+
+METHODS = {
+    "coleman": coleman_analysis,
+    "floquet": floquet_analysis,
+    "implicit-floquet": implicit_floquet_analysis,
+    "hill": hill_analysis,
+}
+
+#: methods that need a rotor period (Omega > 0)
+PERIODIC_METHODS = {"floquet", "implicit-floquet"}
+
+
+def analyze(system: PeriodicSystem, method: str = "floquet", **options) -> ModalResult:
+    """Modal analysis of ``system`` with the named method (see ``METHODS``); options are passed on."""
+    check_choice("method", method, METHODS)
+    return METHODS[method](system, **options)

@@ -1,0 +1,425 @@
+"""Modal results shared by every method: identified frequency, harmonic spectra, whirl, labels.
+
+Every modal method ends with characteristic exponents ``lambda_p`` and periodic mode shapes
+``u_p(psi)`` sampled on a uniform azimuth grid over one period. :func:`build_modes` then applies
+the frequency identification of METHODS.md ("Identifying the modal frequency"): the periodic shape
+is transformed to multi-blade coordinates, Fourier expanded,
+
+.. math:: u_{p,ik}(t) = \\sum_j U_{p,j,ik}\\, e^{i j \\Omega t},
+
+the harmonic index ``j_k`` with the largest magnitude in the inertial-frame coordinates (support
+and multi-blade) is chosen, and ``omega_k = omega_p,k + j_k Omega``, ``u_k = u_p,k e^{-i j_k Omega t}``
+(the mode shape as constant as possible in the inertial frame).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from engine.core.coleman import ColemanTransform, isotropy_check
+from engine.core.system import PeriodicSystem
+
+__all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
+           "whirl_amplitudes", "label_modes", "reduce_to_principal"]
+
+
+def damping_ratio(eigenvalue: complex) -> float:
+    """zeta = -sigma / (|omega| sqrt(1 + sigma^2/omega^2)) = -sigma / |lambda| (METHODS.md)."""
+    lam = complex(eigenvalue)
+    mag = abs(lam)
+    return float(-lam.real / mag) if mag > 0 else 0.0
+
+
+def log_decrement(eigenvalue: complex) -> float:
+    """delta = -2 pi sigma / |omega| (inf for a non-oscillating mode)."""
+    lam = complex(eigenvalue)
+    return float(-2 * np.pi * lam.real / abs(lam.imag)) if lam.imag != 0 else float("inf")
+
+
+def reduce_to_principal(eigenvalue: complex, rotor_speed: float):
+    """Principal exponent (omega_p in ]-Omega/2, Omega/2]) and the harmonic index j with
+    lambda = lambda_p + i j Omega. At standstill the exponent is its own principal value."""
+    lam = complex(eigenvalue)
+    if rotor_speed == 0:
+        return lam, 0
+    j = int(np.ceil(lam.imag / rotor_speed - 0.5))
+    return complex(lam.real, lam.imag - j * rotor_speed), j
+
+
+def whirl_amplitudes(a0: complex, a1: complex, b1: complex):
+    """Symmetric, backward and forward whirl amplitudes (METHODS.md, B = 3):
+
+    A_0 = |a_0|, A_BW = |a_1 - i b_1| / 2, A_FW = |a_1 + i b_1| / 2, which is
+    0.5 sqrt((Re a1 + Im b1)^2 + (Re b1 - Im a1)^2) and 0.5 sqrt((Re a1 - Im b1)^2 + (Re b1 + Im a1)^2).
+    """
+    return abs(a0), 0.5 * abs(a1 - 1j * b1), 0.5 * abs(a1 + 1j * b1)
+
+
+class ExponentProperties:
+    """Frequency and damping measures of anything with a characteristic exponent ``eigenvalue``
+    (lambda = sigma + i omega, 1/s): shared by analysed and identified modes."""
+
+    eigenvalue: complex
+
+    @property
+    def sigma(self) -> float:
+        """Real part of the exponent, 1/s (negative: damped)."""
+        return float(self.eigenvalue.real)
+
+    @property
+    def frequency_hz(self) -> float:
+        """omega / (2 pi), Hz."""
+        return float(self.eigenvalue.imag / (2 * np.pi))
+
+    @property
+    def damping_ratio(self) -> float:
+        return damping_ratio(self.eigenvalue)
+
+    @property
+    def log_decrement(self) -> float:
+        return log_decrement(self.eigenvalue)
+
+
+@dataclass(frozen=True)
+class Mode(ExponentProperties):
+    """One identified mode of a periodic system.
+
+    Attributes
+    ----------
+    eigenvalue : complex
+        Identified characteristic exponent lambda_k = sigma_k + i omega_k, 1/s (omega_k >= 0).
+    principal_eigenvalue : complex
+        Principal exponent with omega_p in ]-Omega/2, Omega/2], 1/s.
+    harmonic_index : int
+        j_k with omega_k = omega_p + j_k Omega.
+    harmonics : ndarray of int, shape (J,)
+        Harmonic indices j of the spectra (relative to the identified frequency).
+    physical_spectrum : ndarray, shape (J, N)
+        Fourier coefficients U_j of the identified periodic mode shape for every state in the
+        rotating (physical) coordinates; x(t) = sum_j U_j exp((lambda_k + i j Omega) t).
+    multiblade_spectrum : ndarray, shape (J, N)
+        The same in multi-blade coordinates (names in ``ModalResult.multiblade_names``).
+    amplitudes : dict
+        ``q:S``, ``q:BW``, ``q:FW`` for blade-local position coordinates, ``q`` for inertial ones,
+        from the j = 0 multi-blade components, scaled so the largest is 1.
+    label : str
+        Automatic label, e.g. ``"1st BW flap"``.
+    first_order_share : float
+        Share of the mode's participation factors (|l_i r_i| normalised to sum 1; independent of
+        the states' units) in the genuinely first-order states (e.g. dynamic-stall states): near 1
+        for a lag mode of those states, near 0 for a structural mode. 0 for systems without them.
+    """
+
+    eigenvalue: complex
+    principal_eigenvalue: complex
+    harmonic_index: int
+    harmonics: np.ndarray
+    physical_spectrum: np.ndarray
+    multiblade_spectrum: np.ndarray
+    amplitudes: dict
+    label: str = ""
+    first_order_share: float = 0.0
+
+    @property
+    def principal_frequency_hz(self) -> float:
+        return float(self.principal_eigenvalue.imag / (2 * np.pi))
+
+    def response_frequencies_hz(self, rotor_speed: float) -> np.ndarray:
+        """Response frequency (omega_k + j Omega)/(2 pi) of every harmonic, Hz."""
+        return (self.eigenvalue.imag + self.harmonics * rotor_speed) / (2 * np.pi)
+
+    def mean_shape(self, multiblade: bool = True) -> np.ndarray:
+        """The j = 0 component of the identified shape (multi-blade or physical), shape (N,)."""
+        spec = self.multiblade_spectrum if multiblade else self.physical_spectrum
+        return spec[int(np.flatnonzero(self.harmonics == 0)[0])]
+
+
+class ModeListProperties:
+    """Arrays over ``self.modes`` (analysed or identified modes)."""
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return np.array([m.frequency_hz for m in self.modes])
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        return np.array([m.damping_ratio for m in self.modes])
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return np.array([m.eigenvalue for m in self.modes])
+
+
+@dataclass(frozen=True)
+class ModalResult(ModeListProperties):
+    """Result of :func:`engine.analyze`.
+
+    Attributes
+    ----------
+    method : str
+        Method name of the registry (``coleman``, ``floquet``, ``implicit-floquet``, ``hill``).
+    model : str
+    rotor_speed : float
+        Omega in rad/s.
+    isotropic : bool
+        Whether the Coleman system matrix is time-invariant (to round-off) over azimuth.
+    modes : tuple of Mode
+        Oscillating modes, one per complex-conjugate pair, sorted by frequency.
+    state_names, multiblade_names : list of str
+    position_indices : ndarray
+        Indices of the position states (used for amplitudes and tracking).
+    exact : bool
+        False when the result is an approximation of the periodic system (Coleman analysis of an
+        anisotropic system: azimuth-averaged A_B).
+    success : bool
+        False on numerical failure (e.g. implicit Floquet not converged); ``message`` says why.
+    info : dict
+        Method diagnostics: number of steps, integrations, harmonics, time-invariance error, ...
+    states : tuple of State
+        The system's state descriptions (coordinates with blade numbers).
+    """
+
+    method: str
+    model: str
+    rotor_speed: float
+    isotropic: bool
+    modes: tuple
+    state_names: list
+    multiblade_names: list
+    position_indices: np.ndarray
+    exact: bool = True
+    success: bool = True
+    message: str = ""
+    info: dict = field(default_factory=dict)
+    states: tuple = ()
+
+    def blade_groups(self) -> dict:
+        """Blade-local position coordinate name -> state indices on blades 1..B."""
+        groups = {}
+        for i, s in enumerate(self.states):
+            if s.is_position and s.coordinate.is_blade:
+                groups.setdefault(s.coordinate.local, {})[s.coordinate.blade] = i
+        return {q: [g[b] for b in sorted(g)] for q, g in groups.items()}
+
+
+def _harmonic_weights(system: PeriodicSystem) -> np.ndarray:
+    """Weights selecting the inertial-frame position coordinates used for identification."""
+    w = np.zeros(system.n_states)
+    w[system.position_indices] = 1.0
+    if w.sum() == 0:  # purely first-order system: use every state
+        w[:] = 1.0
+    return w
+
+
+def participation_factors(right: np.ndarray, left: np.ndarray) -> np.ndarray:
+    """Participation factors p_ik = |conj(l_ik) r_ik| / sum_i |conj(l_ik) r_ik| (Perez-Arriaga et
+    al. 1982) of eigenvectors ``right`` and ``left`` given as columns (N, K) or stacked blocks
+    (..., N, K) summed over the leading axes; shape (K, N)."""
+    prod = np.abs(np.conj(left) * right)
+    while prod.ndim > 2:
+        prod = prod.sum(axis=0)
+    return (prod / np.maximum(prod.sum(axis=0, keepdims=True), 1e-300)).T
+
+
+def first_order_mask(system: PeriodicSystem) -> np.ndarray:
+    """True for the genuinely first-order states (order None)."""
+    return np.array([s.order is None for s in system.states], dtype=bool)
+
+
+def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
+                max_harmonics: Optional[int] = None, multiblade_samples=None,
+                participation: Optional[np.ndarray] = None) -> list:
+    """Identify frequency and harmonic spectra of each mode from periodic-shape samples.
+
+    Parameters
+    ----------
+    exponents : array (K,)
+        Characteristic exponents lambda_p,k (any representative), 1/s.
+    shape_samples : array (K, P, N)
+        Periodic mode shapes u_p,k(psi_m) at psi_m = 2 pi m / P, m = 0..P-1, physical states.
+    multiblade_samples : array (K, P, N), optional
+        The same in multi-blade coordinates, if the method has them already.
+    participation : array (K, N), optional
+        Participation factors of every state (:func:`participation_factors`), for
+        ``Mode.first_order_share``.
+
+    Returns the oscillating modes (omega_k > 0), one per conjugate pair, sorted by frequency,
+    without labels (see :func:`label_modes`).
+    """
+    om = system.rotor_speed
+    exponents = np.asarray(exponents, dtype=complex)
+    u = np.asarray(shape_samples, dtype=complex)
+    k_modes, p, n = u.shape
+    psi = 2 * np.pi * np.arange(p) / p
+    tr = ColemanTransform(system)
+    z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
+    # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega
+    uf = np.fft.fft(u, axis=1) / p
+    zf = np.fft.fft(z, axis=1) / p
+    j_all = np.fft.fftfreq(p, 1.0 / p).astype(int)
+    order = np.argsort(j_all)
+    j_all, uf, zf = j_all[order], uf[:, order], zf[:, order]
+    if max_harmonics is None:
+        max_harmonics = p // 2 - 1
+    w = _harmonic_weights(system)
+    fo = first_order_mask(system)
+    shares = (np.zeros(k_modes) if participation is None or not fo.any()
+              else np.asarray(participation)[:, fo].sum(axis=1))
+    modes = []
+    scale = max(abs(exponents).max() if k_modes else 0.0, om, 1e-300)
+    for k in range(k_modes):
+        lam_in = exponents[k]
+        if om > 0:
+            energy = (np.abs(zf[k]) ** 2 * w[None, :]).sum(axis=1)
+            # ignore the Nyquist bin (ambiguous sign) when choosing
+            energy[np.abs(j_all) >= p // 2] = -1.0
+            j_k = int(j_all[int(np.argmax(energy))])
+        else:
+            j_k = 0
+        lam = lam_in + 1j * j_k * om
+        if lam.imag <= 1e-7 * scale:
+            continue  # the conjugate member, or a non-oscillating mode
+        lam_p, j_total = reduce_to_principal(lam, om)
+        # shift spectra: identified shape u_k = u_p exp(-i j_k Omega t)  ->  U'_j = U_{j + j_k}
+        keep = np.abs(j_all) <= max_harmonics
+        hj = j_all[keep] - j_k
+        sel = np.abs(hj) <= max_harmonics
+        hj = hj[sel]
+        uk = uf[k][keep][sel]
+        zk = zf[k][keep][sel]
+        # normalise: largest j = 0 multi-blade position component real and 1
+        z0 = zk[hj == 0][0] if np.any(hj == 0) else zk[np.argmin(np.abs(hj))]
+        idx = int(np.argmax(np.abs(z0) * w))
+        norm = z0[idx] if abs(z0[idx]) > 0 else 1.0
+        uk, zk = uk / norm, zk / norm
+        modes.append(Mode(eigenvalue=complex(lam), principal_eigenvalue=lam_p, harmonic_index=j_total,
+                          harmonics=hj, physical_spectrum=uk, multiblade_spectrum=zk,
+                          amplitudes=_amplitudes(system, tr, zk[hj == 0][0] if np.any(hj == 0) else z0),
+                          first_order_share=float(shares[k])))
+    modes.sort(key=lambda m: (m.frequency_hz, m.sigma))
+    return modes
+
+
+def _amplitudes(system: PeriodicSystem, tr: ColemanTransform, z0: np.ndarray) -> dict:
+    """Whirl amplitudes of blade-local positions and magnitudes of inertial positions, max = 1."""
+    amps = {}
+    names = tr.state_names
+    for idx in tr.blade_groups:
+        s = system.states[idx[0]]
+        if not s.is_position:
+            continue
+        comp = z0[idx]
+        q = s.coordinate.local
+        # components a0, a1, b1, ... (multiblade_component_names); whirl needs the a1/b1 pair
+        # (B >= 3); a two-bladed rotor has a0 and the alternating (teeter) component instead
+        if system.n_blades >= 3:
+            sym, bw, fw = whirl_amplitudes(comp[0], comp[1], comp[2])
+            amps[f"{q}:S"], amps[f"{q}:BW"], amps[f"{q}:FW"] = sym, bw, fw
+        else:
+            amps[f"{q}:S"] = abs(comp[0])
+            if system.n_blades == 2:
+                amps[f"{q}:alt"] = abs(comp[1])
+    for i, s in enumerate(system.states):
+        if s.is_position and not s.coordinate.is_blade:
+            amps[s.coordinate.local if s.coordinate.local else names[i]] = abs(z0[i])
+    top = max(amps.values(), default=0.0)
+    if top > 0:
+        amps = {k: float(v / top) for k, v in amps.items()}
+    return amps
+
+
+def ordinal(n: int) -> str:
+    """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st, 22nd."""
+    suffix = "th" if 11 <= n % 100 <= 13 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
+def dominant_component(amplitudes: dict) -> str:
+    """Key of the largest amplitude (``flap:BW``, ``tilt``...). Where backward and forward whirl
+    are equal (a standing, non-whirling blade motion, e.g. at standstill) it is ``flap:BW/FW``."""
+    if not amplitudes:
+        return ""
+    key = max(amplitudes, key=amplitudes.get)
+    if key.endswith((":BW", ":FW")):
+        q = key.rsplit(":", 1)[0]
+        bw, fw = amplitudes.get(q + ":BW", 0.0), amplitudes.get(q + ":FW", 0.0)
+        if abs(bw - fw) <= 1e-6 * max(bw, fw):
+            return q + ":BW/FW"
+    return key
+
+
+def default_label(component: str, count: int) -> str:
+    """``flap:BW`` -> ``1st BW flap``; ``tilt`` -> ``1st tilt``."""
+    if ":" in component:
+        q, whirl = component.split(":", 1)
+        return f"{ordinal(count)} {whirl} {q}"
+    return f"{ordinal(count)} {component}"
+
+
+def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: int = 3) -> list:
+    """Label modes (sorted by frequency) by their dominant component, counting repeats in order of
+    frequency: the second mode dominated by yaw becomes "2nd yaw".
+
+    ``labeler(component, count)`` may override the wording (a model's own vocabulary).
+    ``weights`` (local name -> generalised mass) makes the dominant component the one with the
+    largest kinetic-energy share ``m A^2`` (``B m A^2`` for a blade component), independent of the
+    coordinates' units. ``classifier(mode)`` may return a fixed label for non-structural modes,
+    which are then left out of the counts.
+    """
+    from dataclasses import replace
+    labeler = labeler or default_label
+    counts = {}
+    out = []
+    for m in modes:
+        fixed = classifier(m) if classifier is not None else None
+        if fixed:
+            out.append(replace(m, label=fixed))
+            continue
+        amps = m.amplitudes
+        if weights:
+            amps = {k: weights.get(k.split(":", 1)[0], 1.0) * (n_blades if ":" in k else 1.0) * v * v
+                    for k, v in amps.items()}
+        comp = dominant_component(amps)
+        counts[comp] = counts.get(comp, 0) + 1
+        out.append(replace(m, label=labeler(comp, counts[comp])))
+    return out
+
+
+def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *, multiblade_samples=None,
+                exact: bool = True, success: bool = True, message: str = "", info: Optional[dict] = None,
+                isotropy=None, max_harmonics: Optional[int] = None, participation=None) -> ModalResult:
+    """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods)."""
+    iso = isotropy if isotropy is not None else isotropy_check(system)
+    modes = build_modes(system, exponents, shape_samples, method, max_harmonics=max_harmonics,
+                        multiblade_samples=multiblade_samples, participation=participation)
+    modes = label_modes(modes, system.mode_labeler, system.kinetic_weights(), system.mode_classifier,
+                        system.n_blades)
+    info = dict(info or {})
+    info.setdefault("time_invariance_error", iso.variation)
+    return ModalResult(method=method, model=system.name, rotor_speed=system.rotor_speed,
+                       isotropic=bool(iso.isotropic), modes=tuple(modes), state_names=system.state_names,
+                       multiblade_names=ColemanTransform(system).state_names,
+                       position_indices=system.position_indices, exact=exact, success=success,
+                       message=message, info=info, states=tuple(system.states))
+
+
+def blade_harmonic_whirl(blade_coefficients: np.ndarray, response_frequency: float = 1.0) -> str:
+    """Whirl direction of one harmonic of a blade coordinate from its complex coefficients on the
+    B blades (blade b at azimuth psi_1 + 2 pi (b-1)/B), METHODS.md: ``S`` if the blades move in
+    phase, ``BW`` if phi_b = phi_1 + 2 pi (b-1)/B, ``FW`` if phi_b = phi_1 - 2 pi (b-1)/B.
+
+    Decided by the largest of the three discrete Fourier components across the blades
+    sum_b U_b exp(-i k 2 pi (b-1)/B), k = 0 (S), 1 (BW), -1 (FW); "" if all vanish. The
+    coefficients belong to exp(i w t); for a negative response frequency w the real motion is
+    cos(|w| t - phi_b), so the phases are conjugated first.
+    """
+    u = np.asarray(blade_coefficients, dtype=complex)
+    if response_frequency < 0:
+        u = np.conj(u)
+    b = u.size
+    ph = 2 * np.pi * np.arange(b) / b
+    comps = {"S": abs(u.sum()), "BW": abs((u * np.exp(-1j * ph)).sum()), "FW": abs((u * np.exp(1j * ph)).sum())}
+    best = max(comps, key=comps.get)
+    return best if comps[best] > 0 else ""

@@ -1,0 +1,83 @@
+"""Campbell diagrams from OpenFAST linearisations at several operating points.
+
+One set of ``.lin`` files per operating point (one wind speed or rotor speed, several azimuths).
+A directory is split into sets by OpenFAST's file naming ``<case>.<k>.lin`` (``ws03.0.13.lin`` is
+azimuth step 13 of case ``ws03.0``), or given as one sub-directory per operating point. Each set is
+analysed (:func:`engine.models.openfast_lin.modes.lin_modes`) and the modes are tracked across the operating
+points by mode-shape similarity with the engine's tracker (:func:`engine.sweep.campbell.track_modes`).
+Points are ordered by wind speed when every file gives one, else by rotor speed.
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections import Counter
+from typing import Sequence
+
+import numpy as np
+
+from engine.sweep.campbell import CampbellResult, track_modes
+from engine.core.validation import InputError, require
+from engine.models.openfast_lin.lin_set import LinSet, load_lin_set
+from engine.models.openfast_lin.modes import lin_modes
+
+__all__ = ["group_lin_files", "lin_campbell"]
+
+_CASE_RE = re.compile(r"^(.*)\.(\d+)\.lin$", re.IGNORECASE)
+
+
+def group_lin_files(directory) -> list:
+    """Lists of paths, one per operating point, from a directory (see module docstring)."""
+    d = os.fspath(directory)
+    require(os.path.isdir(d), f"--lin-dir {d!r} is not a directory")
+    subdirs = sorted(os.path.join(d, n) for n in os.listdir(d) if os.path.isdir(os.path.join(d, n)))
+    groups = []
+    for sd in subdirs:
+        files = sorted(os.path.join(sd, n) for n in os.listdir(sd) if n.lower().endswith(".lin"))
+        if files:
+            groups.append(files)
+    cases = {}
+    for n in sorted(os.listdir(d)):
+        if not n.lower().endswith(".lin") or not os.path.isfile(os.path.join(d, n)):
+            continue
+        m = _CASE_RE.match(n)
+        cases.setdefault(m.group(1) if m else n, []).append(os.path.join(d, n))
+    groups += list(cases.values())
+    require(bool(groups), f"directory {d!r} contains no .lin files (directly or in sub-directories)")
+    return groups
+
+
+def lin_campbell(sets: Sequence, method: str = "mbc-average", fit_harmonics=None, **options) -> CampbellResult:
+    """Tracked modes over operating points; ``sets`` are :class:`LinSet` objects or path lists, or a
+    directory (:func:`group_lin_files`)."""
+    if isinstance(sets, (str, os.PathLike)):
+        sets = group_lin_files(sets)
+    linsets = [s if isinstance(s, LinSet) else load_lin_set(s) for s in sets]
+    require(len(linsets) >= 1, "a Campbell diagram needs at least one operating point")
+    ref = linsets[0]
+    for s in linsets[1:]:
+        if s.layout.state_names != ref.layout.state_names:
+            raise InputError(f"operating points {s.paths[0]} and {ref.paths[0]} have different state lists "
+                             f"({s.n_states} vs {ref.n_states} states); a Campbell diagram needs one model")
+    by_wind = all(math.isfinite(s.wind_speed) for s in linsets) and len({round(s.wind_speed, 6) for s in linsets}) == len(linsets)
+    key = (lambda s: s.wind_speed) if by_wind else (lambda s: s.rotor_speed)
+    linsets.sort(key=key)
+    results = [lin_modes(s, method, fit_harmonics=fit_harmonics, **options) for s in linsets]
+    tracks, macs = track_modes(results)
+    n_t, n_p = len(tracks), len(results)
+    eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
+    labels = []
+    for t, tr in enumerate(tracks):
+        names, parked = [], []
+        for p, k in enumerate(tr):
+            if k >= 0:
+                eig[t, p] = results[p].modes[k].eigenvalue
+                (parked if linsets[p].is_standstill else names).append(results[p].modes[k].label)
+        names = names or parked  # whirl names from rotating points where there are any
+        labels.append(Counter(names).most_common(1)[0][0] if names else "")
+    return CampbellResult(method=method, model="openfast", parameter="wind_speed" if by_wind else "rotor_speed",
+                          values=np.array([key(s) for s in linsets]),
+                          rotor_speeds=np.array([r.rotor_speed for r in results]), labels=labels,
+                          eigenvalues=eig, mac=np.array(macs, dtype=float), mode_index=np.array(tracks, dtype=int),
+                          results=tuple(results))

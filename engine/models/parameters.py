@@ -1,0 +1,257 @@
+"""Model parameters declared once: unit, bounds, default and documentation on the model's own fields.
+
+Every model is a frozen dataclass whose user-settable fields are declared with :func:`parameter`::
+
+    @dataclass(frozen=True)
+    class FlapwiseModel(ModelBase):
+        NAME: ClassVar[str] = "flapwise"
+        rotor_speed: float = parameter(1.4, unit="rad/s", bounds=(0.0, 50.0), role="rotor_speed",
+                                       label="Rotor speed", doc="Mean rotor speed Omega.")
+
+The declaration (:class:`Parameter`, found by :func:`parameters_of`) is the single source from
+which the command line (``engine.cli``) generates its options and the dashboard (``app``) its
+controls, and from which :meth:`ModelBase.validate_parameters` checks every value (which parameter,
+which range). Adding a field with :func:`parameter` to a model makes it appear in both.
+
+Kinds (:attr:`Parameter.kind`, inferred from the default unless given):
+
+- ``float``, ``int``, ``bool``;
+- ``per_blade``: a tuple of one float per blade (``blade_stiffness_factors``);
+- ``optional_float``: a float or ``None`` (``None`` means "from the operating schedule").
+
+``isotropic`` gives the value of the parameter that removes its anisotropy (``0.0`` for shear,
+``False`` for gravity, ``"mean"`` for a per-blade tuple): :meth:`ModelBase.isotropic_reference` is
+the same operating point with every such parameter set to it. ``relevant_when`` names a boolean
+parameter that must be true for the parameter to mean anything (the wind speed means nothing
+without aerodynamics); interfaces then neither require nor show it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar, Optional
+
+from engine.core.units import rad_s_to_rpm
+from engine.core.validation import InputError, check_finite, require
+
+__all__ = ["Parameter", "parameter", "parameters_of", "ModelBase", "SweepAxis", "ROTOR_SPEED"]
+
+#: role of the parameter that sets the rotor speed (rad/s or rpm); the sweep axis ``rotor_speed``
+ROTOR_SPEED = "rotor_speed"
+
+_KINDS = ("float", "int", "bool", "per_blade", "optional_float")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """Declaration of one model parameter (see the module docstring).
+
+    Attributes
+    ----------
+    name : str
+        Field name in the model dataclass (``shear_exponent``); CLI flag ``--shear-exponent``.
+    default : object
+    kind : str
+        One of ``float``, ``int``, ``bool``, ``per_blade``, ``optional_float``.
+    unit : str
+        SI or customary unit of the value (``m/s``, ``rpm``, ``deg``, ``kg``, ``rad/s``, ``-``).
+    bounds : tuple or None
+        Inclusive (low, high) for numbers (each entry of a per-blade tuple); None: any finite value.
+    doc : str
+        One or two sentences: what it is and what it does to the rotor (CLI help, dashboard tooltip).
+    label : str
+        Short title (dashboard control), without unit.
+    step : float or None
+        Natural increment of a slider.
+    role : str
+        ``rotor_speed`` for the parameter that sets the rotor speed, else ``""``.
+    isotropic : object
+        Value removing this parameter's anisotropy (``"mean"`` for per-blade tuples); None: the
+        parameter does not break the rotor's symmetry.
+    relevant_when : str
+        Name of a boolean parameter that must be true for this one to have an effect, or ``""``.
+    group : str
+        ``operating``, ``anisotropy``, ``model`` (model configuration) or ``constants`` (physical
+        constants of a reference model; advanced).
+    positive : bool
+        The value must be > 0 (strict lower bound; ``bounds[0]`` is then not attained).
+    """
+
+    name: str
+    default: Any
+    kind: str
+    unit: str = ""
+    bounds: Optional[tuple] = None
+    doc: str = ""
+    label: str = ""
+    step: Optional[float] = None
+    role: str = ""
+    isotropic: Any = None
+    relevant_when: str = ""
+    group: str = "operating"
+    positive: bool = False
+
+    @property
+    def flag(self) -> str:
+        """Command-line flag, ``--shear-exponent``."""
+        return "--" + self.name.replace("_", "-").lower()
+
+    @property
+    def title(self) -> str:
+        """Label with unit, ``Wind speed (m/s)``."""
+        label = self.label or self.name.replace("_", " ")
+        return f"{label} ({self.unit})" if self.unit and self.unit != "-" else label
+
+    def check(self, value, n_blades: int = 3):
+        """``value`` validated and normalised (float, bool, tuple); InputError names the parameter
+        and the allowed range."""
+        if self.kind == "bool":
+            require(isinstance(value, (bool, int)) and value in (0, 1, True, False),
+                    f"{self.name} must be true or false, got {value!r}")
+            return bool(value)
+        if self.kind == "optional_float" and value is None:
+            return None
+        if self.kind == "per_blade":
+            try:
+                values = tuple(value)
+            except TypeError:
+                raise InputError(f"{self.name} needs {n_blades} values (one per blade), got {value!r}") from None
+            require(len(values) == n_blades,
+                    f"{self.name} needs {n_blades} values (one per blade), got {len(values)}")
+            return tuple(self._check_number(f"{self.name}[{j}]", v) for j, v in enumerate(values, start=1))
+        number = self._check_number(self.name, value)
+        if self.kind == "int":
+            require(float(number).is_integer(), f"{self.name} must be an integer, got {value!r}")
+            return int(number)
+        return number
+
+    def _check_number(self, name: str, value) -> float:
+        if isinstance(value, bool):
+            raise InputError(f"{name} must be a number, got {value!r}")
+        x = check_finite(name, value)
+        unit = f" {self.unit}" if self.unit and self.unit != "-" else ""
+        if self.positive:
+            require(x > 0, f"{name} must be > 0{unit}, got {x!r}")
+        if self.bounds is not None:
+            lo, hi = self.bounds
+            require(lo <= x <= hi, f"{name} must be in [{lo:g}, {hi:g}]{unit}, got {x!r}")
+        return x
+
+    def isotropic_value(self, value):
+        """The value of this parameter in the isotropic reference (``value`` when it has none)."""
+        if self.isotropic is None:
+            return value
+        if self.isotropic == "mean":
+            mean = math.fsum(value) / len(value)
+            return tuple(mean for _ in value)
+        return self.isotropic
+
+
+def _infer_kind(default) -> str:
+    if isinstance(default, bool):
+        return "bool"
+    if isinstance(default, int):
+        return "int"
+    if isinstance(default, tuple):
+        return "per_blade"
+    if default is None:
+        return "optional_float"
+    return "float"
+
+
+def parameter(default, *, kind: str = "", **declaration):
+    """A dataclass field carrying its :class:`Parameter` declaration (keyword arguments of
+    :class:`Parameter` except ``name``, which is the field's)."""
+    kind = kind or _infer_kind(default)
+    require(kind in _KINDS, f"parameter kind must be one of {', '.join(_KINDS)}, got {kind!r}")
+    decl = dict(declaration, default=default, kind=kind)
+    return dataclasses.field(default=default, metadata={"parameter": decl})
+
+
+def parameters_of(model) -> tuple:
+    """The :class:`Parameter` declarations of a model class or instance, in field order."""
+    cls = model if isinstance(model, type) else type(model)
+    out = []
+    for f in dataclasses.fields(cls):
+        decl = f.metadata.get("parameter")
+        if decl is not None:
+            out.append(Parameter(name=f.name, **decl))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class SweepAxis:
+    """A quantity a Campbell sweep (or a stability map) can vary.
+
+    ``name`` is ``rotor_speed`` (rad/s internally, shown in ``unit``) or the name of a model
+    parameter; ``default`` is the (start, stop, count) the interfaces offer, in ``unit``.
+    """
+
+    name: str
+    unit: str
+    default: tuple
+    title: str = ""
+
+
+class ModelBase:
+    """Common behaviour of the engine's models (frozen dataclasses with :func:`parameter` fields).
+
+    Class attributes a model sets: ``NAME`` (the CLI ``--model`` name), ``TITLE``, ``DESCRIPTION``,
+    ``SWEEP_AXES`` (tuple of :class:`SweepAxis`, the first the default), ``N_BLADES``.
+    A model implements ``system() -> PeriodicSystem`` at its own operating point.
+    """
+
+    NAME: ClassVar[str] = ""
+    TITLE: ClassVar[str] = ""
+    DESCRIPTION: ClassVar[str] = ""
+    SWEEP_AXES: ClassVar[tuple] = ()
+    N_BLADES: ClassVar[int] = 3
+
+    # ---------------------------------------------------------------------------------------------
+    def validate_parameters(self):
+        """Check and normalise every declared parameter in place (call from ``__post_init__``)."""
+        for p in parameters_of(self):
+            object.__setattr__(self, p.name, p.check(getattr(self, p.name), self.N_BLADES))
+
+    def parameter_values(self) -> dict:
+        """Declared parameter name -> value (JSON-serialisable: tuples become lists)."""
+        return {p.name: list(v) if isinstance(v := getattr(self, p.name), tuple) else v for p in parameters_of(self)}
+
+    @classmethod
+    def rotor_speed_parameter(cls) -> Optional[Parameter]:
+        return next((p for p in parameters_of(cls) if p.role == ROTOR_SPEED), None)
+
+    def relevant(self, p: Parameter) -> bool:
+        """Whether parameter ``p`` has an effect in this configuration."""
+        return not p.relevant_when or bool(getattr(self, p.relevant_when))
+
+    @property
+    def is_isotropic(self) -> bool:
+        """No declared parameter breaks the rotor's symmetry (models may refine this)."""
+        return self.isotropic_reference() is None
+
+    def isotropic_reference(self):
+        """The same operating point with every anisotropy parameter at its isotropic value (only
+        those that have an effect here), or None when this model is isotropic already."""
+        changes = {}
+        for p in parameters_of(self):
+            if p.isotropic is None or not self.relevant(p):
+                continue
+            value = getattr(self, p.name)
+            iso = p.isotropic_value(value)
+            if iso != value:
+                changes[p.name] = iso
+        return dataclasses.replace(self, **changes) if changes else None
+
+    def at(self, axis: str, value: float):
+        """This model at sweep value ``value`` of ``axis`` (rad/s for ``rotor_speed``, else the
+        parameter's own unit)."""
+        if axis == ROTOR_SPEED:
+            p = self.rotor_speed_parameter()
+            require(p is not None, f"model {self.NAME!r} has no rotor-speed parameter")
+            v = rad_s_to_rpm(value) if p.unit == "rpm" else float(value)
+            return dataclasses.replace(self, **{p.name: v})
+        names = [p.name for p in parameters_of(self)]
+        require(axis in names, f"model {self.NAME!r} has no parameter {axis!r}; parameters: {', '.join(names)}")
+        return dataclasses.replace(self, **{axis: value})

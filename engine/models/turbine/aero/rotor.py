@@ -1,0 +1,200 @@
+"""Aerodynamic rotor: blade sections (radius, strip width, chord, twist, polar) and rotor geometry.
+
+The AeroDyn v15 blade nodes of the NREL 5-MW file are the element centres of the original AeroDyn
+v13 model plus a root node (BlSpn = 0) and a tip node (r = TipRad). The aerodynamic *sections* used
+here are the interior nodes, each the centre of its strip (strip edges b_0 = HubRad,
+b_{k+1} = 2 r_k - b_k, which closes at TipRad for this file and reproduces the v13 ``DRNodes``;
+strips bounded by the midpoints between nodes otherwise); the widths tile [HubRad, TipRad]. The root and tip nodes carry no load (Prandtl's loss factor is zero there).
+Loads per unit length at the sections are integrated with these widths (midpoint rule).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from engine.core.validation import InputError
+
+from engine.models.turbine.aero.inputs import (AeroBladeFile, AeroDynSettings, load_aero_blade,
+                     load_aerodyn, load_airfoil, load_inflow_wind)
+from engine.models.turbine.aero.polar import DEFAULT_TAU_F, AirfoilPolar
+
+__all__ = ["AeroRotor", "load_aero_rotor", "DATA_DIR"]
+
+from engine.models.turbine.definition import DATA_DIR  # noqa: E402
+
+
+@dataclass(frozen=True, eq=False)
+class AeroRotor:
+    """Aerodynamic description of a rotor, in SI units (angles in rad).
+
+    Attributes
+    ----------
+    n_blades : int
+    hub_radius, tip_radius : float
+        Rotor apex to blade root / tip along the coned blade axis, m.
+    precone : float
+        Cone angle, rad (ElastoDyn sign: negative cones the blades upwind).
+    shaft_tilt : float
+        Shaft tilt, rad (ElastoDyn sign: negative raises the upwind end, the rotor apex).
+    hub_height : float
+        Height of the rotor apex above ground, m.
+    radius : ndarray, shape (n,)
+        Section positions along the blade axis from the rotor apex, m.
+    width : ndarray, shape (n,)
+        Strip widths along the blade axis, m (sum = tip_radius - hub_radius).
+    chord : ndarray, shape (n,)
+        m.
+    twist : ndarray, shape (n,)
+        Aerodynamic twist, rad, positive towards feather.
+    airfoil_index : ndarray of int, shape (n,)
+        Index into ``polars`` per section.
+    polars : tuple of AirfoilPolar
+    air_density : float
+        kg/m^3.
+    reference_height : float
+        Reference height z_H of the power-law shear profile, m.
+    shear_exponent : float
+        Default power-law exponent from the InflowWind file.
+    tip_loss, hub_loss, tangential_induction : bool
+        BEM options (AeroDyn ``TipLoss``, ``HubLoss``, ``TanInd``).
+    drag_in_axial_induction, drag_in_tangential_induction : bool
+        AeroDyn ``AIDrag``, ``TIDrag``.
+    tau_f : float
+        Oye separation time constant (non-dimensional, semi-chord time).
+    source : str
+    """
+
+    n_blades: int
+    hub_radius: float
+    tip_radius: float
+    precone: float
+    shaft_tilt: float
+    hub_height: float
+    radius: np.ndarray
+    width: np.ndarray
+    chord: np.ndarray
+    twist: np.ndarray
+    airfoil_index: np.ndarray
+    polars: tuple
+    air_density: float
+    reference_height: float
+    shear_exponent: float = 0.0
+    tip_loss: bool = True
+    hub_loss: bool = True
+    tangential_induction: bool = True
+    drag_in_axial_induction: bool = False
+    drag_in_tangential_induction: bool = False
+    tau_f: float = DEFAULT_TAU_F
+    source: str = ""
+
+    @property
+    def n_sections(self) -> int:
+        return int(self.radius.size)
+
+    @property
+    def has_dynamic_stall(self) -> np.ndarray:
+        """Per section: True where the polar has lift (f affects the loads); False on cylinders."""
+        return np.array([self.polars[i].has_lift for i in self.airfoil_index])
+
+    @property
+    def swept_area(self) -> float:
+        """pi R^2 with R the tip radius projected on the rotor plane, m^2."""
+        return float(np.pi * (self.tip_radius * np.cos(self.precone)) ** 2)
+
+
+def _resolve_airfoil(settings: AeroDynSettings, name: str, k: int, airfoil_dir: Optional[Path]) -> Path:
+    base = settings.path.parent
+    candidates = [base / name]
+    stem = Path(name.replace("\\", "/")).name
+    if airfoil_dir is not None:
+        candidates.append(Path(airfoil_dir) / stem)
+    candidates += [base / "Airfoils" / stem, base / stem]
+    for c in candidates:
+        if c.exists():
+            return c
+    raise InputError(f"{settings.path}, field AFNames({k + 1}): airfoil file {name!r} not found "
+                     f"(also looked for {stem} in {base / 'Airfoils'} and {base})")
+
+
+def sections_from_blade(blade: AeroBladeFile, hub_radius: float, tip_radius: float):
+    """Interior nodes and strip widths of the blade (see the module docstring).
+
+    Returns ``(index of interior nodes, radius, width)``.
+    """
+    r = hub_radius + blade.span
+    tol = 1e-3
+    interior = np.flatnonzero((r > hub_radius + tol) & (r < tip_radius - tol))
+    if interior.size < 2:
+        raise InputError(f"{blade.path}: need at least two blade nodes strictly between the hub "
+                         f"radius {hub_radius:g} m and the tip radius {tip_radius:g} m")
+    ri = r[interior]
+    # element-centred strips (AeroDyn v13 layout): b_0 = HubRad, b_{k+1} = 2 r_k - b_k
+    edges = np.empty(ri.size + 1)
+    edges[0] = hub_radius
+    for k, rk in enumerate(ri):
+        edges[k + 1] = 2.0 * rk - edges[k]
+    if not (abs(edges[-1] - tip_radius) < 1e-3 * tip_radius and np.all(np.diff(edges) > 0)):
+        # nodes are not element centres: strips bounded by the midpoints between nodes
+        edges = np.concatenate([[hub_radius], 0.5 * (ri[1:] + ri[:-1]), [tip_radius]])
+    edges[-1] = tip_radius
+    return interior, ri, np.diff(edges)
+
+
+def load_aero_rotor(aerodyn_file=None, inflow_file=None, turbine=None, airfoil_dir=None,
+                    tau_f: float = DEFAULT_TAU_F) -> AeroRotor:
+    """Build the aerodynamic rotor from AeroDyn/InflowWind files and the turbine geometry.
+
+    Parameters
+    ----------
+    aerodyn_file, inflow_file : path, optional
+        Default: the NREL 5-MW files in ``engine/data/nrel5mw``.
+    turbine : object, optional
+        Anything with ``n_blades, hub_radius, tip_radius, precone, shaft_tilt, hub_height`` (rad and
+        m), e.g. :class:`engine.models.turbine.definition.TurbineDefinition`; default
+        ``engine.models.turbine.definition.load_turbine()``.
+    airfoil_dir : path, optional
+        Folder in which to look for the airfoil files by name when the relative paths in the
+        AeroDyn file do not exist (default: ``Airfoils/`` next to the AeroDyn file).
+    tau_f : float
+        Oye separation time constant.
+    """
+    settings = load_aerodyn(aerodyn_file if aerodyn_file is not None else DATA_DIR / "AeroDyn.dat")
+    inflow = load_inflow_wind(inflow_file if inflow_file is not None else DATA_DIR / "InflowWind.dat")
+    if turbine is None:
+        from engine.models.turbine.definition import load_turbine
+        turbine = load_turbine()
+    base = settings.path.parent
+    blade_name = settings.blade_files[0]
+    blade_path = base / blade_name
+    if not blade_path.exists():
+        blade_path = base / Path(blade_name.replace("\\", "/")).name
+    if not blade_path.exists():
+        raise InputError(f"{settings.path}, field ADBlFile(1): blade file {blade_name!r} not found")
+    if len(set(settings.blade_files)) != 1:
+        raise InputError(f"{settings.path}, field ADBlFile: different blade files per blade are not "
+                         f"supported, got {settings.blade_files}")
+    blade = load_aero_blade(blade_path)
+    polars = tuple(AirfoilPolar.from_table(load_airfoil(_resolve_airfoil(settings, n, k, airfoil_dir)))
+                   for k, n in enumerate(settings.airfoil_files))
+    if blade.airfoil_id.max() > len(polars):
+        k = int(np.argmax(blade.airfoil_id > len(polars)))
+        raise InputError(f"{blade.path}, field blade table row {k + 1} column BlAFID: must be in "
+                         f"1..{len(polars)} (NumAFfiles of {settings.path.name}), got "
+                         f"{blade.airfoil_id[k]}")
+    nodes, radius, width = sections_from_blade(blade, turbine.hub_radius, turbine.tip_radius)
+    return AeroRotor(
+        n_blades=int(turbine.n_blades), hub_radius=float(turbine.hub_radius),
+        tip_radius=float(turbine.tip_radius), precone=float(turbine.precone),
+        shaft_tilt=float(turbine.shaft_tilt), hub_height=float(turbine.hub_height),
+        radius=radius, width=width, chord=blade.chord[nodes].copy(),
+        twist=np.deg2rad(blade.twist_deg[nodes]), airfoil_index=blade.airfoil_id[nodes] - 1,
+        polars=polars, air_density=settings.air_density,
+        reference_height=inflow.reference_height, shear_exponent=inflow.shear_exponent,
+        tip_loss=settings.tip_loss, hub_loss=settings.hub_loss,
+        tangential_induction=settings.tangential_induction,
+        drag_in_axial_induction=settings.drag_in_axial_induction,
+        drag_in_tangential_induction=settings.drag_in_tangential_induction,
+        tau_f=float(tau_f), source=settings.path.name)

@@ -1,0 +1,540 @@
+"""Aeroelastic coupling (structure + aerodynamics), owned by the aeroelastic engineer; the
+structural engineer provides structure.py only.
+
+Couples :class:`engine.models.turbine.structure.TurbineStructure` (assumed-modes equations, linear in the
+generalised coordinates q about the undeformed rotor) with the strip-theory loads of
+:mod:`engine.models.turbine.aero` (frozen steady BEM induction, Oye separation states).
+
+Kinematics of the aerodynamic sections (blade j, section k at distance r_k from the apex along the
+coned blade axis), first order in q like the structural model:
+
+.. math::
+    \\mathbf x_{jk} = \\mathbf x^0_{jk}(\\psi) + J_{jk}(\\psi) q, \\qquad
+    \\mathbf v_{jk} = \\Omega\\, \\mathbf n \\times \\mathbf x^0_{jk} + J_{jk} \\dot q
+                     + \\Omega\\, J_{jk,\\psi} q, \\qquad
+    \\mathbf e = \\mathbf e^0 + (G_{jk} q) \\times \\mathbf e^0 \\;(\\mathbf e = \\mathbf e_s, \\mathbf e_c)
+
+``J`` and ``J_psi = dJ/dpsi`` are the structure's point Jacobians of the blade mass points
+(:meth:`TurbineStructure.point_kinematics`) interpolated linearly in radius to the sections (exact
+for the rigid-body columns, which are linear in r). ``G`` is the Jacobian of the small rotation of
+the section frame: tower-top rotations about the inertial x and y axes, the drivetrain twist
+about the shaft axis n, and the blade bending slopes, ``omega_b = -u_y' x_p + u_x' y_p`` in the
+pitched blade frame (x_p out of plane, y_p towards the trailing edge); consistency
+``dJ/dr = G x e_s`` is checked in the tests. The rigid frames are those of
+:mod:`engine.models.turbine.aero.geometry` (the same rotation chain as the structure).
+
+Section loads (force f and pitching moment m e_s per unit length, separation rate) come from
+:func:`engine.models.turbine.aero.section_loads` with the free wind at the section height and the frozen
+induced velocity of the steady BEM at the blade's azimuth. Generalised aerodynamic force (virtual
+work with the same Jacobians):
+
+.. math:: Q_a = \\sum_{j,k} \\Delta r_k \\left(J_{jk}^T \\mathbf f_{jk} + G_{jk}^T m_{jk} \\mathbf e_{s,jk}\\right)
+
+Equations of motion (first-order state ``y = (q, q', f)``, f the Oye states of the sections with
+lift on every blade; none for the quasi-steady option):
+
+.. math::
+    M(\\psi) \\ddot q + C(\\psi) \\dot q + K(\\psi) q = F_s(\\psi) + Q_a(\\psi, q, \\dot q, f), \\qquad
+    \\dot f = g(\\psi, q, \\dot q, f)
+
+with M, C, K, F_s the structure's matrices and steady (gravity/centrifugal) load. Not modelled:
+aerodynamic geometric stiffness from the second-order kinematics (loads acting through the
+Hessian of the positions), torsion, aerodynamic centre offsets, unsteady induction.
+
+Linearisation (MODELS.md section 3): the loads of each section depend on q, q', f only through its
+local inputs (position, velocity, frame rotation, f). Their derivatives are taken by central
+differences of those local inputs, vectorised over all sections, blades and azimuths
+(perturbations 1e-5 m, 1e-4 m/s, 1e-6 rad, 1e-4 by default, times ``perturbation_scale``), and
+chained with the Jacobians:
+
+.. math::
+    \\frac{\\partial Q_a}{\\partial q} = \\sum \\Delta r\\, Y^T D X_q,\\quad
+    X_q = \\begin{bmatrix} J \\\\ \\Omega J_\\psi \\\\ G \\end{bmatrix},\\quad
+    Y = \\begin{bmatrix} J \\\\ G \\end{bmatrix}
+
+(D the 6 x 9 matrix of force/moment-vector derivatives per section), likewise for q' (input
+Jacobian ``(0, J, 0)``) and f.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from engine.core.system import Coordinate, State
+from engine.core.validation import check_range, require
+from engine.models.turbine.aero import AeroRotor, free_wind, rotor_frames, section_loads, steady_bem
+from engine.models.turbine.aero.geometry import chord_axis as _chord_axis
+from engine.models.turbine.structure import TurbineStructure
+
+__all__ = ["AeroConditions", "SectionKinematics", "KinematicsSample", "AeroelasticModel",
+           "AeroTerms", "PERTURBATIONS", "fourier_coefficients", "fourier_evaluate"]
+
+#: default central-difference perturbations of the section inputs (MODELS.md section 3)
+PERTURBATIONS = {"position": 1e-5, "velocity": 1e-4, "rotation": 1e-6, "separation": 1e-4}
+
+
+def fourier_coefficients(samples: np.ndarray) -> np.ndarray:
+    """rfft coefficients (axis 0) of samples on the uniform grid psi_m = 2 pi m / P."""
+    return np.fft.rfft(np.asarray(samples, dtype=float), axis=0) / samples.shape[0]
+
+
+def fourier_evaluate(coef: np.ndarray, n_samples: int, psi) -> np.ndarray:
+    """Evaluate the trigonometric interpolant of :func:`fourier_coefficients` at azimuths ``psi``
+    (shape (P,)); returns shape (P,) + coef.shape[1:]. The Nyquist term of an even sample count
+    enters with half weight as cos(P/2 psi) (the real interpolant through the samples)."""
+    psi = np.atleast_1d(np.asarray(psi, dtype=float))
+    nh = coef.shape[0]
+    wts = np.full(nh, 2.0)
+    wts[0] = 1.0
+    if n_samples % 2 == 0 and nh > 1:
+        wts[-1] = 1.0
+    e = np.exp(1j * np.outer(psi, np.arange(nh))) * wts
+    flat = coef.reshape(nh, -1)
+    out = (e.real @ flat.real) - (e.imag @ flat.imag)
+    return out.reshape((psi.size,) + coef.shape[1:])
+
+
+# ==================================================================================================
+@dataclass(frozen=True)
+class AeroConditions:
+    """Inflow of the aeroelastic model.
+
+    Attributes
+    ----------
+    wind_speed : float
+        Hub-height wind speed V_H, m/s, in [0, 100].
+    shear_exponent : float
+        Power-law exponent a in [0, 1] (V = V_H (z/z_H)^a).
+    yaw_error : float
+        Yaw error, rad, in [-pi/2, pi/2].
+    dynamic_stall : bool
+        Oye separation states (True) or quasi-steady lift (False).
+    perturbation_scale : float
+        Factor on :data:`PERTURBATIONS` (for the step-size insensitivity checks).
+    inflow_follows_tower_top : bool
+        Fold the steady tower-top rotation into the inflow direction: the aerodynamic inputs of
+        the steady state do not see the static tilt/roll of the tower top (equivalently, the wind
+        is aligned with the statically deflected shaft); perturbations of the tower rotation act
+        in full. With zero shaft tilt, no shear, no yaw and no gravity this makes the steady state
+        constant in the blade frames and the linear system exactly isotropic.
+    """
+
+    wind_speed: float
+    shear_exponent: float = 0.0
+    yaw_error: float = 0.0
+    dynamic_stall: bool = True
+    perturbation_scale: float = 1.0
+    inflow_follows_tower_top: bool = False
+
+    def __post_init__(self):
+        check_range("wind_speed", self.wind_speed, 0.0, 100.0, "m/s")
+        check_range("shear_exponent", self.shear_exponent, 0.0, 1.0)
+        check_range("yaw_error", self.yaw_error, -math.pi / 2, math.pi / 2, "rad")
+        check_range("perturbation_scale", self.perturbation_scale, 1e-3, 1e3)
+
+
+# ==================================================================================================
+@dataclass(frozen=True)
+class KinematicsSample:
+    """Section kinematics at P azimuths; shapes (P, B, S, ...), S aerodynamic sections.
+
+    Attributes
+    ----------
+    position : (P, B, S, 3)
+        Undeformed section positions relative to the rotor apex, m (inertial axes).
+    velocity : (P, B, S, 3)
+        Rigid-rotation velocity Omega n x position, m/s.
+    jacobian, jacobian_psi, rotation_jacobian : (P, B, S, 3, n)
+        J (m per unit q), dJ/dpsi, G (rad per unit q).
+    span_axis, chord_axis, cone_normal, tangential : (P, B, S, 3)
+        Undeformed unit vectors (pitch and twist in the chord axis).
+    blade_azimuth : (P, B)
+        psi_j = psi + 2 pi (j - 1) / B, rad.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    jacobian: np.ndarray
+    jacobian_psi: np.ndarray
+    rotation_jacobian: np.ndarray
+    span_axis: np.ndarray
+    chord_axis: np.ndarray
+    cone_normal: np.ndarray
+    tangential: np.ndarray
+    blade_azimuth: np.ndarray
+
+
+class SectionKinematics:
+    """Jacobians of the aerodynamic sections from the structural model (module docstring).
+
+    J and J_psi of the structure's blade points are trigonometric polynomials of degree 1 in the
+    azimuth (one rotation by psi in the chain, Jacobians at q = 0); they are sampled at
+    ``n_samples`` >= 3 azimuths and interpolated exactly by their Fourier series (checked off the
+    grid in the tests).
+    """
+
+    def __init__(self, structure: TurbineStructure, rotor: AeroRotor, n_samples: int = 4):
+        self.structure = structure
+        self.rotor = rotor
+        b = structure.basis
+        t = structure.turbine
+        nb = t.n_blades
+        self.n_blades = nb
+        self.n = structure.n
+        require(abs(rotor.shaft_tilt - t.shaft_tilt) < 1e-12 and abs(rotor.precone - t.precone) < 1e-12,
+                "aerodynamic rotor and structure must have the same shaft tilt and precone")
+        z0 = np.asarray(b.blade_z0, dtype=float)             # blade points: distance from the apex
+        ng = z0.size
+        require(structure.pt_mass.size >= nb * ng, "unexpected point layout of the structural model")
+        r = np.asarray(rotor.radius, dtype=float)
+        # linear interpolation matrix from the blade points to the sections (rows sum to 1)
+        self.interp = np.stack([np.interp(r, z0, e) for e in np.eye(ng)], axis=1)     # (S, ng)
+        self.radius = r
+        # bending slopes of the blade modes at the sections (pitched frame x, y), per unit q
+        mesh = b.blade_beam.mesh
+        slope_pts = np.stack([mesh.D1[0] @ b.blade_shapes, mesh.D1[1] @ b.blade_shapes], axis=1)  # (ng, 2, 3)
+        self.slopes = np.einsum("sp,pdk->sdk", self.interp, slope_pts)                # (S, 2, 3 modes)
+        self.n_blade_modes = b.blade_shapes.shape[1]
+        # rigid-body rotations of the rotor (same for every point): rows thx, thy, theta_az of the
+        # structure's local-variable map
+        lmap = structure.pt_l[0]
+        self.rigid_rotation = np.zeros((3, self.n))
+        shaft = np.array([math.cos(t.shaft_tilt), 0.0, math.sin(t.shaft_tilt)])
+        self.shaft = shaft
+        self.rigid_rotation += np.outer([1.0, 0.0, 0.0], lmap[2])
+        self.rigid_rotation += np.outer([0.0, 1.0, 0.0], lmap[3])
+        self.rigid_rotation += np.outer(shaft, lmap[5])
+        # rotation of the tower top alone (no drivetrain twist): rotates the whole rotor
+        self.tower_rotation = np.outer([1.0, 0.0, 0.0], lmap[2]) + np.outer([0.0, 1.0, 0.0], lmap[3])
+        self.blade_pitch = np.asarray(structure.params.blade_pitch, dtype=float)
+        # samples of the structure's point Jacobians
+        self.n_samples = int(n_samples)
+        psi_s = 2 * np.pi * np.arange(self.n_samples) / self.n_samples
+        js, j1s = [], []
+        for ps in psi_s:
+            jac, jac_psi = structure.point_kinematics(float(ps))[:2]
+            js.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac[j * ng:(j + 1) * ng])
+                                for j in range(nb)]))
+            j1s.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac_psi[j * ng:(j + 1) * ng])
+                                 for j in range(nb)]))
+        self._coef_j = fourier_coefficients(np.array(js))      # (H, B, S, 3, n)
+        self._coef_j1 = fourier_coefficients(np.array(j1s))
+
+    def tower_rotation_parts(self, kin: KinematicsSample):
+        """Contributions of the tower-top rotation to J, J_psi and G (P, B, S, 3, n): the rotor
+        turned about the apex by theta = G_t q, ``theta x y0``, ``theta x (n x y0)``, ``theta``."""
+        g_t = self.tower_rotation                                                     # (3, n)
+        y0 = kin.position
+        dy0 = np.cross(self.shaft, y0)
+        jr = np.cross(g_t.T[None, None, None, :, :], y0[..., None, :], axis=-1)     # (P, B, S, n, 3)
+        jr1 = np.cross(g_t.T[None, None, None, :, :], dy0[..., None, :], axis=-1)
+        gr = np.broadcast_to(g_t, y0.shape[:3] + g_t.shape)
+        return np.swapaxes(jr, -1, -2), np.swapaxes(jr1, -1, -2), gr
+
+    def at(self, psi) -> KinematicsSample:
+        """Kinematics at blade-1 azimuths ``psi`` (rad, shape (P,))."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        rot = self.rotor
+        nb, s_n, n = self.n_blades, self.radius.size, self.n
+        psij = psi[:, None] + 2 * np.pi * np.arange(nb)[None, :] / nb               # (P, B)
+        fr = rotor_frames(psij.ravel(), rot.shaft_tilt, rot.precone)
+        shp = psij.shape + (1, 3)
+        e_s = np.broadcast_to(fr.span.reshape(shp), psij.shape + (s_n, 3))
+        e_x = np.broadcast_to(fr.cone_normal.reshape(shp), e_s.shape)
+        tang = np.broadcast_to(fr.tangential.reshape(shp), e_s.shape)
+        beta = self.blade_pitch[None, :, None]                                       # (1, B, 1)
+        theta = rot.twist[None, None, :] + beta
+        e_c = _chord_axis(tang, e_x, np.broadcast_to(theta, e_s.shape[:-1]))
+        position = self.radius[None, None, :, None] * e_s
+        velocity = self.structure.params.rotor_speed * np.cross(self.shaft, position)
+        jac = fourier_evaluate(self._coef_j, self.n_samples, psi)
+        jac_psi = fourier_evaluate(self._coef_j1, self.n_samples, psi)
+        # rotation Jacobian: rigid rotations + bending slopes in the pitched frame
+        cb, sb = np.cos(beta)[..., None], np.sin(beta)[..., None]
+        x_p = cb * e_x + sb * tang
+        y_p = sb * e_x - cb * tang
+        g = np.broadcast_to(self.rigid_rotation, psij.shape + (s_n, 3, n)).copy()
+        k_m = self.n_blade_modes
+        omega_b = (-x_p[..., None] * self.slopes[None, None, :, 1, None, :]
+                   + y_p[..., None] * self.slopes[None, None, :, 0, None, :])        # (P, B, S, 3, k)
+        for j in range(nb):
+            g[:, j, :, :, j * k_m:(j + 1) * k_m] += omega_b[:, j]
+        return KinematicsSample(position=position, velocity=velocity, jacobian=jac, jacobian_psi=jac_psi,
+                                rotation_jacobian=g, span_axis=np.ascontiguousarray(e_s), chord_axis=e_c,
+                                cone_normal=np.ascontiguousarray(e_x), tangential=np.ascontiguousarray(tang),
+                                blade_azimuth=psij)
+
+
+# ==================================================================================================
+@dataclass(frozen=True)
+class AeroTerms:
+    """Aerodynamic terms at P azimuths (generalised, in the structure's coordinates).
+
+    Attributes
+    ----------
+    force : (P, n)
+        Q_a, generalised aerodynamic force (N for coordinates in m).
+    separation_rate : (P, nf)
+        df/dt of the separation states, 1/s.
+    section_force : (P, B, S, 3)
+        Section forces per unit length, N/m, inertial.
+    section_position : (P, B, S, 3)
+        Deformed section positions relative to the undeformed apex, m.
+    loads : SectionLoads
+        Full section-load result at the state (angles of attack, coefficients, ...).
+    d_force_q, d_force_qdot : (P, n, n) or None
+        dQ_a/dq, dQ_a/dq'.
+    d_force_f : (P, n, nf) or None
+    d_rate_q, d_rate_qdot : (P, nf, n) or None
+    d_rate_f : (P, nf, nf) or None (diagonal)
+    """
+
+    force: np.ndarray
+    separation_rate: np.ndarray
+    section_force: np.ndarray
+    section_position: np.ndarray
+    loads: object
+    d_force_q: np.ndarray = None
+    d_force_qdot: np.ndarray = None
+    d_force_f: np.ndarray = None
+    d_rate_q: np.ndarray = None
+    d_rate_qdot: np.ndarray = None
+    d_rate_f: np.ndarray = None
+
+
+class AeroelasticModel:
+    """Nonlinear aeroelastic equations of the turbine at one operating point (module docstring).
+
+    Parameters
+    ----------
+    structure : TurbineStructure
+        Structural model (rotor speed, pitch, gravity, anisotropy in its parameters). The generator
+        must be "locked" (no generator torque model to balance the aerodynamic torque).
+    rotor : AeroRotor
+        Aerodynamic rotor with the same tilt and precone as the structure.
+    conditions : AeroConditions
+    n_bem_azimuths : int, optional
+        Azimuths of the steady BEM (frozen induction, Fourier-interpolated); default 1 for an
+        axisymmetric inflow, else 36.
+    """
+
+    def __init__(self, structure: TurbineStructure, rotor: AeroRotor, conditions: AeroConditions,
+                 n_bem_azimuths: int | None = None):
+        p = structure.params
+        require(p.generator == "locked", "the aeroelastic model needs generator='locked' "
+                                         "(there is no generator torque to balance the aerodynamic torque)")
+        require(p.rotor_speed > 0, f"the aerodynamic model needs a rotor speed > 0 (got "
+                                   f"{p.rotor_speed:g} rad/s); use the structure-only model at standstill")
+        self.structure = structure
+        self.rotor = rotor
+        self.conditions = conditions
+        self.rotor_speed = p.rotor_speed
+        self.n_blades = nb = structure.turbine.n_blades
+        self.n = structure.n
+        self.kinematics = SectionKinematics(structure, rotor)
+        self.axisymmetric_inflow = (conditions.shear_exponent == 0.0 and conditions.yaw_error == 0.0
+                                    and rotor.shaft_tilt == 0.0)
+        n_az = n_bem_azimuths or (1 if self.axisymmetric_inflow else 36)
+        psi_b = 2 * np.pi * np.arange(n_az) / n_az
+        rpm = p.rotor_speed * 30.0 / math.pi
+        self.bem = steady_bem(rotor, conditions.wind_speed, rpm, math.degrees(float(np.mean(p.blade_pitch))),
+                              shear_exponent=conditions.shear_exponent,
+                              yaw_error_deg=math.degrees(conditions.yaw_error), azimuths=psi_b)
+        self._n_bem = n_az
+        self._coef_ind = fourier_coefficients(np.stack([self.bem.axial_induced_velocity,
+                                                        self.bem.tangential_induced_velocity], axis=-1))
+        self._coef_fst = fourier_coefficients(self.bem.f_static)
+        s_n = rotor.n_sections
+        self.ds_sections = (np.flatnonzero(rotor.has_dynamic_stall) if conditions.dynamic_stall
+                            else np.zeros(0, dtype=int))
+        self.n_ds = self.ds_sections.size
+        self.nf = nb * self.n_ds
+        self.n_states = 2 * self.n + self.nf
+        coords = structure.coordinates
+        sep = tuple(State(Coordinate(f"f_s{k + 1:02d}_{j}", f"f_s{k + 1:02d}", j), None)
+                    for j in range(1, nb + 1) for k in self.ds_sections)
+        self.states = tuple(State(c, 0) for c in coords) + tuple(State(c, 1) for c in coords) + sep
+        self._ds_mask = np.zeros(s_n, dtype=bool)
+        self._ds_mask[self.ds_sections] = True
+        scale = conditions.perturbation_scale
+        self.perturbations = {k: v * scale for k, v in PERTURBATIONS.items()}
+
+    # ---------------------------------------------------------------------------------------------
+    def induced_velocity(self, kin: KinematicsSample) -> np.ndarray:
+        """Frozen induced velocity (P, B, S, 3) at the blade azimuths of ``kin``, m/s."""
+        ind = fourier_evaluate(self._coef_ind, self._n_bem, kin.blade_azimuth.ravel())
+        ind = ind.reshape(kin.blade_azimuth.shape + ind.shape[1:])                   # (P, B, S, 2)
+        return -ind[..., 0, None] * kin.cone_normal - ind[..., 1, None] * kin.tangential
+
+    def static_separation(self, psi) -> np.ndarray:
+        """BEM f_st of the separation states at azimuths psi, (P, nf) (initial guesses)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        psij = psi[:, None] + 2 * np.pi * np.arange(self.n_blades) / self.n_blades
+        f = fourier_evaluate(self._coef_fst, self._n_bem, psij.ravel()).reshape(psij.shape + (-1,))
+        return f[:, :, self.ds_sections].reshape(psi.size, self.nf)
+
+    def split(self, y):
+        """``(q, q', f)`` views of states ``y`` (P, N)."""
+        n = self.n
+        return y[:, :n], y[:, n:2 * n], y[:, 2 * n:]
+
+    def _section_outputs(self, kin, induced, pos, vel, rot, f):
+        """Section loads for local inputs (any leading shape over (P, B, S)): returns the outputs
+        (..., 7) = (force (3), moment vector m e_s (3), df/dt) and the SectionLoads."""
+        c = self.conditions
+        rotor = self.rotor
+        wind = free_wind(rotor.hub_height + pos[..., 2], c.wind_speed, c.shear_exponent,
+                         rotor.reference_height, c.yaw_error)
+        e_s = kin.span_axis + np.cross(rot, kin.span_axis)
+        e_c = kin.chord_axis + np.cross(rot, kin.chord_axis)
+        loads = section_loads(rotor, wind, induced, vel, e_c, e_s,
+                              separation=None if f is None else f)
+        e_sn = e_s / np.linalg.norm(e_s, axis=-1, keepdims=True)
+        out = np.concatenate([loads.force, loads.moment[..., None] * e_sn,
+                              loads.separation_rate[..., None]], axis=-1)
+        return out, loads
+
+    def aero_terms(self, psi, y, derivatives: bool = False, tower_reference=None) -> AeroTerms:
+        """Generalised aerodynamic force and separation rates at states ``y`` (P, N) and azimuths
+        ``psi`` (P,); with ``derivatives`` also their Jacobians (module docstring).
+
+        With ``conditions.inflow_follows_tower_top`` the rotation of the tower top is removed from
+        the aerodynamic inputs (not from the virtual work): entirely when ``tower_reference`` is
+        None (steady-state equations), or only its steady part ``tower_reference`` (coordinates
+        (n,)) for the linearisation.
+        """
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        require(y.shape == (psi.size, self.n_states), f"states must have shape ({psi.size}, {self.n_states})")
+        kin = self.kinematics.at(psi)
+        q, qd, fs = self.split(y)
+        om = self.rotor_speed
+        nb, s_n = self.n_blades, self.rotor.n_sections
+        jac, jac1, gmat = kin.jacobian, kin.jacobian_psi, kin.rotation_jacobian
+        # input Jacobians of (position, velocity, rotation) with respect to q
+        xq = np.concatenate([jac, om * jac1, gmat], axis=3)                          # (P, B, S, 9, n)
+        x0 = np.concatenate([kin.position, kin.velocity, np.zeros_like(kin.position)], axis=-1)
+        inputs = x0 + np.einsum("pbsik,pk->pbsi", xq, q)
+        inputs[..., 3:6] += np.einsum("pbsxk,pk->pbsx", jac, qd)
+        if self.conditions.inflow_follows_tower_top:
+            jr, jr1, gr = self.kinematics.tower_rotation_parts(kin)
+            xr = np.concatenate([jr, om * jr1, gr], axis=3)
+            if tower_reference is None:
+                xq = xq - xr
+                q_ref = q
+            else:
+                q_ref = np.broadcast_to(np.asarray(tower_reference, dtype=float), q.shape)
+            inputs = inputs - np.einsum("pbsik,pk->pbsi", xr, q_ref)
+        pos, vel, rot = inputs[..., :3], inputs[..., 3:6], inputs[..., 6:]
+        induced = self.induced_velocity(kin)
+        if self.conditions.dynamic_stall:
+            f = np.ones((psi.size, nb, s_n))
+            f[:, :, self.ds_sections] = fs.reshape(psi.size, nb, self.n_ds)
+        else:
+            f = None
+        out, loads = self._section_outputs(kin, induced, pos, vel, rot, f)
+        w = self.rotor.width
+        yproj = np.concatenate([jac, gmat], axis=3)                                  # (P, B, S, 6, n)
+        force = np.einsum("s,pbsik,pbsi->pk", w, yproj, out[..., :6])
+        rate = out[..., 6][:, :, self.ds_sections].reshape(psi.size, self.nf)
+        terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,
+                     loads=loads)
+        if derivatives:
+            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj))
+        return AeroTerms(**terms)
+
+    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj):
+        """Central differences of the section outputs in the local inputs (position, velocity,
+        rotation, f), chained with the input Jacobians ``xq`` (P, B, S, 9, n) and the virtual-work
+        projection ``yproj`` (P, B, S, 6, n)."""
+        h = self.perturbations
+        steps = [h["position"]] * 3 + [h["velocity"]] * 3 + [h["rotation"]] * 3
+        n_in = 10 if f is not None else 9
+        if f is not None:
+            steps.append(h["separation"])
+        base = (pos, vel, rot)
+        d = np.empty(pos.shape[:3] + (7, n_in))
+        for i in range(n_in):
+            vals = []
+            for sign in (1.0, -1.0):
+                args = [x.copy() for x in base]
+                ff = f
+                if i < 9:
+                    args[i // 3][..., i % 3] += sign * steps[i]
+                else:
+                    ff = f + sign * steps[i]
+                vals.append(self._section_outputs(kin, induced, *args, ff)[0])
+            d[..., i] = (vals[0] - vals[1]) / (2 * steps[i])
+        jac = kin.jacobian                                      # velocity input Jacobian for q'
+        w = self.rotor.width
+        yw = yproj * w[None, None, :, None, None]
+        d_f = d[..., :6, :9]
+        dq = np.einsum("pbsik,pbsij,pbsjl->pkl", yw, d_f, xq)
+        dqd = np.einsum("pbsik,pbsij,pbsjl->pkl", yw, d_f[..., 3:6], jac)
+        p_n = pos.shape[0]
+        nf, n = self.nf, self.n
+        ds = self.ds_sections
+        out = dict(d_force_q=dq, d_force_qdot=dqd)
+        if f is not None:
+            col = np.einsum("pbsik,pbsi->pbsk", yw, d[..., :6, 9])                   # (P, B, S, n)
+            dfo = col[:, :, ds, :].reshape(p_n, nf, n)
+            out["d_force_f"] = np.swapaxes(dfo, 1, 2)
+            rq = np.einsum("pbsj,pbsjl->pbsl", d[..., 6, :9], xq)[:, :, ds, :].reshape(p_n, nf, n)
+            rqd = np.einsum("pbsj,pbsjl->pbsl", d[..., 6, 3:6], jac)[:, :, ds, :].reshape(p_n, nf, n)
+            rf = d[..., 6, 9][:, :, ds].reshape(p_n, nf)
+            out.update(d_rate_q=rq, d_rate_qdot=rqd, d_rate_f=rf[:, :, None] * np.eye(nf)[None])
+        else:
+            out.update(d_force_f=np.zeros((p_n, n, 0)), d_rate_q=np.zeros((p_n, 0, n)),
+                       d_rate_qdot=np.zeros((p_n, 0, n)), d_rate_f=np.zeros((p_n, 0, 0)))
+        return out
+
+    # ---------------------------------------------------------------------------------------------
+    def derivative(self, psi, y) -> np.ndarray:
+        """Right-hand side y' = F(psi, y) of the nonlinear equations (P, N), 1/s units of y."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        q, qd, _ = self.split(y)
+        m, c, k = self.structure.mck(psi)
+        fs = self.structure.steady_load(psi)
+        a = self.aero_terms(psi, y)
+        rhs = fs + a.force - np.einsum("pij,pj->pi", c, qd) - np.einsum("pij,pj->pi", k, q)
+        qdd = np.linalg.solve(m, rhs[..., None])[..., 0]
+        return np.concatenate([qd, qdd, a.separation_rate], axis=1)
+
+    def state_matrix_from_terms(self, m, c, k, terms: AeroTerms) -> np.ndarray:
+        """A = dF/dy (P, N, N) from structural matrices and aerodynamic derivatives."""
+        n, nf = self.n, self.nf
+        p_n = m.shape[0]
+        a = np.zeros((p_n, self.n_states, self.n_states))
+        a[:, :n, n:2 * n] = np.eye(n)
+        rhs = np.concatenate([terms.d_force_q - k, terms.d_force_qdot - c, terms.d_force_f], axis=2)
+        a[:, n:2 * n, :] = np.linalg.solve(m, rhs)
+        if nf:
+            a[:, 2 * n:, :n] = terms.d_rate_q
+            a[:, 2 * n:, n:2 * n] = terms.d_rate_qdot
+            a[:, 2 * n:, 2 * n:] = terms.d_rate_f
+        return a
+
+    def jacobian(self, psi, y) -> np.ndarray:
+        """dF/dy at (psi, y): the linearised state matrix, (P, N, N), 1/s."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        m, c, k = self.structure.mck(psi)
+        return self.state_matrix_from_terms(m, c, k, self.aero_terms(psi, y, derivatives=True))
+
+    def tip_deflection(self, q) -> np.ndarray:
+        """Blade-tip deflections (P, B, 2): out of the rotor plane (downwind, "flap") and in plane
+        towards the trailing edge against the rotation ("edge"), m, from the blade coordinates."""
+        b = self.structure.basis
+        shapes = b.blade_shapes                         # (n_free, 3): last node (u_x, u_x', u_y, u_y')
+        tip = np.stack([shapes[-4], shapes[-2]])        # (2, 3) pitched-frame x, y per unit q
+        q = np.atleast_2d(q)
+        km = self.kinematics.n_blade_modes
+        out = np.empty((q.shape[0], self.n_blades, 2))
+        for j in range(self.n_blades):
+            d = q[:, j * km:(j + 1) * km] @ tip.T       # (P, 2) pitched frame
+            be = self.kinematics.blade_pitch[j]
+            out[:, j, 0] = d[:, 0] * math.cos(be) + d[:, 1] * math.sin(be)
+            out[:, j, 1] = -d[:, 0] * math.sin(be) + d[:, 1] * math.cos(be)
+        return out

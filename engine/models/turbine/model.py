@@ -1,0 +1,356 @@
+"""The aeroelastic NREL 5-MW turbine model of the dashboard (MODELS.md section 3): one frozen
+dataclass of operating and anisotropy parameters, with its steady state and its linear periodic
+system.
+
+::
+
+    model = TurbineModel.operating_point(11.4)             # rpm and pitch from the schedule
+    model.steady().thrust                                   # N, aerodynamic rotor thrust
+    result = analyze(model.system(), method="floquet")      # engine modal analysis
+    result = label_aerodynamic_modes(result)                # "aero lag" modes (see below)
+
+Units of the fields: m/s, rpm, deg, kg (the units of the CLI and the dashboard sliders).
+
+Isotropic conditions (:attr:`TurbineModel.is_isotropic`): no shear, no yaw error, no gravity,
+``tilt=False`` (zero shaft tilt and the inflow following the steady tower-top rotation, see
+:class:`engine.models.turbine.aeroelastic.AeroConditions`), no ice, equal blades. Then the steady state
+is solved at one azimuth and the linear system is isotropic to round-off (Coleman = Floquet).
+Otherwise the steady state is periodic (finite differences over one revolution).
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+from functools import cached_property
+
+import numpy as np
+
+from engine.modal.results import ModalResult, label_modes
+from engine.modal.openfast_labels import openfast_labeler
+from engine.core.system import PeriodicSystem
+from engine.core.units import rpm_to_rad_s
+from engine.core.validation import check_range, require
+from engine.models.parameters import ROTOR_SPEED, ModelBase, SweepAxis, parameter
+from engine.models.turbine.aero import integrate_rotor_loads, load_aero_rotor
+from engine.models.turbine.aeroelastic import AeroConditions, AeroelasticModel
+from engine.models.turbine.definition import load_turbine
+from engine.models.turbine.linearization import linearize
+from engine.models.turbine.schedule import load_operating_schedule
+from engine.models.turbine.steady_state import SteadyState, solve_steady_state
+from engine.models.turbine.structure import StructuralParameters, TurbineStructure
+
+__all__ = ["TurbineModel", "SteadyResult", "WindSpeedSweep", "label_aerodynamic_modes",
+           "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule"]
+
+AERO_LAG_LABEL = "aero lag"
+MAX_ICE_MASS = 20000.0   # kg; about the blade mass of the NREL 5-MW (17.7 t)
+
+
+@functools.lru_cache(maxsize=2)
+def _turbine(tilt: bool):
+    t = load_turbine()
+    return t if tilt else dataclasses.replace(t, shaft_tilt=0.0)
+
+
+@functools.lru_cache(maxsize=2)
+def _aero_rotor(tilt: bool):
+    return load_aero_rotor(turbine=_turbine(tilt))
+
+
+@functools.lru_cache(maxsize=1)
+def default_schedule():
+    """The NREL 5-MW operating schedule (cached)."""
+    return load_operating_schedule()
+
+
+# ==================================================================================================
+@dataclass(frozen=True)
+class SteadyResult:
+    """Steady operating state of the turbine.
+
+    Attributes
+    ----------
+    thrust : float
+        Aerodynamic rotor thrust along the shaft, N (mean over a revolution).
+    torque : float
+        Aerodynamic rotor torque about the shaft, N m (mean).
+    power : float
+        Aerodynamic power torque * Omega, W.
+    tip_flap_deflection, tip_edge_deflection : float
+        Blade-1 tip deflection out of the rotor plane (downwind positive) and in the rotor plane
+        (towards the trailing edge, against the rotation), m (mean over a revolution).
+    tip_flap_range, tip_edge_range : tuple
+        (min, max) of blade 1 over the revolution, m.
+    wind_speed, rpm, pitch : float
+        m/s, rpm, deg.
+    periodic : bool
+        True for the periodic (anisotropic) steady state.
+    residual : float
+        Max-norm residual of the steady-state equations at the solution.
+    iterations : int
+        Newton iterations.
+    """
+
+    thrust: float
+    torque: float
+    power: float
+    tip_flap_deflection: float
+    tip_edge_deflection: float
+    tip_flap_range: tuple
+    tip_edge_range: tuple
+    wind_speed: float
+    rpm: float
+    pitch: float
+    periodic: bool
+    residual: float
+    iterations: int
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["tip_flap_range"] = list(self.tip_flap_range)
+        d["tip_edge_range"] = list(self.tip_edge_range)
+        return d
+
+
+# ==================================================================================================
+_AERO = dict(relevant_when="aero")
+
+
+@dataclass(frozen=True)
+class TurbineModel(ModelBase):
+    """NREL 5-MW aeroelastic model at one operating point.
+
+    Every field is a declared :func:`~engine.models.parameters.parameter` (unit, bounds, doc: the
+    command line and the dashboard are generated from them). ``rpm`` and ``pitch`` may be None:
+    then they come from the operating schedule at ``wind_speed`` (:attr:`operating_rpm`,
+    :attr:`operating_pitch`), also along a wind-speed sweep.
+    """
+
+    NAME: ClassVar[str] = "turbine"
+    TITLE: ClassVar[str] = "NREL 5-MW aeroelastic turbine"
+    DESCRIPTION: ClassVar[str] = (
+        "NREL 5-MW reference turbine: flexible blades (1st/2nd flap, 1st edge), tower fore-aft and "
+        "side-side bending, drivetrain torsion; BEM aerodynamics with Oye dynamic stall about the steady "
+        "(or, with anisotropy, periodic) operating state. Shear, yaw error, gravity, shaft tilt, ice on "
+        "blade 1, unequal blade stiffness and pitch offsets make the rotor anisotropic.")
+    SWEEP_AXES: ClassVar[tuple] = (SweepAxis("wind_speed", "m/s", (4.0, 24.0, 11), "wind speed"),
+                                   SweepAxis("rotor_speed", "rpm", (4.0, 14.0, 11), "rotor speed"))
+
+    wind_speed: float = parameter(
+        11.4, unit="m/s", bounds=(0.0, 50.0), step=0.1, label="Wind speed",
+        doc="Hub-height wind speed V_H. The NREL 5-MW schedule covers 3 to 25 m/s (rated 11.4).")
+    rpm: float | None = parameter(
+        None, kind="optional_float", unit="rpm", bounds=(0.0, 30.0), step=0.1, role=ROTOR_SPEED, label="Rotor speed",
+        doc="Mean rotor speed Omega; unset: from the operating schedule at the wind speed.")
+    pitch: float | None = parameter(
+        None, kind="optional_float", unit="deg", bounds=(-10.0, 90.0), step=0.5, label="Blade pitch",
+        doc="Collective blade pitch (positive to feather); unset: from the operating schedule.")
+    shear_exponent: float = parameter(
+        0.0, unit="-", bounds=(0.0, 1.0), step=0.01, isotropic=0.0, group="anisotropy", label="Wind shear exponent",
+        doc="Power-law shear V(z) = V_H (z/z_H)^a: 0 isotropic, 0.2 normal, 0.55 extreme.", **_AERO)
+    yaw_error: float = parameter(
+        0.0, unit="deg", bounds=(-45.0, 45.0), step=1.0, isotropic=0.0, group="anisotropy", label="Yaw error",
+        doc="Angle between wind and rotor axis (no skewed-wake correction in the BEM).", **_AERO)
+    ice_mass: float = parameter(
+        0.0, unit="kg", bounds=(0.0, MAX_ICE_MASS), step=10.0, isotropic=0.0, group="anisotropy",
+        label="Ice mass on blade 1",
+        doc="Added mass along blade 1 (IEC ice distribution): icing or mass unbalance.")
+    gravity: bool = parameter(True, isotropic=False, group="anisotropy", label="Gravity",
+                              doc="Gravity loads (periodic in the rotating blades).")
+    aero: bool = parameter(True, group="model", label="Aerodynamics",
+                           doc="BEM strip aerodynamics with Oye dynamic stall; off: structure only.")
+    blade_stiffness_factors: tuple = parameter(
+        (1.0, 1.0, 1.0), unit="-", bounds=(0.1, 10.0), step=0.01, isotropic="mean", group="anisotropy",
+        label="Blade stiffness factors", doc="Factors on the bending stiffness of each blade.")
+    pitch_offsets: tuple = parameter(
+        (0.0, 0.0, 0.0), unit="deg", bounds=(-10.0, 10.0), step=0.1, isotropic="mean", group="anisotropy",
+        label="Pitch offsets", doc="Pitch misalignment of each blade, added to the collective pitch.")
+    dynamic_stall: bool = parameter(True, group="model", label="Dynamic stall",
+                                    doc="Oye separation states; off: quasi-steady lift.", **_AERO)
+    tilt: bool = parameter(
+        True, isotropic=False, group="anisotropy", label="Shaft tilt",
+        doc="The turbine's 5 deg shaft tilt and the full effect of the tower-top rotation on the inflow; "
+            "off: zero tilt, the steady tower-top rotation folded into the inflow direction.", **_AERO)
+    n_tower_modes: int = parameter(2, bounds=(1, 2), group="model", label="Tower modes per direction",
+                                   doc="Bending modes per tower direction (fore-aft and side-side).")
+    n_intervals: int = parameter(48, bounds=(8, 512), group="model", label="Steady-state intervals",
+                                 doc="Finite-difference intervals per revolution of the periodic steady state.")
+
+    def __post_init__(self):
+        self.validate_parameters()
+        rpm = self.operating_rpm  # resolves the schedule (InputError outside it)
+        self.operating_pitch
+        if self.aero:
+            require(rpm > 0, f"the aerodynamic model needs rpm > 0 (got {rpm:g}); use aero=False "
+                             f"(--no-aero) at standstill")
+
+    @cached_property
+    def _scheduled(self):
+        return default_schedule().at(self.wind_speed) if self.rpm is None or self.pitch is None else None
+
+    @property
+    def operating_rpm(self) -> float:
+        """Rotor speed of the operating point, rpm (set, or from the schedule)."""
+        return self.rpm if self.rpm is not None else check_range("rpm", self._scheduled.rpm, 0.0, 30.0, "rpm")
+
+    @property
+    def operating_pitch(self) -> float:
+        """Collective pitch of the operating point, deg (set, or from the schedule)."""
+        return self.pitch if self.pitch is not None else self._scheduled.pitch_deg
+
+    @classmethod
+    def operating_point(cls, wind_speed: float, **overrides) -> "TurbineModel":
+        """Model at the schedule's rotor speed and pitch for ``wind_speed`` (m/s); an unknown or
+        out-of-range wind speed raises InputError."""
+        op = default_schedule().at(wind_speed)
+        return cls(wind_speed=op.wind_speed, rpm=op.rpm, pitch=op.pitch_deg, **overrides)
+
+    # ---------------------------------------------------------------------------------------------
+    @property
+    def rotor_speed(self) -> float:
+        """rad/s."""
+        return rpm_to_rad_s(self.operating_rpm)
+
+    def parameters(self) -> dict:
+        """JSON-serialisable parameters for reporting (the operating rpm and pitch resolved)."""
+        d = self.parameter_values()
+        d.update(rpm=self.operating_rpm, pitch=self.operating_pitch, isotropic=self.is_isotropic)
+        return d
+
+    @cached_property
+    def structure(self) -> TurbineStructure:
+        params = StructuralParameters(
+            rotor_speed=self.rotor_speed, pitch=math.radians(self.operating_pitch),
+            pitch_offsets=tuple(math.radians(o) for o in self.pitch_offsets),
+            blade_stiffness_factors=self.blade_stiffness_factors, ice_mass=self.ice_mass,
+            gravity=self.gravity, generator="locked", n_tower_modes=self.n_tower_modes)
+        return TurbineStructure(_turbine(self.tilt), params)
+
+    @cached_property
+    def aeroelastic(self) -> AeroelasticModel:
+        require(self.aero, "this model is structure only (aero=False)")
+        cond = AeroConditions(wind_speed=self.wind_speed, shear_exponent=self.shear_exponent,
+                              yaw_error=math.radians(self.yaw_error), dynamic_stall=self.dynamic_stall,
+                              inflow_follows_tower_top=not self.tilt)
+        return AeroelasticModel(self.structure, _aero_rotor(self.tilt), cond)
+
+    @cached_property
+    def steady_state(self) -> SteadyState:
+        """Steady state of the aeroelastic model (constant or periodic)."""
+        return solve_steady_state(self.aeroelastic, self.is_isotropic, n_intervals=self.n_intervals)
+
+    def system(self, name: str = "turbine") -> PeriodicSystem:
+        """Linear periodic system about the steady state (structure only with ``aero=False``)."""
+        if not self.aero:
+            sys_ = dataclasses.replace(self.structure.system(name), parameters=self.parameters())
+        else:
+            sys_ = linearize(self.aeroelastic, self.steady_state, name=name, parameters=self.parameters())
+        # labels: kinetic-energy share and the aero lag modes of the Oye states (engine.modal.results)
+        has_lag_states = any(s.order is None for s in sys_.states)
+        return dataclasses.replace(sys_, mode_labeler=openfast_labeler, label_weights=self.label_mass_weights(),
+                                   mode_classifier=AeroLagClassifier() if has_lag_states else None)
+
+    def label_mass_weights(self) -> dict:
+        """Generalised mass of every coordinate (local name -> diagonal of M, azimuth mean), kg,
+        for the energy-based labels of :func:`label_aerodynamic_modes`."""
+        s = self.structure
+        m = s.mck(2 * np.pi * np.arange(3) / 3)[0].mean(axis=0)
+        return {c.local: float(m[i, i]) for i, c in enumerate(s.coordinates)}
+
+    def modes(self, method: str = "floquet", **options) -> ModalResult:
+        """Modal analysis of :meth:`system` (engine method ``method``) with the turbine labels.
+        The Floquet methods use 256 Magnus steps unless ``n_steps`` is given (the automatic count,
+        driven by the fast Oye states, is 2048 and changes the eigenvalues by < 1e-7)."""
+        from engine.methods.registry import analyze
+        if method in ("floquet", "implicit-floquet"):
+            options.setdefault("n_steps", 256)
+        return analyze(self.system(), method=method, **options)
+
+    def steady(self) -> SteadyResult:
+        """Thrust, torque, power and blade-tip deflections of the steady state."""
+        if not self.aero:
+            return self._structural_steady()
+        am = self.aeroelastic
+        st = self.steady_state
+        psi = st.azimuths
+        y = st.states
+        terms = am.aero_terms(psi, y)
+        thrust, torque = [], []
+        for i in range(psi.size):
+            rl = integrate_rotor_loads(am.rotor, terms.section_force[i], terms.section_position[i],
+                                       np.zeros(3), am.kinematics.shaft)
+            thrust.append(rl.thrust)
+            torque.append(rl.torque)
+        tip = am.tip_deflection(y[:, :am.n])[:, 0, :]
+        tq = float(np.mean(torque))
+        return SteadyResult(thrust=float(np.mean(thrust)), torque=tq, power=tq * self.rotor_speed,
+                            tip_flap_deflection=float(tip[:, 0].mean()),
+                            tip_edge_deflection=float(tip[:, 1].mean()),
+                            tip_flap_range=(float(tip[:, 0].min()), float(tip[:, 0].max())),
+                            tip_edge_range=(float(tip[:, 1].min()), float(tip[:, 1].max())),
+                            wind_speed=self.wind_speed, rpm=self.operating_rpm, pitch=self.operating_pitch,
+                            periodic=st.periodic, residual=st.residual, iterations=st.iterations)
+
+    def _structural_steady(self) -> SteadyResult:
+        """Structure only: quasi-static deflection K(psi) q = F_s(psi) (centrifugal, gravity) at
+        the nodes of one revolution (dynamic amplification of the 1P gravity load neglected)."""
+        s = self.structure
+        psi = 2 * np.pi * np.arange(self.n_intervals) / self.n_intervals
+        _, _, k = s.mck(psi)
+        q = np.linalg.solve(k, s.steady_load(psi)[..., None])[..., 0]
+        b = s.basis
+        tip = np.stack([b.blade_shapes[-4], b.blade_shapes[-2]])
+        d = q[:, :3] @ tip.T
+        be = s.params.blade_pitch[0]
+        flap = d[:, 0] * math.cos(be) + d[:, 1] * math.sin(be)
+        edge = -d[:, 0] * math.sin(be) + d[:, 1] * math.cos(be)
+        return SteadyResult(thrust=0.0, torque=0.0, power=0.0, tip_flap_deflection=float(flap.mean()),
+                            tip_edge_deflection=float(edge.mean()), tip_flap_range=(float(flap.min()), float(flap.max())),
+                            tip_edge_range=(float(edge.min()), float(edge.max())), wind_speed=self.wind_speed,
+                            rpm=self.operating_rpm, pitch=self.operating_pitch, periodic=not self.is_isotropic, residual=0.0,
+                            iterations=0)
+
+
+# ==================================================================================================
+@dataclass(frozen=True)
+class WindSpeedSweep:
+    """Picklable ``wind_speed -> PeriodicSystem`` along the operating schedule (rpm and pitch from
+    the schedule, every other parameter from ``template``), for :func:`engine.sweep.campbell.campbell_sweep`."""
+
+    template: TurbineModel
+
+    def model(self, wind_speed: float) -> TurbineModel:
+        return dataclasses.replace(self.template, wind_speed=float(wind_speed), rpm=None, pitch=None)
+
+    def __call__(self, wind_speed: float) -> PeriodicSystem:
+        return self.model(wind_speed).system()
+
+
+@dataclass(frozen=True)
+class AeroLagClassifier:
+    """``mode_classifier`` of the aeroelastic system: a mode whose participation factors lie
+    mostly (> 1/2) in the dynamic-stall (Oye) states (``Mode.first_order_share``, independent of
+    the states' units) is an aerodynamic lag mode, labelled ``"aero lag"`` instead of pushing the
+    counts of the structural modes ("1st flap FW (6)"). Measured at rated: lag modes have shares
+    of 1.00, structural modes 0.00 (tests/test_turbine_aeroelastic_modes.py)."""
+
+    threshold: float = 0.5
+
+    def __call__(self, mode) -> str | None:
+        return AERO_LAG_LABEL if mode.first_order_share > self.threshold else None
+
+
+def label_aerodynamic_modes(result: ModalResult, mass_weights: dict | None = None,
+                            labeler=openfast_labeler) -> ModalResult:
+    """Relabel a result of a turbine system built without the labelling hooks of
+    :meth:`TurbineModel.system` (e.g. the reference model): aero lag modes by
+    :class:`AeroLagClassifier` (when the system has first-order states), the others by the
+    kinetic-energy share with ``mass_weights`` (engine.modal.results.label_modes)."""
+    has_lag_states = any(s.order is None for s in result.states)
+    n_blades = max([s.coordinate.blade or 0 for s in result.states] + [1])
+    classifier = AeroLagClassifier() if has_lag_states else None
+    modes = label_modes(result.modes, labeler, mass_weights, classifier, n_blades)
+    return dataclasses.replace(result, modes=tuple(modes))

@@ -1,0 +1,118 @@
+"""Loaders of the aerodynamic OpenFAST files: values of the shipped NREL 5-MW files and located
+errors on corrupted copies."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from engine.models.turbine.aero.inputs import (load_aero_blade, load_aerodyn, load_airfoil,
+                                        load_inflow_wind)
+from engine.core.validation import InputError
+
+DATA = Path(__file__).resolve().parents[4] / "engine" / "data" / "nrel5mw"
+BLADE = DATA / "NRELOffshrBsline5MW_AeroDyn_blade.dat"
+
+
+def _corrupt(tmp_path, source, old, new, count=1):
+    text = source.read_text()
+    assert old in text, f"{old!r} not in {source.name}"
+    target = tmp_path / source.name
+    target.write_text(text.replace(old, new, count))
+    return target
+
+
+def test_blade_file_values():
+    b = load_aero_blade(BLADE)
+    assert b.n_nodes == 19  # NumBlNds; the extra row after the comment is not read
+    assert b.span[0] == 0.0 and b.span[-1] == pytest.approx(61.4999)
+    assert b.chord.max() == pytest.approx(4.652)
+    assert b.twist_deg[0] == pytest.approx(13.308) and b.twist_deg[-1] == pytest.approx(0.106)
+    assert list(b.airfoil_id) == [1, 1, 1, 2, 3, 4, 4, 5, 6, 6, 7, 7, 8, 8, 8, 8, 8, 8, 8]
+
+
+def test_airfoil_values():
+    a = load_airfoil(DATA / "Airfoils" / "DU25_A17.dat")
+    assert a.name == "DU25_A17" and a.alpha_deg.size == 140
+    assert a.alpha_deg[0] == -180.0 and a.alpha_deg[-1] == 180.0
+    assert a.unsteady is not None
+    assert a.unsteady.alpha0_deg == -3.2 and a.unsteady.c_nalpha == pytest.approx(6.4462)
+    assert a.unsteady.values["UACutout"] == 45.0  # "DEFAULT"
+    assert np.all(np.diff(a.alpha_deg) > 0)
+    cyl = load_airfoil(DATA / "Airfoils" / "Cylinder1.dat")
+    assert np.all(cyl.cl == 0) and np.all(cyl.cd == 0.5)
+
+
+def test_aerodyn_and_inflow_values():
+    s = load_aerodyn(DATA / "AeroDyn.dat")
+    assert s.air_density == 1.225 and s.tip_loss and s.hub_loss and s.tangential_induction
+    assert not s.drag_in_axial_induction and not s.drag_in_tangential_induction
+    assert len(s.airfoil_files) == 8 and s.airfoil_files[2].endswith("DU40_A17.dat")
+    w = load_inflow_wind(DATA / "InflowWind.dat")
+    assert (w.wind_speed, w.reference_height, w.shear_exponent) == (8.0, 90.0, 0.0)
+
+
+def test_blade_bad_number_names_file_line_field(tmp_path):
+    bad = _corrupt(tmp_path, BLADE, "4.4580000E+00", "4.45x0E+00")
+    with pytest.raises(InputError, match=r"NRELOffshrBsline5MW_AeroDyn_blade\.dat, line 13, "
+                                         r"field blade table row 7 column BlChord: expected a number"):
+        load_aero_blade(bad)
+
+
+def test_blade_negative_chord_and_short_table(tmp_path):
+    bad = _corrupt(tmp_path, BLADE, "4.4580000E+00", "-4.458")
+    with pytest.raises(InputError, match=r"line 13, field blade table row 7 column BlChord: must be > 0"):
+        load_aero_blade(bad)
+    bad = _corrupt(tmp_path, BLADE, "19   NumBlNds", "25   NumBlNds")
+    with pytest.raises(InputError, match=r"field blade table: table ends after 20 of 25 rows"):
+        load_aero_blade(bad)
+    bad = _corrupt(tmp_path, BLADE, "19   NumBlNds", "x9   NumBlNds")
+    with pytest.raises(InputError, match=r"line 4, field NumBlNds: expected an integer"):
+        load_aero_blade(bad)
+
+
+def test_airfoil_errors(tmp_path):
+    src = DATA / "Airfoils" / "DU25_A17.dat"
+    bad = _corrupt(tmp_path, src, "   -175.00    0.368", "   -175.00    0.3z8")
+    with pytest.raises(InputError, match=r"DU25_A17\.dat, line 56, field polar table row 2 column Cl"):
+        load_airfoil(bad)
+    bad = _corrupt(tmp_path, src, "   -175.00", "   -185.00")
+    with pytest.raises(InputError, match=r"polar table row 2 column Alpha: must increase"):
+        load_airfoil(bad)
+    bad = _corrupt(tmp_path, src, "6.4462   C_nalpha", "abc   C_nalpha")
+    with pytest.raises(InputError, match=r"line 22, field C_nalpha: expected a number, got 'abc'"):
+        load_airfoil(bad)
+    bad = _corrupt(tmp_path, src, "True          InclUAdata", "Maybe          InclUAdata")
+    with pytest.raises(InputError, match=r"field InclUAdata: expected True or False"):
+        load_airfoil(bad)
+
+
+def test_aerodyn_and_inflow_errors(tmp_path):
+    bad = _corrupt(tmp_path, DATA / "AeroDyn.dat", '"default"     AirDens', "-1.0     AirDens")
+    with pytest.raises(InputError, match=r"AeroDyn\.dat, line 17, field AirDens: must be a finite"):
+        load_aerodyn(bad)
+    bad = _corrupt(tmp_path, DATA / "InflowWind.dat", "0   PLExp", "zero   PLExp")
+    with pytest.raises(InputError, match=r"InflowWind\.dat, line 16, field PLExp"):
+        load_inflow_wind(bad)
+    with pytest.raises(InputError, match=r"cannot read file"):
+        load_aerodyn(tmp_path / "missing.dat")
+    bad = _corrupt(tmp_path, DATA / "InflowWind.dat", "90   RefHt ", "90   RefHeight ")
+    with pytest.raises(InputError, match=r"field RefHt: parameter not found"):
+        load_inflow_wind(bad)
+
+
+def test_rotor_missing_airfoil_and_bad_airfoil_id(tmp_path):
+    from engine.models.turbine.aero.rotor import load_aero_rotor
+    import shutil
+    shutil.copytree(DATA / "Airfoils", tmp_path / "Airfoils")
+    shutil.copy(BLADE, tmp_path / BLADE.name)
+    _corrupt(tmp_path, DATA / "AeroDyn.dat", "DU21_A17.dat", "DU99_A17.dat")
+    with pytest.raises(InputError, match=r"AeroDyn\.dat, field AFNames\(7\): airfoil file "
+                                         r"'\.\./5MW_Baseline/Airfoils/DU99_A17\.dat' not found"):
+        load_aero_rotor(tmp_path / "AeroDyn.dat")
+    _corrupt(tmp_path, DATA / "AeroDyn.dat", "8   NumAFfiles", "8   NumAFfiles")
+    _corrupt(tmp_path, BLADE, "1.4190000E+00        8", "1.4190000E+00        9")
+    with pytest.raises(InputError, match=r"field blade table row 18 column BlAFID: must be in 1\.\.8"):
+        load_aero_rotor(tmp_path / "AeroDyn.dat")
+    rot = load_aero_rotor()
+    assert rot.n_sections == 17 and rot.width.sum() == pytest.approx(61.5)
+    np.testing.assert_allclose(rot.width[[0, 3, 16]], [2.7333, 4.1, 2.7333], atol=2e-4)
