@@ -77,10 +77,8 @@ class AnimationFrames:
 
 def _responses(result, mode, times, omega=None):
     """x_i(t) for every state i, shape (F, N) (decay left out; modal frequency ``omega`` rad/s,
-    default the mode's)."""
-    w = mode.eigenvalue.imag if omega is None else omega
-    phase = np.exp(1j * (w + mode.harmonics[:, None] * result.rotor_speed) * times[None, :])
-    return np.real(np.einsum("jn,jf->fn", mode.physical_spectrum, phase))
+    default the mode's): :meth:`engine.modal.results.Mode.time_response`."""
+    return mode.time_response(times, result.rotor_speed, frequency=omega, decay=False)
 
 
 def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4) -> tuple:

@@ -16,7 +16,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from engine.sweep.campbell import CampbellResult
-from engine.modal.results import ModalResult
+from engine.modal.results import ModalResult, damping_ratio, log_decrement
 
 from .models import RPM
 
@@ -37,12 +37,10 @@ def track_color(t: int) -> str:
 
 
 def damping_values(eigenvalues: np.ndarray, measure: str) -> np.ndarray:
-    """Damping ratio in % (-100 sigma/|lambda|) or log decrement (-2 pi sigma/|omega|) of exponents."""
-    lam = np.asarray(eigenvalues, dtype=complex)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        if measure == "log decrement":
-            return -2 * np.pi * lam.real / np.abs(lam.imag)
-        return -100.0 * lam.real / np.abs(lam)
+    """Damping ratio in % or log decrement of exponents (the engine's measures)."""
+    if measure == "log decrement":
+        return log_decrement(eigenvalues)
+    return 100.0 * damping_ratio(eigenvalues)
 
 
 def damping_title(measure: str) -> str:
@@ -217,26 +215,20 @@ def spectrum_data(result: Optional[ModalResult], index: Optional[int], coordinat
     if result is None or index is None or not (0 <= index < len(result.modes)):
         return out
     mode = result.modes[index]
-    sel = np.abs(mode.harmonics) <= max_harmonic
-    harm = mode.harmonics[sel]
-    spec = (mode.multiblade_spectrum if coordinates == "multi-blade" else mode.physical_spectrum)[sel]
-    names = result.multiblade_names if coordinates == "multi-blade" else result.state_names
-    pos = list(result.position_indices)
-    freq = mode.response_frequencies_hz(result.rotor_speed)[sel]
-    amp = np.abs(spec[:, pos])
-    top = amp.max() if amp.size and amp.max() > 0 else 1.0
-    for c, i in enumerate(pos):
-        for r, j in enumerate(harm):
-            a = amp[r, c] / top
+    sp = result.spectrum(index, max_harmonic)
+    for c, coord in enumerate(sp.coordinates(multiblade=coordinates == "multi-blade")):
+        for r, j in enumerate(sp.harmonics):
+            a = coord.amplitude[r]
             if a < floor:
                 continue
-            cols["x"].append(float(freq[r]) if axis == "response frequency" else float(j))
+            freq = float(sp.response_frequency_hz[r])
+            cols["x"].append(freq if axis == "response frequency" else float(j))
             cols["amplitude"].append(float(a))
-            cols["phase"].append(float(np.degrees(np.angle(spec[r, i]))))
-            cols["coordinate"].append(names[i])
+            cols["phase"].append(float(np.degrees(coord.phase[r])))
+            cols["coordinate"].append(coord.name)
             cols["color"].append(COORDINATE_COLORS[c % len(COORDINATE_COLORS)])
             cols["j"].append(int(j))
-            cols["response_hz"].append(float(freq[r]))
+            cols["response_hz"].append(freq)
     out["title"] = f"{mode.label}: {mode.frequency_hz:.3f} Hz ({coordinates} coordinates)"
     return out
 

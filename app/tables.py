@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from engine.sweep.campbell import CampbellResult
-from engine.modal.results import ModalResult, blade_harmonic_whirl, dominant_component
+from engine.modal.results import ModalResult, dominant_component
 
 from .models import RPM
 from .plots import damping_values
@@ -49,27 +49,14 @@ def mode_table(result: Optional[ModalResult], reference: Optional[ModalResult] =
 
 
 def whirl_table(result: Optional[ModalResult], system, index: Optional[int], max_harmonic: int = 6) -> pd.DataFrame:
-    """Whirl direction (S, BW, FW) of each blade harmonic j of mode ``index``: for every blade-local
-    coordinate the B blade coefficients U_j are classified by :func:`engine.modal.results.blade_harmonic_whirl`;
-    harmonics whose amplitude is below 1e-3 of the mode's largest are left blank."""
+    """Whirl direction (S, BW, FW) of each blade harmonic j of mode ``index``, per blade-local
+    coordinate, from the engine's :meth:`ModalResult.spectrum` (blank below its threshold)."""
     if result is None or system is None or index is None or not (0 <= index < len(result.modes)):
         return pd.DataFrame(columns=["j", "response frequency (Hz)"])
-    mode = result.modes[index]
-    sel = np.abs(mode.harmonics) <= max_harmonic
-    harm = mode.harmonics[sel]
-    spec = mode.physical_spectrum[sel]
-    groups: dict = {}
-    for i, s in enumerate(system.states):
-        if s.is_position and s.coordinate.is_blade:
-            groups.setdefault(s.coordinate.local, []).append(i)
-    top = np.abs(spec[:, list(result.position_indices)]).max() if len(result.position_indices) else 1.0
-    data = {"j": harm.astype(int), "response frequency (Hz)": mode.response_frequencies_hz(result.rotor_speed)[sel]}
-    for local, idx in groups.items():
-        col = []
-        for r in range(len(harm)):
-            u = spec[r, idx]
-            col.append(blade_harmonic_whirl(u) if np.abs(u).max() > 1e-3 * top else "")
-        data[f"{local} whirl"] = col
+    sp = result.spectrum(index, max_harmonic)
+    data = {"j": sp.harmonics, "response frequency (Hz)": sp.response_frequency_hz}
+    for local, letters in sp.whirl.items():
+        data[f"{local} whirl"] = list(letters)
     return pd.DataFrame(data)
 
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from engine.methods.registry import METHODS, PERIODIC_METHODS, analyze
 from engine.sweep.campbell import campbell_sweep
-from engine.modal.results import ModalResult, blade_harmonic_whirl
+from engine.modal.results import ModalResult
 from engine.models import EdgewiseModel, FlapwiseModel
 from engine.core.validation import InputError, check_finite, check_nonnegative, check_positive, require
 
@@ -178,38 +178,23 @@ def campbell_json(sweep) -> dict:
 
 
 def spectrum_json(result: ModalResult, index: int, max_harmonic: int = 12) -> dict:
-    """The ``spectrum`` document of CLI.md for mode ``index``: harmonics j, response frequencies
-    (omega_k + j Omega)/(2 pi), amplitude and phase (rad) per position coordinate, physical and
-    multi-blade, scaled so the largest amplitude is 1; plus the whirl direction of each blade
-    harmonic."""
+    """The ``spectrum`` document of CLI.md for mode ``index``: the engine's
+    :class:`~engine.modal.spectrum.ModeSpectrum` (harmonics, response frequencies, amplitude and
+    phase per position coordinate, physical and multi-blade, whirl of each blade harmonic)."""
     n_modes = len(result.modes)
     require(0 <= index < n_modes, f"--mode must be in [0, {n_modes - 1}] (index into the modes list), got {index}")
-    mode = result.modes[index]
-    sel = np.abs(mode.harmonics) <= max_harmonic
-    harm = mode.harmonics[sel]
-    phys = mode.physical_spectrum[sel]
-    mb = mode.multiblade_spectrum[sel]
-    pos = list(result.position_indices)
+    require(max_harmonic >= 0, f"--max-harmonic must be >= 0, got {max_harmonic}")
+    sp = result.spectrum(index, max_harmonic)
     coords = {}
-    for i in pos:
-        coords[result.state_names[i]] = phys[:, i]
-    for i in pos:
-        coords.setdefault(result.multiblade_names[i], mb[:, i])
-    top = max((np.abs(v).max() for v in coords.values()), default=1.0) or 1.0
+    for c in sp.physical + sp.multiblade:
+        coords.setdefault(c.name, {"amplitude": [_finite(a) for a in c.amplitude],
+                                   "phase": [_finite(p) for p in c.phase]})
     doc = {"model": result.model, "method": result.method, "rotor_speed": _finite(result.rotor_speed),
-           "isotropic": bool(result.isotropic), "mode": index, "label": mode.label,
-           "frequency_hz": _finite(mode.frequency_hz),
-           "harmonics": [int(j) for j in harm],
-           "response_frequency_hz": [_finite(f) for f in mode.response_frequencies_hz(result.rotor_speed)[sel]],
-           "coordinates": {name: {"amplitude": [_finite(a) for a in np.abs(v) / top],
-                                  "phase": [_finite(p) for p in np.angle(v)]} for name, v in coords.items()}}
-    # whirl of every blade harmonic, per blade-local coordinate
-    resp = mode.response_frequencies_hz(result.rotor_speed)[sel]
-    whirl = {local: [blade_harmonic_whirl(phys[r, idx], resp[r]) if np.abs(phys[r, idx]).max() > 1e-12 * top else ""
-                     for r in range(len(harm))]
-             for local, idx in result.blade_groups().items() if len(idx) > 1}
-    if whirl:
-        doc["whirl"] = whirl
+           "isotropic": bool(result.isotropic), "mode": index, "label": sp.label,
+           "frequency_hz": _finite(sp.frequency_hz), "harmonics": [int(j) for j in sp.harmonics],
+           "response_frequency_hz": [_finite(f) for f in sp.response_frequency_hz], "coordinates": coords}
+    if sp.whirl:
+        doc["whirl"] = {local: list(letters) for local, letters in sp.whirl.items()}
     return doc
 
 

@@ -20,22 +20,29 @@ import numpy as np
 
 from engine.core.coleman import ColemanTransform, isotropy_check
 from engine.core.system import PeriodicSystem
+from engine.modal.spectrum import ModeSpectrum, mode_spectrum
+from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
 
 __all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
-           "whirl_amplitudes", "label_modes", "reduce_to_principal"]
+           "whirl_amplitudes", "label_modes", "reduce_to_principal", "ModeSpectrum"]
 
 
-def damping_ratio(eigenvalue: complex) -> float:
-    """zeta = -sigma / (|omega| sqrt(1 + sigma^2/omega^2)) = -sigma / |lambda| (METHODS.md)."""
-    lam = complex(eigenvalue)
-    mag = abs(lam)
-    return float(-lam.real / mag) if mag > 0 else 0.0
+def damping_ratio(eigenvalue):
+    """zeta = -sigma / (|omega| sqrt(1 + sigma^2/omega^2)) = -sigma / |lambda| (METHODS.md); 0 for
+    lambda = 0. Scalar or array of exponents (nan stays nan)."""
+    lam = np.asarray(eigenvalue, dtype=complex)
+    mag = np.abs(lam)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = np.where(mag == 0, 0.0, -lam.real / np.where(mag == 0, 1.0, mag))
+    return float(zeta) if zeta.ndim == 0 else zeta
 
 
-def log_decrement(eigenvalue: complex) -> float:
-    """delta = -2 pi sigma / |omega| (inf for a non-oscillating mode)."""
-    lam = complex(eigenvalue)
-    return float(-2 * np.pi * lam.real / abs(lam.imag)) if lam.imag != 0 else float("inf")
+def log_decrement(eigenvalue):
+    """delta = -2 pi sigma / |omega| (inf for a non-oscillating mode). Scalar or array (nan stays nan)."""
+    lam = np.asarray(eigenvalue, dtype=complex)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        delta = np.where(lam.imag == 0, np.inf, -2 * np.pi * lam.real / np.abs(lam.imag))
+    return float(delta) if delta.ndim == 0 else delta
 
 
 def reduce_to_principal(eigenvalue: complex, rotor_speed: float):
@@ -46,15 +53,6 @@ def reduce_to_principal(eigenvalue: complex, rotor_speed: float):
         return lam, 0
     j = int(np.ceil(lam.imag / rotor_speed - 0.5))
     return complex(lam.real, lam.imag - j * rotor_speed), j
-
-
-def whirl_amplitudes(a0: complex, a1: complex, b1: complex):
-    """Symmetric, backward and forward whirl amplitudes (METHODS.md, B = 3):
-
-    A_0 = |a_0|, A_BW = |a_1 - i b_1| / 2, A_FW = |a_1 + i b_1| / 2, which is
-    0.5 sqrt((Re a1 + Im b1)^2 + (Re b1 - Im a1)^2) and 0.5 sqrt((Re a1 - Im b1)^2 + (Re b1 + Im a1)^2).
-    """
-    return abs(a0), 0.5 * abs(a1 - 1j * b1), 0.5 * abs(a1 + 1j * b1)
 
 
 class ExponentProperties:
@@ -130,6 +128,21 @@ class Mode(ExponentProperties):
         """Response frequency (omega_k + j Omega)/(2 pi) of every harmonic, Hz."""
         return (self.eigenvalue.imag + self.harmonics * rotor_speed) / (2 * np.pi)
 
+    def time_response(self, t, rotor_speed: float, *, frequency: Optional[float] = None,
+                      decay: bool = True) -> np.ndarray:
+        """Free response of the mode in the physical coordinates, shape (T, N) for times ``t`` (s):
+
+        x(t) = Re sum_j U_j exp((lambda_k + i j Omega) t) (METHODS.md, identified periodic shape).
+
+        ``decay=False`` leaves out exp(sigma_k t) (the shape stays visible in an animation);
+        ``frequency`` (rad/s) replaces omega_k (e.g. the nearby frequency of a seamless loop).
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        w = self.eigenvalue.imag if frequency is None else float(frequency)
+        lam = (self.eigenvalue.real if decay else 0.0) + 1j * w
+        phase = np.exp((lam + 1j * self.harmonics[:, None] * rotor_speed) * t[None, :])
+        return np.real(np.einsum("jn,jt->tn", self.physical_spectrum, phase))
+
     def mean_shape(self, multiblade: bool = True) -> np.ndarray:
         """The j = 0 component of the identified shape (multi-blade or physical), shape (N,)."""
         spec = self.multiblade_spectrum if multiblade else self.physical_spectrum
@@ -194,6 +207,11 @@ class ModalResult(ModeListProperties):
     message: str = ""
     info: dict = field(default_factory=dict)
     states: tuple = ()
+
+    def spectrum(self, mode_index: int, max_harmonic: int = 12) -> ModeSpectrum:
+        """Harmonic spectrum of mode ``mode_index`` with the whirl of every blade harmonic
+        (:func:`engine.modal.spectrum.mode_spectrum`)."""
+        return mode_spectrum(self, mode_index, max_harmonic)
 
     def blade_groups(self) -> dict:
         """Blade-local position coordinate name -> state indices on blades 1..B."""
@@ -404,22 +422,3 @@ def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *
                        position_indices=system.position_indices, exact=exact, success=success,
                        message=message, info=info, states=tuple(system.states))
 
-
-def blade_harmonic_whirl(blade_coefficients: np.ndarray, response_frequency: float = 1.0) -> str:
-    """Whirl direction of one harmonic of a blade coordinate from its complex coefficients on the
-    B blades (blade b at azimuth psi_1 + 2 pi (b-1)/B), METHODS.md: ``S`` if the blades move in
-    phase, ``BW`` if phi_b = phi_1 + 2 pi (b-1)/B, ``FW`` if phi_b = phi_1 - 2 pi (b-1)/B.
-
-    Decided by the largest of the three discrete Fourier components across the blades
-    sum_b U_b exp(-i k 2 pi (b-1)/B), k = 0 (S), 1 (BW), -1 (FW); "" if all vanish. The
-    coefficients belong to exp(i w t); for a negative response frequency w the real motion is
-    cos(|w| t - phi_b), so the phases are conjugated first.
-    """
-    u = np.asarray(blade_coefficients, dtype=complex)
-    if response_frequency < 0:
-        u = np.conj(u)
-    b = u.size
-    ph = 2 * np.pi * np.arange(b) / b
-    comps = {"S": abs(u.sum()), "BW": abs((u * np.exp(-1j * ph)).sum()), "FW": abs((u * np.exp(1j * ph)).sum())}
-    best = max(comps, key=comps.get)
-    return best if comps[best] > 0 else ""

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from engine.methods.registry import analyze
-from engine.modal.results import ModalResult
+from engine.modal.results import ModalResult, damping_ratio, log_decrement
 from engine.core.validation import check_finite, require
 
 __all__ = ["CampbellResult", "campbell_sweep", "tracked_campbell", "track_modes", "mac_matrix", "SweepCancelled"]
@@ -134,8 +134,13 @@ class CampbellResult:
 
     @property
     def damping_ratio(self) -> np.ndarray:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return -self.eigenvalues.real / np.abs(self.eigenvalues)
+        """-sigma / |lambda| per track and point (nan where a track has no mode)."""
+        return damping_ratio(self.eigenvalues)
+
+    @property
+    def log_decrement(self) -> np.ndarray:
+        """-2 pi sigma / |omega| per track and point (nan where a track has no mode)."""
+        return log_decrement(self.eigenvalues)
 
 
 def _analyze_point(system_factory: Callable, value: float, method: str, options: dict) -> ModalResult:

@@ -142,7 +142,9 @@ def test_spectrum_data_anisotropic():
     s = AppState(model="flapwise", sweep_points=4, stiffness_factor_1=1.1, stiffness_factor_2=0.95, stiffness_factor_3=0.95)
     sp = plots.spectrum_data(s.result, 0, "multi-blade", "harmonic j", 6)
     rows = sp["rows"]
-    assert max(rows["amplitude"]) == pytest.approx(1.0)
+    # amplitudes relative to the largest of the mode over both coordinate sets (the engine's spectrum)
+    physical = plots.spectrum_data(s.result, 0, "physical", "harmonic j", 6)["rows"]
+    assert max(rows["amplitude"] + physical["amplitude"]) == pytest.approx(1.0)
     # anisotropy spreads the multi-blade mode shape over several harmonics
     assert len(set(rows["j"])) >= 3
     sp_f = plots.spectrum_data(s.result, 0, "multi-blade", "response frequency", 6)

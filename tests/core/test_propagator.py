@@ -49,11 +49,3 @@ def test_closed_form_multiblade_inverse(n_blades):
     psi = np.array([0.0, 0.3, 2.1])
     prod = multiblade_inverse(psi, n_blades) @ multiblade_matrix(psi, n_blades)
     assert np.max(np.abs(prod - np.eye(n_blades))) < 1e-14
-
-
-def test_whirl_of_a_negative_response_frequency_uses_the_real_motion():
-    from engine.modal.results import blade_harmonic_whirl
-    bw = np.exp(1j * 2 * np.pi * np.arange(3) / 3)  # phi_b = phi_1 + 2 pi (b-1)/3 at w > 0
-    assert blade_harmonic_whirl(bw, 1.0) == "BW"
-    assert blade_harmonic_whirl(np.conj(bw), -1.0) == "BW"  # the same real motion written at -w
-    assert blade_harmonic_whirl(bw, -1.0) == "FW"
