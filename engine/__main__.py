@@ -1,6 +1,6 @@
-"""``python -m engine``: the JSON command line (engine/cli.py)."""
+"""``python -m engine``: the JSON command line (:mod:`engine.cli`)."""
 import sys
 
-from engine.cli.main import main
+from engine.cli import main
 
 sys.exit(main())

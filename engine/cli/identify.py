@@ -1,6 +1,6 @@
 """``python -m engine identify``: modal identification from simulated or measured signals.
 
-Registered in :mod:`engine.cli.main` through ``EXTRA_COMMANDS`` (``register(subparsers)``). Two sources:
+Sources of the signals:
 
 - ``--model edgewise|flapwise``: the model is simulated with the excitation protocol of MODELS.md
   section 2 (``f0 cos(3 psi)`` for 16 revolutions, then free decay), optionally with the edgewise
@@ -26,29 +26,26 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-import numpy as np
-
-from engine.models import EdgewiseModel, FlapwiseModel
+from engine.cli import options
+from engine.cli.turbine_excitation import add_arguments as add_excitation_arguments, reject_turbine_options
+from engine.core.units import rpm_to_rad_s
 from engine.core.validation import InputError, check_nonnegative, check_positive, require
-from engine.sysid.identify import IDENTIFICATION_METHODS, identify
-from engine.sysid.moving_window import moving_window_analysis
-from engine.io.signals_csv import ColumnMapping, read_signals_csv
-from engine.sysid.stabilisation import stabilisation_diagram
-from engine.sysid.simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
-from engine.cli.turbine_excitation import add_arguments as add_turbine_arguments, reject_turbine_options, turbine_record
 
-__all__ = ["register", "cmd_identify", "identify_json"]
+__all__ = ["run", "build_parser", "cmd_identify", "identify_json"]
 
-RPM = 2 * np.pi / 60.0
+#: identification methods (engine.sysid.identify.IDENTIFICATION_METHODS; listed here for --help)
+_METHODS_HELP = "pfa, pfa-cpp, pfa-lti"
 
 
-def register(subparsers) -> None:
-    """Add the ``identify`` subcommand to the engine's argument parser."""
-    p = subparsers.add_parser("identify", help="identify modes from a simulated or measured free decay")
+def build_parser(argv) -> options.CliParser:
+    """The ``identify`` parser; with ``--model turbine`` also the turbine's generated options."""
+    first = options.preparse(argv, lin=False)
+    p = options.CliParser(prog="python -m engine identify",
+                          description="identify modes from a simulated or measured free decay")
     src = p.add_argument_group("signal source")
     src.add_argument("--model", help="simulate a model: edgewise, flapwise, turbine")
     src.add_argument("--csv", metavar="FILE", help="measured signals (time column plus named channels)")
-    p.add_argument("--method", default="pfa-cpp", help="identification: " + ", ".join(IDENTIFICATION_METHODS))
+    p.add_argument("--method", default="pfa-cpp", help="identification: " + _METHODS_HELP)
     p.add_argument("--rank", type=int, default=8, help="rank r of the projected transition matrix (default 8)")
     p.add_argument("--window", type=float, metavar="REVS", help="moving window length, revolutions")
     p.add_argument("--step", type=float, metavar="REVS", help="moving window step, revolutions (default window/4)")
@@ -60,8 +57,10 @@ def register(subparsers) -> None:
     p.add_argument("--stabilisation", type=int, metavar="MAXRANK",
                    help="also output stabilisation data for ranks 2, 4, ..., MAXRANK")
     sim = p.add_argument_group("simulation (--model)")
-    sim.add_argument("--rotor-speed", type=float, help="rotor speed, rad/s (edgewise default 1.0)")
-    sim.add_argument("--rpm", type=float, help="rotor speed, rpm (flapwise)")
+    turbine = first.model == "turbine"
+    if not turbine:
+        sim.add_argument("--rotor-speed", type=float, help="rotor speed, rad/s (edgewise default 1.0)")
+        sim.add_argument("--rpm", type=float, help="rotor speed, rpm (flapwise)")
     sim.add_argument("--nonlinear-damping", type=float, nargs=2, metavar=("GT", "GB"),
                      help="edgewise cubic damping factors g_t, g_b")
     sim.add_argument("--nonlinear-stiffness", type=float, nargs=2, metavar=("DT", "DB"),
@@ -82,14 +81,22 @@ def register(subparsers) -> None:
     csvg.add_argument("--initial-azimuth", type=float, default=0.0, help="blade-1 azimuth at the first sample, rad")
     csvg.add_argument("--blade-coordinate", default="blade",
                       help="name of the blade coordinate in whirl amplitudes and labels (e.g. edge, flap)")
-    add_turbine_arguments(p)
+    add_excitation_arguments(p)
+    if turbine:
+        options.model_extras("turbine").add_options(p)
+        options.add_model_options(p, options.model_class("turbine"))
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
-    p.set_defaults(func=cmd_identify)
+    return p
+
+
+def run(argv) -> dict:
+    return cmd_identify(build_parser(argv).parse_args(argv))
 
 
 def _simulated_record(args):
     name = args.model
     if name == "turbine":
+        from engine.cli.turbine_excitation import turbine_record
         return turbine_record(args, args.decay_revs)
     require(name in ("edgewise", "flapwise"), f"unknown model {name!r} for identify; choose edgewise, flapwise, turbine")
     reject_turbine_options(args)
@@ -102,6 +109,8 @@ def _simulated_record(args):
     decay = check_positive("--decay-revs", 16.0 if args.decay_revs is None else args.decay_revs, "revolutions")
     common = dict(decay_revolutions=decay, samples_per_revolution=args.samples_per_rev, noise=noise,
                   seed=args.seed)
+    from engine.models import EdgewiseModel, FlapwiseModel
+    from engine.sysid.simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
     if name == "edgewise":
         require(args.rpm is None, "--rpm is not used with --model edgewise (give --rotor-speed in rad/s)")
         om = 1.0 if args.rotor_speed is None else check_positive("--rotor-speed", args.rotor_speed, "rad/s")
@@ -115,7 +124,7 @@ def _simulated_record(args):
                 "--nonlinear-damping and --nonlinear-stiffness are only defined for --model edgewise")
         require((args.rotor_speed is None) != (args.rpm is None),
                 "--model flapwise needs exactly one of --rotor-speed (rad/s) or --rpm")
-        om = args.rotor_speed if args.rotor_speed is not None else args.rpm * RPM
+        om = args.rotor_speed if args.rotor_speed is not None else rpm_to_rad_s(args.rpm)
         om = check_positive("rotor speed", om, "rad/s")
         exc = replace(FLAPWISE_PROTOCOL, scale=scale)
         sim = simulate_flapwise(FlapwiseModel(), rotor_speed=om, excitation=exc, **common)
@@ -130,6 +139,7 @@ def _csv_record(args):
             "--nonlinear-damping, --nonlinear-stiffness and --noise are only used with --model")
     require(args.rpm is None, "--rpm is not used with --csv (give --rotor-speed in rad/s)")
     reject_turbine_options(args)
+    from engine.io.signals_csv import ColumnMapping, read_signals_csv
     mapping = ColumnMapping(blades=tuple(args.blades or ()), tower=tuple(args.tower or ()),
                             time=args.time_column, azimuth=args.azimuth, azimuth_unit=args.azimuth_unit,
                             rotor_speed_column=args.rotor_speed_column, rotor_speed=args.rotor_speed,
@@ -144,10 +154,6 @@ def _csv_record(args):
     return rec.slice(start, stop), {"csv": str(args.csv), "rotor_speed": rec.rotor_speed}
 
 
-def _nan_to_none(values) -> list:
-    return [float(v) if np.isfinite(v) else None for v in values]
-
-
 def identify_json(result, windows=None) -> dict:
     """JSON document of an identification (and optional moving-window analysis)."""
     doc = result.to_dict()
@@ -156,15 +162,15 @@ def identify_json(result, windows=None) -> dict:
         doc["window_revolutions"] = windows.window_revolutions
         doc["step_revolutions"] = windows.step_revolutions
         doc["windows"] = windows.to_dict()
-        doc["tracks"] = [{"frequency_hz": _nan_to_none(t.frequency_hz),
-                          "damping_ratio": _nan_to_none(t.damping_ratio),
-                          "sigma": _nan_to_none(t.sigma), "amplitude": _nan_to_none(t.amplitude)}
+        doc["tracks"] = [{"frequency_hz": t.frequency_hz, "damping_ratio": t.damping_ratio,
+                          "sigma": t.sigma, "amplitude": t.amplitude}
                          for t in windows.tracks]
     return doc
 
 
 def cmd_identify(args) -> dict:
     """Run ``identify`` for parsed arguments; returns the JSON document."""
+    from engine.sysid.identify import IDENTIFICATION_METHODS, identify
     require((args.model is None) != (args.csv is None), "give a signal source: --model NAME or --csv FILE")
     require(args.method in IDENTIFICATION_METHODS,
             f"unknown method {args.method!r}; choose one of {', '.join(IDENTIFICATION_METHODS)}")
@@ -175,6 +181,7 @@ def cmd_identify(args) -> dict:
     result = identify(record, args.method, args.rank, args.block_rows)
     windows = None
     if args.window is not None:
+        from engine.sysid.moving_window import moving_window_analysis
         windows = moving_window_analysis(record, check_positive("--window", args.window, "revolutions"),
                                          method=args.method, rank=args.rank, step_revolutions=args.step,
                                          block_rows=args.block_rows)
@@ -183,6 +190,7 @@ def cmd_identify(args) -> dict:
     doc = {**source, "record_revolutions": record.duration_revolutions, **identify_json(result, windows)}
     if args.stabilisation is not None:
         require(args.stabilisation >= 2, f"--stabilisation MAXRANK must be >= 2, got {args.stabilisation}")
+        from engine.sysid.stabilisation import stabilisation_diagram
         stab = stabilisation_diagram(record, range(2, args.stabilisation + 1, 2), method=args.method,
                                      block_rows=args.block_rows)
         doc["stabilisation"] = stab.to_dict()["points"]

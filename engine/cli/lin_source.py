@@ -1,36 +1,42 @@
-"""Command-line source for OpenFAST linearisation files (CLI.md: ``--lin FILE [FILE ...]``).
+"""OpenFAST linearisation files as the source of ``modes``/``spectrum``/``campbell`` (CLI.md: ``--lin``).
 
-Plugged into :data:`engine.cli.main.MODEL_SOURCES`: selected when ``--lin`` or ``--lin-dir`` is given
-(instead of ``--model``). ``modes --lin FILES --method mbc-average|floquet|...``;
-``campbell --lin-dir DIR`` (one operating point per ``<case>.<k>.lin`` group or sub-directory);
-``--lin-harmonics H`` sets the harmonics of the azimuth fit for the periodic methods.
-Bad files raise :class:`InputError` (exit code 2).
+Selected by ``--lin FILE [FILE ...]`` or ``--lin-dir DIR`` instead of ``--model``:
+``modes --lin FILES --method mbc-average|floquet|...``; ``campbell --lin-dir DIR`` (one operating
+point per ``<case>.<k>.lin`` group or sub-directory); ``--lin-harmonics H`` sets the harmonics of
+the azimuth fit for the periodic methods. Bad files raise :class:`InputError` (exit code 2).
 """
 from __future__ import annotations
 
+import argparse
 import warnings
-from dataclasses import dataclass
+from dataclasses import replace
 
-from engine.core.validation import InputError, require
-from engine.models.openfast_lin.campbell import lin_campbell
-from engine.models.openfast_lin.lin_set import load_lin_set
-from engine.models.openfast_lin.modes import LIN_METHODS, lin_modes
-from engine.models.openfast_lin.periodic import AzimuthSamplingWarning
+from engine.core.validation import require
 
-__all__ = ["OpenFastSource"]
+__all__ = ["add_options", "check", "lin_methods", "analyze_lin", "campbell_lin"]
 
 
-def _check(args):
-    require(getattr(args, "model", None) is None, "give either --model or --lin/--lin-dir, not both")
-    require(args.blade_stiffness_factors is None, "--blade-stiffness-factors does not apply to --lin files")
+def lin_methods() -> tuple:
+    from engine.models.openfast_lin.modes import LIN_METHODS
+    return tuple(LIN_METHODS)
+
+
+def add_options(p) -> None:
+    """Options refused with .lin files (the files define the operating point)."""
+    p.add_argument("--rotor-speed", type=float, help=argparse.SUPPRESS)
+    p.add_argument("--rpm", type=float, help=argparse.SUPPRESS)
+
+
+def check(args) -> None:
     require(args.rotor_speed is None and args.rpm is None,
             "the rotor speed comes from the .lin files; do not give --rotor-speed/--rpm with --lin")
-    require(args.method in LIN_METHODS, f"unknown method {args.method!r} for --lin files; choose one of "
-                                        f"{', '.join(LIN_METHODS)}")
+    methods = lin_methods()
+    require(args.method in methods, f"unknown method {args.method!r} for --lin files; choose one of {', '.join(methods)}")
 
 
 def _run(fn, *a, **kw):
     """Azimuth-sampling warnings are part of the result's message, not stderr noise."""
+    from engine.models.openfast_lin.periodic import AzimuthSamplingWarning
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", AzimuthSamplingWarning)
         out = fn(*a, **kw)
@@ -38,53 +44,30 @@ def _run(fn, *a, **kw):
     return out, notes
 
 
-@dataclass(frozen=True)
-class OpenFastSource:
-    name: str = "openfast"
-    extra_methods: tuple = ("mbc-average",)
+def _kwargs(args, options: dict) -> dict:
+    kw = dict(options)
+    if args.lin_harmonics is not None:
+        kw["fit_harmonics"] = args.lin_harmonics
+    return kw
 
-    def add_arguments(self, p):
-        if any("--lin" in a.option_strings for a in p._actions):
-            return
-        p.add_argument("--lin", nargs="+", metavar="FILE", help="OpenFAST .lin files of one operating point")
-        p.add_argument("--lin-dir", metavar="DIR", help="campbell: directory of .lin sets (one per operating point)")
-        p.add_argument("--lin-harmonics", type=int, metavar="H",
-                       help="--lin with periodic methods: harmonics of the azimuth fit (default: what the files support)")
 
-    def selected(self, args) -> bool:
-        return bool(getattr(args, "lin", None) or getattr(args, "lin_dir", None))
+def analyze_lin(args, options: dict):
+    """ModalResult of the .lin set of one operating point (``--lin FILES``)."""
+    from engine.models.openfast_lin.lin_set import load_lin_set
+    from engine.models.openfast_lin.modes import lin_modes
+    check(args)
+    require(args.lin, "--lin-dir is for campbell; give the files of one operating point with --lin")
+    result, notes = _run(lin_modes, load_lin_set(args.lin), args.method, **_kwargs(args, options))
+    if notes:
+        result = replace(result, message="; ".join(([result.message] if result.message else []) + notes))
+    return result
 
-    def system_factory(self, args):  # pragma: no cover - analyze/campbell are used instead
-        raise InputError("--lin files define one operating point; use modes or campbell --lin-dir")
 
-    def _kwargs(self, args):
-        kw = {}
-        if args.lin_harmonics is not None:
-            kw["fit_harmonics"] = args.lin_harmonics
-        if getattr(args, "n_steps", None) is not None:
-            require(args.method in ("floquet", "implicit-floquet"), "--n-steps applies to the floquet methods only")
-            kw["n_steps"] = args.n_steps
-        if getattr(args, "harmonics", None) is not None:
-            require(args.method == "hill", "--harmonics applies to --method hill only")
-            kw["n_harmonics"] = args.harmonics
-        return kw
-
-    def analyze(self, args):
-        _check(args)
-        require(args.lin, "--lin-dir is for campbell; give the files of one operating point with --lin")
-        linset = load_lin_set(args.lin)
-        result, notes = _run(lin_modes, linset, args.method, **self._kwargs(args))
-        if notes:
-            from dataclasses import replace
-            result = replace(result, message="; ".join(([result.message] if result.message else []) + notes))
-        return result
-
-    def campbell(self, args):
-        _check(args)
-        require(args.lin_dir is not None, "campbell with OpenFAST files needs --lin-dir DIR")
-        require(not args.lin, "give --lin-dir (a directory of operating points), not --lin, to campbell")
-        require(getattr(args, "rotor_speeds", None) is None and getattr(args, "rpms", None) is None,
-                "the operating points come from --lin-dir; do not give --rotor-speeds/--rpms")
-        sweep, _ = _run(lin_campbell, args.lin_dir, args.method, **self._kwargs(args))
-        return sweep
-
+def campbell_lin(args, options: dict):
+    """CampbellResult over the operating points of ``--lin-dir DIR``."""
+    from engine.models.openfast_lin.campbell import lin_campbell
+    check(args)
+    require(args.lin_dir is not None, "campbell with OpenFAST files needs --lin-dir DIR")
+    require(not args.lin, "give --lin-dir (a directory of operating points), not --lin, to campbell")
+    sweep, _ = _run(lin_campbell, args.lin_dir, args.method, **_kwargs(args, options))
+    return sweep

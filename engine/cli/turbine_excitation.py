@@ -8,7 +8,7 @@ Glue between the ``identify`` command (:mod:`engine.cli.identify`) and
     python -m engine identify --model turbine --operating-point 11.4 --no-gravity --no-tilt \\
         --excitation tower-ss --method pfa-cpp --rank 16 --json
 
-Options (besides the turbine operating-point options of :mod:`engine.cli.turbine`):
+Options (besides the turbine's model options, generated from the model):
 
 - ``--excitation tower-ss|tower-fa|edge|flap``: a force on the tower top (side-side / fore-aft)
   or at the tip of blade 1 (edgewise / flapwise), amplitude ``1e4 N * --excitation-scale``;
@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 
 from engine.core.validation import check_choice, check_nonnegative, check_positive, require
-from engine.models.turbine.excitation import TurbineExcitation, simulate_turbine
 
 __all__ = ["EXCITATIONS", "add_arguments", "turbine_record", "reject_turbine_options"]
 
@@ -40,20 +39,13 @@ DEFAULT_FORCE = 1e4            # N
 DEFAULT_EXCITATION_REVS = 2.0
 DEFAULT_DECAY_REVS = 2.0
 DEFAULT_START_REVS = 0.5       # skip the heavily damped flap and aero lag transients
-TURBINE_ONLY = ("excitation", "excitation_frequency", "excitation_revs", "operating_point", "wind_speed",
-                "pitch", "pitch_offsets", "blade_stiffness_factors")
+TURBINE_ONLY = ("excitation", "excitation_frequency", "excitation_revs")
 
 
 def add_arguments(p) -> None:
-    """Add the turbine options to the ``identify`` parser (existing flags are kept)."""
-    from engine.cli.turbine import _OPTIONS
-    existing = {s for a in p._actions for s in a.option_strings}
-    g = p.add_argument_group("aeroelastic turbine (--model turbine)")
-    for flag, kw in _OPTIONS:
-        if flag not in existing and flag != "--wind-speeds":
-            g.add_argument(flag, **kw)
-    g.add_argument("--blade-stiffness-factors", type=float, nargs="+", metavar="F",
-                   help="turbine: bending stiffness factor per blade, three values")
+    """Add the excitation options to the ``identify`` parser (the turbine's model options are
+    generated from the model, :mod:`engine.cli.options`)."""
+    g = p.add_argument_group("turbine excitation (--model turbine)")
     g.add_argument("--excitation", help="turbine: force on " + ", ".join(EXCITATIONS) + " (default tower-ss)")
     g.add_argument("--excitation-frequency", type=float, metavar="HZ",
                    help="turbine: excitation frequency, Hz (default: the excited component's structural frequency)")
@@ -78,7 +70,8 @@ def _default_frequency(model, component: str) -> float:
 def turbine_record(args, decay_revs=None):
     """``(record, source)`` for ``identify --model turbine``: the analysed part of the simulated
     free decay and the JSON source description (model, operating point, excitation)."""
-    from engine.cli.turbine import model_from_args
+    from engine.cli.options import model_from_args
+    from engine.models.turbine.excitation import TurbineExcitation, simulate_turbine
     require(args.nonlinear_damping is None and args.nonlinear_stiffness is None,
             "--nonlinear-damping and --nonlinear-stiffness are only defined for --model edgewise")
     for opt in ("blades", "azimuth", "rotor_speed_column"):
@@ -88,7 +81,7 @@ def turbine_record(args, decay_revs=None):
     scale = args.excitation_scale
     require(math.isfinite(scale), f"--excitation-scale must be a finite number, got {scale!r}")
     coordinate = "edge1" if args.blade_coordinate == "blade" else args.blade_coordinate
-    model = model_from_args(args)
+    model = model_from_args("turbine", args)
     freq = (_default_frequency(model, component) if args.excitation_frequency is None
             else check_nonnegative("--excitation-frequency", args.excitation_frequency, "Hz"))
     revs = DEFAULT_EXCITATION_REVS if args.excitation_revs is None else check_positive(

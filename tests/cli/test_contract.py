@@ -39,9 +39,12 @@ def test_modes_json_contract(capsys):
     assert bw["label"] == "1st BW flap" and bw["amplitudes"]["flap:BW"] == 1.0
 
 
-def test_rpm_and_edgewise_default_speed(capsys):
+def test_rpm_and_default_speeds(capsys):
+    """Rotor speed in rpm; without one, the model's declared default (flapwise 1.4, edgewise 1 rad/s)."""
     _, out, _ = run(capsys, "modes", "--model", "flapwise", "--method", "floquet", "--rpm", "12", "--json")
     assert json.loads(out)["rotor_speed"] == pytest.approx(12 * 2 * np.pi / 60)
+    _, out, _ = run(capsys, "modes", "--model", "flapwise", "--method", "floquet", "--json")
+    assert json.loads(out)["rotor_speed"] == 1.4
     _, out, _ = run(capsys, "modes", "--model", "edgewise", "--method", "floquet", "--json")
     doc = json.loads(out)
     assert doc["rotor_speed"] == 1.0
@@ -113,7 +116,10 @@ def test_spectrum_json(capsys):
     (["campbell", "--model", "flapwise", "--rotor-speeds", "0:1", "--json"], "START:STOP:COUNT"),
     (["campbell", "--model", "flapwise", "--method", "floquet", "--rotor-speeds", "0:1:5", "--json"], "must be > 0"),
     (["spectrum", "--model", "flapwise", "--rotor-speed", "1", "--mode", "7", "--json"], "--mode must be in [0, 4]"),
-    (["modes", "--model", "flapwise", "--json"], "give the rotor speed"),
+    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--rpm", "9", "--json"], "give either --rotor-speed or --rpm"),
+    (["modes", "--json"], "choose a model with --model"),
+    (["steady", "--model", "flapwise", "--json"], "steady needs --model turbine"),
+    (["modes", "--model", "flapwise", "--shear-exponent", "0.2", "--json"], "unrecognized arguments: --shear-exponent"),
     (["frobnicate"], "invalid choice"),
 ])
 def test_bad_input_one_line_exit_2(capsys, argv, fragment):
