@@ -469,7 +469,7 @@ class AppState(param.Parameterized):
         r, ref = self.result, self.reference
         if r is None or ref is None or not r.modes or not ref.modes:
             return {}
-        tracks, _ = track_modes([ref, r])
+        tracks = track_modes([ref, r]).tracks
         return {t[1]: t[0] for t in tracks if t[0] >= 0 and t[1] >= 0}
 
     # ---- requests --------------------------------------------------------------------------------

@@ -3,24 +3,23 @@ pool, mode tracking, and the compaction of results kept in the server's caches (
 
 A sweep is a :class:`SweepPlan`: ``point_fn(input, method) -> ModalResult`` (picklable, so it can
 run in a worker process), the inputs, the swept values and the parameter name. :func:`run_sweep`
-evaluates it serially or on an executor with at most ``max_in_flight`` points submitted at a time,
-so that with one process pool shared by all sessions a long sweep of one user never queues more
-than a few points ahead of another user's (the pool's queue is first in, first out). Modes are
-tracked with the engine's :func:`engine.sweep.campbell.track_modes` (MAC), as in
-:func:`engine.sweep.campbell.campbell_sweep`, whose loop cannot post-process each point in the worker
-(labels, compaction) nor bound the submissions.
+evaluates it with the engine's :func:`engine.sweep.runner.sweep` (serially or on an executor with
+at most ``max_in_flight`` points submitted at a time, so that with one process pool shared by all
+sessions a long sweep of one user never queues more than a few points ahead of another user's)
+and tracks the modes with :func:`engine.sweep.campbell.tracked_campbell` (MAC).
 """
 from __future__ import annotations
 
-import concurrent.futures
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from engine.methods.registry import analyze
-from engine.sweep.campbell import CampbellResult, SweepCancelled, tracked_campbell
+from engine.sweep.campbell import CampbellResult, tracked_campbell
+from engine.sweep.runner import sweep
 from engine.modal.results import ModalResult
 
 __all__ = ["SweepPlan", "FactoryPoint", "run_sweep", "compact_result", "hide_modes", "hide_tracks",
@@ -36,19 +35,9 @@ SWEEP_HARMONIC = 0
 def compact_result(result: ModalResult, max_harmonic: int = MAX_HARMONIC) -> ModalResult:
     """``result`` with the mode spectra cut to ``|j| <= max_harmonic``.
 
-    A Floquet result of the 70-state turbine at low rotor speed carries hundreds of harmonics per
-    mode (30 MB at 2.4 rpm, 180 MB at 0.4 rpm); the dashboard shows at most 20, and only these are
-    kept in its caches and sent back from worker processes.
+    (:meth:`engine.modal.results.ModalResult.compact`).
     """
-    modes = []
-    for m in result.modes:
-        keep = np.abs(m.harmonics) <= max(max_harmonic, abs(int(m.harmonic_index)))
-        if keep.all():
-            modes.append(m)
-            continue
-        modes.append(dataclasses.replace(m, harmonics=m.harmonics[keep], physical_spectrum=m.physical_spectrum[keep],
-                                         multiblade_spectrum=m.multiblade_spectrum[keep]))
-    return dataclasses.replace(result, modes=tuple(modes))
+    return result.compact(max_harmonic)
 
 
 def hide_modes(result: Optional[ModalResult], labels: Sequence[str]) -> Optional[ModalResult]:
@@ -91,42 +80,6 @@ class FactoryPoint:
         return compact_result(analyze(self.factory(float(rotor_speed)), method=method), SWEEP_HARMONIC)
 
 
-def _evaluate(plan: SweepPlan, method: str, executor, max_in_flight: int, progress, should_stop) -> list:
-    n = len(plan.inputs)
-    stop = should_stop or (lambda: False)
-    results = []
-    if executor is None:
-        for s, x in enumerate(plan.inputs):
-            if stop():
-                raise SweepCancelled("sweep superseded")
-            results.append(plan.point_fn(x, method))
-            if progress:
-                progress(s + 1, n)
-        return results
-    futures = {}
-    submitted = 0
-    try:
-        for s in range(n):
-            while submitted < n and submitted - s < max_in_flight:
-                futures[submitted] = executor.submit(plan.point_fn, plan.inputs[submitted], method)
-                submitted += 1
-            while True:
-                if stop():
-                    raise SweepCancelled("sweep superseded")
-                try:
-                    results.append(futures[s].result(timeout=0.2))
-                    del futures[s]
-                    break
-                except concurrent.futures.TimeoutError:
-                    continue
-            if progress:
-                progress(s + 1, n)
-    finally:
-        for f in futures.values():
-            f.cancel()
-    return results
-
-
 def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 2,
               progress: Optional[Callable] = None, should_stop: Optional[Callable] = None) -> CampbellResult:
     """Evaluate ``plan`` and track the modes over the points.
@@ -135,5 +88,6 @@ def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 
     raises :class:`engine.sweep.campbell.SweepCancelled`. The result keeps no per-point results
     (``results=()``): the dashboard only needs the tracked exponents.
     """
-    results = _evaluate(plan, method, executor, max(1, int(max_in_flight)), progress, should_stop)
+    results = sweep(functools.partial(plan.point_fn, method=method), plan.inputs, executor,
+                    max(1, int(max_in_flight)), progress, should_stop)
     return tracked_campbell(results, method, plan.parameter, plan.values, keep_results=False)

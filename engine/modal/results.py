@@ -13,7 +13,7 @@ and multi-blade) is chosen, and ``omega_k = omega_p,k + j_k Omega``, ``u_k = u_p
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import numpy as np
@@ -208,6 +208,19 @@ class ModalResult(ModeListProperties):
     info: dict = field(default_factory=dict)
     states: tuple = ()
 
+    def compact(self, max_harmonic: int) -> "ModalResult":
+        """This result with the mode spectra cut to ``|j| <= max(max_harmonic, |harmonic_index|)``
+        (``max_harmonic=0`` keeps the mean shape that mode tracking uses). A Floquet result of a
+        large system at low rotor speed carries hundreds of harmonics per mode (30 MB for the
+        70-state turbine at 2.4 rpm); caches and worker processes keep only what is shown."""
+        modes = []
+        for m in self.modes:
+            keep = np.abs(m.harmonics) <= max(int(max_harmonic), abs(int(m.harmonic_index)))
+            modes.append(m if keep.all() else
+                         replace(m, harmonics=m.harmonics[keep], physical_spectrum=m.physical_spectrum[keep],
+                                 multiblade_spectrum=m.multiblade_spectrum[keep]))
+        return replace(self, modes=tuple(modes))
+
     def spectrum(self, mode_index: int, max_harmonic: int = 12) -> ModeSpectrum:
         """Harmonic spectrum of mode ``mode_index`` with the whirl of every blade harmonic
         (:func:`engine.modal.spectrum.mode_spectrum`)."""
@@ -386,7 +399,6 @@ def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: in
     coordinates' units. ``classifier(mode)`` may return a fixed label for non-structural modes,
     which are then left out of the counts.
     """
-    from dataclasses import replace
     labeler = labeler or default_label
     counts = {}
     out = []

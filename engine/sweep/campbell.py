@@ -9,8 +9,8 @@ of the identified mean (j = 0) mode shapes in inertial and multi-blade position 
 with an optimal one-to-one assignment (Hungarian algorithm, scipy.optimize.linear_sum_assignment),
 so crossing and veering modes keep their identity instead of being re-sorted by frequency.
 
-Sweeps accept any ``concurrent.futures``-style executor (``submit(fn, *args) -> future`` with
-``future.result()``), e.g. a ``ProcessPoolExecutor`` or a Dask ``distributed.Client``.
+Sweeps run through :func:`engine.sweep.runner.sweep` (serial, a ``ProcessPoolExecutor`` or a Dask
+``distributed.Client``; bounded work in flight, progress and cancellation).
 """
 from __future__ import annotations
 
@@ -21,15 +21,13 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from engine.methods.registry import analyze
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
 from engine.core.validation import check_finite, require
+from engine.sweep.points import ModelPoint, SystemPoint
+from engine.sweep.runner import SweepCancelled, sweep
 
-__all__ = ["CampbellResult", "campbell_sweep", "tracked_campbell", "track_modes", "mac_matrix", "SweepCancelled"]
-
-
-class SweepCancelled(RuntimeError):
-    """Raised when ``should_stop()`` asks a running sweep to stop (superseded request)."""
+__all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "tracked_campbell", "track_modes", "ModeTracks",
+           "mac_matrix", "SweepCancelled"]
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -47,11 +45,18 @@ def _tracking_vectors(result: ModalResult) -> np.ndarray:
     return np.array([m.mean_shape(multiblade=True)[idx] for m in result.modes])
 
 
-def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05):
-    """Assign the modes of successive results to tracks by MAC.
+@dataclass(frozen=True)
+class ModeTracks:
+    """Result of :func:`track_modes`: ``tracks[t][s]`` is the index of the mode of result ``s`` on
+    track ``t`` (or -1); ``mac[t][s]`` its MAC with the previous point (nan at a track's start)."""
 
-    Returns ``(tracks, mac)``: ``tracks`` is a list of lists, ``tracks[t][s]`` the index of the mode
-    of result ``s`` on track ``t`` (or -1); ``mac[t][s]`` the MAC with the previous point.
+    tracks: list
+    mac: list
+
+
+def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05) -> ModeTracks:
+    """Assign the modes of successive results to tracks by MAC (:class:`ModeTracks`).
+
     The cost of an assignment is ``1 - MAC`` plus ``frequency_weight`` times the relative
     frequency change, which only breaks near-ties (e.g. degenerate modes at standstill).
     """
@@ -88,7 +93,7 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05):
                     macs.append([np.nan] * n_points)
                     tracks[-1][s] = c
         prev_vec, prev_freq = vec, freq
-    return tracks, macs
+    return ModeTracks(tracks=tracks, mac=macs)
 
 
 @dataclass(frozen=True)
@@ -143,15 +148,12 @@ class CampbellResult:
         return log_decrement(self.eigenvalues)
 
 
-def _analyze_point(system_factory: Callable, value: float, method: str, options: dict) -> ModalResult:
-    """One sweep point (module level so executors can pickle it)."""
-    return analyze(system_factory(value), method=method, **options)
-
-
 def campbell_sweep(system_factory: Callable, values: Sequence[float], method: str = "floquet", *,
-                   parameter: str = "rotor_speed", executor=None, progress: Optional[Callable] = None,
-                   should_stop: Optional[Callable] = None, **options) -> CampbellResult:
-    """Modal analysis at every value of a sweep, with mode tracking.
+                   parameter: str = "rotor_speed", executor=None, max_in_flight: Optional[int] = None,
+                   progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
+                   max_harmonic: Optional[int] = None, keep_results: bool = True, **options) -> CampbellResult:
+    """Modal analysis at every value of a sweep (:func:`engine.sweep.runner.sweep` of a
+    :class:`~engine.sweep.points.SystemPoint`), with mode tracking.
 
     Parameters
     ----------
@@ -162,37 +164,41 @@ def campbell_sweep(system_factory: Callable, values: Sequence[float], method: st
         Swept values (rotor speeds in rad/s by default).
     method : str
         Method name of :data:`engine.methods.registry.METHODS`.
-    executor : optional
-        ``concurrent.futures``-style executor (``submit``/``result``), e.g. a Dask Client.
-    progress : callable, optional
-        ``progress(done, total)`` after each point.
-    should_stop : callable, optional
-        Polled between points; returning True raises :class:`SweepCancelled`.
+    executor, max_in_flight, progress, should_stop
+        As :func:`engine.sweep.runner.sweep` (``should_stop()`` returning True raises
+        :class:`SweepCancelled`).
+    max_harmonic : int, optional
+        Keep only ``|j| <= max_harmonic`` of the spectra (in the worker).
+    keep_results : bool
+        Keep the per-point results in the CampbellResult.
     options
         Passed to the method.
     """
+    vals = _checked_values(values, parameter)
+    point = SystemPoint(system_factory, method, dict(options), max_harmonic)
+    results = sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
+    return tracked_campbell(results, method, parameter, vals, keep_results=keep_results)
+
+
+def model_campbell(model, values: Sequence[float], axis: Optional[str] = None, method: str = "floquet", *,
+                   executor=None, max_in_flight: Optional[int] = None, progress: Optional[Callable] = None,
+                   should_stop: Optional[Callable] = None, max_harmonic: Optional[int] = 0,
+                   keep_results: bool = False, **options) -> CampbellResult:
+    """Campbell sweep of a model along ``axis`` (default: the model's first ``SWEEP_AXES``; rotor
+    speed in rad/s, else the parameter's unit) with :class:`~engine.sweep.points.ModelPoint`:
+    every point is the model's own analysis at ``model.at(axis, value)``, its spectra cut to
+    ``|j| <= max_harmonic`` in the worker (default 0: the mean shapes the tracking uses)."""
+    axis = axis or model.SWEEP_AXES[0].name
+    vals = _checked_values(values, axis)
+    point = ModelPoint(model, axis, method, dict(options), max_harmonic)
+    results = sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
+    return tracked_campbell(results, method, axis, vals, keep_results=keep_results)
+
+
+def _checked_values(values, parameter: str) -> np.ndarray:
     vals = np.array([check_finite(f"{parameter}[{i}]", v) for i, v in enumerate(values)], dtype=float)
     require(vals.size >= 1, "a sweep needs at least one value")
-    total = vals.size
-    results = []
-    if executor is None:
-        for i, v in enumerate(vals):
-            if should_stop is not None and should_stop():
-                raise SweepCancelled("sweep superseded")
-            results.append(_analyze_point(system_factory, float(v), method, options))
-            if progress:
-                progress(i + 1, total)
-    else:
-        futures = [executor.submit(_analyze_point, system_factory, float(v), method, options) for v in vals]
-        for i, f in enumerate(futures):
-            if should_stop is not None and should_stop():
-                for g in futures[i:]:
-                    g.cancel()
-                raise SweepCancelled("sweep superseded")
-            results.append(f.result())
-            if progress:
-                progress(i + 1, total)
-    return tracked_campbell(results, method, parameter, vals)
+    return vals
 
 
 def tracked_campbell(results: Sequence[ModalResult], method: str, parameter: str, values,
@@ -200,7 +206,8 @@ def tracked_campbell(results: Sequence[ModalResult], method: str, parameter: str
     """Track the modes of per-point results (:func:`track_modes`) into a :class:`CampbellResult`;
     each track is labelled with its most frequent label. ``keep_results=False`` drops the
     per-point results (shapes, spectra) to keep the result small."""
-    tracks, macs = track_modes(results)
+    tracking = track_modes(results)
+    tracks, macs = tracking.tracks, tracking.mac
     n_t, n_p = len(tracks), len(results)
     eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
     labels = []

@@ -39,3 +39,19 @@ def test_dask_sweep_equals_serial_sweep(dask_client, method):
     # tracks are continuous over the sweep (every track has a mode at every speed)
     assert np.all(parallel.mode_index >= 0)
     assert np.all(np.isfinite(parallel.eigenvalues))
+
+
+def test_dask_sweep_with_bound_and_polling(dask_client):
+    """Bounded submissions and the should_stop polling (future.result(timeout=...)) on a Dask
+    client; a stop request cancels the queued points."""
+    from engine.sweep.points import ModelPoint
+    from engine.sweep.runner import SweepCancelled, sweep
+    model = FlapwiseModel()
+    point = ModelPoint(model, "rotor_speed", "floquet", {}, 0)
+    polls = []
+    results = sweep(point, [0.5, 1.0, 1.5, 2.0], executor=dask_client, max_in_flight=2,
+                    should_stop=lambda: polls.append(1) and False)
+    assert [r.rotor_speed for r in results] == [0.5, 1.0, 1.5, 2.0] and len(polls) >= 4
+    np.testing.assert_allclose(results[2].frequencies_hz, point(1.5).frequencies_hz, rtol=1e-13)
+    with pytest.raises(SweepCancelled):
+        sweep(point, [0.6, 0.7, 0.8], executor=dask_client, max_in_flight=2, should_stop=lambda: True)

@@ -13,16 +13,19 @@ import math
 import os
 import re
 from collections import Counter
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
+from engine.modal.results import ModalResult
 from engine.sweep.campbell import CampbellResult, track_modes
+from engine.sweep.runner import sweep
 from engine.core.validation import InputError, require
 from engine.models.openfast_lin.lin_set import LinSet, load_lin_set
 from engine.models.openfast_lin.modes import lin_modes
 
-__all__ = ["group_lin_files", "lin_campbell"]
+__all__ = ["group_lin_files", "lin_campbell", "LinSetPoint"]
 
 _CASE_RE = re.compile(r"^(.*)\.(\d+)\.lin$", re.IGNORECASE)
 
@@ -48,9 +51,27 @@ def group_lin_files(directory) -> list:
     return groups
 
 
-def lin_campbell(sets: Sequence, method: str = "mbc-average", fit_harmonics=None, **options) -> CampbellResult:
+@dataclass(frozen=True)
+class LinSetPoint:
+    """Picklable sweep point: the modes of one :class:`LinSet` (:func:`lin_modes`), cut to
+    ``|j| <= max_harmonic`` in the worker when given."""
+
+    method: str = "mbc-average"
+    fit_harmonics: Optional[int] = None
+    options: dict = field(default_factory=dict)
+    max_harmonic: Optional[int] = None
+
+    def __call__(self, linset: LinSet) -> ModalResult:
+        result = lin_modes(linset, self.method, fit_harmonics=self.fit_harmonics, **self.options)
+        return result if self.max_harmonic is None else result.compact(self.max_harmonic)
+
+
+def lin_campbell(sets: Sequence, method: str = "mbc-average", fit_harmonics=None, *, executor=None,
+                 max_in_flight: Optional[int] = None, progress: Optional[Callable] = None,
+                 should_stop: Optional[Callable] = None, **options) -> CampbellResult:
     """Tracked modes over operating points; ``sets`` are :class:`LinSet` objects or path lists, or a
-    directory (:func:`group_lin_files`)."""
+    directory (:func:`group_lin_files`). The points run through :func:`engine.sweep.runner.sweep`
+    (``executor``, ``max_in_flight``, ``progress``, ``should_stop`` as there)."""
     if isinstance(sets, (str, os.PathLike)):
         sets = group_lin_files(sets)
     linsets = [s if isinstance(s, LinSet) else load_lin_set(s) for s in sets]
@@ -63,8 +84,10 @@ def lin_campbell(sets: Sequence, method: str = "mbc-average", fit_harmonics=None
     by_wind = all(math.isfinite(s.wind_speed) for s in linsets) and len({round(s.wind_speed, 6) for s in linsets}) == len(linsets)
     key = (lambda s: s.wind_speed) if by_wind else (lambda s: s.rotor_speed)
     linsets.sort(key=key)
-    results = [lin_modes(s, method, fit_harmonics=fit_harmonics, **options) for s in linsets]
-    tracks, macs = track_modes(results)
+    point = LinSetPoint(method, fit_harmonics, dict(options))
+    results = sweep(point, linsets, executor, max_in_flight, progress, should_stop)
+    tracking = track_modes(results)
+    tracks, macs = tracking.tracks, tracking.mac
     n_t, n_p = len(tracks), len(results)
     eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
     labels = []

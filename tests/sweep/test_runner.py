@@ -1,0 +1,129 @@
+"""The one sweep loop (engine/sweep/runner.py) and its picklable model point (engine/sweep/points.py):
+order of results, bounded work in flight, progress, cancellation, post-processing in the worker."""
+import pickle
+import threading
+from concurrent.futures import Future, ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+from engine.core.validation import InputError
+from engine.methods.registry import analyze
+from engine.models import FlapwiseModel
+from engine.sweep.campbell import campbell_sweep, model_campbell
+from engine.sweep.points import ModelPoint, SystemPoint
+from engine.sweep.runner import SweepCancelled, sweep
+
+
+def square(x):
+    return x * x
+
+
+class RecordingExecutor:
+    """Runs each submitted call when its result is asked for and records how many submitted calls
+    were not yet collected at every submission (the work in flight)."""
+
+    def __init__(self):
+        self.pending = []
+        self.in_flight = []
+        self.cancelled = 0
+        self.lock = threading.Lock()
+
+    def submit(self, fn, *args):
+        f = _LazyFuture(self, fn, args)
+        self.pending.append(f)
+        self.in_flight.append(sum(1 for g in self.pending if not g.collected and not g.cancelled()))
+        return f
+
+
+class _LazyFuture(Future):
+    def __init__(self, owner, fn, args):
+        super().__init__()
+        self.owner, self.fn, self.args, self.collected = owner, fn, args, False
+
+    def result(self, timeout=None):
+        if not self.done():
+            self.set_result(self.fn(*self.args))
+        self.collected = True
+        return super().result()
+
+    def cancel(self):
+        self.owner.cancelled += 1
+        return super().cancel()
+
+
+def test_serial_sweep_keeps_order_and_reports_progress():
+    done = []
+    assert sweep(square, [3, 1, 2], progress=lambda i, n: done.append((i, n))) == [9, 1, 4]
+    assert done == [(1, 3), (2, 3), (3, 3)]
+
+
+@pytest.mark.parametrize("bound, expected_peak", [(1, 1), (3, 3), (None, 10)])
+def test_work_in_flight_is_bounded(bound, expected_peak):
+    ex = RecordingExecutor()
+    assert sweep(square, range(10), executor=ex, max_in_flight=bound) == [v * v for v in range(10)]
+    assert max(ex.in_flight) == expected_peak
+    assert len(ex.pending) == 10
+
+
+def test_cancellation_cancels_queued_points_and_raises():
+    ex = RecordingExecutor()
+    calls = []
+
+    def stop():
+        calls.append(1)
+        return len(calls) > 2  # stop while collecting the third point
+
+    with pytest.raises(SweepCancelled):
+        sweep(square, range(10), executor=ex, max_in_flight=4, should_stop=stop)
+    # points 0 and 1 collected, 2..5 submitted and cancelled, 6..9 never submitted
+    assert len(ex.pending) == 6 and ex.cancelled == 4
+    with pytest.raises(SweepCancelled):
+        sweep(square, range(5), should_stop=lambda: True)
+
+
+def test_bad_bound_is_rejected():
+    with pytest.raises(InputError, match="max_in_flight must be >= 1"):
+        sweep(square, [1], executor=RecordingExecutor(), max_in_flight=0)
+
+
+def test_model_point_is_the_models_analysis_at_the_value_compacted():
+    model = FlapwiseModel(blade_stiffness_factors=(1.1, 0.95, 0.95))
+    point = ModelPoint(model, "rotor_speed", "floquet", {}, max_harmonic=2)
+    point = pickle.loads(pickle.dumps(point))
+    res = point(2.0)
+    full = analyze(model.system(2.0), "floquet")
+    np.testing.assert_allclose(res.frequencies_hz, full.frequencies_hz, rtol=1e-13)
+    assert [m.label for m in res.modes] == [m.label for m in full.modes]
+    for m, f in zip(res.modes, full.modes):
+        keep = np.abs(f.harmonics) <= max(2, abs(f.harmonic_index))
+        assert keep.sum() < f.harmonics.size and m.harmonics.tolist() == f.harmonics[keep].tolist()
+        np.testing.assert_array_equal(m.physical_spectrum, f.physical_spectrum[keep])
+    # any parameter is an axis: the same model with another blade-1 stiffness
+    assert point.model_at(2.0).rotor_speed == 2.0
+    with pytest.raises(InputError, match="no parameter 'nope'"):
+        ModelPoint(model, "nope")(1.0)
+
+
+def test_campbell_sweeps_agree_with_per_point_analysis_on_processes():
+    model = FlapwiseModel(blade_stiffness_factors=(1.1, 0.95, 0.95))
+    speeds = np.linspace(0.5, 3.0, 6)
+    serial = campbell_sweep(model.system, speeds, "coleman")
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        done = []
+        parallel = model_campbell(model, speeds, "rotor_speed", "coleman", executor=pool, max_in_flight=2,
+                                  progress=lambda i, n: done.append(i))
+    assert done == [1, 2, 3, 4, 5, 6]
+    np.testing.assert_array_equal(parallel.mode_index, serial.mode_index)
+    assert parallel.labels == serial.labels and parallel.parameter == "rotor_speed"
+    np.testing.assert_allclose(parallel.eigenvalues, serial.eigenvalues, rtol=1e-13)
+    for s, v in enumerate(speeds):
+        direct = analyze(model.system(v), "coleman")
+        np.testing.assert_allclose(serial.eigenvalues[:, s], direct.eigenvalues[serial.mode_index[:, s]], rtol=1e-13)
+    assert parallel.results == ()  # model sweeps keep the tracked exponents only (by default)
+    # the point function post-processes in the worker: spectra cut to the mean shape (and the
+    # harmonic of the principal exponent)
+    compact = SystemPoint(model.system, "coleman", {}, 0)(2.5)
+    assert all(set(m.harmonics.tolist()) == set(range(-abs(m.harmonic_index), abs(m.harmonic_index) + 1))
+               for m in compact.modes)
+    assert any(m.harmonic_index != 0 for m in compact.modes)
