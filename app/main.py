@@ -1,10 +1,10 @@
 """Entry point: ``panel serve app/main.py`` (one :class:`app.views.Dashboard` per browser session).
 
-Each session gets its own :class:`app.state.AppState` with a :class:`app.state.ThreadRunner`, so
-computations run off the event loop and newer requests supersede older ones. Campbell sweeps run
-in a process pool shared by the sessions (:mod:`app.pool`; ``ROTORMODES_SWEEP_WORKERS=0`` runs
-them in the session's thread instead), each with at most one point per worker in flight, so
-concurrent sessions' sweeps interleave. Settings are synchronised with the page URL (shareable links).
+Each session gets its own :class:`app.state.AppState` with a :class:`app.runners.ProcessRunner`:
+single points and the points of Campbell sweeps run in the server's worker processes
+(:mod:`app.pool`, :mod:`app.scheduler`: shared by all sessions, round-robin between them, single
+points first; ``ROTORMODES_WORKERS=0`` runs them in the session's threads instead), and newer
+requests cancel older ones. Settings are synchronised with the page URL (shareable links).
 """
 import os
 import sys
@@ -14,8 +14,8 @@ import panel as pn
 if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a script
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from app.pool import pool_workers, shared_sweep_pool  # noqa: E402
-from app.session import is_served, session_runner  # noqa: E402
+from app.pool import pool_workers  # noqa: E402
+from app.session import is_served, session_runner, sweep_executor  # noqa: E402
 from app.state import AppState  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
@@ -25,9 +25,9 @@ pn.extension("tabulator", notifications=False, sizing_mode="stretch_width")
 def create_app():
     served = is_served()
     runner = session_runner()
-    # served: sweeps in the server-wide process pool (app.pool), at most one point per worker in flight
-    state = AppState(runner=runner, autorun=False, sweep_executor=shared_sweep_pool() if served else None,
-                     sweep_in_flight=max(1, pool_workers()))
+    # served: sweep points in the worker processes, one more in flight than there are workers
+    state = AppState(runner=runner, autorun=False, sweep_executor=sweep_executor(runner),
+                     sweep_in_flight=pool_workers() + 1)
     if served and pn.state.location is not None:
         pn.state.location.sync(state, {name: name for name in AppState.SETTINGS})
         pn.state.on_session_destroyed(lambda ctx: state.shutdown())

@@ -1,55 +1,56 @@
-"""A process pool shared by all sessions of one server for Campbell sweeps (no panel).
+"""The server's worker processes: one :class:`app.scheduler.Scheduler` per server process, shared by
+all sessions (no panel).
 
-Sweep points of the aeroelastic turbine take 0.3 to 6 s each and hold the GIL for part of that
-time (Python-level linearisation). In worker processes they neither slow the server's event loop
-nor the other sessions' single-point analyses (which run in the sessions' threads). The pool has
-``ROTORMODES_SWEEP_WORKERS`` workers (default: the number of CPUs minus one, at least one; ``0``
-disables the pool and sweeps run in the session's thread). Each sweep submits at most as many
-points as there are workers at a time (:func:`app.sweep.run_sweep`), so the pool's first-in,
-first-out queue interleaves the sweeps of concurrent sessions instead of serving them one after
-the other.
-
-Workers are started with ``spawn`` (forking a threaded Tornado server is unsafe) and warm up by
-importing the engine and loading the turbine data.
+``ROTORMODES_WORKERS`` sets the number of worker processes (default: the number of CPUs minus
+one, at least one; ``0`` runs the computations in the sessions' threads instead, in the server
+process). The older name ``ROTORMODES_SWEEP_WORKERS`` is still read. ``ROTORMODES_CANCEL_GRACE``
+is how long (s) a worker may keep running a superseded task before it is terminated and replaced
+(default 1; ``inf``: never terminate, only drop the result). ``ROTORMODES_MAX_QUEUED`` bounds the
+sweep points one session may have queued (default 8).
 """
 from __future__ import annotations
 
-import multiprocessing
+import atexit
 import os
 import threading
-from concurrent.futures import ProcessPoolExecutor
-from typing import Optional
 
-__all__ = ["shared_sweep_pool", "pool_workers"]
+from .scheduler import Scheduler
 
-_POOL: Optional[ProcessPoolExecutor] = None
+__all__ = ["pool_workers", "shared_scheduler", "shutdown_scheduler"]
+
+_SCHEDULER: Scheduler | None = None
 _LOCK = threading.Lock()
 
 
+def _env(name: str, default: str) -> str:
+    value = os.environ.get(name)
+    return value.strip() if value is not None and value.strip() != "" else default
+
+
 def pool_workers() -> int:
-    env = os.environ.get("ROTORMODES_SWEEP_WORKERS")
-    if env is not None and env.strip() != "":
+    env = _env("ROTORMODES_WORKERS", _env("ROTORMODES_SWEEP_WORKERS", ""))
+    if env:
         return max(0, int(env))
     return max(1, (os.cpu_count() or 2) - 1)
 
 
-def _warm_up():
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    try:
-        from engine.models.turbine.model import TurbineModel
-        TurbineModel(wind_speed=11.4, gravity=False, tilt=False).structure  # loads the turbine data
-    except Exception:  # pragma: no cover - the turbine is optional
-        pass
-
-
-def shared_sweep_pool() -> Optional[ProcessPoolExecutor]:
-    """The server's sweep pool (created on first use), or None when disabled."""
-    global _POOL
+def shared_scheduler() -> Scheduler | None:
+    """The server's scheduler (started on first use), or None when worker processes are disabled."""
+    global _SCHEDULER
     n = pool_workers()
     if n == 0:
         return None
     with _LOCK:
-        if _POOL is None:
-            _POOL = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                                        initializer=_warm_up)
-        return _POOL
+        if _SCHEDULER is None:
+            _SCHEDULER = Scheduler(n, max_queued=int(_env("ROTORMODES_MAX_QUEUED", "8")),
+                                   cancel_grace=float(_env("ROTORMODES_CANCEL_GRACE", "1")))
+            atexit.register(shutdown_scheduler)
+        return _SCHEDULER
+
+
+def shutdown_scheduler():
+    global _SCHEDULER
+    with _LOCK:
+        scheduler, _SCHEDULER = _SCHEDULER, None
+    if scheduler is not None:
+        scheduler.shutdown()

@@ -1,16 +1,18 @@
-"""Per-session plumbing shared by the tabs: how background results reach a Bokeh document."""
+"""Per-session plumbing shared by the tabs: how background results reach a Bokeh document, and
+which runner a session uses."""
 from __future__ import annotations
 
 import panel as pn
 from panel.io.state import set_curdoc
 
-from .runners import SyncRunner, ThreadRunner
+from .pool import shared_scheduler
+from .runners import ProcessRunner, SyncRunner, ThreadRunner
 
-__all__ = ["deliver_to", "session_runner", "is_served"]
+__all__ = ["deliver_to", "is_served", "session_runner", "sweep_executor"]
 
 
 def deliver_to(doc):
-    """A ``deliver`` for ThreadRunner: run the callback on ``doc``'s event loop (document locked)."""
+    """A ``deliver`` for the runners: run the callback on ``doc``'s event loop (document locked)."""
 
     def deliver(callback):
         if doc is None or doc.session_context is None:
@@ -31,5 +33,16 @@ def is_served() -> bool:
 
 
 def session_runner():
-    """ThreadRunner delivering to the current served session, else a SyncRunner (tests, scripts)."""
-    return ThreadRunner(deliver_to(pn.state.curdoc)) if is_served() else SyncRunner()
+    """For a served session: a :class:`ProcessRunner` on the server's worker processes (a
+    :class:`ThreadRunner` when they are disabled); otherwise a SyncRunner (tests, scripts)."""
+    if not is_served():
+        return SyncRunner()
+    deliver = deliver_to(pn.state.curdoc)
+    scheduler = shared_scheduler()
+    return ProcessRunner(scheduler, deliver) if scheduler is not None else ThreadRunner(deliver)
+
+
+def sweep_executor(runner):
+    """Where a session's sweep points run: the worker processes (the session's share), else None
+    (in the job's own thread)."""
+    return runner.executor("sweep") if isinstance(runner, ProcessRunner) else None

@@ -38,7 +38,7 @@ from .models import AXIS_TITLES, CONTROLS, DEFAULT_MODEL, MODEL_REGISTRY, RPM, M
 from .sweep import hide_modes, hide_tracks, run_sweep
 from .runners import SyncRunner, ThreadRunner  # noqa: F401  (re-exported for the views and tests)
 
-__all__ = ["AppState", "PointOutcome", "SweepOutcome", "SyncRunner", "ThreadRunner", "compute_point",
+__all__ = ["AppState", "PointJob", "PointOutcome", "SweepOutcome", "SyncRunner", "ThreadRunner", "compute_point",
            "compute_sweep", "METHOD_TITLES", "clear_caches"]
 
 METHOD_TITLES = {
@@ -159,6 +159,36 @@ def compute_point(model: str, method: str, settings: dict, rotor_speed_rpm: floa
                        wind_speed=float(getattr(data, "wind_speed", math.nan)))
     _POINT_CACHE.put(key, out)
     return out
+
+
+@dataclass(frozen=True)
+class PointJob:
+    """A single-point request as a picklable job (it may run in a worker process):
+    ``job(should_stop, progress)`` computes it; ``cached()`` and ``store(outcome)`` use the result
+    cache of the process calling them (the server's, asked before a worker is)."""
+
+    model: str
+    method: str
+    settings: dict
+    rotor_speed_rpm: float
+    source: object = None
+
+    def __call__(self, should_stop=None, progress=None) -> PointOutcome:
+        return compute_point(self.model, self.method, self.settings, self.rotor_speed_rpm, self.source)
+
+    def _cache_key(self) -> tuple:
+        return (self.model, self.method, _key(self.settings), float(self.rotor_speed_rpm), _source_key(self.source),
+                True)
+
+    def cached(self) -> Optional[PointOutcome]:
+        return _POINT_CACHE.get(self._cache_key())
+
+    def store(self, outcome: PointOutcome):
+        if outcome.result is not None:
+            _POINT_CACHE.put(self._cache_key(), outcome)
+
+    def failed(self, message: str) -> PointOutcome:
+        return PointOutcome(error=f"Computation failed: {message}")
 
 
 def compute_sweep(model: str, method: str, settings: dict, lo: float, hi: float, n_points: int,
@@ -516,8 +546,7 @@ class AppState(param.Parameterized):
             return
         self._last_point = key
         self.point_running = True
-        self.runner.submit("point", lambda stop, progress: compute_point(model, method, settings, rpm, source),
-                           self._apply_point)
+        self.runner.submit("point", PointJob(model, method, settings, rpm, source), self._apply_point)
 
     def request_sweep(self, force: bool = False):
         entry = self.entry

@@ -1,0 +1,493 @@
+"""The server's scheduler: one bounded pool of worker processes shared by all sessions (no panel).
+
+Every computation of a served dashboard runs in a worker process, never in the server's own
+process, so it neither holds the GIL of the sessions' event loops nor delays another session's
+Bokeh updates. The scheduler keeps per-session queues and hands an idle worker the next task
+round-robin over the sessions, single points (and other interactive jobs) before sweep points: a
+session's long sweep or slow Hill analysis delays another session's slider step by at most the
+time of the one task a worker is running. Each session may have at most
+:attr:`Scheduler.max_queued` sweep points queued; further submissions wait (back pressure on the
+sweep, which only waits for its points).
+
+Cancellation: :meth:`Scheduler.cancel` drops a session's queued tasks of one kind older than a
+generation (they never start; their futures are cancelled) and cancels its running ones: their
+results are dropped, the worker's stop flag is raised (``should_stop()`` of the job returns True),
+and a worker still busy with a cancelled task after ``cancel_grace`` seconds is terminated and
+replaced by a fresh process. A short superseded task (most single points) thus finishes and its
+worker is reused (cheaper than starting a process: about 1 s of CPU for the imports), while a long
+one (a Hill analysis of the turbine) does not hold a worker for long.
+
+Tasks are pickled when submitted (:class:`NotPicklable` if they cannot be, so the caller can run
+them elsewhere). Workers are started with ``spawn`` (forking a threaded Tornado server is unsafe)
+and warm up by importing the engine and loading the turbine data; a task is only handed to a worker
+that has finished warming up. Progress messages of a task (``progress(fraction)`` in the worker, at
+most every 0.1 s) reach ``on_progress`` in the server.
+"""
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+import multiprocessing
+import os
+import pickle
+import threading
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass, field
+from multiprocessing.connection import wait as wait_for
+
+__all__ = ["POINT", "SWEEP", "NotPicklable", "Scheduler", "WorkerError"]
+
+log = logging.getLogger("rotormodes.scheduler")
+
+#: priority classes: interactive jobs (single points, identification runs) before sweep points
+POINT, SWEEP = 0, 1
+
+
+class NotPicklable(TypeError):
+    """The task cannot be sent to a worker process."""
+
+
+class WorkerError(RuntimeError):
+    """The task raised in the worker, or the worker died while running it."""
+
+
+# --------------------------------------------------------------------------------------------------
+# worker process
+def _warm_up():
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    try:
+        import app.state  # noqa: F401  (what jobs unpickle into)
+        from engine.models.turbine.model import TurbineModel
+        TurbineModel(wind_speed=11.4, gravity=False, tilt=False).structure  # loads the turbine data
+    except Exception:  # pragma: no cover - the turbine data is optional
+        pass
+
+
+def _worker_main(conn, stop_flag, warm_up):
+    """Loop of a worker process: receive ``(task_id, with_context, payload)``, run it, answer
+    ``("done"|"error", task_id, ...)``; ``("progress", task_id, fraction)`` while it runs."""
+    if warm_up:
+        warm_up()
+    conn.send(("ready", os.getpid()))
+    while True:
+        try:
+            task_id, with_context, payload = conn.recv()
+        except (EOFError, OSError):
+            return
+        last = [0.0]
+
+        def should_stop(task_id=task_id):
+            return stop_flag.value == task_id
+
+        def progress(fraction, task_id=task_id):
+            now = time.monotonic()
+            if now - last[0] >= 0.1 or fraction >= 1:
+                last[0] = now
+                conn.send(("progress", task_id, float(fraction)))
+
+        try:
+            fn, args = pickle.loads(payload)
+            outcome = fn(should_stop, progress) if with_context else fn(*args)
+            answer = pickle.dumps(("done", task_id, outcome), protocol=pickle.HIGHEST_PROTOCOL)
+        except BaseException as exc:  # reported to the server; the worker carries on
+            answer = pickle.dumps(("error", task_id, f"{type(exc).__name__}: {exc}", traceback.format_exc()))
+        try:
+            conn.send_bytes(answer)
+        except (EOFError, OSError):
+            return
+
+
+# --------------------------------------------------------------------------------------------------
+# server side
+@dataclass(eq=False)
+class _Task:
+    id: int
+    session: int
+    kind: str
+    generation: int
+    priority: int
+    payload: bytes
+    with_context: bool
+    future: Future
+    on_progress: Callable | None = None
+    worker: _Worker | None = None
+    submitted: float = field(default_factory=time.monotonic)
+    started: float = math.nan
+
+
+class _Worker:
+    def __init__(self, ctx, index: int, warm_up):
+        self.index = index
+        self.conn, child = ctx.Pipe()
+        self.stop_flag = ctx.RawValue("q", -1)
+        self.process = ctx.Process(target=_worker_main, args=(child, self.stop_flag, warm_up), daemon=True,
+                                   name=f"rotormodes-worker-{index}")
+        self.process.start()
+        child.close()
+        self.pid = self.process.pid
+        self.ready = False
+        self.task: _Task | None = None
+        self.cancelled_task: _Task | None = None  # running, result to be dropped
+        self.terminate_at = math.inf
+
+    @property
+    def idle(self) -> bool:
+        return self.ready and self.task is None and self.cancelled_task is None
+
+
+class _Session:
+    def __init__(self):
+        self.queues = (deque(), deque())  # POINT, SWEEP
+        self.generation: dict = {}  # kind -> newest generation (older ones are cancelled)
+
+    def queued(self, priority=None) -> int:
+        if priority is None:
+            return sum(len(q) for q in self.queues)
+        return len(self.queues[priority])
+
+
+class Scheduler:
+    """A pool of ``workers`` processes shared by the sessions (see the module docstring).
+
+    ``cancel_grace``: seconds a worker may keep running a cancelled task before it is terminated
+    and replaced (``math.inf``: never terminate, only drop the result; ``0``: terminate at once).
+    """
+
+    def __init__(self, workers: int, max_queued: int = 8, cancel_grace: float = 1.0,
+                 warm_up: Callable | None = _warm_up, start_method: str = "spawn"):
+        if workers < 1:
+            raise ValueError(f"workers must be >= 1, got {workers}")
+        self.n_workers = int(workers)
+        self.max_queued = max(1, int(max_queued))
+        self.cancel_grace = float(cancel_grace)
+        self._warm_up = warm_up
+        self._ctx = multiprocessing.get_context(start_method)
+        self._lock = threading.RLock()
+        self._space = threading.Condition(self._lock)  # a session's sweep queue has room again
+        self._sessions: dict = {}
+        self._order: deque = deque()  # round-robin order of session ids
+        self._tasks: dict = {}  # id -> queued or running task
+        self._ids = itertools.count(1)
+        self._session_ids = itertools.count(1)
+        self._closed = False
+        #: counters for benchmarks: completed, dropped (cancelled task finished), terminated, crashed
+        self.stats = {"completed": 0, "dropped": 0, "terminated": 0, "crashed": 0, "started": 0}
+        self._wake_r, self._wake_w = os.pipe()
+        os.set_blocking(self._wake_w, False)
+        self._workers = [self._spawn(i) for i in range(self.n_workers)]
+        self._thread = threading.Thread(target=self._loop, name="rotormodes-scheduler", daemon=True)
+        self._thread.start()
+
+    # ---- sessions ----------------------------------------------------------------------------
+    def open_session(self) -> int:
+        with self._lock:
+            sid = next(self._session_ids)
+            self._sessions[sid] = _Session()
+            self._order.append(sid)
+            return sid
+
+    def close_session(self, sid: int):
+        """Cancel everything of session ``sid`` and forget it."""
+        with self._lock:
+            session = self._sessions.get(sid)
+            if session is None:
+                return
+            for kind in {t.kind for t in self._tasks.values() if t.session == sid}:
+                self._cancel_locked(sid, kind, math.inf)
+            self._sessions.pop(sid, None)
+            if sid in self._order:
+                self._order.remove(sid)
+            self._space.notify_all()
+        self._wake()
+
+    @property
+    def sessions(self) -> int:
+        with self._lock:
+            return len(self._sessions)
+
+    def worker_pids(self) -> list:
+        with self._lock:
+            return [w.pid for w in self._workers]
+
+    def queued(self, sid: int) -> int:
+        with self._lock:
+            session = self._sessions.get(sid)
+            return session.queued() if session else 0
+
+    # ---- tasks -------------------------------------------------------------------------------
+    def submit(self, sid: int, kind: str, generation: int, fn: Callable, args: tuple = (), *,
+               priority: int = POINT, with_context: bool = False, on_progress: Callable | None = None,
+               block: bool = False) -> Future:
+        """Queue ``fn(*args)`` (or ``fn(should_stop, progress)`` with ``with_context``) for session
+        ``sid``; the Future gets its return value, or :class:`WorkerError`. Raises
+        :class:`NotPicklable`. ``block``: wait while the session has ``max_queued`` tasks of this
+        priority queued (sweep points); otherwise such a submission replaces the oldest one of them."""
+        try:
+            payload = pickle.dumps((fn, tuple(args)), protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:
+            raise NotPicklable(f"{type(exc).__name__}: {exc}") from exc
+        future: Future = Future()
+        with self._lock:
+            session = self._sessions.get(sid)
+            if session is None or self._closed or generation < session.generation.get(kind, 0):
+                future.cancel()
+                return future
+            session.generation[kind] = max(generation, session.generation.get(kind, 0))
+            queue = session.queues[priority]
+            while len(queue) >= self.max_queued:
+                if not block:
+                    self._drop_locked(queue.popleft())
+                    continue
+                self._space.wait(0.5)
+                session = self._sessions.get(sid)
+                if session is None or self._closed or generation < session.generation.get(kind, 0):
+                    future.cancel()
+                    return future
+                queue = session.queues[priority]
+            task = _Task(next(self._ids), sid, kind, generation, priority, payload, with_context, future, on_progress)
+            queue.append(task)
+            self._tasks[task.id] = task
+        future.add_done_callback(lambda f, task=task: self._on_future_done(task, f))
+        self._wake()
+        return future
+
+    def cancel(self, sid: int, kind: str, before: float):
+        """Cancel session ``sid``'s tasks of ``kind`` with a generation below ``before`` (queued:
+        removed, never started; running: result dropped, worker stopped or replaced)."""
+        with self._lock:
+            session = self._sessions.get(sid)
+            if session is not None and before != math.inf:
+                session.generation[kind] = max(int(before), session.generation.get(kind, 0))
+            self._cancel_locked(sid, kind, before)
+            self._space.notify_all()
+        self._wake()
+
+    def _cancel_locked(self, sid, kind, before):
+        for task in [t for t in self._tasks.values() if t.session == sid and t.kind == kind and t.generation < before]:
+            if task.worker is None:
+                self._drop_locked(task)
+            else:
+                self._abandon_locked(task)
+
+    def _drop_locked(self, task: _Task):
+        session = self._sessions.get(task.session)
+        if session is not None:
+            try:
+                session.queues[task.priority].remove(task)
+            except ValueError:
+                pass
+        self._tasks.pop(task.id, None)
+        task.future.cancel()
+
+    def _abandon_locked(self, task: _Task):
+        worker = task.worker
+        self._tasks.pop(task.id, None)
+        task.future.cancel()
+        if worker is None or worker.task is not task:
+            return
+        worker.task = None
+        worker.cancelled_task = task
+        worker.stop_flag.value = task.id
+        worker.terminate_at = time.monotonic() + self.cancel_grace
+
+    def _on_future_done(self, task: _Task, future: Future):
+        if future.cancelled():  # e.g. cancelled by a sweep that stopped
+            with self._lock:
+                if self._tasks.get(task.id) is task:
+                    if task.worker is None:
+                        self._drop_locked(task)
+                    else:
+                        self._abandon_locked(task)
+                    self._space.notify_all()
+            self._wake()
+
+    # ---- the scheduler thread ----------------------------------------------------------------
+    def _wake(self):
+        try:
+            os.write(self._wake_w, b"x")
+        except (BlockingIOError, OSError):
+            pass
+
+    def _spawn(self, index: int) -> _Worker:
+        return _Worker(self._ctx, index, self._warm_up)
+
+    def _next_task_locked(self) -> _Task | None:
+        for priority in (POINT, SWEEP):
+            for sid in list(self._order):
+                queue = self._sessions[sid].queues[priority]
+                if queue:
+                    self._order.remove(sid)
+                    self._order.append(sid)  # this session goes to the back of the round
+                    self._space.notify_all()
+                    return queue.popleft()
+        return None
+
+    def _dispatch_locked(self):
+        for worker in self._workers:
+            if not worker.idle:
+                continue
+            task = self._next_task_locked()
+            if task is None:
+                return
+            task.worker = worker
+            task.started = time.monotonic()
+            worker.task = task
+            worker.stop_flag.value = -1
+            self.stats["started"] += 1
+            try:
+                worker.conn.send((task.id, task.with_context, task.payload))
+            except (OSError, EOFError):  # the worker died: its sentinel reports it
+                pass
+
+    def _replace_locked(self, worker: _Worker, reason: str):
+        index = self._workers.index(worker)
+        try:
+            worker.conn.close()
+        except OSError:
+            pass
+        self._workers[index] = self._spawn(worker.index)
+        log.info("worker %d (pid %s) %s; replaced by pid %s", worker.index, worker.pid, reason,
+                 self._workers[index].pid)
+
+    def _loop(self):
+        while not self._closed:
+            try:
+                self._step()
+            except Exception:  # pragma: no cover - keep scheduling whatever went wrong
+                log.exception("scheduler step failed")
+                time.sleep(0.1)
+
+    def _step(self):
+        finished = []  # (callable, args) run outside the lock
+        with self._lock:
+            if self._closed:
+                return
+            now = time.monotonic()
+            for worker in list(self._workers):
+                if worker.cancelled_task is not None and now >= worker.terminate_at:
+                    worker.process.terminate()
+                    worker.process.join(1.0)
+                    self.stats["terminated"] += 1
+                    self._replace_locked(worker, f"terminated {now - worker.cancelled_task.started:.2f} s "
+                                                 "into a cancelled task")
+            self._dispatch_locked()
+            deadlines = [w.terminate_at for w in self._workers
+                         if w.cancelled_task is not None and math.isfinite(w.terminate_at)]
+            timeout = max(0.0, min(deadlines) - now) if deadlines else None
+            waitables = {w.conn: w for w in self._workers}
+            sentinels = {w.process.sentinel: w for w in self._workers}
+        ready = wait_for([*waitables, *sentinels, self._wake_r], timeout)
+        with self._lock:
+            for obj in ready:
+                if obj == self._wake_r:
+                    try:
+                        os.read(self._wake_r, 4096)
+                    except OSError:
+                        pass
+                elif obj in waitables:
+                    self._receive_locked(waitables[obj], finished)
+            for obj in ready:
+                worker = sentinels.get(obj) if obj != self._wake_r else None
+                if worker is not None and worker in self._workers and not worker.process.is_alive():
+                    self._receive_locked(worker, finished)  # an answer sent just before exiting
+                    self._on_exit_locked(worker, finished)
+        for fn, args in finished:
+            try:
+                fn(*args)
+            except Exception:  # a callback's error must not stop the scheduler
+                log.exception("scheduler callback failed")
+
+    def _receive_locked(self, worker: _Worker, finished: list):
+        while True:
+            try:
+                if not worker.conn.poll():
+                    return
+                message = worker.conn.recv()
+            except (EOFError, OSError):
+                return
+            except Exception as exc:  # an outcome that does not unpickle in the server
+                message = ("error", worker.task.id if worker.task else -1, f"{type(exc).__name__}: {exc}", "")
+            what, task_id = message[0], message[1]
+            if what == "ready":
+                worker.ready = True
+                continue
+            task = worker.task
+            if what == "progress":
+                if task is not None and task.id == task_id and task.on_progress is not None:
+                    finished.append((task.on_progress, (message[2],)))
+                continue
+            # done or error
+            if worker.cancelled_task is not None and worker.cancelled_task.id == task_id:
+                worker.cancelled_task = None
+                worker.terminate_at = math.inf
+                self.stats["dropped"] += 1
+                continue
+            if task is None or task.id != task_id:
+                continue
+            worker.task = None
+            self._tasks.pop(task.id, None)
+            self.stats["completed"] += 1
+            if what == "done":
+                finished.append((_set_result, (task.future, message[2])))
+            else:
+                log.warning("task %s of kind %r failed in worker pid %s:\n%s", task.id, task.kind, worker.pid,
+                            message[3] or message[2])
+                finished.append((_set_exception, (task.future, WorkerError(message[2]))))
+
+    def _on_exit_locked(self, worker: _Worker, finished: list):
+        task = worker.task
+        if worker.cancelled_task is None:
+            self.stats["crashed"] += 1
+        if task is not None:
+            self._tasks.pop(task.id, None)
+            finished.append((_set_exception, (task.future, WorkerError(
+                f"the worker process exited with code {worker.process.exitcode}"))))
+        if not self._closed:
+            self._replace_locked(worker, f"exited with code {worker.process.exitcode}")
+
+    def shutdown(self):
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            tasks = list(self._tasks.values())
+            self._tasks.clear()
+            self._space.notify_all()
+        self._wake()
+        for task in tasks:
+            task.future.cancel()
+        self._thread.join(5)
+        for worker in self._workers:
+            try:
+                worker.conn.close()
+            except OSError:
+                pass
+            worker.process.terminate()
+        for worker in self._workers:
+            worker.process.join(2)
+        for fd in (self._wake_r, self._wake_w):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+
+def _set_result(future: Future, value):
+    if not future.cancelled():
+        try:
+            future.set_result(value)
+        except Exception:  # cancelled meanwhile
+            pass
+
+
+def _set_exception(future: Future, exc: BaseException):
+    if not future.cancelled():
+        try:
+            future.set_exception(exc)
+        except Exception:
+            pass

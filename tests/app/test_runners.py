@@ -1,0 +1,201 @@
+"""The served dashboard's scheduling without a browser: computations in worker processes (not the
+server's), cancellation of superseded work, fairness between sessions, fallbacks and hooks.
+
+Assertions are about order and identity (which process, what was delivered, what started), never
+about durations."""
+import os
+import threading
+import time
+
+import pytest
+from runner_jobs import Cached, Fails, Sleep, Stages, Value, pid_job, timed_point
+
+from app.runners import ProcessRunner
+from app.scheduler import SWEEP, Scheduler
+
+
+def wait_for(predicate, timeout=30.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    raise AssertionError("condition not met within %.0f s" % timeout)
+
+
+@pytest.fixture
+def scheduler():
+    s = Scheduler(1, max_queued=4, cancel_grace=0.3, warm_up=None)
+    yield s
+    s.shutdown()
+
+
+def runner_of(scheduler, delivered):
+    return ProcessRunner(scheduler, deliver=lambda cb: cb()), delivered
+
+
+def test_points_run_in_a_worker_process_not_the_server(scheduler):
+    delivered = []
+    runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+    runner.submit("point", pid_job, delivered.append)
+    wait_for(lambda: delivered)
+    assert delivered[0] != os.getpid()
+    assert delivered[0] in scheduler.worker_pids()
+    runner.shutdown()
+
+
+def test_superseded_results_are_never_delivered_and_queued_ones_never_start(scheduler, tmp_path):
+    delivered = []
+    runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+    running, queued = tmp_path / "running", tmp_path / "queued"
+    runner.submit("point", Sleep(1.5, "old", marker=str(running)), delivered.append)
+    wait_for(running.exists)  # the old job runs in the only worker
+    runner.submit("point", Value("queued", marker=str(queued)), delivered.append)
+    runner.submit("point", Value("newest"), delivered.append)
+    wait_for(lambda: delivered)
+    time.sleep(0.2)
+    assert delivered == ["newest"]
+    assert not queued.exists()  # superseded while queued: never started
+    # the old job could not stop: its worker was terminated after the grace time and replaced
+    assert scheduler.stats["terminated"] == 1
+    runner.submit("point", pid_job, delivered.append)
+    wait_for(lambda: len(delivered) == 2)
+    assert delivered[1] in scheduler.worker_pids()
+    runner.shutdown()
+
+
+def test_a_cancelled_short_job_is_dropped_and_its_worker_kept(tmp_path):
+    s = Scheduler(1, cancel_grace=float("inf"), warm_up=None)
+    try:
+        delivered = []
+        runner = ProcessRunner(s, deliver=lambda cb: cb())
+        started = tmp_path / "started"
+        pids = s.worker_pids()
+        runner.submit("point", Sleep(0.3, "old", marker=str(started)), delivered.append)
+        wait_for(started.exists)
+        runner.submit("point", Value("new"), delivered.append)
+        wait_for(lambda: delivered)
+        assert delivered == ["new"] and s.stats["dropped"] == 1 and s.stats["terminated"] == 0
+        assert s.worker_pids() == pids
+    finally:
+        s.shutdown()
+
+
+def test_another_sessions_point_waits_for_at_most_one_sweep_point(scheduler, tmp_path):
+    a, b = ProcessRunner(scheduler, deliver=lambda cb: cb()), ProcessRunner(scheduler, deliver=lambda cb: cb())
+    executor = a.executor("sweep")
+    sweep = [executor.submit(timed_point, f"sweep-{k}", 0.3) for k in range(4)]
+    wait_for(lambda: scheduler.stats["started"] >= 1)
+    delivered = []
+    b.submit("point", Sleep(0.05, "b-point"), delivered.append)
+    wait_for(lambda: delivered)
+    results = [f.result(30) for f in sweep]
+    b_start = delivered[0][2]
+    started_before = [r for r in results if r[2] < b_start]
+    # B's point started as soon as the worker finished the sweep point it was running
+    assert len(started_before) == 1
+    assert all(r[3] <= b_start + 1e-3 for r in started_before)
+    a.shutdown()
+    b.shutdown()
+
+
+def test_sweeps_of_two_sessions_take_turns(scheduler):
+    a, b = ProcessRunner(scheduler, deliver=lambda cb: cb()), ProcessRunner(scheduler, deliver=lambda cb: cb())
+    fa = [a.executor().submit(timed_point, f"a{k}", 0.05) for k in range(3)]
+    fb = [b.executor().submit(timed_point, f"b{k}", 0.05) for k in range(3)]
+    order = [r[0] for r in sorted((f.result(30) for f in fa + fb), key=lambda r: r[2])]
+    assert order == ["a0", "b0", "a1", "b1", "a2", "b2"]  # one point of each session in turn
+    a.shutdown()
+    b.shutdown()
+
+
+def test_queue_limit_per_session(scheduler):
+    runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+    sid = runner.sid
+    runner.executor().submit(timed_point, "running", 0.5)
+    wait_for(lambda: scheduler.stats["started"] >= 1)
+    for k in range(scheduler.max_queued):
+        scheduler.submit(sid, "sweep", 0, timed_point, (f"q{k}", 0.01), priority=SWEEP)
+    assert scheduler.queued(sid) == scheduler.max_queued
+    blocked = threading.Event()
+
+    def one_more():
+        runner.executor().submit(timed_point, "extra", 0.01)
+        blocked.set()
+
+    threading.Thread(target=one_more, daemon=True).start()
+    time.sleep(0.1)
+    assert not blocked.is_set() and scheduler.queued(sid) == scheduler.max_queued  # waits for room
+    wait_for(blocked.is_set)
+    runner.shutdown()
+
+
+def test_progress_from_the_worker_and_failure_hook(scheduler):
+    delivered, fractions = [], []
+    runner = ProcessRunner(scheduler, deliver=lambda cb: cb(), progress_interval=0.0)
+    runner.submit("point", Stages("done"), delivered.append, fractions.append)
+    wait_for(lambda: delivered)
+    assert delivered == ["done"] and fractions and fractions[-1] == 1.0 and fractions == sorted(fractions)
+    runner.submit("other", Fails(), delivered.append)
+    wait_for(lambda: len(delivered) == 2)
+    assert delivered[1].startswith("failed: ValueError: rotor_speed must be > 0")
+    runner.shutdown()
+
+
+def test_cached_and_unpicklable_jobs(scheduler, tmp_path, caplog):
+    delivered = []
+    runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+    marker = tmp_path / "computed"
+    runner.submit("point", Cached("from cache", str(marker)), delivered.append)
+    assert delivered == ["from cache"] and not marker.exists()
+    here = os.getpid()
+    with caplog.at_level("WARNING", logger="rotormodes.runners"):
+        runner.submit("sysid", lambda stop, progress: ("thread", os.getpid()), delivered.append)  # a closure
+        wait_for(lambda: len(delivered) == 2)
+    assert delivered[1] == ("thread", here)
+    assert "cannot be sent to a worker process" in caplog.text
+    runner.shutdown()
+
+
+def test_closed_session_is_forgotten(scheduler, tmp_path):
+    delivered = []
+    runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+    other = ProcessRunner(scheduler, deliver=lambda cb: cb())
+    marker = tmp_path / "queued"
+    other.submit("point", Sleep(0.3, "other"), delivered.append)
+    runner.submit("point", Value("never", marker=str(marker)), delivered.append)
+    for k in range(3):
+        runner.executor().submit(timed_point, f"p{k}", 0.01)
+    n = scheduler.sessions
+    runner.shutdown()
+    assert scheduler.sessions == n - 1 and scheduler.queued(runner.sid) == 0
+    wait_for(lambda: delivered)
+    time.sleep(0.2)
+    assert [d[0] for d in delivered] == ["other"] and not marker.exists()
+    other.shutdown()
+
+
+def test_dashboard_state_computes_in_workers_like_in_process():
+    """The modal-analysis state on a served session's runner: the single point and the sweep's
+    points run in a worker (with the default warm-up) and give the in-process numbers."""
+    import numpy as np
+
+    from app.state import AppState, clear_caches
+    scheduler = Scheduler(1, warm_up=None)
+    try:
+        runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+        settings = dict(model="flapwise", method="floquet", rotor_speed_rpm=12.0, sweep_points=4,
+                        stiffness_factor_1=1.1)
+        clear_caches()
+        served = AppState(runner=runner, sweep_executor=runner.executor(), sweep_in_flight=2, **settings)
+        wait_for(lambda: not served.point_running and not served.sweep_running, 60)
+        assert scheduler.stats["completed"] >= 1 + 2 * 4  # the point, the sweep and its isotropic reference
+        clear_caches()
+        local = AppState(**settings)
+        np.testing.assert_allclose([m.eigenvalue for m in served.result.modes],
+                                   [m.eigenvalue for m in local.result.modes], rtol=1e-12)
+        np.testing.assert_allclose(served.campbell.eigenvalues, local.campbell.eigenvalues, rtol=1e-12)
+        assert served.reference is not None and served.campbell_reference is not None
+        runner.shutdown()
+    finally:
+        scheduler.shutdown()
