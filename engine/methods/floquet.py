@@ -5,12 +5,20 @@ the Magnus propagator (sixth order by default, engine.core.propagator) over 2^n 
 eig(C), exponents lambda_p,k = ln(rho_k)/T (principal branch, omega_p in ]-Omega/2, Omega/2]),
 periodic mode shapes u_k(t) = phi(t) v_k exp(-lambda_k t). The modal frequency is identified
 afterwards from the harmonic content of u_k (engine.modal.results.build_modes).
+
+Isotropic rotor (:func:`engine.core.coleman.isotropy_check`: A_B constant to round-off): the
+Floquet factorisation is known in closed form, ``phi(t) = T(psi(t)) exp(A_B t) T(0)^-1`` with the
+Coleman transformation T, so C = T(0) exp(A_B T) T(0)^-1, rho_k = exp(mu_k T) for the eigenvalues
+mu_k of A_B, v_k = T(0) w_k and u_k(t) = T(psi(t)) w_k exp((mu_k - lambda_k) t). No integration is
+needed (opt-in ``closed_form=True``; the result equals the integrated one to the propagator's
+accuracy, tests/methods/test_floquet_fast_paths.py; ``info["closed_form"]``).
 """
 from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
 
+from engine.core.coleman import ColemanTransform, isotropy_check
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from engine.core.system import PeriodicSystem
@@ -29,26 +37,64 @@ def floquet_exponents(monodromy: np.ndarray, period: float, left: bool = False):
     return rho, np.log(rho.astype(complex)) / period, vec
 
 
+def _shapes(transform: ColemanTransform, phi: np.ndarray, vec: np.ndarray, lam: np.ndarray, t: np.ndarray):
+    """Periodic shapes u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m) and their multi-blade form
+    z = T(psi_m)^-1 u, both (K, P, N), by batched matrix products."""
+    decay = np.exp(-np.outer(t, lam))[:, None, :]                       # (P, 1, K)
+    u = ((phi @ vec.real) + 1j * (phi @ vec.imag)) * decay               # (P, N, K)
+    tinv = transform.inverse(transform.system.rotor_speed * t)
+    z = (tinv @ u.real) + 1j * (tinv @ u.imag)
+    return np.ascontiguousarray(u.transpose(2, 0, 1)), np.ascontiguousarray(z.transpose(2, 0, 1))
+
+
+def _closed_form(system: PeriodicSystem, iso, n_samples: int, first_order: bool):
+    """Isotropic rotor: multipliers, exponents, shapes and participation from A_B (module docstring)."""
+    tr = ColemanTransform(system)
+    period = system.period
+    if first_order:
+        mu, wl, w = scipy.linalg.eig(iso.mean, left=True)
+    else:
+        mu, w = scipy.linalg.eig(iso.mean)
+    rho = np.exp(mu * period)
+    lam = np.log(rho.astype(complex)) / period
+    t = period * np.arange(n_samples) / n_samples
+    shift = np.exp(np.outer(t, mu - lam))[:, None, :]                    # (P, 1, K)
+    z = np.broadcast_to(w[None], (n_samples,) + w.shape) * shift         # (P, N, K), multi-blade
+    tm = tr.matrix(system.rotor_speed * t)                              # real: two real products
+    u = (tm @ z.real) + 1j * (tm @ z.imag)
+    part = None
+    if first_order:  # of the monodromy's eigenvectors T(0) w and T(0)^-T w_l, as when integrated
+        part = participation_factors(tr.matrix(0.0)[0] @ w, tr.inverse(0.0)[0].T @ wl)
+    return rho, lam, u.transpose(2, 0, 1), z.transpose(2, 0, 1), part
+
+
 def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
-                     order: int = DEFAULT_ORDER) -> ModalResult:
+                     order: int = DEFAULT_ORDER, closed_form: bool = False) -> ModalResult:
     """Floquet analysis with ``n_steps`` Magnus steps of ``order`` (4 or 6) per period (default:
-    automatic, :func:`engine.core.propagator.step_count`)."""
+    automatic, :func:`engine.core.propagator.step_count`). With ``closed_form`` an isotropic rotor
+    uses the closed-form factorisation (module docstring) instead of the integration."""
     require(system.rotor_speed > 0,
             f"rotor_speed must be > 0 rad/s for the floquet method, got {system.rotor_speed!r}")
+    first_order = bool(first_order_mask(system).any())
+    period = system.period
+    iso = isotropy_check(system)
+    if closed_form and iso.isotropic:
+        n_samples = shape_sample_count(system, n_steps or 2 ** 30)  # as many as when integrated
+        rho, lam, u, z, part = _closed_form(system, iso, n_samples, first_order)
+        return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
+                           info={"closed_form": True, "order": order, "multipliers": rho, "n_integrations": 0})
     n = n_steps or step_count(system, order=order)
     prop = Propagator(system, n, order)
     n_samples = shape_sample_count(system, n)
     phi, mono = prop.fundamental_solution(n_samples)
-    period = system.period
     part = None
-    if first_order_mask(system).any():
+    if first_order:
         rho, lam, vec, vl = floquet_exponents(mono, period, left=True)
         part = participation_factors(vec, vl)
     else:
         rho, lam, vec = floquet_exponents(mono, period)
     t = period * np.arange(n_samples) / n_samples
-    # u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m)  -> (K, P, N)
-    u = np.einsum("pij,jk->kpi", phi, vec) * np.exp(-np.outer(lam, t))[:, :, None]
-    return make_result(system, "floquet", lam, u, participation=part,
+    u, z = _shapes(ColemanTransform(system), phi, vec, lam, t)
+    return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
                        info={"n_steps": n, "order": order, "step_size": prop.step_size, "multipliers": rho,
-                             "n_integrations": system.n_states})
+                             "n_integrations": system.n_states, "closed_form": False})

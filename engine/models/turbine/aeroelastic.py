@@ -448,41 +448,43 @@ class AeroelasticModel:
     def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj):
         """Central differences of the section outputs in the local inputs (position, velocity,
         rotation, f), chained with the input Jacobians ``xq`` (P, B, S, 9, n) and the virtual-work
-        projection ``yproj`` (P, B, S, 6, n)."""
+        projection ``yproj`` (P, B, S, 6, n).
+
+        All 2 x 10 perturbed inputs are evaluated in one vectorised call (a leading axis of
+        perturbations); the chain rule is a few batched matrix products."""
         h = self.perturbations
         steps = [h["position"]] * 3 + [h["velocity"]] * 3 + [h["rotation"]] * 3
-        n_in = 10 if f is not None else 9
         if f is not None:
             steps.append(h["separation"])
-        base = (pos, vel, rot)
-        d = np.empty(pos.shape[:3] + (7, n_in))
-        for i in range(n_in):
-            vals = []
-            for sign in (1.0, -1.0):
-                args = [x.copy() for x in base]
-                ff = f
-                if i < 9:
-                    args[i // 3][..., i % 3] += sign * steps[i]
-                else:
-                    ff = f + sign * steps[i]
-                vals.append(self._section_outputs(kin, induced, *args, ff)[0])
-            d[..., i] = (vals[0] - vals[1]) / (2 * steps[i])
+        steps = np.array(steps)
+        n_in = steps.size
+        # perturbation k = 2 i (+) and 2 i + 1 (-) of input i; the unperturbed inputs get + 0.0
+        delta = np.zeros((2 * n_in, 10))
+        delta[0::2, :n_in] = np.diag(steps)
+        delta[1::2, :n_in] = -np.diag(steps)
+        base = np.concatenate([pos, vel, rot], axis=-1)                              # (P, B, S, 9)
+        stacked = base[None] + delta[:, None, None, None, :9]
+        ff = None if f is None else f[None] + delta[:, 9, None, None, None]
+        out = self._section_outputs(kin, induced, stacked[..., :3], stacked[..., 3:6], stacked[..., 6:], ff)[0]
+        d = (out[0::2] - out[1::2]) / (2 * steps[:, None, None, None, None])        # (n_in, P, B, S, 7)
+        d = np.moveaxis(d, 0, -1)                                                    # (P, B, S, 7, n_in)
         jac = kin.jacobian                                      # velocity input Jacobian for q'
         w = self.rotor.width
         yw = yproj * w[None, None, :, None, None]
-        d_f = d[..., :6, :9]
-        dq = np.einsum("pbsik,pbsij,pbsjl->pkl", yw, d_f, xq)
-        dqd = np.einsum("pbsik,pbsij,pbsjl->pkl", yw, d_f[..., 3:6], jac)
         p_n = pos.shape[0]
-        nf, n = self.nf, self.n
+        d_f = d[..., :6, :9]
+        n, nf = self.n, self.nf
+        ywr = yw.reshape(p_n, -1, n).transpose(0, 2, 1)                              # (P, n, B S 6)
+        dq = ywr @ (d_f @ xq).reshape(p_n, -1, n)
+        dqd = ywr @ (d_f[..., 3:6] @ jac).reshape(p_n, -1, n)
         ds = self.ds_sections
         out = dict(d_force_q=dq, d_force_qdot=dqd)
         if f is not None:
-            col = np.einsum("pbsik,pbsi->pbsk", yw, d[..., :6, 9])                   # (P, B, S, n)
+            col = (d[..., None, :6, 9] @ yw)[..., 0, :]                              # (P, B, S, n)
             dfo = col[:, :, ds, :].reshape(p_n, nf, n)
             out["d_force_f"] = np.swapaxes(dfo, 1, 2)
-            rq = np.einsum("pbsj,pbsjl->pbsl", d[..., 6, :9], xq)[:, :, ds, :].reshape(p_n, nf, n)
-            rqd = np.einsum("pbsj,pbsjl->pbsl", d[..., 6, 3:6], jac)[:, :, ds, :].reshape(p_n, nf, n)
+            rq = (d[..., None, 6, :9] @ xq)[..., 0, :][:, :, ds, :].reshape(p_n, nf, n)
+            rqd = (d[..., None, 6, 3:6] @ jac)[..., 0, :][:, :, ds, :].reshape(p_n, nf, n)
             rf = d[..., 6, 9][:, :, ds].reshape(p_n, nf)
             out.update(d_rate_q=rq, d_rate_qdot=rqd, d_rate_f=rf[:, :, None] * np.eye(nf)[None])
         else:

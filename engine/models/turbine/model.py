@@ -43,7 +43,7 @@ from engine.models.turbine.steady_state import SteadyState, solve_steady_state
 from engine.models.turbine.structure import StructuralParameters, TurbineStructure
 
 __all__ = ["TurbineModel", "SteadyResult", "WindSpeedSweep", "label_aerodynamic_modes",
-           "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule"]
+           "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule", "floquet_step_count"]
 
 AERO_LAG_LABEL = "aero lag"
 MAX_ICE_MASS = 20000.0   # kg; about the blade mass of the NREL 5-MW (17.7 t)
@@ -243,11 +243,17 @@ class TurbineModel(ModelBase):
         return solve_steady_state(self.aeroelastic, self.is_isotropic, n_intervals=self.n_intervals)
 
     def system(self, name: str = "turbine") -> PeriodicSystem:
-        """Linear periodic system about the steady state (structure only with ``aero=False``)."""
+        """Linear periodic system about the steady state (structure only with ``aero=False``);
+        built once per model (its derived caches, e.g. the isotropy check, are kept with it)."""
+        sys_ = self._system
+        return sys_ if name == sys_.name else dataclasses.replace(sys_, name=name)
+
+    @cached_property
+    def _system(self) -> PeriodicSystem:
         if not self.aero:
-            sys_ = dataclasses.replace(self.structure.system(name), parameters=self.parameters())
+            sys_ = dataclasses.replace(self.structure.system("turbine"), parameters=self.parameters())
         else:
-            sys_ = linearize(self.aeroelastic, self.steady_state, name=name, parameters=self.parameters())
+            sys_ = linearize(self.aeroelastic, self.steady_state, name="turbine", parameters=self.parameters())
         # labels: kinetic-energy share and the aero lag modes of the Oye states (engine.modal.results)
         has_lag_states = any(s.order is None for s in sys_.states)
         return dataclasses.replace(sys_, mode_labeler=openfast_labeler, label_weights=self.label_mass_weights(),
@@ -262,12 +268,19 @@ class TurbineModel(ModelBase):
 
     def modes(self, method: str = "floquet", **options) -> ModalResult:
         """Modal analysis of :meth:`system` (engine method ``method``) with the turbine labels.
-        The Floquet methods use 256 Magnus steps unless ``n_steps`` is given (the automatic count,
-        driven by the fast Oye states, is 2048 and changes the eigenvalues by < 1e-7)."""
+
+        The Floquet methods use :func:`floquet_step_count` Magnus steps unless ``n_steps`` is
+        given; an isotropic model's classical Floquet analysis uses the closed-form factorisation
+        (engine.methods.floquet, no integration) unless ``closed_form=False``.
+        """
         from engine.methods.registry import analyze
+        system = self.system()
         if method in ("floquet", "implicit-floquet"):
-            options.setdefault("n_steps", 256)
-        return analyze(self.system(), method=method, **options)
+            if "n_steps" not in options:
+                options["n_steps"] = floquet_step_count(system)
+            if method == "floquet":
+                options.setdefault("closed_form", True)
+        return analyze(system, method=method, **options)
 
     def steady(self) -> SteadyResult:
         """Thrust, torque, power and blade-tip deflections of the steady state."""
@@ -315,6 +328,29 @@ class TurbineModel(ModelBase):
 
 
 # ==================================================================================================
+#: largest step size times spectral radius of A(psi) of the turbine's Floquet analyses
+FLOQUET_STEP_RADIUS = 2.0
+#: fewest Magnus steps per period of the turbine's Floquet analyses
+FLOQUET_MIN_STEPS = 64
+
+
+def floquet_step_count(system: PeriodicSystem) -> int:
+    """Sixth-order Magnus steps per period for the aeroelastic turbine: the smallest power of two
+    (at least 64) with ``h rho <= 2``, rho the spectral radius of A(psi) (1/s), h = T / n.
+
+    The generic rule (:func:`engine.core.propagator.step_count`, calibrated on the reference
+    models to about 1e-9) asks 512 steps at rated here. The turbine's global error behaves as
+    ``C (h rho)^6`` with C about 1e-8 (measured against 1024 steps: 3.9e-7 relative at
+    h rho = 1.9, 5.9e-9 at 0.94, for shear 0.3 and for ice + gravity + tilt), so h rho <= 2 keeps the
+    eigenvalues of the structural modes within 1e-6 relative of the converged values along the
+    whole schedule (tests/models/turbine/test_fast_paths.py).
+    """
+    from engine.core.propagator import MAX_STEPS, spectral_radius
+    rho = max(spectral_radius(system), system.rotor_speed)
+    n = 2 ** math.ceil(math.log2(max(system.period * rho / FLOQUET_STEP_RADIUS, 1.0)))
+    return int(min(max(FLOQUET_MIN_STEPS, n), MAX_STEPS))
+
+
 @dataclass(frozen=True)
 class WindSpeedSweep:
     """Picklable ``wind_speed -> PeriodicSystem`` along the operating schedule (rpm and pitch from

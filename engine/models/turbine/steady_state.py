@@ -17,9 +17,10 @@ central difference at the interval midpoints (trapezoidal rule) and y_0 = y_m:
     \\quad i = 1..m,
 
 one block-bidiagonal cyclic system of size mN. Newton's method with the blocks
-``I - h/2 A_i`` (diagonal) and ``-I - h/2 A_{i-1}`` (sub-diagonal, cyclic), solved with
-scipy.sparse's SuperLU. This finds the periodic state directly, also where it is unstable (a time
-simulation would diverge), in a handful of iterations.
+``I - h/2 A_i`` (diagonal) and ``-I - h/2 A_{i-1}`` (sub-diagonal, cyclic), solved by condensation
+to one period (:class:`CyclicTrapezoidSolver`, m batched N x N solves and one N x N
+factorisation instead of a sparse LU of size mN). This finds the periodic state directly, also
+where it is unstable (a time simulation would diverge), in a handful of iterations.
 """
 from __future__ import annotations
 
@@ -27,14 +28,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-import scipy.sparse
-import scipy.sparse.linalg
 
 from engine.core.validation import require
 from engine.models.turbine.aeroelastic import AeroelasticModel, fourier_coefficients, fourier_evaluate
 
 __all__ = ["SteadyState", "isotropic_steady_state", "periodic_steady_state", "solve_steady_state",
-           "SteadyStateError"]
+           "SteadyStateError", "CyclicTrapezoidSolver"]
 
 
 class SteadyStateError(RuntimeError):
@@ -72,6 +71,49 @@ class SteadyState:
         if not self.periodic:
             return np.broadcast_to(self.states[0], (psi.size, self.states.shape[1])).copy()
         return fourier_evaluate(self._coef, self.azimuths.size, psi)
+
+
+class CyclicTrapezoidSolver:
+    """Solver of the Newton equations of the periodic trapezoidal discretisation,
+
+    .. math:: (I - \\tfrac h2 A_i)\\, d_i - (I + \\tfrac h2 A_{i-1})\\, d_{i-1} = r_i,
+        \\quad i = 1..m, \\quad d_0 = d_m,
+
+    by condensation: with ``L_i = (I - h/2 A_i)^-1`` and the one-step maps
+    ``P_i = L_i (I + h/2 A_{i-1})``, ``d_i = P_i d_{i-1} + L_i r_i``, so
+    ``(I - P_m ... P_1) d_m = s_m`` where ``s`` is the recursion from zero. The trapezoidal maps are
+    A-stable (|P_i| <= 1 for damped dynamics), so the recursion is well conditioned; the system for
+    ``d_m`` is singular exactly where the sparse block system is (a Floquet multiplier of the
+    discretisation equal to 1). Same solution as a sparse LU of the whole (m N) system
+    (tests/models/turbine/test_fast_paths.py), at the cost of m batched N x N inverses.
+
+    ``a``: the state matrices A_i at the nodes, (m, N, N), 1/s; ``h``: the interval, s.
+    """
+
+    def __init__(self, a: np.ndarray, h: float):
+        m, n, _ = a.shape
+        eye = np.eye(n)
+        self.inv = np.linalg.inv(eye - 0.5 * h * a)                       # L_i
+        self.maps = self.inv @ (eye + 0.5 * h * np.roll(a, 1, axis=0))    # P_i (node i-1 -> i)
+        period_map = eye
+        for p_i in self.maps:
+            period_map = p_i @ period_map
+        self.lu = scipy.linalg.lu_factor(eye - period_map)
+
+    def _sweep(self, start, s):
+        d = np.empty_like(s)
+        x = start
+        for i in range(s.shape[0]):
+            x = self.maps[i] @ x + s[i]
+            d[i] = x
+        return d
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """The correction d (m N,) for the residual ``rhs`` (m N,), node-major like the states."""
+        m, n = self.maps.shape[0], self.maps.shape[1]
+        s = (self.inv @ rhs.reshape(m, n, 1))[..., 0]
+        d_end = scipy.linalg.lu_solve(self.lu, self._sweep(np.zeros(n), s)[-1])
+        return self._sweep(d_end, s).ravel()
 
 
 def _newton(residual_jacobian, x0, tol, max_iter, what):
@@ -162,16 +204,7 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
         if not want_jac:
             return r.ravel(), None
         a = model.jacobian(psi, y)
-        eye_n = np.eye(nstate)
-        blocks = np.concatenate([eye_n - 0.5 * h * a, -eye_n - 0.5 * h * a[prev]])   # (2m, N, N)
-        ii, jj = np.meshgrid(np.arange(nstate), np.arange(nstate), indexing="ij")
-        brow = np.concatenate([np.arange(mi), np.arange(mi)])
-        bcol = np.concatenate([np.arange(mi), prev])
-        rows = (brow[:, None, None] * nstate + ii[None]).ravel()
-        cols = (bcol[:, None, None] * nstate + jj[None]).ravel()
-        mat = scipy.sparse.csc_matrix((blocks.ravel(), (rows, cols)), shape=(mi * nstate, mi * nstate))
-        lu = scipy.sparse.linalg.splu(mat)
-        return r.ravel(), lu.solve
+        return r.ravel(), CyclicTrapezoidSolver(a, h).solve
 
     x, res, it = _newton(res_jac, y0.ravel(), tol, max_iter, "periodic steady state")
     y = x.reshape(mi, nstate)
