@@ -91,7 +91,7 @@ class CyclicTrapezoidSolver:
     """
 
     def __init__(self, a: np.ndarray, h: float):
-        m, n, _ = a.shape
+        n = a.shape[1]
         eye = np.eye(n)
         self.inv = np.linalg.inv(eye - 0.5 * h * a)                       # L_i
         self.maps = self.inv @ (eye + 0.5 * h * np.roll(a, 1, axis=0))    # P_i (node i-1 -> i)
