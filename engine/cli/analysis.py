@@ -37,7 +37,8 @@ def parse(prog: str, description: str, argv, add_command_options=None):
 
 
 def model_name(args) -> str:
-    require(args.model is not None, "choose a model with --model (" + ", ".join(options.MODELS) + ") or give --lin FILES")
+    require(args.model is not None,
+            "choose a model with --model (" + ", ".join(options.MODELS) + ") or give --lin FILES")
     options.model_class(args.model)  # unknown names: one-line error
     return args.model
 

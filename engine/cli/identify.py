@@ -98,7 +98,8 @@ def _simulated_record(args):
     if name == "turbine":
         from engine.cli.turbine_excitation import turbine_record
         return turbine_record(args, args.decay_revs)
-    require(name in ("edgewise", "flapwise"), f"unknown model {name!r} for identify; choose edgewise, flapwise, turbine")
+    require(name in ("edgewise", "flapwise"),
+            f"unknown model {name!r} for identify; choose edgewise, flapwise, turbine")
     reject_turbine_options(args)
     require(args.blade_coordinate == "blade", "--blade-coordinate is only used with --csv")
     for opt in ("blades", "azimuth", "rotor_speed_column"):

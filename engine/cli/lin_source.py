@@ -31,7 +31,8 @@ def check(args) -> None:
     require(args.rotor_speed is None and args.rpm is None,
             "the rotor speed comes from the .lin files; do not give --rotor-speed/--rpm with --lin")
     methods = lin_methods()
-    require(args.method in methods, f"unknown method {args.method!r} for --lin files; choose one of {', '.join(methods)}")
+    require(args.method in methods,
+            f"unknown method {args.method!r} for --lin files; choose one of {', '.join(methods)}")
 
 
 def _run(fn, *a, **kw):

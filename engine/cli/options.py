@@ -91,7 +91,8 @@ def add_source_selection(p, lin: bool = True) -> None:
         g.add_argument("--lin", nargs="+", metavar="FILE", help="OpenFAST .lin files of one operating point")
         g.add_argument("--lin-dir", metavar="DIR", help="campbell: directory of .lin sets (one per operating point)")
         g.add_argument("--lin-harmonics", type=int, metavar="H",
-                       help="--lin with periodic methods: harmonics of the azimuth fit (default: what the files support)")
+                       help="--lin with periodic methods: harmonics of the azimuth fit "
+                            "(default: what the files support)")
 
 
 def preparse(argv, lin: bool = True) -> argparse.Namespace:

@@ -16,8 +16,8 @@ def steady_json(model) -> dict:
 
 def run(argv) -> dict:
     first = options.preparse(argv, lin=False)
-    p = options.CliParser(prog="python -m engine steady",
-                          description="steady state of the aeroelastic turbine (thrust, torque, power, tip deflections)")
+    p = options.CliParser(prog="python -m engine steady", description="steady state of the aeroelastic turbine "
+                                                                      "(thrust, torque, power, tip deflections)")
     options.add_source_selection(p, lin=False)
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
     cls = None

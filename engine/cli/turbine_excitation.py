@@ -50,7 +50,8 @@ def add_arguments(p) -> None:
     g.add_argument("--excitation-frequency", type=float, metavar="HZ",
                    help="turbine: excitation frequency, Hz (default: the excited component's structural frequency)")
     g.add_argument("--excitation-revs", type=float, metavar="REVS",
-                   help=f"turbine: revolutions of excitation before the free decay (default {DEFAULT_EXCITATION_REVS:g})")
+                   help="turbine: revolutions of excitation before the free decay "
+                        f"(default {DEFAULT_EXCITATION_REVS:g})")
 
 
 def reject_turbine_options(args) -> None:

@@ -19,7 +19,8 @@ def run(capsys, *argv):
 
 
 def test_modes_json_contract(capsys):
-    code, out, err = run(capsys, "modes", "--model", "flapwise", "--method", "coleman", "--rotor-speed", "1.4", "--json")
+    code, out, err = run(capsys, "modes", "--model", "flapwise", "--method", "coleman", "--rotor-speed", "1.4",
+                         "--json")
     assert code == 0 and err == ""
     doc = json.loads(out)
     assert doc["model"] == "flapwise" and doc["method"] == "coleman"
@@ -110,13 +111,16 @@ def test_spectrum_json(capsys):
     (["modes", "--model", "flapwise", "--rotor-speed", "-1", "--json"], "--rotor-speed must be >= 0"),
     (["modes", "--model", "flapwise", "--method", "floquet", "--rotor-speed", "0", "--json"], "must be > 0"),
     (["modes", "--model", "flapwise", "--rotor-speed", "nan", "--json"], "finite"),
-    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--blade-stiffness-factors", "1", "1", "--json"], "needs 3 values"),
-    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--blade-stiffness-factors", "1", "-1", "1", "--json"], "must be > 0"),
+    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--blade-stiffness-factors", "1", "1", "--json"],
+     "needs 3 values"),
+    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--blade-stiffness-factors", "1", "-1", "1", "--json"],
+     "must be > 0"),
     (["modes", "--model", "edgewise", "--rotor-speed", "0", "--json"], "must be > 0"),
     (["campbell", "--model", "flapwise", "--rotor-speeds", "0:1", "--json"], "START:STOP:COUNT"),
     (["campbell", "--model", "flapwise", "--method", "floquet", "--rotor-speeds", "0:1:5", "--json"], "must be > 0"),
     (["spectrum", "--model", "flapwise", "--rotor-speed", "1", "--mode", "7", "--json"], "--mode must be in [0, 4]"),
-    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--rpm", "9", "--json"], "give either --rotor-speed or --rpm"),
+    (["modes", "--model", "flapwise", "--rotor-speed", "1", "--rpm", "9", "--json"],
+     "give either --rotor-speed or --rpm"),
     (["modes", "--json"], "choose a model with --model"),
     (["steady", "--model", "flapwise", "--json"], "steady needs --model turbine"),
     (["modes", "--model", "flapwise", "--shear-exponent", "0.2", "--json"], "unrecognized arguments: --shear-exponent"),
