@@ -8,7 +8,7 @@ from __future__ import annotations
 from engine.cli import options
 from engine.core.validation import InputError, require
 
-__all__ = ["parse", "model_name", "check_method", "check_rotor_speed", "method_defaults", "single_point"]
+__all__ = ["parse", "model_name", "check_method", "check_rotor_speed", "single_point"]
 
 _METHODS_HELP = "coleman, floquet, implicit-floquet, hill (with --lin also mbc-average)"
 
@@ -59,12 +59,6 @@ def check_rotor_speed(method: str, speed: float) -> None:
                            f"got {speed:g}")
 
 
-def method_defaults(name: str) -> dict:
-    """The model's own method options (method -> keyword arguments), e.g. the turbine's Magnus steps."""
-    extras = options.model_extras(name)
-    return getattr(extras, "METHOD_DEFAULTS", {}) if extras is not None else {}
-
-
 def single_point(args):
     """ModalResult at the operating point of the parsed arguments."""
     if args.source == "lin":
@@ -72,8 +66,11 @@ def single_point(args):
         return analyze_lin(args, options.analysis_options(args))
     name = model_name(args)
     check_method(args)
-    opts = options.analysis_options(args, method_defaults(name))
+    opts = options.analysis_options(args)
     model = options.model_from_args(name, args)
     check_rotor_speed(args.method, float(model.rotor_speed))
+    own = getattr(model, "modes", None)  # the model's own analysis (e.g. the turbine's Floquet step count)
+    if callable(own):
+        return own(args.method, **opts)
     from engine.methods.registry import analyze
     return analyze(model.system(), method=args.method, **opts)

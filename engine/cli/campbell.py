@@ -7,14 +7,12 @@ in parallel.
 """
 from __future__ import annotations
 
-from functools import partial
-
 from engine.cli import options
-from engine.cli.analysis import check_method, check_rotor_speed, method_defaults, model_name, parse
+from engine.cli.analysis import check_method, check_rotor_speed, model_name, parse
 from engine.core.units import rpm_to_rad_s
 from engine.core.validation import require
 
-__all__ = ["run", "campbell_json", "system_at"]
+__all__ = ["run", "campbell_json"]
 
 ROTOR_SPEED = "rotor_speed"
 
@@ -29,11 +27,6 @@ def campbell_json(sweep) -> dict:
                      "damping_ratio": sweep.damping_ratio[t]}
                     for t, lab in enumerate(sweep.labels)]
     return doc
-
-
-def system_at(model, axis: str, value: float):
-    """The periodic system of ``model`` at sweep value ``value`` of ``axis`` (picklable with partial)."""
-    return model.at(axis, float(value)).system()
 
 
 def _flag(axis: str) -> str:
@@ -86,7 +79,7 @@ def run(argv) -> dict:
         return campbell_json(campbell_lin(args, options.analysis_options(args)))
     name = model_name(args)
     check_method(args)
-    opts = options.analysis_options(args, method_defaults(name))
+    opts = options.analysis_options(args)
     axis, values = _sweep_values(args, name)
     cls = options.model_class(name)
     if axis == ROTOR_SPEED:
@@ -103,8 +96,7 @@ def run(argv) -> dict:
     points = [template.at(axis, float(v)) for v in values]  # every point validated before the sweep
     if axis != ROTOR_SPEED:
         check_rotor_speed(args.method, min(float(m.rotor_speed) for m in points))
-    from engine.sweep.campbell import campbell_sweep
+    from engine.sweep.campbell import model_campbell
     with options.Executor(args.workers, args.dask_scheduler) as executor:
-        sweep = campbell_sweep(partial(system_at, template, axis), values, args.method, parameter=axis,
-                               executor=executor, **opts)
+        sweep = model_campbell(template, values, axis, args.method, executor=executor, keep_results=True, **opts)
     return campbell_json(sweep)

@@ -37,7 +37,7 @@ MODELS: dict = {
 }
 
 #: ``--model NAME`` -> module with the model's CLI-only options (``add_options(parser)``,
-#: ``build_model(cls, args, values, swept)``, ``METHOD_DEFAULTS``)
+#: ``build_model(cls, args, values, swept)``)
 MODEL_EXTRAS: dict = {"turbine": "engine.cli.turbine"}
 
 #: argparse destinations of ``--rotor-speed`` (rad/s) and ``--rpm``
@@ -211,10 +211,9 @@ def add_method_options(p, methods_help: str) -> None:
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
 
 
-def analysis_options(args, defaults: dict | None = None) -> dict:
-    """Method keyword arguments from ``--n-steps`` / ``--harmonics`` (validated), over ``defaults``
-    (method name -> options, a model's own choices)."""
-    opts = dict((defaults or {}).get(args.method, {}))
+def analysis_options(args) -> dict:
+    """Method keyword arguments from ``--n-steps`` / ``--harmonics`` (validated)."""
+    opts = {}
     if args.n_steps is not None:
         require(args.n_steps >= 2 and (args.n_steps & (args.n_steps - 1)) == 0,
                 f"--n-steps must be a power of two >= 2, got {args.n_steps}")

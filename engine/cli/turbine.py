@@ -4,17 +4,14 @@
   ``--wind-speed WS`` with ``--rpm``/``--pitch`` left out, which also take the schedule's values);
 - the operating point must be given (``--wind-speed`` or ``--operating-point``) unless it means
   nothing: structure only (``--no-aero``) at a given rotor speed, or when a sweep sets it;
-- the Floquet methods use 256 Magnus steps per period unless ``--n-steps`` is given: the automatic
-  count (2048, set by the fast Oye states) changes the eigenvalues by < 1e-7 relative against 256
-  (benchmarks/bench_turbine_aeroelastic.py), at an eighth of the cost.
+- the analysis is the model's own (:meth:`TurbineModel.modes`: 256 Magnus steps per period for
+  the Floquet methods unless ``--n-steps`` is given).
 """
 from __future__ import annotations
 
 from engine.core.validation import require
 
-__all__ = ["add_options", "build_model", "METHOD_DEFAULTS"]
-
-METHOD_DEFAULTS = {"floquet": {"n_steps": 256}, "implicit-floquet": {"n_steps": 256}}
+__all__ = ["add_options", "build_model"]
 
 
 def add_options(p) -> None:
