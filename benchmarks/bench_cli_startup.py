@@ -7,7 +7,7 @@ pays), best of N repeats (time.perf_counter around subprocess.run), OMP_NUM_THRE
 
 1. ``modes --model flapwise --rotor-speed 1.4`` (Floquet, the default method);
 2. ``campbell --model flapwise --method floquet --rotor-speeds 0.5:3:64``;
-3. ``modes --model turbine --operating-point 11.4 --no-gravity --no-tilt`` (Floquet, 256 steps);
+3. ``modes --model turbine --operating-point 11.4 --no-gravity --no-tilt`` (Floquet, the model's own step count);
 4. ``python -c "import numpy, scipy.linalg"``: the floor every analysis pays (reference);
 5. ``python -c pass``: the interpreter alone (reference).
 

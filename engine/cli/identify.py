@@ -23,18 +23,22 @@ associated ``"tracks"``; with ``--stabilisation MAXRANK`` also ``"stabilisation"
 """
 from __future__ import annotations
 
+import argparse
 import math
 from dataclasses import replace
 
 from engine.cli import options
 from engine.cli.turbine_excitation import add_arguments as add_excitation_arguments, reject_turbine_options
-from engine.core.units import rpm_to_rad_s
 from engine.core.validation import InputError, check_nonnegative, check_positive, require
 
 __all__ = ["run", "build_parser", "cmd_identify", "identify_json"]
 
 #: identification methods (engine.sysid.identify.IDENTIFICATION_METHODS; listed here for --help)
 _METHODS_HELP = "pfa, pfa-cpp, pfa-lti"
+
+
+#: models identify can simulate
+SIMULATED = ("edgewise", "flapwise", "turbine")
 
 
 def build_parser(argv) -> options.CliParser:
@@ -57,10 +61,10 @@ def build_parser(argv) -> options.CliParser:
     p.add_argument("--stabilisation", type=int, metavar="MAXRANK",
                    help="also output stabilisation data for ranks 2, 4, ..., MAXRANK")
     sim = p.add_argument_group("simulation (--model)")
-    turbine = first.model == "turbine"
-    if not turbine:
-        sim.add_argument("--rotor-speed", type=float, help="rotor speed, rad/s (edgewise default 1.0)")
-        sim.add_argument("--rpm", type=float, help="rotor speed, rpm (flapwise)")
+    simulated = first.model in SIMULATED
+    if not simulated:
+        p.add_argument("--rotor-speed", type=float, help="--csv: rotor speed, rad/s")
+        p.add_argument("--rpm", type=float, help=argparse.SUPPRESS)
     sim.add_argument("--nonlinear-damping", type=float, nargs=2, metavar=("GT", "GB"),
                      help="edgewise cubic damping factors g_t, g_b")
     sim.add_argument("--nonlinear-stiffness", type=float, nargs=2, metavar=("DT", "DB"),
@@ -82,9 +86,11 @@ def build_parser(argv) -> options.CliParser:
     csvg.add_argument("--blade-coordinate", default="blade",
                       help="name of the blade coordinate in whirl amplitudes and labels (e.g. edge, flap)")
     add_excitation_arguments(p)
-    if turbine:
-        options.model_extras("turbine").add_options(p)
-        options.add_model_options(p, options.model_class("turbine"))
+    if simulated:  # the model's options, generated from its declarations
+        extras = options.model_extras(first.model)
+        if extras is not None:
+            extras.add_options(p)
+        options.add_model_options(p, options.model_class(first.model))
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
     return p
 
@@ -110,25 +116,29 @@ def _simulated_record(args):
     decay = check_positive("--decay-revs", 16.0 if args.decay_revs is None else args.decay_revs, "revolutions")
     common = dict(decay_revolutions=decay, samples_per_revolution=args.samples_per_rev, noise=noise,
                   seed=args.seed)
-    from engine.models import EdgewiseModel, FlapwiseModel
     from engine.sysid.simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
     if name == "edgewise":
-        require(args.rpm is None, "--rpm is not used with --model edgewise (give --rotor-speed in rad/s)")
-        om = 1.0 if args.rotor_speed is None else check_positive("--rotor-speed", args.rotor_speed, "rad/s")
-        gt, gb = args.nonlinear_damping or (0.0, 0.0)
-        dt, db = args.nonlinear_stiffness or (0.0, 0.0)
-        model = EdgewiseModel(g_t=gt, g_b=gb, d_t=dt, d_b=db)
+        for option, names in (("nonlinear_damping", ("g_t", "g_b")), ("nonlinear_stiffness", ("d_t", "d_b"))):
+            pair = getattr(args, option)
+            if pair is not None:
+                require(all(getattr(args, n) is None for n in names),
+                        f"give either --{option.replace('_', '-')} or --{names[0].replace('_', '-')}/"
+                        f"--{names[1].replace('_', '-')}")
+                for n, v in zip(names, pair):
+                    setattr(args, n, v)
+        model = options.model_from_args(name, args)
+        om = model.rotor_speed
         exc = replace(EDGEWISE_PROTOCOL, scale=scale)
         sim = simulate_edgewise(model, rotor_speed=om, excitation=exc, **common)
     else:
         require(args.nonlinear_damping is None and args.nonlinear_stiffness is None,
                 "--nonlinear-damping and --nonlinear-stiffness are only defined for --model edgewise")
-        require((args.rotor_speed is None) != (args.rpm is None),
-                "--model flapwise needs exactly one of --rotor-speed (rad/s) or --rpm")
-        om = args.rotor_speed if args.rotor_speed is not None else rpm_to_rad_s(args.rpm)
-        om = check_positive("rotor speed", om, "rad/s")
+        given = [getattr(args, d) for d in options.ROTOR_SPEED_DESTS]
+        require(given.count(None) == 1, "--model flapwise needs exactly one of --rotor-speed (rad/s) or --rpm")
+        model = options.model_from_args(name, args)
+        om = check_positive("rotor speed", model.rotor_speed, "rad/s")
         exc = replace(FLAPWISE_PROTOCOL, scale=scale)
-        sim = simulate_flapwise(FlapwiseModel(), rotor_speed=om, excitation=exc, **common)
+        sim = simulate_flapwise(model, rotor_speed=om, excitation=exc, **common)
     start = check_nonnegative("--start", args.start or 0.0, "revolutions")
     revs = None if args.record is None else check_positive("--record", args.record, "revolutions")
     return sim.free_decay(revs, start), {"model": name, "rotor_speed": om}

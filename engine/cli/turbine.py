@@ -4,8 +4,8 @@
   ``--wind-speed WS`` with ``--rpm``/``--pitch`` left out, which also take the schedule's values);
 - the operating point must be given (``--wind-speed`` or ``--operating-point``) unless it means
   nothing: structure only (``--no-aero``) at a given rotor speed, or when a sweep sets it;
-- the analysis is the model's own (:meth:`TurbineModel.modes`: 256 Magnus steps per period for
-  the Floquet methods unless ``--n-steps`` is given).
+- the analysis is the model's own (:meth:`TurbineModel.modes`: its own Magnus step count for the
+  Floquet methods unless ``--n-steps`` is given).
 """
 from __future__ import annotations
 

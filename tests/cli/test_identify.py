@@ -110,3 +110,29 @@ def test_module_entry_point_subprocess():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert len(json.loads(proc.stdout)["modes"]) == 4
+
+
+def test_simulated_model_takes_the_generated_options(capsys, monkeypatch):
+    """identify's model options are the model's declarations: per-blade factors and constants reach
+    the simulated model; --nonlinear-damping is the edgewise model's g_t, g_b."""
+    import engine.sysid.simulate as simulate
+    seen = {}
+
+    def spy(real):
+        def wrapped(model, **kw):
+            seen["model"], seen["rotor_speed"] = model, kw["rotor_speed"]
+            return real(model, **kw)
+        return wrapped
+
+    monkeypatch.setattr(simulate, "simulate_flapwise", spy(simulate.simulate_flapwise))
+    monkeypatch.setattr(simulate, "simulate_edgewise", spy(simulate.simulate_edgewise))
+    code, _, err = run(capsys, "--model", "flapwise", "--rpm", "12", "--blade-stiffness-factors", "1.1", "0.95",
+                       "0.95", "--c-b", "2e5", "--record", "0.5", "--decay-revs", "1", "--json")
+    assert code == 0, err
+    assert seen["model"].blade_stiffness_factors == (1.1, 0.95, 0.95) and seen["model"].c_b == 2e5
+    assert seen["rotor_speed"] == pytest.approx(12 * np.pi / 30, rel=1e-15)
+    code, _, err = run(capsys, "--model", "edgewise", "--nonlinear-damping", "0.01", "0.04", "--d-b", "0.5",
+                       "--rotor-speed", "2", "--record", "0.5", "--decay-revs", "1", "--json")
+    assert code == 0, err
+    m = seen["model"]
+    assert (m.g_t, m.g_b, m.d_t, m.d_b) == (0.01, 0.04, 0.0, 0.5) and seen["rotor_speed"] == 2.0
