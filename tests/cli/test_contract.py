@@ -155,3 +155,33 @@ def test_campbell_with_worker_processes_equals_serial(capsys):
     _, serial, _ = run(capsys, *argv)
     code, parallel, _ = run(capsys, *argv, "--workers", "2")
     assert code == 0 and json.loads(parallel) == json.loads(serial)
+
+
+@pytest.mark.parametrize("argv, absent", [
+    (["modes", "--model", "flapwise", "--json"],
+     ("engine.models.turbine", "engine.models.openfast_lin", "engine.sysid", "engine.sweep", "engine.io")),
+    (["campbell", "--model", "flapwise", "--rotor-speeds", "0.5:1:2", "--json"],
+     ("engine.models.turbine", "engine.models.openfast_lin", "engine.sysid", "engine.io")),
+    (["identify", "--model", "edgewise", "--record", "0.5", "--decay-revs", "1", "--json"],
+     ("engine.models.turbine", "engine.models.openfast_lin", "engine.sweep")),
+])
+def test_a_command_imports_only_what_it_needs(argv, absent):
+    """Start-up: the flapwise commands load neither the turbine, nor the OpenFAST reader, nor
+    the identification (measured in benchmarks/bench_cli_startup.py)."""
+    code = ("import contextlib, io, sys\nfrom engine.cli.main import main\n"
+            f"with contextlib.redirect_stdout(io.StringIO()): rc = main({argv!r})\n"
+            "print(rc, ' '.join(sorted(m for m in sys.modules if m.startswith('engine.'))))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    rc, _, loaded = p.stdout.strip().partition(" ")
+    assert rc == "0", p.stderr
+    loaded = loaded.split()
+    assert "engine.cli.main" in loaded
+    for prefix in absent:
+        assert not [m for m in loaded if m == prefix or m.startswith(prefix + ".")], prefix
+
+
+def test_help_lists_the_commands(capsys):
+    code, out, _ = run(capsys, "--help")
+    assert code == 0 and all(c in out for c in ("modes", "campbell", "spectrum", "steady", "identify"))
+    code, _, err = run(capsys)
+    assert code == 2 and "give a command: modes, campbell, spectrum, steady, identify" in err
