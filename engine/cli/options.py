@@ -20,6 +20,7 @@ options of a model (the turbine's ``--operating-point``) live in the module name
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 
 from engine.core.units import rad_s_to_rpm, rpm_to_rad_s
@@ -105,22 +106,32 @@ def preparse(argv, lin: bool = True) -> argparse.Namespace:
     return ns
 
 
-def _help(p, cls) -> str:
+def _number(x: float, unit: str) -> str:
+    return f"{x:g} {unit}" if unit and unit != "-" else f"{x:g}"
+
+
+def _help(p, cls, unit: str | None = None, scale: float = 1.0) -> str:
+    """Help text of parameter ``p`` from its declaration (values shown in ``unit``, converted by
+    ``scale`` from the declared unit)."""
+    unit = p.unit if unit is None else unit
     parts = [p.doc.rstrip(".") if p.doc else p.title]
-    unit = f" {p.unit}" if p.unit and p.unit != "-" else ""
     if p.kind == "per_blade":
-        parts.append(f"{cls.N_BLADES} values, default {' '.join(f'{v:g}' for v in p.default)}{unit}")
+        values = " ".join(f"{v:g}" for v in p.default)
+        parts.append(f"one value per blade ({cls.N_BLADES}), default {values}" +
+                     (f" {unit}" if unit and unit != "-" else ""))
     elif p.kind == "bool":
         parts.append(f"default {'on' if p.default else 'off'}")
-    elif p.default is None:
-        parts.append("default: from the operating schedule" if p.kind == "optional_float" else "optional")
-    else:
-        parts.append(f"default {p.default:g}{unit}")
+    elif p.default is not None:
+        parts.append("default " + _number(p.default * scale, unit))
     if p.bounds is not None and p.kind != "bool":
-        parts.append(f"range [{p.bounds[0]:g}, {p.bounds[1]:g}]")
+        parts.append(f"range [{p.bounds[0] * scale:g}, {p.bounds[1] * scale:g}]" +
+                     (f" {unit}" if unit and unit != "-" else ""))
     if p.relevant_when:
         parts.append(f"with --{p.relevant_when.replace('_', '-')} only")
     return "; ".join(parts).replace("%", "%%")
+
+
+_METAVARS = {"deg": "DEG", "m/s": "M_S", "kg": "KG", "rpm": "RPM", "rad/s": "RAD_S"}
 
 
 def rotor_speed_flags(p) -> tuple:
@@ -142,19 +153,22 @@ def add_model_options(parser, cls, exclude=()) -> None:
         title = f"{cls.NAME} model: {_GROUP_TITLES.get(p.group, p.group)}"
         g = groups.get(title) or groups.setdefault(title, parser.add_argument_group(title))
         if p.role == "rotor_speed":
+            to_rad_s = rpm_to_rad_s(1.0) if p.unit == "rpm" else 1.0
             g.add_argument("--rotor-speed", dest=ROTOR_SPEED_DESTS[0], type=float, metavar="RAD_S",
-                           help=_help(p, cls) + (" (in rad/s)" if p.unit != "rad/s" else ""))
+                           help=_help(p, cls, "rad/s", to_rad_s))
             g.add_argument("--rpm", dest=ROTOR_SPEED_DESTS[1], type=float, metavar="RPM",
-                           help="the same in rpm")
+                           help=_help(dataclasses.replace(p, doc="The same in rpm"), cls, "rpm",
+                                      to_rad_s / rpm_to_rad_s(1.0)))
         elif p.kind == "bool":
             g.add_argument(p.flag, dest=p.name, action=argparse.BooleanOptionalAction, default=None,
                            help=_help(p, cls))
         elif p.kind == "per_blade":
             # nargs="+": a wrong count is reported by the declaration ("needs 3 values (one per blade)")
-            g.add_argument(p.flag, dest=p.name, type=float, nargs="+", metavar="F", help=_help(p, cls))
+            g.add_argument(p.flag, dest=p.name, type=float, nargs="+", metavar=_METAVARS.get(p.unit, "F"),
+                           help=_help(p, cls))
         else:
             g.add_argument(p.flag, dest=p.name, type=int if p.kind == "int" else float,
-                           metavar=p.name.upper(), help=_help(p, cls))
+                           metavar=_METAVARS.get(p.unit, "X"), help=_help(p, cls))
 
 
 def given_values(cls, args, exclude=()) -> dict:
