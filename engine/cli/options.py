@@ -26,11 +26,12 @@ import importlib
 from engine.core.units import rad_s_to_rpm, rpm_to_rad_s
 from engine.core.validation import InputError, check_finite, check_nonnegative, require
 
-__all__ = ["CliParser", "MODELS", "MODEL_EXTRAS", "register_model", "model_class", "model_extras", "preparse",
+__all__ = ["CliParser", "MODELS", "MODEL_EXTRAS", "model_class", "model_extras", "preparse",
            "add_source_selection", "add_model_options", "add_method_options", "model_from_args", "given_values",
-           "analysis_options", "parse_range", "Executor", "rotor_speed_flags", "ROTOR_SPEED_DESTS"]
+           "analysis_options", "parse_range", "Executor", "ROTOR_SPEED_DESTS"]
 
-#: ``--model NAME`` -> ``"module:Class"`` (or the class itself), imported only when chosen
+#: ``--model NAME`` -> ``"module:Class"`` (or the class itself), imported only when chosen; a model
+#: added here (or by a test fixture) gets its options, sweeps and help from its declarations
 MODELS: dict = {
     "flapwise": "engine.models.flapwise:FlapwiseModel",
     "edgewise": "engine.models.edgewise:EdgewiseModel",
@@ -55,15 +56,6 @@ class CliParser(argparse.ArgumentParser):
 
     def error(self, message):
         raise InputError(message)
-
-
-def register_model(name: str, target, extras: str | None = None) -> None:
-    """Make ``--model name`` available: ``target`` is a model class or ``"module:Class"``."""
-    MODELS[name] = target
-    if extras is not None:
-        MODEL_EXTRAS[name] = extras
-    else:
-        MODEL_EXTRAS.pop(name, None)
 
 
 def model_class(name: str) -> type:
@@ -132,11 +124,6 @@ def _help(p, cls, unit: str | None = None, scale: float = 1.0) -> str:
 
 
 _METAVARS = {"deg": "DEG", "m/s": "M_S", "kg": "KG", "rpm": "RPM", "rad/s": "RAD_S"}
-
-
-def rotor_speed_flags(p) -> tuple:
-    """Flags of the rotor-speed parameter ``p``: its own (``--rpm`` or ``--rotor-speed``) first."""
-    return ("--rpm", "--rotor-speed") if p.unit == "rpm" else ("--rotor-speed", "--rpm")
 
 
 _GROUP_TITLES = {"operating": "operating point", "anisotropy": "anisotropy", "model": "model configuration",
