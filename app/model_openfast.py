@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError, require
 
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
@@ -70,7 +71,7 @@ class LinUpload:
         out = []
         for name, s in zip(self.names, self.sets):
             ws = f"{s.wind_speed:g} m/s, " if math.isfinite(s.wind_speed) else ""
-            out.append(f"{name}: {ws}{s.rotor_speed * 30 / math.pi:.2f} rpm, {s.n_files} file(s)")
+            out.append(f"{name}: {ws}{rad_s_to_rpm(s.rotor_speed):.2f} rpm, {s.n_files} file(s)")
         return out
 
 
@@ -154,7 +155,7 @@ def _point(settings: dict, rpm: float, method: str, source=None):
     result, notes = _analyze_set(s, method)
     details = {"files": ", ".join(f.path for f in s.files),
                "operating point": (f"{s.wind_speed:g} m/s, " if math.isfinite(s.wind_speed) else "")
-               + f"{s.rotor_speed * 30 / math.pi:.3f} rpm ({s.rotor_speed:.4f} rad/s)",
+               + f"{rad_s_to_rpm(s.rotor_speed):.3f} rpm ({s.rotor_speed:.4f} rad/s)",
                "azimuths": ", ".join(f"{math.degrees(a):.1f}" for a in s.azimuths) + " deg (OpenFAST: 0 = blade 1 up)",
                "states": f"{s.n_states}"}
     if "natural_frequencies_hz" in result.info:

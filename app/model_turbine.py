@@ -21,6 +21,7 @@ from typing import Optional
 
 import numpy as np
 
+from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError
 
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
@@ -93,7 +94,7 @@ class TurbineSweepPoint:
     def model(self, value: float):
         if self.axis == "wind_speed":
             return dataclasses.replace(self.template, wind_speed=float(value), rpm=None, pitch=None)
-        return dataclasses.replace(self.template, rpm=float(value) * 30.0 / math.pi)
+        return dataclasses.replace(self.template, rpm=rad_s_to_rpm(value))
 
     def __call__(self, value: float, method: str):
         return _labelled(self.model(value), method, SWEEP_HARMONIC)

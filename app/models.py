@@ -21,6 +21,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from engine.core.units import RAD_S_PER_RPM
 from engine.methods.registry import PERIODIC_METHODS, analyze
 from engine.models import EdgewiseModel, FlapwiseModel
 from engine.core.validation import InputError
@@ -31,7 +32,7 @@ __all__ = ["Control", "CONTROLS", "ModelEntry", "MODEL_REGISTRY", "register_mode
            "AXIS_TITLES", "ENGINE_METHODS", "DEFAULT_MODEL"]
 
 #: rad/s per rpm
-RPM = 2 * np.pi / 60.0
+RPM = RAD_S_PER_RPM
 
 #: the engine's methods (every built-in model offers them)
 ENGINE_METHODS = ("floquet", "implicit-floquet", "hill", "coleman")

@@ -15,6 +15,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from engine.core.units import hz_to_rpm, rpm_to_hz
 from engine.sweep.campbell import CampbellResult
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
 
@@ -164,9 +165,9 @@ def campbell_data(campbell: Optional[CampbellResult], reference: Optional[Campbe
             ray_labels["y"].append(float(min(ye[k], y_top)))
         else:
             xe = x_range[1] / 1.02
-            ye = n * xe / 60.0
+            ye = n * rpm_to_hz(xe)
             if ye > y_top:
-                xe, ye = y_top * 60.0 / n, y_top
+                xe, ye = hz_to_rpm(y_top / n), y_top
             rays["xs"].append([0.0, xe])
             rays["ys"].append([0.0, ye])
             ray_labels["x"].append(xe)

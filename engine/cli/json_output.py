@@ -9,14 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from collections.abc import Mapping
 
+from engine.core.units import finite_or_none as _float
+
 __all__ = ["to_jsonable", "dumps"]
-
-
-def _float(x: float):
-    return x if math.isfinite(x) else None
 
 
 def to_jsonable(obj):

@@ -8,7 +8,8 @@ import math
 
 import numpy as np
 
-__all__ = ["RAD_S_PER_RPM", "rpm_to_rad_s", "rad_s_to_rpm", "rad_s_to_hz", "deg_to_rad", "rad_to_deg"]
+__all__ = ["RAD_S_PER_RPM", "rpm_to_rad_s", "rad_s_to_rpm", "rad_s_to_hz", "rpm_to_hz", "hz_to_rpm", "deg_to_rad", "rad_to_deg",
+           "finite_or_none"]
 
 #: rad/s per rpm: 1 rpm = 2 pi / 60 rad/s
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0
@@ -35,3 +36,19 @@ def deg_to_rad(deg):
 
 def rad_to_deg(rad):
     return math.degrees(float(rad))
+
+
+def rpm_to_hz(rpm):
+    """Rotational frequency in Hz (revolutions per second) from rev/min (scalar or array)."""
+    return np.asarray(rpm, dtype=float) / 60.0 if np.ndim(rpm) else float(rpm) / 60.0
+
+
+def finite_or_none(x):
+    """``float(x)`` when finite, else None (JSON has no NaN or infinity)."""
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def hz_to_rpm(hz):
+    """Rev/min from a rotational frequency in Hz (scalar or array)."""
+    return np.asarray(hz, dtype=float) * 60.0 if np.ndim(hz) else float(hz) * 60.0

@@ -23,7 +23,8 @@ from typing import Callable, Mapping, Optional
 import numpy as np
 import scipy.linalg
 
-from engine.methods.hill import _fourier_coefficients, hill_matrix
+from engine.core.fourier import harmonic_coefficients
+from engine.methods.hill import hill_matrix
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, check_finite, require
 
@@ -114,10 +115,10 @@ def forced_response(system: PeriodicSystem, input_vector: Callable, excitation_f
     n = system.n_states
     n_grid = max(64, 8 * n_harmonics)
     psi = 2 * np.pi * np.arange(n_grid) / n_grid
-    a_hat = hill_matrix(_fourier_coefficients(system.state_matrix(psi), 2 * n_harmonics), n_harmonics, om)
+    a_hat = hill_matrix(harmonic_coefficients(system.state_matrix(psi), 2 * n_harmonics), n_harmonics, om)
     b_samples = np.asarray(input_vector(psi), dtype=float)
     require(b_samples.shape == (n_grid, n), f"input_vector must return shape (P, {n}), got {b_samples.shape}")
-    b_coef = _fourier_coefficients(b_samples, n_harmonics)
+    b_coef = harmonic_coefficients(b_samples, n_harmonics)
     b_hat = np.concatenate([b_coef[r] for r in range(-n_harmonics, n_harmonics + 1)])
     lam, vec = scipy.linalg.eig(a_hat)
     modal_input = np.linalg.solve(vec, b_hat)

@@ -22,17 +22,11 @@ import scipy.sparse.linalg
 
 from engine.core.coleman import ColemanTransform, coleman_state_matrix
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
+from engine.core.fourier import fourier_coefficients, harmonic_coefficients
 from engine.core.system import PeriodicSystem
 from engine.core.validation import require
 
 __all__ = ["hill_analysis", "hill_matrix", "sparse_hill_matrix"]
-
-
-def _fourier_coefficients(samples: np.ndarray, n_max: int) -> dict:
-    """A_l for |l| <= n_max from samples on a uniform grid over one period."""
-    p = samples.shape[0]
-    f = np.fft.fft(samples, axis=0) / p
-    return {l: f[l % p] for l in range(-n_max, n_max + 1)}
 
 
 def hill_matrix(coefficients: dict, n_harmonics: int, rotor_speed: float) -> np.ndarray:
@@ -83,7 +77,7 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
     psi = 2 * np.pi * np.arange(n_grid) / n_grid
     tr = ColemanTransform(system)
     a_samples = coleman_state_matrix(system, psi) if coleman else system.state_matrix(psi)
-    coeffs = _fourier_coefficients(a_samples, 2 * n_harmonics)
+    coeffs = harmonic_coefficients(a_samples, 2 * n_harmonics)
     if shift is None:
         hm = hill_matrix(coeffs, n_harmonics, om)
         vl = None
@@ -108,7 +102,7 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
         z_harm = x  # the expansion is already in multi-blade coordinates
     else:
         z_all = tr.to_multiblade(np.einsum("pr,krn->kpn", e, x), ps)
-        z_harm = (np.fft.fft(z_all, axis=1) / n_shape_samples)[:, r_vals % n_shape_samples, :]
+        z_harm = fourier_coefficients(z_all, axis=1)[:, r_vals % n_shape_samples, :]
     weights = np.zeros(n)
     weights[system.position_indices] = 1.0
     if not weights.any():

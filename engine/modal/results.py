@@ -19,6 +19,7 @@ from typing import Optional
 import numpy as np
 
 from engine.core.coleman import ColemanTransform, isotropy_check
+from engine.core.fourier import fourier_series
 from engine.core.system import PeriodicSystem
 from engine.modal.spectrum import ModeSpectrum, mode_spectrum
 from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
@@ -287,11 +288,8 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     tr = ColemanTransform(system)
     z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
     # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega
-    uf = np.fft.fft(u, axis=1) / p
-    zf = np.fft.fft(z, axis=1) / p
-    j_all = np.fft.fftfreq(p, 1.0 / p).astype(int)
-    order = np.argsort(j_all)
-    j_all, uf, zf = j_all[order], uf[:, order], zf[:, order]
+    fu, fz = fourier_series(u, axis=1), fourier_series(z, axis=1)
+    j_all, uf, zf = fu.harmonics, fu.coefficients, fz.coefficients
     if max_harmonics is None:
         max_harmonics = p // 2 - 1
     w = _harmonic_weights(system)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.core.coleman import multiblade_component_names, multiblade_matrix
+from engine.core.coleman import multiblade_component_names, multiblade_inverse
 from engine.core.validation import require
 from engine.sysid.signals import SignalRecord
 
@@ -38,8 +38,8 @@ def coleman_post_process(record: SignalRecord) -> SignalRecord:
             "Coleman post-processing needs blade signals (one per blade); the record has none")
     n_blades = len(record.blade_names)
     blades = np.array([record.signal(n) for n in record.blade_names])           # (B, N)
-    b = multiblade_matrix(record.psi, n_blades)                                 # (N, B, B): u = B a
-    multiblade = np.linalg.solve(b, blades.T[:, :, None])[:, :, 0].T            # (B, N)
+    binv = multiblade_inverse(record.psi, n_blades)                             # (N, B, B): a = B^-1 u
+    multiblade = np.einsum("nab,bn->an", binv, blades)                          # (B, N)
     inertial = record.inertial_names
     values = np.vstack([multiblade] + [record.signal(n)[None, :] for n in inertial])
     names = tuple(multiblade_component_names(n_blades)) + inertial

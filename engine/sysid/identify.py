@@ -19,8 +19,9 @@ from typing import Optional
 
 import numpy as np
 
-from engine.core.coleman import multiblade_matrix
+from engine.core.coleman import multiblade_inverse, multiblade_matrix
 from engine.modal.results import ExponentProperties, ModeListProperties, default_label, dominant_component, whirl_amplitudes
+from engine.core.units import finite_or_none
 from engine.core.validation import check_choice
 from engine.sysid.cpp import coleman_post_process
 from engine.sysid.pfa import PFAResult, oscillating_modes, partial_floquet_analysis
@@ -72,14 +73,10 @@ class IdentifiedMode(ExponentProperties):
 
     def to_dict(self) -> dict:
         return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
-                "sigma": self.sigma, "log_decrement": _finite_or_none(self.log_decrement),
+                "sigma": self.sigma, "log_decrement": finite_or_none(self.log_decrement),
                 "harmonic_index": int(self.harmonic_index), "amplitude": self.amplitude,
                 "amplitudes": dict(self.amplitudes), "label": self.label,
                 "whirl_amplitudes": dict(self.whirl_amplitudes)}
-
-
-def _finite_or_none(x: float):
-    return float(x) if np.isfinite(x) else None
 
 
 @dataclass(frozen=True)
@@ -194,10 +191,10 @@ def _whirl(record: SignalRecord, analysed: SignalRecord, syn: SynthesisResult, m
         inertial = {n: x[i] for i, n in enumerate(names) if i >= 3}
     else:
         idx = [names.index(n) for n in blades]
-        bm = multiblade_matrix(analysed.psi[:n_use], 3)                           # (N, 3, 3)
-        mb = np.linalg.solve(bm, x[idx].T[:, :, None])[:, :, 0].T
+        binv = multiblade_inverse(analysed.psi[:n_use], len(idx))                 # (N, B, B)
+        mb = np.einsum("nab,bn->an", binv, x[idx])                                # a0, a1, b1, ...
         inertial = {n: x[i] for i, n in enumerate(names) if n not in blades}
-    a0, a1, b1 = mb.mean(axis=1)
+    a0, a1, b1 = mb[:3].mean(axis=1)  # a0, a1, b1 (B >= 3)
     s_, bw, fw = whirl_amplitudes(a0, a1, b1)
     q = record.blade_coordinate
     out = {f"{q}:S": s_, f"{q}:BW": bw, f"{q}:FW": fw}

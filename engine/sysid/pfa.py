@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from engine.core.coleman import multiblade_matrix
+from engine.core.coleman import multiblade_inverse
+from engine.core.fourier import fourier_coefficients, harmonic_indices
 from engine.modal.results import damping_ratio, log_decrement
 from engine.core.validation import check_choice, require
 from engine.sysid.signals import SignalRecord
@@ -196,12 +197,12 @@ def _harmonic_indices(record: SignalRecord, shapes: np.ndarray, lam_p: np.ndarra
     if record.blade_names:
         idx = [record.names.index(n) for n in record.blade_names]
         inertial = [i for i in range(record.n_signals) if i not in idx]
-        bm = multiblade_matrix(record.psi[:p], len(idx))                      # (P, B, B)
-        mb = np.linalg.solve(bm, periodic[:, idx, :])                           # (P, B, r)
+        binv = multiblade_inverse(record.psi[:p], len(idx))                     # (P, B, B)
+        mb = binv @ periodic[:, idx, :]                                         # (P, B, r)
         periodic = np.concatenate([mb, periodic[:, inertial, :]], axis=1)
-    spectrum = np.fft.fft(periodic, axis=0) / p                                 # index j mod P
+    spectrum = fourier_coefficients(periodic, axis=0)                           # index j mod P
     power = np.sum(np.abs(spectrum) ** 2, axis=1)                               # (P, r)
-    harmonics = np.fft.fftfreq(p, 1.0 / p).astype(int)
+    harmonics = harmonic_indices(p)
     return harmonics[np.argmax(power, axis=0)]
 
 

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from engine.models import EdgewiseModel, FlapwiseModel
+from engine.core.fourier import real_fourier_coefficients
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, check_choice, check_finite, check_nonnegative, check_positive, require
 from engine.sysid.signals import SignalRecord
@@ -255,7 +256,7 @@ def _azimuth_interpolant(mck: Callable, n_dof: int, max_harmonic: int = 8) -> Ca
     n_psi = 2 * max_harmonic + 2
     grid = 2 * np.pi * np.arange(n_psi) / n_psi
     stacked = np.concatenate(mck(grid), axis=2)                    # (P, n, 3n)
-    spectrum = np.fft.rfft(stacked, axis=0) / n_psi                # harmonics 0..H+1
+    spectrum = real_fourier_coefficients(stacked)                  # harmonics 0..H+1
     scale = max(np.abs(stacked).max(), 1e-300)
     used = [h for h in range(max_harmonic + 1) if np.abs(spectrum[h]).max() > 1e-13 * scale]
     rows, harmonics, is_sine = [], [], []

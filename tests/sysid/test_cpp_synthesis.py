@@ -80,3 +80,16 @@ def test_periodic_synthesis_with_harmonics_fits_raw_blade_signals():
     assert res.fit_error < 1e-8
     without_harmonics = synthesize(sim.free_decay(), res.eigenvalues, harmonics=0)
     assert without_harmonics.fit_error > 0.1
+
+
+def test_cpp_for_four_blades_recovers_the_pattern():
+    # B = 4: u_j = a0 + a1 cos psi_j + b1 sin psi_j + a2 (-1)^j, j = 1..4 (closed-form inverse)
+    omega, t = 0.9, np.linspace(0, 6, 80)
+    psi = omega * t
+    a0, a1, b1, a2 = 0.1, 0.6, -0.35, 0.25
+    blades = np.array([a0 + a1 * np.cos(psi + np.pi * j / 2) + b1 * np.sin(psi + np.pi * j / 2)
+                       + a2 * (-1) ** (j + 1) for j in range(4)])
+    names = ("b1", "b2", "b3", "b4")
+    out = coleman_post_process(SignalRecord(t, psi, blades, names, omega, names))
+    assert out.names == ("a0", "a1", "b1", "a2")
+    np.testing.assert_allclose(out.values, np.array([[a0], [a1], [b1], [a2]]) * np.ones(t.size), atol=1e-13)

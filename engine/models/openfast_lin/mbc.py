@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from engine.core.coleman import time_invariance_error
 from engine.core.validation import InputError
 from engine.models.openfast_lin.lin_set import LinSet
 from engine.models.openfast_lin.states import StateLayout
@@ -233,8 +234,7 @@ def mbc_average(linset: LinSet) -> MBCResult:
     a_nr = mbc3_matrices(linset)
     avg = a_nr.mean(axis=0)
     modes, n_rigid = eigen_analysis(avg)
-    scale = max(np.linalg.norm(avg), np.finfo(float).tiny)
-    variation = float(np.max(np.linalg.norm(a_nr - avg, axis=(1, 2))) / scale)
+    variation = time_invariance_error(a_nr)
     om, _ = linset.toolbox_rotor_speeds()
     return MBCResult(mbc_matrices=a_nr, averaged_matrix=avg, modes=modes, names=multiblade_names(linset.layout),
                      rotor_speed=float(np.mean(om)), wind_speed=linset.wind_speed, azimuths=linset.azimuths,

@@ -40,6 +40,7 @@ from typing import Optional
 
 import numpy as np
 
+from engine.core.coleman import time_invariance_error
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, require
 from engine.models.openfast_lin.lin_set import LinSet
@@ -167,12 +168,10 @@ def periodic_fit(linset: LinSet, n_harmonics: Optional[int] = None) -> PeriodicF
     fit = np.einsum("pk,kij->pij", design, coef)
     scale = max(np.linalg.norm(a_nr), np.finfo(float).tiny)
     c0 = max(np.linalg.norm(coef[0]), np.finfo(float).tiny)
-    mean = a_nr.mean(axis=0)
     return PeriodicFit(n_harmonics=h, coefficients=coef, mbc_matrices=a_nr, azimuths=psi, rotor_speed=om,
                        condition_number=cond, residual=float(np.linalg.norm(a_nr - fit) / scale),
                        harmonic_ratio=float(np.linalg.norm(coef[1:]) / c0),
-                       time_variation=float(np.max(np.linalg.norm(a_nr - mean, axis=(1, 2)))
-                                            / max(np.linalg.norm(mean), np.finfo(float).tiny)))
+                       time_variation=time_invariance_error(a_nr))
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from engine.core.units import rad_s_to_rpm
+from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
 from engine.core.system import Coordinate, State
 from engine.core.validation import check_range, require
 from engine.models.turbine.aero import AeroRotor, free_wind, rotor_frames, section_loads, steady_bem
@@ -69,31 +71,10 @@ from engine.models.turbine.aero.geometry import chord_axis as _chord_axis
 from engine.models.turbine.structure import TurbineStructure
 
 __all__ = ["AeroConditions", "SectionKinematics", "KinematicsSample", "AeroelasticModel",
-           "AeroTerms", "PERTURBATIONS", "fourier_coefficients", "fourier_evaluate"]
+           "AeroTerms", "PERTURBATIONS"]
 
 #: default central-difference perturbations of the section inputs (MODELS.md section 3)
 PERTURBATIONS = {"position": 1e-5, "velocity": 1e-4, "rotation": 1e-6, "separation": 1e-4}
-
-
-def fourier_coefficients(samples: np.ndarray) -> np.ndarray:
-    """rfft coefficients (axis 0) of samples on the uniform grid psi_m = 2 pi m / P."""
-    return np.fft.rfft(np.asarray(samples, dtype=float), axis=0) / samples.shape[0]
-
-
-def fourier_evaluate(coef: np.ndarray, n_samples: int, psi) -> np.ndarray:
-    """Evaluate the trigonometric interpolant of :func:`fourier_coefficients` at azimuths ``psi``
-    (shape (P,)); returns shape (P,) + coef.shape[1:]. The Nyquist term of an even sample count
-    enters with half weight as cos(P/2 psi) (the real interpolant through the samples)."""
-    psi = np.atleast_1d(np.asarray(psi, dtype=float))
-    nh = coef.shape[0]
-    wts = np.full(nh, 2.0)
-    wts[0] = 1.0
-    if n_samples % 2 == 0 and nh > 1:
-        wts[-1] = 1.0
-    e = np.exp(1j * np.outer(psi, np.arange(nh))) * wts
-    flat = coef.reshape(nh, -1)
-    out = (e.real @ flat.real) - (e.imag @ flat.imag)
-    return out.reshape((psi.size,) + coef.shape[1:])
 
 
 # ==================================================================================================
@@ -219,8 +200,8 @@ class SectionKinematics:
                                 for j in range(nb)]))
             j1s.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac_psi[j * ng:(j + 1) * ng])
                                  for j in range(nb)]))
-        self._coef_j = fourier_coefficients(np.array(js))      # (H, B, S, 3, n)
-        self._coef_j1 = fourier_coefficients(np.array(j1s))
+        self._coef_j = real_fourier_coefficients(np.array(js))      # (H, B, S, 3, n)
+        self._coef_j1 = real_fourier_coefficients(np.array(j1s))
 
     def tower_rotation_parts(self, kin: KinematicsSample):
         """Contributions of the tower-top rotation to J, J_psi and G (P, B, S, 3, n): the rotor
@@ -249,8 +230,8 @@ class SectionKinematics:
         e_c = _chord_axis(tang, e_x, np.broadcast_to(theta, e_s.shape[:-1]))
         position = self.radius[None, None, :, None] * e_s
         velocity = self.structure.params.rotor_speed * np.cross(self.shaft, position)
-        jac = fourier_evaluate(self._coef_j, self.n_samples, psi)
-        jac_psi = fourier_evaluate(self._coef_j1, self.n_samples, psi)
+        jac = real_fourier_evaluate(self._coef_j, self.n_samples, psi)
+        jac_psi = real_fourier_evaluate(self._coef_j1, self.n_samples, psi)
         # rotation Jacobian: rigid rotations + bending slopes in the pitched frame
         cb, sb = np.cos(beta)[..., None], np.sin(beta)[..., None]
         x_p = cb * e_x + sb * tang
@@ -338,14 +319,14 @@ class AeroelasticModel:
                                     and rotor.shaft_tilt == 0.0)
         n_az = n_bem_azimuths or (1 if self.axisymmetric_inflow else 36)
         psi_b = 2 * np.pi * np.arange(n_az) / n_az
-        rpm = p.rotor_speed * 30.0 / math.pi
+        rpm = rad_s_to_rpm(p.rotor_speed)
         self.bem = steady_bem(rotor, conditions.wind_speed, rpm, math.degrees(float(np.mean(p.blade_pitch))),
                               shear_exponent=conditions.shear_exponent,
                               yaw_error_deg=math.degrees(conditions.yaw_error), azimuths=psi_b)
         self._n_bem = n_az
-        self._coef_ind = fourier_coefficients(np.stack([self.bem.axial_induced_velocity,
+        self._coef_ind = real_fourier_coefficients(np.stack([self.bem.axial_induced_velocity,
                                                         self.bem.tangential_induced_velocity], axis=-1))
-        self._coef_fst = fourier_coefficients(self.bem.f_static)
+        self._coef_fst = real_fourier_coefficients(self.bem.f_static)
         s_n = rotor.n_sections
         self.ds_sections = (np.flatnonzero(rotor.has_dynamic_stall) if conditions.dynamic_stall
                             else np.zeros(0, dtype=int))
@@ -364,7 +345,7 @@ class AeroelasticModel:
     # ---------------------------------------------------------------------------------------------
     def induced_velocity(self, kin: KinematicsSample) -> np.ndarray:
         """Frozen induced velocity (P, B, S, 3) at the blade azimuths of ``kin``, m/s."""
-        ind = fourier_evaluate(self._coef_ind, self._n_bem, kin.blade_azimuth.ravel())
+        ind = real_fourier_evaluate(self._coef_ind, self._n_bem, kin.blade_azimuth.ravel())
         ind = ind.reshape(kin.blade_azimuth.shape + ind.shape[1:])                   # (P, B, S, 2)
         return -ind[..., 0, None] * kin.cone_normal - ind[..., 1, None] * kin.tangential
 
@@ -372,7 +353,7 @@ class AeroelasticModel:
         """BEM f_st of the separation states at azimuths psi, (P, nf) (initial guesses)."""
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         psij = psi[:, None] + 2 * np.pi * np.arange(self.n_blades) / self.n_blades
-        f = fourier_evaluate(self._coef_fst, self._n_bem, psij.ravel()).reshape(psij.shape + (-1,))
+        f = real_fourier_evaluate(self._coef_fst, self._n_bem, psij.ravel()).reshape(psij.shape + (-1,))
         return f[:, :, self.ds_sections].reshape(psi.size, self.nf)
 
     def split(self, y):

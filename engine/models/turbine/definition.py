@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from engine.core.units import rpm_to_rad_s
 from engine.io import PACKAGE_DATA
 
 import numpy as np
@@ -279,5 +280,5 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
         nacelle_cm=(ed.number("NacCMxn"), ed.number("NacCMyn"), ed.number("NacCMzn")),
         generator_inertia=ed.number("GenIner", 0), gearbox_ratio=ed.number("GBRatio", 1e-6),
         drivetrain_stiffness=ed.number("DTTorSpr", 1e-6), drivetrain_damping=ed.number("DTTorDmp", 0),
-        rated_rotor_speed=ed.number("RotSpeed", 0) * np.pi / 30, blades=tuple(blades), tower=tower,
+        rated_rotor_speed=rpm_to_rad_s(ed.number("RotSpeed", 0)), blades=tuple(blades), tower=tower,
         source=path.name)

@@ -40,7 +40,7 @@ from engine.sysid.simulate import SimulationResult, simulate_system
 from engine.core.system import Coordinate, PeriodicSystem, State
 from engine.core.validation import check_finite, check_nonnegative, check_positive, require
 from engine.models.turbine.aero.geometry import rotor_frames
-from engine.models.turbine.aeroelastic import fourier_coefficients, fourier_evaluate
+from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
 
 __all__ = ["ForceInput", "force_input", "force_keys", "TurbineExcitation", "simulate_turbine",
            "TOWER_TOP_KEYS"]
@@ -127,7 +127,7 @@ class ForceInput:
 
     def generalised_force(self, psi) -> np.ndarray:
         """Q(psi) = sum_p J_p(psi)^T F_p(psi), shape (P, n): N for the coordinates in m."""
-        return fourier_evaluate(self.coefficients, N_FORCE_SAMPLES, psi)
+        return real_fourier_evaluate(self.coefficients, N_FORCE_SAMPLES, psi)
 
     def __call__(self, psi) -> np.ndarray:
         """b(psi), shape (P, N), in 1/s^2 per unit u (m/s^2 in the velocity rows of coordinates in m)."""
@@ -165,7 +165,7 @@ def force_input(model, forces: dict, system: Optional[PeriodicSystem] = None) ->
     require(not missing, f"system {system.name!r} has no velocity states of {missing}")
     rows = np.array([index[(c.name, 1)] for c in structure.coordinates])
     grid = 2 * np.pi * np.arange(N_FORCE_SAMPLES) / N_FORCE_SAMPLES
-    coef = fourier_coefficients(_generalised_force_direct(structure, forces, grid))
+    coef = real_fourier_coefficients(_generalised_force_direct(structure, forces, grid))
     return ForceInput(forces=forces, structure=structure, n_states=system.n_states, velocity_rows=rows,
                       coefficients=coef)
 

@@ -32,7 +32,8 @@ import numpy as np
 
 from engine.modal.openfast_labels import openfast_labeler
 from engine.core.system import PeriodicSystem
-from engine.models.turbine.aeroelastic import AeroelasticModel, fourier_coefficients, fourier_evaluate
+from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
+from engine.models.turbine.aeroelastic import AeroelasticModel
 from engine.models.turbine.steady_state import SteadyState
 
 __all__ = ["AeroelasticLinearization", "linearize"]
@@ -51,8 +52,8 @@ class AeroelasticLinearization:
 
     def aero_matrices(self, psi):
         """``([Q_q, Q_q', Q_f], [g_q, g_q', g_f])`` at azimuths psi."""
-        return (fourier_evaluate(self.force_coef, self.n_samples, psi),
-                fourier_evaluate(self.rate_coef, self.n_samples, psi))
+        return (real_fourier_evaluate(self.force_coef, self.n_samples, psi),
+                real_fourier_evaluate(self.rate_coef, self.n_samples, psi))
 
     def __call__(self, psi) -> np.ndarray:
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
@@ -101,8 +102,8 @@ def linearize(model: AeroelasticModel, steady: SteadyState, name: str = "turbine
     force = np.concatenate([t.d_force_q, t.d_force_qdot, t.d_force_f], axis=2)
     rate = np.concatenate([t.d_rate_q, t.d_rate_qdot, t.d_rate_f], axis=2)
     lin = AeroelasticLinearization(structure=model.structure, n=model.n, nf=model.nf, n_samples=psi.size,
-                                   force_coef=fourier_coefficients(force),
-                                   rate_coef=fourier_coefficients(rate))
+                                   force_coef=real_fourier_coefficients(force),
+                                   rate_coef=real_fourier_coefficients(rate))
     mck = lin.mck if model.nf == 0 else None
     return PeriodicSystem(name=name, states=model.states, rotor_speed=model.rotor_speed,
                           n_blades=model.n_blades, state_matrix_function=lin, mck_function=mck,

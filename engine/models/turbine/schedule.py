@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from engine.core.units import rpm_to_rad_s
 from engine.core.validation import InputError, check_finite
 from engine.models.turbine.definition import DATA_DIR
 
@@ -43,7 +44,7 @@ class OperatingPoint:
     @property
     def rotor_speed(self) -> float:
         """Rotor speed in rad/s."""
-        return self.rpm * math.pi / 30.0
+        return rpm_to_rad_s(self.rpm)
 
     @property
     def pitch(self) -> float:

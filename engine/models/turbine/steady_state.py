@@ -30,7 +30,8 @@ import numpy as np
 import scipy.linalg
 
 from engine.core.validation import require
-from engine.models.turbine.aeroelastic import AeroelasticModel, fourier_coefficients, fourier_evaluate
+from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
+from engine.models.turbine.aeroelastic import AeroelasticModel
 
 __all__ = ["SteadyState", "isotropic_steady_state", "periodic_steady_state", "solve_steady_state",
            "SteadyStateError", "CyclicTrapezoidSolver"]
@@ -70,7 +71,7 @@ class SteadyState:
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         if not self.periodic:
             return np.broadcast_to(self.states[0], (psi.size, self.states.shape[1])).copy()
-        return fourier_evaluate(self._coef, self.azimuths.size, psi)
+        return real_fourier_evaluate(self._coef, self.azimuths.size, psi)
 
 
 class CyclicTrapezoidSolver:
@@ -208,7 +209,7 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
 
     x, res, it = _newton(res_jac, y0.ravel(), tol, max_iter, "periodic steady state")
     y = x.reshape(mi, nstate)
-    coef = fourier_coefficients(y)
+    coef = real_fourier_coefficients(y)
     return SteadyState(azimuths=psi, states=y, periodic=True, residual=res, iterations=it,
                        _coef=coef)
 

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from engine.core.fourier import real_fourier_coefficients
 from engine.core.system import Coordinate, PeriodicSystem, second_order_system
 from engine.core.validation import check_choice, check_finite, check_nonnegative, check_positive, check_range, require
 from engine.modal.openfast_labels import openfast_labeler
@@ -289,7 +290,7 @@ class TurbineStructure:
         self._build_constant_matrices()
         psi = 2 * np.pi * np.arange(self.n_samples) / self.n_samples
         m, c, k, f = self.direct_matrices(psi)
-        self._coef = {name: np.fft.rfft(x, axis=0) / self.n_samples for name, x in
+        self._coef = {name: real_fourier_coefficients(x) for name, x in
                       (("m", m), ("c", c), ("k", k), ("f", f))}
 
     # ---------------------------------------------------------------------------------------------

@@ -49,6 +49,7 @@ from typing import Optional
 import numpy as np
 from scipy.optimize import elementwise
 
+from engine.core.units import rpm_to_rad_s
 from engine.core.validation import check_range
 
 from engine.models.turbine.aero.geometry import rotor_frames
@@ -245,7 +246,7 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
             n_azimuths = 1 if symmetric else 4 * rotor.n_blades
         azimuths = 2.0 * np.pi * np.arange(int(n_azimuths)) / int(n_azimuths)
     psi = np.atleast_1d(np.asarray(azimuths, dtype=float))
-    omega = n_rpm * np.pi / 30.0
+    omega = rpm_to_rad_s(n_rpm)
 
     frames = rotor_frames(psi, rotor.shaft_tilt, rotor.precone)
     P, n = psi.size, rotor.n_sections

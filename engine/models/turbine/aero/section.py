@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from engine.core.units import rpm_to_rad_s
 from engine.core.validation import require
 
 from engine.models.turbine.aero.bem import BEMResult
@@ -233,7 +234,7 @@ def rigid_section_inputs(rotor: AeroRotor, bem: BEMResult) -> SectionInputs:
     position = rel + np.array([0.0, 0.0, rotor.hub_height])
     wind = free_wind(position[..., 2], bem.wind_speed, bem.shear_exponent,
                      rotor.reference_height, np.deg2rad(bem.yaw_error_deg))
-    omega = bem.rpm * np.pi / 30.0
+    omega = rpm_to_rad_s(bem.rpm)
     velocity = omega * (r * np.cos(rotor.precone))[None, :, None] * fr.tangential[:, None, :]
     theta = rotor.twist[None, :] + np.deg2rad(bem.pitch_deg)
     chord = _chord_axis(fr.tangential[:, None, :], fr.cone_normal[:, None, :],
