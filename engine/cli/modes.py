@@ -26,11 +26,14 @@ def mode_json(mode) -> dict:
 
 
 def info_json(result) -> dict:
-    """The method's diagnostics reported in ``info`` (those it has)."""
-    info = getattr(result, "info", None) or {}
-    if not isinstance(info, dict):  # typed diagnostics
-        info = {k: getattr(info, k) for k in _INFO_KEYS if getattr(info, k, None) is not None}
-    return {k: info[k] for k in _INFO_KEYS if k in info}
+    """The method's diagnostics reported in ``info`` (those it has): a typed diagnostics object
+    (``result.diagnostics``) or a mapping (``result.info``)."""
+    diag = getattr(result, "diagnostics", None)
+    if diag is None:
+        diag = getattr(result, "info", None) or {}
+    if isinstance(diag, dict):
+        return {k: diag[k] for k in _INFO_KEYS if diag.get(k) is not None}
+    return {k: getattr(diag, k) for k in _INFO_KEYS if getattr(diag, k, None) is not None}
 
 
 def modes_json(result) -> dict:

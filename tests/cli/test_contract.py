@@ -185,3 +185,15 @@ def test_help_lists_the_commands(capsys):
     assert code == 0 and all(c in out for c in ("modes", "campbell", "spectrum", "steady", "identify"))
     code, _, err = run(capsys)
     assert code == 2 and "give a command: modes, campbell, spectrum, steady, identify" in err
+
+
+def test_modes_info_reports_the_method_diagnostics(capsys):
+    """docs/cli.md: ``info`` has the Magnus step count (Floquet), the harmonic count (Hill) and the
+    time-invariance error of A_B (0 for the isotropic rotor, > 0 for the anisotropic one)."""
+    _, out, _ = run(capsys, "modes", "--model", "flapwise", "--method", "floquet", "--n-steps", "128", "--json")
+    info = json.loads(out)["info"]
+    assert info["n_steps"] == 128 and info["time_invariance_error"] < 1e-9
+    _, out, _ = run(capsys, "modes", "--model", "flapwise", "--method", "hill", "--harmonics", "6",
+                    "--blade-stiffness-factors", "1.1", "0.95", "0.95", "--json")
+    info = json.loads(out)["info"]
+    assert info["n_harmonics"] == 6 and info["time_invariance_error"] > 1e-3
