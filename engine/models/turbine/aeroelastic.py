@@ -57,6 +57,7 @@ Jacobian ``(0, J, 0)``) and f.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -248,6 +249,13 @@ class SectionKinematics:
                                 blade_azimuth=psij)
 
 
+@functools.lru_cache(maxsize=8)
+def _section_kinematics(structure: TurbineStructure, rotor: AeroRotor) -> SectionKinematics:
+    """:class:`SectionKinematics` once per (structure, rotor) pair (keyed by identity; the
+    structural models are shared per process, engine.models.turbine.model)."""
+    return SectionKinematics(structure, rotor)
+
+
 # ==================================================================================================
 @dataclass(frozen=True)
 class AeroTerms:
@@ -314,7 +322,7 @@ class AeroelasticModel:
         self.rotor_speed = p.rotor_speed
         self.n_blades = nb = structure.turbine.n_blades
         self.n = structure.n
-        self.kinematics = SectionKinematics(structure, rotor)
+        self.kinematics = _section_kinematics(structure, rotor)
         self.axisymmetric_inflow = (conditions.shear_exponent == 0.0 and conditions.yaw_error == 0.0
                                     and rotor.shaft_tilt == 0.0)
         n_az = n_bem_azimuths or (1 if self.axisymmetric_inflow else 36)
@@ -423,32 +431,44 @@ class AeroelasticModel:
         terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,
                      loads=loads)
         if derivatives:
-            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj))
+            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj, out))
         return AeroTerms(**terms)
 
-    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj):
-        """Central differences of the section outputs in the local inputs (position, velocity,
-        rotation, f), chained with the input Jacobians ``xq`` (P, B, S, 9, n) and the virtual-work
-        projection ``yproj`` (P, B, S, 6, n).
+    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj, base):
+        """Derivatives of the section outputs in the local inputs (position, velocity, rotation,
+        f), chained with the input Jacobians ``xq`` (P, B, S, 9, n) and the virtual-work projection
+        ``yproj`` (P, B, S, 6, n); ``base`` are the outputs at the unperturbed inputs.
 
-        All 2 x 10 perturbed inputs are evaluated in one vectorised call (a leading axis of
-        perturbations); the chain rule is a few batched matrix products."""
+        Central differences in the velocity and the rotation (12 perturbed inputs, evaluated in
+        one vectorised call with a leading axis of perturbations). The others follow exactly from
+        the structure of the loads: the position enters only through the free wind at the
+        section's height, ``w = V(z) + v_ind - v``, so d/dx = d/dy = 0 and
+        ``d/dz = -(d/dv) dV/dz`` with ``dV/dz = a V(z) / z`` (power-law shear); the outputs are
+        linear in f (lift and separation rate, module docstring), so one forward difference is
+        exact to round-off."""
         h = self.perturbations
-        steps = [h["position"]] * 3 + [h["velocity"]] * 3 + [h["rotation"]] * 3
+        steps = np.array([h["velocity"]] * 3 + [h["rotation"]] * 3)
+        # perturbation k = 2 i (+) and 2 i + 1 (-) of input i (velocity 0-2, rotation 3-5)
+        delta = np.zeros((12, 6))
+        delta[0::2] = np.diag(steps)
+        delta[1::2] = -np.diag(steps)
+        stacked = np.concatenate([vel, rot], axis=-1)[None] + delta[:, None, None, None, :]
+        ff = None if f is None else np.broadcast_to(f, (12,) + f.shape)
+        if f is not None:  # one more input: f + h_f at the unperturbed velocity and rotation
+            stacked = np.concatenate([stacked, np.concatenate([vel, rot], axis=-1)[None]])
+            ff = np.concatenate([ff, f[None] + h["separation"]])
+        out = self._section_outputs(kin, induced, pos, stacked[..., :3], stacked[..., 3:], ff)[0]
+        n_in = 10 if f is not None else 9
+        d = np.zeros(pos.shape[:3] + (7, n_in))
+        d[..., 3:9] = np.moveaxis((out[0:12:2] - out[1:12:2]) / (2 * steps[:, None, None, None, None]), 0, -1)
         if f is not None:
-            steps.append(h["separation"])
-        steps = np.array(steps)
-        n_in = steps.size
-        # perturbation k = 2 i (+) and 2 i + 1 (-) of input i; the unperturbed inputs get + 0.0
-        delta = np.zeros((2 * n_in, 10))
-        delta[0::2, :n_in] = np.diag(steps)
-        delta[1::2, :n_in] = -np.diag(steps)
-        base = np.concatenate([pos, vel, rot], axis=-1)                              # (P, B, S, 9)
-        stacked = base[None] + delta[:, None, None, None, :9]
-        ff = None if f is None else f[None] + delta[:, 9, None, None, None]
-        out = self._section_outputs(kin, induced, stacked[..., :3], stacked[..., 3:6], stacked[..., 6:], ff)[0]
-        d = (out[0::2] - out[1::2]) / (2 * steps[:, None, None, None, None])        # (n_in, P, B, S, 7)
-        d = np.moveaxis(d, 0, -1)                                                    # (P, B, S, 7, n_in)
+            d[..., 9] = (out[12] - base) / h["separation"]
+        c = self.conditions
+        if c.shear_exponent != 0.0:
+            z = self.rotor.hub_height + pos[..., 2]
+            dwind = free_wind(z, c.wind_speed, c.shear_exponent, self.rotor.reference_height,
+                              c.yaw_error) * (c.shear_exponent / z)[..., None]          # dV/dz
+            d[..., 2] = -(d[..., 3:6] @ dwind[..., None])[..., 0]
         jac = kin.jacobian                                      # velocity input Jacobian for q'
         w = self.rotor.width
         yw = yproj * w[None, None, :, None, None]

@@ -55,6 +55,13 @@ def _turbine(tilt: bool):
     return t if tilt else dataclasses.replace(t, shaft_tilt=0.0)
 
 
+@functools.lru_cache(maxsize=8)
+def _structure(tilt: bool, params: StructuralParameters) -> TurbineStructure:
+    """The structural model, built once per process and structural parameters: it does not
+    depend on the inflow (wind speed, shear, yaw), so a change of those reuses it. Read-only."""
+    return TurbineStructure(_turbine(tilt), params)
+
+
 @functools.lru_cache(maxsize=2)
 def _aero_rotor(tilt: bool):
     return load_aero_rotor(turbine=_turbine(tilt))
@@ -227,7 +234,7 @@ class TurbineModel(ModelBase):
             pitch_offsets=tuple(math.radians(o) for o in self.pitch_offsets),
             blade_stiffness_factors=self.blade_stiffness_factors, ice_mass=self.ice_mass,
             gravity=self.gravity, generator="locked", n_tower_modes=self.n_tower_modes)
-        return TurbineStructure(_turbine(self.tilt), params)
+        return _structure(self.tilt, params)
 
     @cached_property
     def aeroelastic(self) -> AeroelasticModel:

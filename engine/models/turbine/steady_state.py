@@ -185,7 +185,8 @@ def isotropic_steady_state(model: AeroelasticModel, psi: float = 0.0, tol: float
 
 
 def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: float = 1e-10,
-                          max_iter: int = 30, initial: SteadyState | None = None) -> SteadyState:
+                          max_iter: int = 30, initial: SteadyState | None = None,
+                          jacobian_nodes: int | None = 16) -> SteadyState:
     """Periodic steady state by finite differences over one revolution with Newton (module
     docstring). ``initial`` (default: the single-azimuth solution) gives the starting guess."""
     mi = int(n_intervals)
@@ -197,6 +198,7 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
     start = initial if initial is not None else isotropic_steady_state(model)
     y0 = start.at(psi)
     prev = np.roll(np.arange(mi), 1)                      # node i-1 (cyclic)
+    stride = mi // jacobian_nodes if jacobian_nodes and mi % jacobian_nodes == 0 else 1
 
     def res_jac(x, want_jac):
         y = x.reshape(mi, nstate)
@@ -204,7 +206,11 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
         r = (y - y[prev]) - 0.5 * h * (f + f[prev])
         if not want_jac:
             return r.ravel(), None
-        a = model.jacobian(psi, y)
+        if stride > 1:  # Newton matrix from the Jacobian at every stride-th node, interpolated
+            coarse = model.jacobian(psi[::stride], y[::stride])
+            a = fourier_evaluate(fourier_coefficients(coarse), coarse.shape[0], psi)
+        else:
+            a = model.jacobian(psi, y)
         return r.ravel(), CyclicTrapezoidSolver(a, h).solve
 
     x, res, it = _newton(res_jac, y0.ravel(), tol, max_iter, "periodic steady state")

@@ -443,16 +443,16 @@ class TurbineStructure:
                       "rcp": self.pt_rcp, "rotating": self.pt_rotating, "sb": self.pt_sb}
         pt_a, pt_v0, pt_l, pt_sb = points["a"], points["v0"], points["l"], points["sb"]
         rx = rot_x(psi + points["offset"])                         # (P, 3, 3)
-        q = np.einsum("ij,pjk,pkl->pil", b.r_tilt, rx, points["rcp"])
+        q = b.r_tilt @ rx @ points["rcp"]
         q[~points["rotating"]] = 0.0
         sx = _cross_matrix(b.shaft_axis)
-        q1 = np.einsum("ij,pjk->pik", sx, q)
-        q2 = np.einsum("ij,pjk->pik", sx, q1)
+        q1 = sx @ q
+        q2 = sx @ q1
         es = b.shaft_axis
         P = q.shape[0]
 
         def jac_w(qm, a_part):
-            y = np.einsum("pij,pj->pi", qm, pt_v0)
+            y = (qm @ pt_v0[:, :, None])[:, :, 0]
             bb = y + a_part
             jw = np.zeros((P, 3, 9))
             jw[:, :, 2] = np.cross(_EX, bb)
@@ -469,9 +469,9 @@ class TurbineStructure:
         jw0[:, :, 4] = -_EZ
         jw1, y1, _ = jac_w(q1, 0.0)
         jw2, y2, _ = jac_w(q2, 0.0)
-        J = np.einsum("pxa,pak->pxk", jw0, pt_l)
-        J1 = np.einsum("pxa,pak->pxk", jw1, pt_l)
-        J2 = np.einsum("pxa,pak->pxk", jw2, pt_l)
+        J = jw0 @ pt_l
+        J1 = jw1 @ pt_l
+        J2 = jw2 @ pt_l
         # Hessian of p in the local variables (only the non-zero blocks)
         hw = np.zeros((P, 9, 9, 3))
         hw[:, 2, 2] = b0 @ (_AX @ _AX).T
@@ -485,7 +485,9 @@ class TurbineStructure:
         hw[:, 5, 5] = y0 @ (sx @ sx).T
         for c_idx, col in ((6, 0), (7, 1)):
             hw[:, 5, c_idx] = hw[:, c_idx, 5] = q[:, :, col] @ sx.T
-        pkl = np.einsum("pak,pabx,pbl->pxkl", pt_l, hw, pt_l, optimize=True)
+        # p_kl[p, x] = L^T hw[..., x] L (batched products)
+        lt = np.swapaxes(pt_l, 1, 2)[:, None]
+        pkl = lt @ np.moveaxis(hw, 3, 1) @ pt_l[:, None]
         pkl -= _EZ[None, :, None, None] * self.s_top[None, None, :, :]
         pkl -= q[:, :, 2][:, :, None, None] * pt_sb[:, None, :, :]
         return J, J1, J2, pkl, y0, y2
@@ -503,10 +505,13 @@ class TurbineStructure:
             keep[np.asarray(points)] = True
             w[~keep] = 0.0
         acc = om ** 2 * y2 + g * _EZ
-        m = np.einsum("p,pxk,pxl->kl", w, J, J)
-        c = 2 * om * np.einsum("p,pxk,pxl->kl", w, J, J1)
-        k = om ** 2 * np.einsum("p,pxk,pxl->kl", w, J, J2) + np.einsum("p,px,pxkl->kl", w, acc, pkl)
-        f = -np.einsum("p,pxk,px->k", w, J, acc)
+        n = J.shape[-1]
+        jw = (J * w[:, None, None]).reshape(-1, n).T                # sum over points and x: products
+        wacc = (acc * w[:, None]).reshape(-1)
+        m = jw @ J.reshape(-1, n)
+        c = 2 * om * (jw @ J1.reshape(-1, n))
+        k = om ** 2 * (jw @ J2.reshape(-1, n)) + (wacc @ pkl.reshape(-1, n * n)).reshape(n, n)
+        f = -(wacc @ J.reshape(-1, n))
         return m, c, k, f
 
     def direct_matrices(self, psi):
