@@ -208,7 +208,7 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
             return r.ravel(), None
         if stride > 1:  # Newton matrix from the Jacobian at every stride-th node, interpolated
             coarse = model.jacobian(psi[::stride], y[::stride])
-            a = fourier_evaluate(fourier_coefficients(coarse), coarse.shape[0], psi)
+            a = real_fourier_evaluate(real_fourier_coefficients(coarse), coarse.shape[0], psi)
         else:
             a = model.jacobian(psi, y)
         return r.ravel(), CyclicTrapezoidSolver(a, h).solve
