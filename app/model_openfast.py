@@ -158,8 +158,9 @@ def _point(settings: dict, rpm: float, method: str, source=None):
                + f"{rad_s_to_rpm(s.rotor_speed):.3f} rpm ({s.rotor_speed:.4f} rad/s)",
                "azimuths": ", ".join(f"{math.degrees(a):.1f}" for a in s.azimuths) + " deg (OpenFAST: 0 = blade 1 up)",
                "states": f"{s.n_states}"}
-    if "natural_frequencies_hz" in result.info:
-        details["OpenFAST natural frequencies"] = ", ".join(f"{f:.3f}" for f in result.info["natural_frequencies_hz"][:8]) + " Hz ..."
+    natural = getattr(result.diagnostics, "natural_frequencies_hz", ())
+    if natural:
+        details["OpenFAST natural frequencies"] = ", ".join(f"{f:.3f}" for f in natural[:8]) + " Hz ..."
     for i, n in enumerate(notes + tuple(s.warnings)):
         details[f"note {i + 1}"] = n
     return PointData(result, SystemView(tuple(result.states), max(s.layout.n_blades, 1)), details, s.wind_speed)

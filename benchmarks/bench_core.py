@@ -86,7 +86,7 @@ def bench_floquet_vs_rk45(quick: bool) -> list:
     exact = np.exp(np.concatenate([lam, lam.conj()]) * period)
 
     res = analyze(system, "floquet")
-    ours_err = multiplier_error(res.info["multipliers"], exact)
+    ours_err = multiplier_error(res.diagnostics.multipliers, exact)
     t_ours = best_time(lambda: analyze(system, "floquet"), 10 if quick else 30)
     n_steps = step_count(system)
 

@@ -76,7 +76,8 @@ def _baseline_identify(record, rank):
     r of largest modulus."""
     rec = coleman_post_process(record)
     m = default_block_rows(rec.n_samples, rec.n_signals, rank, "time-invariant", 64)
-    h0, h1 = hankel_matrices(rec.values[:, :], m, 1)
+    hk = hankel_matrices(rec.values[:, :], m, 1)
+    h0, h1 = hk.h0, hk.h1
     q = h1 @ np.linalg.pinv(h0)
     rho = scipy.linalg.eigvals(q)
     rho = rho[np.argsort(-np.abs(rho))][:rank]

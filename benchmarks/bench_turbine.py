@@ -60,7 +60,7 @@ def main():
     for k, v in rows.items():
         print(f"{k:<{width}}  {v:9.4f}")
     print(f"{'speed-up of the Fourier representation':<{width}}  {t_direct / t_fourier:9.1f}x")
-    print(f"states: {system.n_states}; floquet steps: {flo.info.get('n_steps')}")
+    print(f"states: {system.n_states}; floquet steps: {flo.diagnostics.n_steps}")
     print(json.dumps({"times_s": rows, "fourier_speedup": t_direct / t_fourier, "n_states": system.n_states,
                       "n_modes": len(col.modes), "floquet_isotropic": flo.isotropic,
                       "floquet_anisotropic_isotropic_flag": flo_a.isotropic}))

@@ -74,7 +74,7 @@ def main():
     t_flo_auto, flo_auto = _best(lambda: analyze(sys_shear, method="floquet"), 1)
     t_flo_256, flo_256 = _best(lambda: analyze(sys_shear, method="floquet", n_steps=256), args.repeat)
     rows["build in shear (periodic steady state + linearise)"] = t_build_shear
-    rows[f"Floquet in shear, automatic steps ({flo_auto.info['n_steps']})"] = t_flo_auto
+    rows[f"Floquet in shear, automatic steps ({flo_auto.diagnostics.n_steps})"] = t_flo_auto
     rows["Floquet in shear, 256 steps"] = t_flo_256
     fa = np.array([m.eigenvalue for m in label_aerodynamic_modes(flo_auto).modes if m.label != "aero lag"])
     fb = np.array([m.eigenvalue for m in label_aerodynamic_modes(flo_256).modes if m.label != "aero lag"])

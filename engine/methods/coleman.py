@@ -11,6 +11,7 @@ import numpy as np
 import scipy.linalg
 
 from engine.core.coleman import ColemanTransform, isotropy_check
+from engine.modal.diagnostics import ColemanDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.system import PeriodicSystem
 
@@ -40,4 +41,4 @@ def coleman_analysis(system: PeriodicSystem, n_shape_samples: int = 64) -> Modal
         f"anisotropic system: A_B varies by {iso.variation:.3g} (relative) over azimuth; the Coleman "
         "result is the azimuth-averaged approximation")
     return make_result(system, "coleman", lam, u, multiblade_samples=z, exact=iso.isotropic,
-                       message=msg, isotropy=iso, participation=part)
+                       message=msg, isotropy=iso, participation=part, diagnostics=ColemanDiagnostics())

@@ -11,30 +11,44 @@ Floquet factorisation is known in closed form, ``phi(t) = T(psi(t)) exp(A_B t) T
 Coleman transformation T, so C = T(0) exp(A_B T) T(0)^-1, rho_k = exp(mu_k T) for the eigenvalues
 mu_k of A_B, v_k = T(0) w_k and u_k(t) = T(psi(t)) w_k exp((mu_k - lambda_k) t). No integration is
 needed (opt-in ``closed_form=True``; the result equals the integrated one to the propagator's
-accuracy, tests/methods/test_floquet_fast_paths.py; ``info["closed_form"]``).
+accuracy, tests/methods/test_floquet_fast_paths.py; ``diagnostics.closed_form``).
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
 from engine.core.coleman import ColemanTransform, isotropy_check
+from engine.modal.diagnostics import FloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from engine.core.system import PeriodicSystem
 from engine.core.validation import require
 
-__all__ = ["floquet_analysis", "floquet_exponents"]
+__all__ = ["floquet_analysis", "floquet_exponents", "FloquetExponents"]
 
 
-def floquet_exponents(monodromy: np.ndarray, period: float, left: bool = False):
-    """Multipliers, principal characteristic exponents ln(rho)/T and eigenvectors of a monodromy
-    matrix (with ``left``: also the left eigenvectors, last)."""
+@dataclass(frozen=True)
+class FloquetExponents:
+    """Eigen-decomposition of a monodromy matrix C: multipliers rho_k, principal characteristic
+    exponents ln(rho_k)/T (1/s), right eigenvectors (columns) and, when asked, left ones."""
+
+    multipliers: np.ndarray
+    exponents: np.ndarray
+    right: np.ndarray
+    left: np.ndarray | None = None
+
+
+def floquet_exponents(monodromy: np.ndarray, period: float, left: bool = False) -> FloquetExponents:
+    """:class:`FloquetExponents` of a monodromy matrix over ``period`` T (s); ``left`` also
+    computes the left eigenvectors (for participation factors)."""
     if left:
         rho, vl, vec = scipy.linalg.eig(monodromy, left=True)
-        return rho, np.log(rho.astype(complex)) / period, vec, vl
-    rho, vec = scipy.linalg.eig(monodromy)
-    return rho, np.log(rho.astype(complex)) / period, vec
+    else:
+        (rho, vec), vl = scipy.linalg.eig(monodromy), None
+    return FloquetExponents(rho, np.log(rho.astype(complex)) / period, vec, vl)
 
 
 def _shapes(transform: ColemanTransform, phi: np.ndarray, vec: np.ndarray, lam: np.ndarray, t: np.ndarray):
@@ -82,19 +96,17 @@ def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
         n_samples = shape_sample_count(system, n_steps or 2 ** 30)  # as many as when integrated
         rho, lam, u, z, part = _closed_form(system, iso, n_samples, first_order)
         return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
-                           info={"closed_form": True, "order": order, "multipliers": rho, "n_integrations": 0})
+                           diagnostics=FloquetDiagnostics(closed_form=True, order=order, multipliers=rho,
+                                                          n_integrations=0))
     n = n_steps or step_count(system, order=order)
     prop = Propagator(system, n, order)
     n_samples = shape_sample_count(system, n)
     phi, mono = prop.fundamental_solution(n_samples)
-    part = None
-    if first_order:
-        rho, lam, vec, vl = floquet_exponents(mono, period, left=True)
-        part = participation_factors(vec, vl)
-    else:
-        rho, lam, vec = floquet_exponents(mono, period)
+    fe = floquet_exponents(mono, period, left=first_order)
+    rho, lam, vec = fe.multipliers, fe.exponents, fe.right
+    part = participation_factors(vec, fe.left) if first_order else None
     t = period * np.arange(n_samples) / n_samples
     u, z = _shapes(ColemanTransform(system), phi, vec, lam, t)
     return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
-                       info={"n_steps": n, "order": order, "step_size": prop.step_size, "multipliers": rho,
-                             "n_integrations": system.n_states, "closed_form": False})
+                       diagnostics=FloquetDiagnostics(n_steps=n, order=order, step_size=prop.step_size,
+                                                      multipliers=rho, n_integrations=system.n_states))

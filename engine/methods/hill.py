@@ -21,6 +21,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from engine.core.coleman import ColemanTransform, coleman_state_matrix
+from engine.modal.diagnostics import HillDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.fourier import fourier_coefficients, harmonic_coefficients
 from engine.core.system import PeriodicSystem
@@ -119,10 +120,10 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
         z_samples, u_samples = w, np.einsum("pij,kpj->kpi", tr.matrix(ps), w)
     else:
         u_samples, z_samples = w, tr.to_multiblade(w, ps)
-    info = {"n_harmonics": n_harmonics, "hypermatrix_size": size_total, "coleman_form": coleman,
-            "basis_candidates": int(is_basis.sum())}
+    diagnostics = HillDiagnostics(n_harmonics=n_harmonics, hypermatrix_size=size_total, coleman_form=coleman,
+                                  basis_candidates=int(is_basis.sum()))
     part = None
     if vl is not None:  # participation summed over the harmonic blocks
         part = participation_factors(vec[:, chosen].reshape(size, n, -1), vl[:, chosen].reshape(size, n, -1))
-    return make_result(system, "hill", lam[chosen], u_samples, multiblade_samples=z_samples, info=info,
+    return make_result(system, "hill", lam[chosen], u_samples, multiblade_samples=z_samples, diagnostics=diagnostics,
                        participation=part)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from engine.modal.diagnostics import ImplicitFloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
 from engine.core.system import PeriodicSystem
@@ -122,5 +123,6 @@ def implicit_floquet_analysis(system: PeriodicSystem, n_exponents: int | None = 
     msg = "" if converged else (f"implicit Floquet did not converge {n_exp} exponents to {tol:g} 1/s "
                                 f"within {m_used} period integrations")
     return make_result(system, "implicit-floquet", lam, u, success=converged, message=msg, participation=part,
-                       info={"n_steps": steps, "order": order, "n_integrations": m_used, "n_exponents": n_exp,
-                             "converged": converged, "eigenvalue_changes": changes})
+                       diagnostics=ImplicitFloquetDiagnostics(n_steps=steps, order=order, n_integrations=m_used,
+                                                              n_exponents=n_exp, converged=converged,
+                                                              eigenvalue_changes=tuple(changes)))

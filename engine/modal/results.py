@@ -21,6 +21,7 @@ import numpy as np
 from engine.core.coleman import ColemanTransform, isotropy_check
 from engine.core.fourier import fourier_series
 from engine.core.system import PeriodicSystem
+from engine.modal.diagnostics import Diagnostics
 from engine.modal.spectrum import ModeSpectrum, mode_spectrum
 from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
 
@@ -46,14 +47,22 @@ def log_decrement(eigenvalue):
     return float(delta) if delta.ndim == 0 else delta
 
 
-def reduce_to_principal(eigenvalue: complex, rotor_speed: float):
+@dataclass(frozen=True)
+class PrincipalExponent:
+    """lambda = ``exponent`` + i ``harmonic_index`` Omega with Im(exponent) in ]-Omega/2, Omega/2]."""
+
+    exponent: complex
+    harmonic_index: int
+
+
+def reduce_to_principal(eigenvalue: complex, rotor_speed: float) -> PrincipalExponent:
     """Principal exponent (omega_p in ]-Omega/2, Omega/2]) and the harmonic index j with
     lambda = lambda_p + i j Omega. At standstill the exponent is its own principal value."""
     lam = complex(eigenvalue)
     if rotor_speed == 0:
-        return lam, 0
+        return PrincipalExponent(lam, 0)
     j = int(np.ceil(lam.imag / rotor_speed - 0.5))
-    return complex(lam.real, lam.imag - j * rotor_speed), j
+    return PrincipalExponent(complex(lam.real, lam.imag - j * rotor_speed), j)
 
 
 class ExponentProperties:
@@ -189,8 +198,9 @@ class ModalResult(ModeListProperties):
         anisotropic system: azimuth-averaged A_B).
     success : bool
         False on numerical failure (e.g. implicit Floquet not converged); ``message`` says why.
-    info : dict
-        Method diagnostics: number of steps, integrations, harmonics, time-invariance error, ...
+    diagnostics : Diagnostics
+        The method's typed diagnostics (:mod:`engine.modal.diagnostics`: steps, integrations,
+        harmonics, multipliers, ...), all with ``time_invariance_error``.
     states : tuple of State
         The system's state descriptions (coordinates with blade numbers).
     """
@@ -206,7 +216,7 @@ class ModalResult(ModeListProperties):
     exact: bool = True
     success: bool = True
     message: str = ""
-    info: dict = field(default_factory=dict)
+    diagnostics: Diagnostics = field(default_factory=Diagnostics)
     states: tuple = ()
 
     def compact(self, max_harmonic: int) -> "ModalResult":
@@ -310,7 +320,8 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
         lam = lam_in + 1j * j_k * om
         if lam.imag <= 1e-7 * scale:
             continue  # the conjugate member, or a non-oscillating mode
-        lam_p, j_total = reduce_to_principal(lam, om)
+        principal = reduce_to_principal(lam, om)
+        lam_p, j_total = principal.exponent, principal.harmonic_index
         # shift spectra: identified shape u_k = u_p exp(-i j_k Omega t)  ->  U'_j = U_{j + j_k}
         keep = np.abs(j_all) <= max_harmonics
         hj = j_all[keep] - j_k
@@ -344,8 +355,8 @@ def _amplitudes(system: PeriodicSystem, tr: ColemanTransform, z0: np.ndarray) ->
         # components a0, a1, b1, ... (multiblade_component_names); whirl needs the a1/b1 pair
         # (B >= 3); a two-bladed rotor has a0 and the alternating (teeter) component instead
         if system.n_blades >= 3:
-            sym, bw, fw = whirl_amplitudes(comp[0], comp[1], comp[2])
-            amps[f"{q}:S"], amps[f"{q}:BW"], amps[f"{q}:FW"] = sym, bw, fw
+            w = whirl_amplitudes(comp[0], comp[1], comp[2])
+            amps[f"{q}:S"], amps[f"{q}:BW"], amps[f"{q}:FW"] = w.symmetric, w.backward, w.forward
         else:
             amps[f"{q}:S"] = abs(comp[0])
             if system.n_blades == 2:
@@ -416,7 +427,8 @@ def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: in
 
 
 def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *, multiblade_samples=None,
-                exact: bool = True, success: bool = True, message: str = "", info: Optional[dict] = None,
+                exact: bool = True, success: bool = True, message: str = "",
+                diagnostics: Optional[Diagnostics] = None,
                 isotropy=None, max_harmonics: Optional[int] = None, participation=None) -> ModalResult:
     """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods)."""
     iso = isotropy if isotropy is not None else isotropy_check(system)
@@ -424,11 +436,11 @@ def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *
                         multiblade_samples=multiblade_samples, participation=participation)
     modes = label_modes(modes, system.mode_labeler, system.kinetic_weights(), system.mode_classifier,
                         system.n_blades)
-    info = dict(info or {})
-    info.setdefault("time_invariance_error", iso.variation)
+    diagnostics = replace(diagnostics if diagnostics is not None else Diagnostics(),
+                          time_invariance_error=float(iso.variation))
     return ModalResult(method=method, model=system.name, rotor_speed=system.rotor_speed,
                        isotropic=bool(iso.isotropic), modes=tuple(modes), state_names=system.state_names,
                        multiblade_names=ColemanTransform(system).state_names,
                        position_indices=system.position_indices, exact=exact, success=success,
-                       message=message, info=info, states=tuple(system.states))
+                       message=message, diagnostics=diagnostics, states=tuple(system.states))
 

@@ -15,18 +15,29 @@ exp(i (omega - Omega) t) with phi_b = phi_1 - 2 pi (b-1)/B, whatever the sign of
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-__all__ = ["blade_harmonic_whirl", "whirl_amplitudes"]
+__all__ = ["WhirlAmplitudes", "blade_harmonic_whirl", "whirl_amplitudes"]
 
 
-def whirl_amplitudes(a0: complex, a1: complex, b1: complex):
+@dataclass(frozen=True)
+class WhirlAmplitudes:
+    """Symmetric A_0, backward A_BW and forward A_FW whirl amplitudes of a blade coordinate."""
+
+    symmetric: float
+    backward: float
+    forward: float
+
+
+def whirl_amplitudes(a0: complex, a1: complex, b1: complex) -> WhirlAmplitudes:
     """Symmetric, backward and forward whirl amplitudes (METHODS.md, B = 3):
 
     A_0 = |a_0|, A_BW = |a_1 - i b_1| / 2, A_FW = |a_1 + i b_1| / 2, which is
     0.5 sqrt((Re a1 + Im b1)^2 + (Re b1 - Im a1)^2) and 0.5 sqrt((Re a1 - Im b1)^2 + (Re b1 + Im a1)^2).
     """
-    return abs(a0), 0.5 * abs(a1 - 1j * b1), 0.5 * abs(a1 + 1j * b1)
+    return WhirlAmplitudes(float(abs(a0)), float(0.5 * abs(a1 - 1j * b1)), float(0.5 * abs(a1 + 1j * b1)))
 
 
 def blade_harmonic_whirl(blade_coefficients: np.ndarray) -> str:

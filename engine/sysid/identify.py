@@ -195,9 +195,9 @@ def _whirl(record: SignalRecord, analysed: SignalRecord, syn: SynthesisResult, m
         mb = np.einsum("nab,bn->an", binv, x[idx])                                # a0, a1, b1, ...
         inertial = {n: x[i] for i, n in enumerate(names) if n not in blades}
     a0, a1, b1 = mb[:3].mean(axis=1)  # a0, a1, b1 (B >= 3)
-    s_, bw, fw = whirl_amplitudes(a0, a1, b1)
+    w = whirl_amplitudes(a0, a1, b1)
     q = record.blade_coordinate
-    out = {f"{q}:S": s_, f"{q}:BW": bw, f"{q}:FW": fw}
+    out = {f"{q}:S": w.symmetric, f"{q}:BW": w.backward, f"{q}:FW": w.forward}
     out.update({n: float(np.abs(v.mean())) for n, v in inertial.items()})
     top = max(out.values())
     return {k: float(v / top) if top > 0 else 0.0 for k, v in out.items()}

@@ -28,7 +28,7 @@ from engine.modal.results import damping_ratio, log_decrement
 from engine.core.validation import check_choice, require
 from engine.sysid.signals import SignalRecord
 
-__all__ = ["PFAResult", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes", "default_block_rows",
+__all__ = ["PFAResult", "HankelMatrices", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes", "default_block_rows",
            "SAMPLING"]
 
 #: ``time-invariant``: one Hankel column per sample; ``periodic``: one column per rotor period.
@@ -86,7 +86,16 @@ class PFAResult:
         return s / s[0] if s.size and s[0] > 0 else s
 
 
-def hankel_matrices(values: np.ndarray, block_rows: int, column_step: int):
+@dataclass(frozen=True)
+class HankelMatrices:
+    """The shifted Hankel pair of the partial Floquet analysis: ``h0`` (columns 0..n-1) and ``h1``
+    (columns 1..n), shape (block_rows N_h, n)."""
+
+    h0: np.ndarray
+    h1: np.ndarray
+
+
+def hankel_matrices(values: np.ndarray, block_rows: int, column_step: int) -> HankelMatrices:
     """``H_0`` (columns 0..n-1) and ``H_1`` (columns 1..n) of the signals ``values`` (N_h, N).
 
     Column l holds samples ``l*column_step .. l*column_step + block_rows - 1`` of every signal,
@@ -96,7 +105,7 @@ def hankel_matrices(values: np.ndarray, block_rows: int, column_step: int):
     windows = np.lib.stride_tricks.sliding_window_view(values, block_rows, axis=1)  # (N_h, N-m+1, m)
     windows = windows[:, ::column_step, :]                                          # (N_h, n+1, m)
     big = np.ascontiguousarray(windows.transpose(2, 0, 1)).reshape(block_rows * n_h, -1)
-    return big[:, :-1], big[:, 1:]
+    return HankelMatrices(big[:, :-1], big[:, 1:])
 
 
 def default_block_rows(n_samples: int, n_signals: int, rank: int, sampling: str, spr: int) -> int:
@@ -159,7 +168,8 @@ def partial_floquet_analysis(record: SignalRecord, rank: int, sampling: str = "t
             f"({n} samples of {n_h} signals, {m} samples per column, {sampling} sampling); "
             f"use a lower rank or a record of at least {need}")
 
-    h0, h1 = hankel_matrices(values[:, : m + n_cols * step], m, step)
+    hankel = hankel_matrices(values[:, : m + n_cols * step], m, step)
+    h0, h1 = hankel.h0, hankel.h1
     u, s, vt = scipy.linalg.svd(h0, full_matrices=False)
     require(s[rank - 1] > s[0] * 1e-14,
             f"rank {rank} exceeds the numerical rank of the signals (singular value {rank} is "

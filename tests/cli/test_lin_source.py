@@ -39,7 +39,7 @@ def test_mbc_average_modes_on_rotating_set():
     labels = [m.label for m in r.modes]
     assert labels[:5] == ["1st flap BW", "1st flap S", "1st flap FW", "1st edge BW", "1st edge FW"]
     # OpenFAST's natural frequencies in info, the engine's damped frequencies in the modes
-    nat = np.array(r.info["natural_frequencies_hz"])
+    nat = np.array(r.diagnostics.natural_frequencies_hz)
     np.testing.assert_allclose(nat[:3], [0.5878, 0.7225, 0.8416], atol=5e-5)
     np.testing.assert_allclose(r.frequencies_hz[:3], [0.4560, 0.6148, 0.7558], atol=5e-5)
     bw = r.modes[0].amplitudes

@@ -67,7 +67,7 @@ def test_isotropic_chain_least_damped_modes_converge_fast(chain_coleman,
     sys = CHAIN.system(OMEGA)
     assert chain_coleman.isotropic and chain_coleman.exact
     res = analyze(sys, "implicit-floquet", n_exponents=10, n_steps=N_STEPS)
-    n_int = res.info["n_integrations"]
+    n_int = res.diagnostics.n_integrations
     record_property("n_integrations", n_int)
     print(f"\nimplicit Floquet, {sys.n_states} states: {n_int} period integrations for 10 exponents")
     assert res.success, res.message
@@ -95,7 +95,7 @@ def test_anisotropic_chain_implicit_matches_classical_floquet():
     res = analyze(sys, "implicit-floquet", n_exponents=10, n_steps=N_STEPS)
     assert not res.isotropic and not classical.isotropic
     assert res.success, res.message
-    assert res.info["n_integrations"] < 50
+    assert res.diagnostics.n_integrations < 50
     ref = sorted(classical.modes, key=lambda m: -m.sigma)[:5]
     got = sorted(res.modes, key=lambda m: -m.sigma)
     for m, r in zip(got, ref):

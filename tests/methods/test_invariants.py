@@ -53,7 +53,7 @@ def test_standstill_undamped_energy_conserved_and_exponents_imaginary():
 def test_undamped_multipliers_on_unit_circle(om, factors):
     sys = FlapwiseModel(blade_stiffness_factors=factors, **UNDAMPED).system(om)
     res = analyze(sys, "floquet")
-    rho = res.info["multipliers"]
+    rho = res.diagnostics.multipliers
     assert rho.size == 10
     np.testing.assert_allclose(np.abs(rho), 1.0, atol=1e-10)
     assert all(abs(m.sigma) < 1e-10 for m in res.modes)
@@ -64,7 +64,7 @@ def test_undamped_multipliers_on_unit_circle(om, factors):
 
 def test_undamped_edgewise_multipliers_on_unit_circle():
     res = analyze(EdgewiseModel(c_b=0.0, c_t=0.0).system(1.0), "floquet")
-    np.testing.assert_allclose(np.abs(res.info["multipliers"]), 1.0, atol=1e-10)
+    np.testing.assert_allclose(np.abs(res.diagnostics.multipliers), 1.0, atol=1e-10)
 
 
 @pytest.mark.parametrize("om", [0.7, 2.0])
@@ -80,7 +80,7 @@ def test_liouville_trace_identity(om):
     period = 2 * np.pi / om
     assert np.log(abs(np.linalg.det(mono))) / period == pytest.approx(mean_trace, rel=1e-10)
     res = analyze(sys, "floquet")
-    sum_sigma = np.sum(np.log(np.abs(res.info["multipliers"]))) / period
+    sum_sigma = np.sum(np.log(np.abs(res.diagnostics.multipliers))) / period
     assert sum_sigma == pytest.approx(mean_trace, rel=1e-9)
     # the identified modes (one per conjugate pair) carry the full sum twice over
     assert 2 * sum(md.sigma for md in res.modes) == pytest.approx(mean_trace, rel=1e-9)
@@ -90,4 +90,4 @@ def test_liouville_trace_identity(om):
 def test_damped_model_is_stable(om):
     res = analyze(FlapwiseModel(blade_stiffness_factors=(1.1, 0.95, 0.95)).system(om), "floquet")
     assert all(m.sigma < 0 for m in res.modes)
-    assert np.abs(res.info["multipliers"]).max() < 1
+    assert np.abs(res.diagnostics.multipliers).max() < 1

@@ -44,7 +44,7 @@ def test_floquet_at_very_low_rotor_speed_matches_coleman():
     system = FlapwiseModel().system(0.05)
     ref = analyze(system, "coleman")
     r = analyze(system, "floquet")
-    assert r.info["n_steps"] >= 4096
+    assert r.diagnostics.n_steps >= 4096
     assert rel(r.frequencies_hz, ref.frequencies_hz) < 1e-8
     assert rel(r.damping_ratios, ref.damping_ratios) < 1e-8
 
@@ -101,7 +101,7 @@ def test_implicit_floquet_converges_step_by_step(anisotropic_results):
     as not converged. (Early convergence on a large system: tests/test_implicit_large.py.)"""
     fl = anisotropic_results["floquet"]
     imp = anisotropic_results["implicit-floquet"]
-    assert imp.info["converged"] and imp.info["n_integrations"] == 10
+    assert imp.diagnostics.converged and imp.diagnostics.n_integrations == 10
     system = FlapwiseModel(blade_stiffness_factors=ANISOTROPIC).system(1.4)
     partial = analyze(system, "implicit-floquet", max_iterations=8)
     assert not partial.success and "did not converge" in partial.message

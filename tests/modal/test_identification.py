@@ -129,7 +129,7 @@ def test_principal_exponent_and_multiplier_consistency(method):
     Floquet multiplier of the classical analysis (the identified branch changes nothing mod i Omega)."""
     om = 1.4
     sys = FlapwiseModel(blade_stiffness_factors=(1.1, 0.95, 0.95)).system(om)
-    rho = analyze(sys, "floquet").info["multipliers"]
+    rho = analyze(sys, "floquet").diagnostics.multipliers
     res = analyze(sys, method)
     for m in res.modes:
         wp = m.principal_eigenvalue.imag

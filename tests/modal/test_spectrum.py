@@ -57,7 +57,8 @@ def test_negative_response_frequency_harmonic_of_bw_flap_whirls_forward(bw_at_3)
     z0 = mode.mean_shape(multiblade=True)
     a1, b1 = z0[res.multiblade_names.index("flap:a1")], z0[res.multiblade_names.index("flap:b1")]
     np.testing.assert_allclose(u, (a1 + 1j * b1) / 2 * np.exp(-1j * PHASE), atol=1e-9)
-    _, a_bw, a_fw = whirl_amplitudes(0.0, a1, b1)
+    w = whirl_amplitudes(0.0, a1, b1)
+    a_bw, a_fw = w.backward, w.forward
     assert a_fw == pytest.approx(np.abs(u).max(), rel=1e-8) and a_fw < 0.05 * a_bw
     # 2) the motion: the disc pattern of this harmonic turns WITH the rotor at omega (forward)
     t = np.linspace(0.0, 0.5, 6)

@@ -25,7 +25,8 @@ def test_whirl_amplitudes_equal_methods_md_formulas():
     rng = np.random.default_rng(3)
     for _ in range(20):
         a0, a1, b1 = rng.standard_normal(3) + 1j * rng.standard_normal(3)
-        np.testing.assert_allclose(whirl_amplitudes(a0, a1, b1), methods_md_whirl(a0, a1, b1), rtol=1e-14)
+        w = whirl_amplitudes(a0, a1, b1)
+        np.testing.assert_allclose([w.symmetric, w.backward, w.forward], methods_md_whirl(a0, a1, b1), rtol=1e-14)
 
 
 def _blade_signals(a1, b1, omega, om, t):
@@ -43,7 +44,8 @@ def test_whirl_direction_and_rotating_frame_frequency_from_first_principles(kind
     om, omega = 1.0, 3.0
     a1 = 0.8 * np.exp(0.3j)
     b1 = -1j * a1 if kind == "FW" else 1j * a1
-    _, bw, fw = whirl_amplitudes(0.0, a1, b1)
+    w = whirl_amplitudes(0.0, a1, b1)
+    bw, fw = w.backward, w.forward
     if kind == "FW":
         assert fw == pytest.approx(0.8, rel=1e-14) and bw < 1e-15
     else:

@@ -85,7 +85,8 @@ def test_time_invariant_pfa_of_synthetic_damped_sinusoids_is_exact():
 
 def test_hankel_layout():
     v = np.arange(20.0).reshape(2, 10)
-    h0, h1 = hankel_matrices(v, block_rows=3, column_step=2)
+    hk = hankel_matrices(v, block_rows=3, column_step=2)
+    h0, h1 = hk.h0, hk.h1
     # column l: samples 2l .. 2l+2 of both signals, sample-major
     np.testing.assert_array_equal(h0[:, 0], [0, 10, 1, 11, 2, 12])
     np.testing.assert_array_equal(h1[:, 0], h0[:, 1] if h0.shape[1] > 1 else h1[:, 0])

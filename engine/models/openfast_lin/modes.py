@@ -6,17 +6,21 @@ periodic physical shape ``u(psi) = L(psi) z`` (``X = L X_NR``, Bir 2008 eq. 29),
 engine's shared identification (:func:`engine.modal.results.make_result`) derives the whirl amplitudes,
 harmonic spectra and labels exactly as for its own Coleman analysis. Frequencies in the result are
 the engine's (damped, ``Im(lambda)/(2 pi)``); OpenFAST's natural frequencies ``|lambda|/(2 pi)``
-are in ``info["natural_frequencies_hz"]`` in the same order.
+are in ``diagnostics.natural_frequencies_hz`` in the same order.
 
 The periodic methods (``floquet``, ``implicit-floquet``, ``hill``, ``coleman``) run on
 :func:`engine.models.openfast_lin.periodic.periodic_system`.
 """
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass, replace
+
 import numpy as np
 
 from engine.methods.registry import analyze
 from engine.core.coleman import ISOTROPY_TOLERANCE, IsotropyCheck
+from engine.modal.diagnostics import Diagnostics
 from engine.modal.results import ModalResult, make_result
 from engine.core.system import PeriodicSystem
 from engine.modal.openfast_labels import openfast_labeler, standstill_labeler
@@ -24,12 +28,25 @@ from engine.models.openfast_lin.lin_set import LinSet
 from engine.models.openfast_lin.mbc import MBCResult, mbc3_transform_matrix, mbc_average
 from engine.models.openfast_lin.periodic import periodic_system
 
-__all__ = ["mbc_average_modes", "lin_modes", "LIN_METHODS"]
+__all__ = ["mbc_average_modes", "lin_modes", "LIN_METHODS", "MBCAverageDiagnostics"]
 
 #: methods available for linearisation sets (``mbc-average`` plus the engine's)
 LIN_METHODS = ("mbc-average", "floquet", "implicit-floquet", "hill", "coleman")
 
 _SHAPE_SAMPLES = 64
+
+
+@dataclass(frozen=True, kw_only=True)
+class MBCAverageDiagnostics(Diagnostics):
+    """OpenFAST's MBC3 average: files and azimuths (rad) of the set, its wind speed (m/s, nan if
+    unknown), the rigid-body (zero) eigenvalues dropped, and OpenFAST's natural frequencies
+    |lambda| / (2 pi) in Hz, in the order of the result's modes."""
+
+    n_files: int = 0
+    azimuths: tuple = ()
+    wind_speed: float = math.nan
+    n_rigid_body: int = 0
+    natural_frequencies_hz: tuple = ()
 
 
 def _averaged_system(linset: LinSet, mbc: MBCResult) -> PeriodicSystem:
@@ -56,8 +73,9 @@ def mbc_average_modes(linset: LinSet) -> ModalResult:
     """OpenFAST's azimuth-averaged MBC3 modes as an engine ``ModalResult`` (method ``mbc-average``).
 
     ``exact`` is False unless the files' multi-blade matrices agree to round-off (then the
-    average is the time-invariant system itself); ``info`` carries OpenFAST's natural frequencies
-    and damping ratios, the number of files, azimuths and the time variation of ``A_NR``.
+    average is the time-invariant system itself); ``diagnostics`` (:class:`MBCAverageDiagnostics`)
+    carries OpenFAST's natural frequencies, the number of files, azimuths and the time variation of
+    ``A_NR`` (``time_invariance_error``).
     """
     mbc = mbc_average(linset)
     system = _averaged_system(linset, mbc)
@@ -73,11 +91,12 @@ def mbc_average_modes(linset: LinSet) -> ModalResult:
         f"OpenFAST convention: MBC3 of {linset.n_files} file(s) averaged over azimuth; A_NR varies by "
         f"{mbc.time_variation:.3g} (relative) between the files, so this is the azimuth-averaged "
         "approximation of the periodic system")
+    diagnostics = MBCAverageDiagnostics(n_files=linset.n_files, azimuths=tuple(float(a) for a in linset.azimuths),
+                                        wind_speed=linset.wind_speed, n_rigid_body=mbc.n_rigid_body)
     result = make_result(system, "mbc-average", lam, u, exact=exact, message=msg, isotropy=iso,
-                         info={"n_files": linset.n_files, "azimuths": [float(a) for a in linset.azimuths],
-                               "wind_speed": linset.wind_speed, "n_rigid_body": mbc.n_rigid_body})
-    result.info["natural_frequencies_hz"] = [abs(m.eigenvalue) / (2 * np.pi) for m in result.modes]
-    return result
+                         diagnostics=diagnostics)
+    natural = tuple(abs(m.eigenvalue) / (2 * np.pi) for m in result.modes)
+    return replace(result, diagnostics=replace(result.diagnostics, natural_frequencies_hz=natural))
 
 
 def lin_modes(linset: LinSet, method: str = "mbc-average", fit_harmonics=None, **options) -> ModalResult:
