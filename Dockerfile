@@ -20,12 +20,16 @@ RUN pip install ".[app]"
 
 USER app
 EXPOSE 5006
-# Campbell sweeps run in a process pool shared by the sessions: CPUs - 1 workers by default
-# (app/pool.py); set ROTORMODES_SWEEP_WORKERS=0 to run them in the sessions' threads instead.
+# Computations run in worker processes shared by all sessions (app/pool.py, app/scheduler.py):
+# CPUs - 1 by default; ROTORMODES_WORKERS=N sets them (0: in the server's threads instead).
+# Browsers may only open the page's websocket from these origins (host:port as typed in the
+# browser); set your own, e.g. `docker run -e BOKEH_ALLOW_WS_ORIGIN=dashboard.example.org:5006 ...`
+ENV BOKEH_ALLOW_WS_ORIGIN=localhost:5006,127.0.0.1:5006
 
-HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
+HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \
     CMD python -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=4)" || exit 1
 
-# the same start command as the browser tests (which bind 127.0.0.1 and their own port)
+# the same start command as the browser tests (which bind 127.0.0.1 and their own port and origin);
+# --setup computes the default page in the workers before the server accepts the first visitor
 CMD ["panel", "serve", "app/main.py", "--address", "0.0.0.0", "--port", "5006", \
-     "--allow-websocket-origin=*", "--liveness", "--num-procs", "1"]
+     "--setup", "app/warmup.py", "--liveness", "--num-procs", "1"]

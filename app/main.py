@@ -19,7 +19,8 @@ from app.session import is_served, session_runner, sweep_executor  # noqa: E402
 from app.state import AppState  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
-pn.extension("tabulator", notifications=False, sizing_mode="stretch_width")
+# sliders change their setting when released (or per arrow key press), not at every drag step
+pn.extension("tabulator", notifications=False, sizing_mode="stretch_width", throttled=True)
 
 
 def create_app():
@@ -37,7 +38,9 @@ def create_app():
     return dashboard
 
 
-from app.sysid_view import SysIdView  # noqa: E402  (system-identification tab, rendered when opened)
+from app.sysid_view import SysIdView  # noqa: E402
 
-pn.Tabs(("Modal analysis", create_app()), ("System identification", SysIdView()), dynamic=True,
-        sizing_mode="stretch_width").servable(title="Rotor modes dashboard")
+# the identification tab (its state and figures) is only built when it is first opened
+pn.Tabs(("Modal analysis", create_app()),
+        ("System identification", pn.param.ParamFunction(lambda: SysIdView(), lazy=True, sizing_mode="stretch_width")),
+        dynamic=True, sizing_mode="stretch_width").servable(title="Rotor modes dashboard")

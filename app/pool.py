@@ -16,9 +16,10 @@ import threading
 
 from .scheduler import Scheduler
 
-__all__ = ["pool_workers", "shared_scheduler", "shutdown_scheduler"]
+__all__ = ["pool_workers", "shared_scheduler", "shared_sweep_pool", "shutdown_scheduler"]
 
 _SCHEDULER: Scheduler | None = None
+_SCRIPT_EXECUTOR = None
 _LOCK = threading.Lock()
 
 
@@ -48,9 +49,23 @@ def shared_scheduler() -> Scheduler | None:
         return _SCHEDULER
 
 
-def shutdown_scheduler():
-    global _SCHEDULER
+def shared_sweep_pool():
+    """A ``concurrent.futures``-like executor on the server's workers for scripts and benchmarks (one
+    scheduler session of its own), or None when worker processes are disabled."""
+    global _SCRIPT_EXECUTOR
+    scheduler = shared_scheduler()
+    if scheduler is None:
+        return None
     with _LOCK:
-        scheduler, _SCHEDULER = _SCHEDULER, None
+        if _SCRIPT_EXECUTOR is None:
+            from .runners import ProcessRunner
+            _SCRIPT_EXECUTOR = ProcessRunner(scheduler, deliver=lambda callback: callback()).executor("sweep")
+        return _SCRIPT_EXECUTOR
+
+
+def shutdown_scheduler():
+    global _SCHEDULER, _SCRIPT_EXECUTOR
+    with _LOCK:
+        scheduler, _SCHEDULER, _SCRIPT_EXECUTOR = _SCHEDULER, None, None
     if scheduler is not None:
         scheduler.shutdown()

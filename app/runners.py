@@ -245,3 +245,8 @@ class SessionExecutor:
             log.warning("a %r point (%s) cannot be sent to a worker process (%s); it runs in a server thread",
                         self.kind, type(fn).__name__, exc)
             return _COORDINATORS.submit(fn, *args)
+
+    def map(self, fn: Callable, *iterables):
+        """``fn`` over ``zip(*iterables)`` in the workers, results in order (like ``Executor.map``)."""
+        futures = [self.submit(fn, *args) for args in zip(*iterables)]
+        return (f.result() for f in futures)

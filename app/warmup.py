@@ -1,0 +1,62 @@
+"""Server start: compute the default page before the first visitor (``panel serve app/main.py
+--setup app/warmup.py``; the Dockerfile's command).
+
+Imports what a session needs (the first page otherwise pays for it) and computes the default
+model's single point and Campbell sweep in the worker processes into the server-wide result caches
+of app/state.py, so a first visitor's page is drawn from the cache. Waits at most
+``ROTORMODES_WARMUP_SECONDS`` (default 120 s); runs once per server process.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import threading
+import time
+
+if __package__ in (None, ""):  # run by `panel serve --setup` as a script
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+__all__ = ["precompute_default_page"]
+
+log = logging.getLogger("rotormodes.warmup")
+_DONE = threading.Event()
+
+
+def precompute_default_page(timeout: float = 120.0) -> dict:
+    """Compute the default page's point and sweep into the server's caches (workers when enabled);
+    returns seconds spent per part. Later calls return at once."""
+    if _DONE.is_set():
+        return {}
+    import app.views  # noqa: F401  (panel, holoviews and the plots: imported once for all sessions)
+    from app.pool import pool_workers, shared_scheduler
+    from app.runners import ProcessRunner
+    from app.state import AppState
+
+    t0 = time.perf_counter()
+    scheduler = shared_scheduler()
+    if scheduler is None:  # no worker processes: the first session computes
+        _DONE.set()
+        return {}
+    runner = ProcessRunner(scheduler, deliver=lambda callback: callback())
+    state = AppState(runner=runner, autorun=False, sweep_executor=runner.executor("sweep"),
+                     sweep_in_flight=pool_workers() + 1)
+    state.request_point()
+    state.request_sweep()
+    seconds = {}
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and (state.point_running or state.sweep_running):
+        if not state.point_running and "point" not in seconds:
+            seconds["point"] = time.perf_counter() - t0
+        time.sleep(0.05)
+    seconds.setdefault("point", time.perf_counter() - t0)
+    seconds["sweep"] = time.perf_counter() - t0
+    runner.shutdown()
+    _DONE.set()
+    log.warning("default page computed at server start: point %.2f s, sweep %.2f s%s", seconds["point"],
+                seconds["sweep"], "" if not (state.point_running or state.sweep_running) else " (timed out)")
+    return seconds
+
+
+if __name__ in ("__main__", "panel_setup_module"):
+    precompute_default_page(float(os.environ.get("ROTORMODES_WARMUP_SECONDS", "120")))
