@@ -23,6 +23,27 @@ from app.views import Dashboard  # noqa: E402
 pn.extension("tabulator", notifications=False, sizing_mode="stretch_width", throttled=True)
 
 
+def sync_url(location, state: AppState):
+    """Keep the page settings and the current model's settings in the page address (shareable
+    links): ``?model=flapwise&rotor_speed_rpm=12&blade_stiffness_factors_1=1.1``. Only the
+    current model's settings are in it; switching models swaps them."""
+    location.sync(state, {name: name for name in AppState.SETTINGS})
+    if "method" in location.query_params:  # a link naming the method: the user's choice
+        state.method_chosen = True
+    synced = []
+
+    def follow(*events):
+        if synced:
+            location.unsync(synced.pop())
+        current = state.current
+        if current is not None:
+            location.sync(current, {name: name for name in current.setting_names()})
+            synced.append(current)
+
+    follow()
+    state.param.watch(follow, "model")
+
+
 def create_app():
     served = is_served()
     runner = session_runner()
@@ -30,7 +51,7 @@ def create_app():
     state = AppState(runner=runner, autorun=False, sweep_executor=sweep_executor(runner),
                      sweep_in_flight=pool_workers() + 1)
     if served and pn.state.location is not None:
-        pn.state.location.sync(state, {name: name for name in AppState.SETTINGS})
+        sync_url(pn.state.location, state)
         pn.state.on_session_destroyed(lambda ctx: state.shutdown())
     dashboard = Dashboard(state)
     state.request_point()

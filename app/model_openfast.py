@@ -1,4 +1,4 @@
-"""Uploaded OpenFAST linearisation files as a dashboard model (issue 6, item 5).
+"""Uploaded OpenFAST linearisation files as a source of the dashboard (no panel).
 
 The user uploads ``.lin`` files; :func:`parse_uploads` parses them in memory (no file is written)
 with :func:`engine.models.openfast_lin.parse_lin_text`, groups them into operating points by OpenFAST's
@@ -24,16 +24,14 @@ import numpy as np
 
 from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError, require
+from engine.core.units import rad_s_to_rpm
+from engine.io.lin_file import MAX_LIN_FILE_BYTES
+from engine.models.openfast_lin import lin_modes, lin_set_from_files, parse_lin_text
 
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
 
-__all__ = ["LinUpload", "parse_uploads", "register", "MAX_UPLOAD_FILE_BYTES", "MAX_UPLOAD_TOTAL_BYTES",
-           "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE"]
-
-try:
-    from engine.models.openfast_lin import MAX_LIN_FILE_BYTES
-except ImportError:  # pragma: no cover
-    MAX_LIN_FILE_BYTES = 200 * 1024 * 1024
+__all__ = ["LinUpload", "parse_uploads", "upload_point", "upload_sweep_plan", "MAX_UPLOAD_FILE_BYTES",
+           "MAX_UPLOAD_TOTAL_BYTES", "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE", "NO_UPLOAD"]
 
 #: per-file limit (the browser sends the files over the websocket, whose default limit is 20 MB)
 MAX_UPLOAD_FILE_BYTES = min(MAX_LIN_FILE_BYTES, 10 * 1024 * 1024)
@@ -81,8 +79,6 @@ def parse_uploads(files) -> LinUpload:
     Raises InputError naming the file (and line, from the parser) for files that are too large,
     not text, malformed or that do not belong together.
     """
-    from engine.models.openfast_lin import parse_lin_text
-    from engine.models.openfast_lin import lin_set_from_files
     files = list(files)
     require(len(files) >= 1, "no .lin files uploaded")
     require(len(files) <= MAX_UPLOAD_FILES, f"at most {MAX_UPLOAD_FILES} files per upload, got {len(files)}")
@@ -121,7 +117,6 @@ def parse_uploads(files) -> LinUpload:
 
 def _analyze_set(linset, method: str, max_harmonic: int = MAX_HARMONIC):
     """Modes of one set; the azimuth-fit warnings come back as text."""
-    from engine.models.openfast_lin import lin_modes
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = lin_modes(linset, method)
@@ -131,25 +126,29 @@ def _analyze_set(linset, method: str, max_harmonic: int = MAX_HARMONIC):
 
 @dataclass(frozen=True)
 class LinSetPoint:
-    """Picklable sweep point: set number ``index`` of ``sets``."""
+    """Picklable sweep point: set number ``index`` of ``sets`` analysed with ``method``."""
 
     sets: tuple
+    method: str
 
-    def __call__(self, index: int, method: str):
-        return _analyze_set(self.sets[int(index)], method, SWEEP_HARMONIC)[0]
+    def __call__(self, index: int):
+        return _analyze_set(self.sets[int(index)], self.method, SWEEP_HARMONIC)[0]
+
+
+NO_UPLOAD = ("no OpenFAST linearisation files uploaded yet: choose .lin files (one set per operating point, "
+             "all azimuths) with the upload button")
 
 
 def _source(source) -> LinUpload:
     if not isinstance(source, LinUpload):
-        raise InputError("no OpenFAST linearisation files uploaded yet: choose .lin files (one set per operating "
-                         "point, all azimuths) with the upload button")
+        raise InputError(NO_UPLOAD)
     return source
 
 
-def _point(settings: dict, rpm: float, method: str, source=None):
-    from .models import PointData, SystemView
-    up = _source(source)
-    k = int(settings.get("upload_point", 0))
+def upload_point(upload, k: int, method: str):
+    """Modes of uploaded set ``k``: ``(result, details, wind_speed)``; ``details`` (label -> text)
+    lists the files, the operating point, the azimuths and the fit warnings."""
+    up = _source(upload)
     require(0 <= k < len(up.sets), f"operating point {k} not uploaded (0 to {len(up.sets) - 1})")
     s = up.sets[k]
     result, notes = _analyze_set(s, method)
@@ -163,30 +162,14 @@ def _point(settings: dict, rpm: float, method: str, source=None):
         details["OpenFAST natural frequencies"] = ", ".join(f"{f:.3f}" for f in natural[:8]) + " Hz ..."
     for i, n in enumerate(notes + tuple(s.warnings)):
         details[f"note {i + 1}"] = n
-    return PointData(result, SystemView(tuple(result.states), max(s.layout.n_blades, 1)), details, s.wind_speed)
+    return result, details, s.wind_speed
 
 
-def _sweep(settings, axis, lo, hi, n, method, source=None) -> SweepPlan:
-    up = _source(source)
+def upload_sweep_plan(upload, method: str) -> SweepPlan:
+    """The Campbell sweep over the uploaded operating points (InputError :data:`SINGLE_SET_NOTE`
+    with one set)."""
+    up = _source(upload)
     if len(up.sets) < 2:
         raise InputError(SINGLE_SET_NOTE)
     values = np.array([s.wind_speed if up.parameter == "wind_speed" else s.rotor_speed for s in up.sets])
-    return SweepPlan(LinSetPoint(up.sets), tuple(range(len(up.sets))), values, up.parameter)
-
-
-def register():
-    from .models import ModelEntry, register_model
-    try:
-        import engine.models.openfast_lin  # noqa: F401
-    except ImportError:  # pragma: no cover
-        return
-    register_model(ModelEntry(
-        name="openfast", title="OpenFAST linearisation files (upload)", controls=(),
-        point=_point, sweep=_sweep, sweep_defaults={"operating_points": (0.0, 1.0, 2)},
-        methods=("mbc-average", "floquet"), default_method="mbc-average", needs_source=True,
-        description="Your OpenFAST linearisation: upload the .lin files (all azimuths of one or more operating "
-                    f"points; at most {MAX_UPLOAD_FILE_BYTES // 2 ** 20} MB per file, "
-                    f"{MAX_UPLOAD_TOTAL_BYTES // 2 ** 20} MB in total). **mbc-average** is OpenFAST's own "
-                    "answer (MBC3 averaged over azimuth, which drops the periodic anisotropy); **floquet** fits "
-                    "A(psi) over the azimuths and runs the exact periodic analysis. The files stay in this "
-                    "browser session only."))
+    return SweepPlan(LinSetPoint(up.sets, method), tuple(range(len(up.sets))), values, up.parameter)

@@ -1,8 +1,8 @@
 """Campbell sweeps of the dashboard: picklable point functions, bounded use of a shared process
 pool, mode tracking, and the compaction of results kept in the server's caches (no panel).
 
-A sweep is a :class:`SweepPlan`: ``point_fn(input, method) -> ModalResult`` (picklable, so it can
-run in a worker process), the inputs, the swept values and the parameter name. :func:`run_sweep`
+A sweep is a :class:`SweepPlan`: ``point_fn(input) -> ModalResult`` with the method bound
+(picklable, so it can run in a worker process: :class:`engine.sweep.points.ModelPoint`), the inputs, the swept values and the parameter name. :func:`run_sweep`
 evaluates it with the engine's :func:`engine.sweep.runner.sweep` (serially or on an executor with
 at most ``max_in_flight`` points submitted at a time, so that with one process pool shared by all
 sessions a long sweep of one user never queues more than a few points ahead of another user's)
@@ -11,7 +11,6 @@ and tracks the modes with :func:`engine.sweep.campbell.tracked_campbell` (MAC).
 from __future__ import annotations
 
 import dataclasses
-import functools
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
@@ -22,7 +21,7 @@ from engine.sweep.campbell import CampbellResult, tracked_campbell
 from engine.sweep.runner import sweep
 from engine.modal.results import ModalResult
 
-__all__ = ["SweepPlan", "FactoryPoint", "run_sweep", "compact_result", "hide_modes", "hide_tracks",
+__all__ = ["SweepPlan", "analyze_model", "run_sweep", "compact_result", "hide_modes", "hide_tracks",
            "MAX_HARMONIC", "SWEEP_HARMONIC"]
 
 #: largest |j| kept in the mode spectra of cached results (the spectrum view shows at most 20)
@@ -61,7 +60,7 @@ def hide_tracks(campbell: Optional[CampbellResult], labels: Sequence[str]) -> Op
 
 @dataclass(frozen=True)
 class SweepPlan:
-    """What a sweep computes: ``point_fn(inputs[s], method)`` for every point ``s``; ``values`` are
+    """What a sweep computes: ``point_fn(inputs[s])`` for every point ``s``; ``values`` are
     the swept values stored in the CampbellResult (rad/s for ``rotor_speed``, m/s for ``wind_speed``)."""
 
     point_fn: Callable
@@ -70,14 +69,14 @@ class SweepPlan:
     parameter: str
 
 
-@dataclass(frozen=True)
-class FactoryPoint:
-    """Picklable point function of a ``rotor_speed -> PeriodicSystem`` factory."""
-
-    factory: Callable
-
-    def __call__(self, rotor_speed: float, method: str) -> ModalResult:
-        return compact_result(analyze(self.factory(float(rotor_speed)), method=method), SWEEP_HARMONIC)
+def analyze_model(model, method: str) -> ModalResult:
+    """Modal analysis of an engine model at its operating point: the model's own ``modes(method)``
+    when it has one (the turbine's labels and Floquet step count), else ``analyze(model.system())``
+    (as :class:`engine.sweep.points.ModelPoint` does for each point of a sweep)."""
+    modes = getattr(model, "modes", None)
+    if callable(modes):
+        return modes(method)
+    return analyze(model.system(), method=method)
 
 
 def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 2,
@@ -88,6 +87,5 @@ def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 
     raises :class:`engine.sweep.campbell.SweepCancelled`. The result keeps no per-point results
     (``results=()``): the dashboard only needs the tracked exponents.
     """
-    results = sweep(functools.partial(plan.point_fn, method=method), plan.inputs, executor,
-                    max(1, int(max_in_flight)), progress, should_stop)
+    results = sweep(plan.point_fn, plan.inputs, executor, max(1, int(max_in_flight)), progress, should_stop)
     return tracked_campbell(results, method, plan.parameter, plan.values, keep_results=False)

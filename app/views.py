@@ -11,8 +11,9 @@ from . import plots, tables
 from .animation import mode_frames
 from .animation_view import ModeAnimation
 from .figures import SpectrumFigures, TrackFigure
-from .models import AXIS_TITLES, CONTROLS, MODEL_REGISTRY, RPM
+from .models import MODELS, RPM, axis_title
 from .notes import NOTES
+from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 
 METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
@@ -24,7 +25,10 @@ TABLE_TITLES = {"frequency (Hz)": "f (Hz)", "damping ratio (%)": "ζ (%)", "log 
 AXIS_BUTTONS = {"wind_speed": "Wind speed (schedule)", "rotor_speed": "Rotor speed",
                 "operating_points": "Uploaded operating points"}
 
-__all__ = ["Dashboard"]
+__all__ = ["Dashboard", "ModelControls"]
+
+#: section titles of the control groups (app.settings.GROUPS)
+GROUP_TITLES = {"anisotropy": "Anisotropy", "model": "Model configuration"}
 
 
 def _tip(widget, text: str):
@@ -35,6 +39,52 @@ def _tip(widget, text: str):
         return widget
     return pn.Row(widget, pn.widgets.TooltipIcon(value=text, width=20, margin=(20, 0, 0, 0)),
                   sizing_mode="stretch_width")
+
+
+class ModelControls:
+    """Widgets of one model's settings object, built from its params (app.settings): sliders for
+    bounded numbers, number boxes for the physical constants (in a collapsed "Model constants"
+    card), checkboxes for booleans. A parameter whose ``relevant_when`` is false is hidden; a number
+    whose "from the schedule" toggle is on is disabled (it shows the scheduled value)."""
+
+    def __init__(self, settings):
+        self.settings = settings
+        self.controls = ordered_controls(type(settings))
+        self.widgets = {}
+        self.rows = {}
+        sections: dict = {}
+        for c in self.controls:
+            p = settings.param[c.name]
+            if c.widget == "checkbox":
+                w = pn.widgets.Checkbox.from_param(p, name=p.label)
+            elif c.widget in ("slider", "int_slider"):
+                lo, hi = p.softbounds or p.bounds
+                cls = pn.widgets.IntSlider if c.widget == "int_slider" else pn.widgets.FloatSlider
+                extra = {} if c.widget == "int_slider" else {"step": p.step or (hi - lo) / 100}
+                w = cls.from_param(p, name=p.label, start=lo, end=hi, sizing_mode="stretch_width", **extra)
+            else:
+                w = pn.widgets.FloatInput.from_param(p, name=p.label, sizing_mode="stretch_width")
+            self.widgets[c.name] = w
+            self.rows[c.name] = _tip(w, p.doc)
+            sections.setdefault(c.parameter.group, []).append(self.rows[c.name])
+        parts = []
+        for group, rows in sections.items():
+            if group == "constants":
+                parts.append(pn.Card(*rows, title="Model constants", collapsed=True, sizing_mode="stretch_width"))
+            elif group in GROUP_TITLES:
+                parts.append(pn.Column(f"#### {GROUP_TITLES[group]}", *rows, sizing_mode="stretch_width"))
+            else:
+                parts.extend(rows)
+        self.layout = pn.Column(*parts, sizing_mode="stretch_width")
+        settings.param.watch(self.refresh, list(type(settings).setting_names()))
+        self.refresh()
+
+    def refresh(self, *events):
+        s = self.settings
+        for c in self.controls:
+            self.rows[c.name].visible = s.relevant(c)
+            if c.toggles:
+                self.widgets[c.toggles].disabled = bool(getattr(s, c.name))
 
 
 class Dashboard(pn.viewable.Viewer):
@@ -48,7 +98,7 @@ class Dashboard(pn.viewable.Viewer):
         self._syncing_table = False
         # ---- controls -------------------------------------------------------------------------
         self.model_select = pn.widgets.Select.from_param(
-            s.param.model, options={MODEL_REGISTRY[k].title: k for k in MODEL_REGISTRY}, name="Model",
+            s.param.model, options={MODELS[k].title: k for k in MODELS}, name="Model",
             description="Model to analyse: the aeroelastic NREL 5-MW turbine, the reference models of MODELS.md, "
                         "or your own OpenFAST linearisation files (upload below).")
         self.method_select = pn.widgets.RadioButtonGroup.from_param(
@@ -57,18 +107,11 @@ class Dashboard(pn.viewable.Viewer):
             description="Floquet, implicit Floquet and Hill are exact for periodic systems; Coleman (and OpenFAST's "
                         "MBC average) is exact only for an isotropic rotor (otherwise the azimuth-averaged "
                         "approximation).")
-        self.control_widgets = {}
-        self.control_rows = {}
-        for name, c in CONTROLS.items():
-            p = s.param[name]
-            if c.kind == "bool":
-                w = pn.widgets.Checkbox.from_param(p, name=c.label)
-            else:
-                w = pn.widgets.FloatSlider.from_param(p, name=c.title, step=c.step, sizing_mode="stretch_width")
-            self.control_widgets[name] = w
-            self.control_rows[name] = _tip(w, c.tooltip)
+        # one set of controls per model (its settings object); the current model's is shown
+        self.model_controls = {k: ModelControls(obj) for k, obj in s.models.items()}
+        self.controls_box = pn.Column(sizing_mode="stretch_width", name="model_controls")
         self.sweep_axis_select = pn.widgets.RadioButtonGroup.from_param(
-            s.param.sweep_axis, options={AXIS_BUTTONS[a]: a for a in s.entry.sweep_axes}, name="Sweep versus",
+            s.param.sweep_axis, options={AXIS_BUTTONS[a]: a for a in s.entry.axis_names}, name="Sweep versus",
             button_type="default", description=s.param.sweep_axis.doc)
         self.sweep_widgets = [
             pn.widgets.FloatInput.from_param(s.param.sweep_min, description=s.param.sweep_min.doc, width=120),
@@ -143,7 +186,7 @@ class Dashboard(pn.viewable.Viewer):
         for kind, names in (("point", ["point", "point_error", "selected_mode", "show_hidden_modes"]),
                             ("sweep", ["sweep", "sweep_error", "sweep_progress", "sweep_running", "sweep_note"]),
                             ("busy", ["point_running"]),
-                            ("model", ["model", "use_schedule", "upload", "upload_error", "sweep_axis"]),
+                            ("model", ["model", "method", "upload", "upload_error", "sweep_axis"]),
                             ("tracks", ["damping_measure", "show_reference"]),
                             ("spectrum", ["spectrum_coordinates", "spectrum_axis", "max_harmonic"])):
             s.param.watch(lambda *events, kind=kind: self._queue(kind, events), names)
@@ -246,17 +289,14 @@ class Dashboard(pn.viewable.Viewer):
     def _refresh_model(self, *events):
         s = self.state
         entry = s.entry
-        for name, w in self.control_rows.items():
-            w.visible = name in entry.controls
-        scheduled = "use_schedule" in entry.controls and s.use_schedule
-        for name in ("rotor_speed_rpm", "pitch_deg"):  # they follow the schedule
-            self.control_widgets[name].disabled = bool(scheduled)
+        controls = self.model_controls.get(s.model)
+        self.controls_box.objects = [controls.layout] if controls is not None else []
         self.model_note.object = entry.description
         self.method_select.options = {METHOD_BUTTONS[m]: m for m in entry.methods}
         self.method_notes.object = "\n".join(f"- **{m}**: {METHOD_TITLES[m]}" for m in entry.methods)
-        self.sweep_axis_select.options = {AXIS_BUTTONS[a]: a for a in entry.sweep_axes}
+        self.sweep_axis_select.options = {AXIS_BUTTONS[a]: a for a in entry.axis_names}
         self.sweep_box.visible = not entry.needs_source
-        unit = AXIS_TITLES.get(s.sweep_axis, ("", "rpm"))[1]
+        unit = axis_title(s.sweep_axis)[1]
         self.sweep_widgets[0].name = f"Sweep from ({unit})"
         self.sweep_widgets[1].name = f"Sweep to ({unit})"
         self.hidden_modes_row.visible = bool(entry.hidden_labels)
@@ -336,7 +376,7 @@ class Dashboard(pn.viewable.Viewer):
         s = self.state
         controls = pn.Column(
             "### Model and operating point", self.model_select, self.model_note,
-            *[self.control_rows[n] for n in CONTROLS],
+            self.controls_box,
             "### OpenFAST linearisation files", self.file_input, self.upload_alert, self.upload_point_select,
             "### Method", self.method_select,
             self.method_notes,

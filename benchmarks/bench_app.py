@@ -31,28 +31,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import panel as pn  # noqa: E402
 
-from app.models import MODEL_REGISTRY, RPM  # noqa: E402
-from app.state import AppState, clear_caches, compute_sweep  # noqa: E402
+from app.jobs import model_sweep_plan  # noqa: E402
+from app.state import AppState, clear_caches, compute_point, compute_sweep  # noqa: E402
+from app.sweep import analyze_model  # noqa: E402
 from app.views import Dashboard  # noqa: E402
-from engine.methods.registry import analyze  # noqa: E402
 
 METHODS = ("coleman", "floquet", "implicit-floquet", "hill")
-
-
-def _engine_point(model: str, method: str, settings: dict, rpm: float):
-    """The bare engine call the dashboard wraps (baseline)."""
-    entry = MODEL_REGISTRY[model]
-    if model == "nrel5mw":
-        from app.model_turbine import turbine_model
-        return turbine_model(settings, rpm).modes(method)  # what the dashboard wraps
-    return analyze(entry.factory(settings)(float(rpm) * RPM), method=method)
 
 
 def slider_latency(model: str, method: str, n: int = 8, control: str = "rotor_speed_rpm", values=None,
                    settings=None):
     """Median seconds from a control change to updated views (server side, cold cache) and of the
-    bare engine analysis at the same values."""
-    state = AppState(model=model, method=method, sweep_points=2, autorun=False, **(settings or {}))
+    bare engine analysis at the same values (``model.modes(method)`` or ``analyze(model.system())``)."""
+    state = AppState(model=model, method=method, sweep_points=2, autorun=False, settings=settings)
     state.runner.submit = _no_sweep(state.runner.submit)
     Dashboard(state)
     state.request_point()
@@ -61,11 +52,12 @@ def slider_latency(model: str, method: str, n: int = 8, control: str = "rotor_sp
     for v in values:
         clear_caches()
         t0 = time.perf_counter()
-        setattr(state, control, float(v))
+        setattr(state.current, control, float(v))
         app_t.append(time.perf_counter() - t0)
         assert state.point_error == "", state.point_error
+        engine_model = state.engine_model()
         t0 = time.perf_counter()
-        _engine_point(model, method, state.settings, state.rotor_speed_rpm)
+        analyze_model(engine_model, method)
         eng_t.append(time.perf_counter() - t0)
     return statistics.median(app_t), statistics.median(eng_t)
 
@@ -80,21 +72,20 @@ def _no_sweep(submit):
 
 def sweep_time(model: str, method: str, points: int, settings=None, axis=None, lo=1.0, hi=30.0, executor=None,
                in_flight=2):
-    entry = MODEL_REGISTRY[model]
-    state = AppState(model=model, autorun=False, **(settings or {}))
-    settings = state.settings
+    state = AppState(model=model, autorun=False, settings=settings)
+    engine_model = state.engine_model()
+    axis = axis or state.entry.sweep_axes[0].name
     clear_caches()
     t0 = time.perf_counter()
-    out = compute_sweep(model, method, settings, lo, hi, points, axis=axis, executor=executor,
-                        max_in_flight=in_flight)
+    out = compute_sweep(engine_model, method, axis, lo, hi, points, executor=executor, max_in_flight=in_flight)
     t_app = time.perf_counter() - t0
     assert out.error == "", out.error
-    plan = entry.plan_sweep(settings, axis or entry.sweep_axes[0], lo, hi, points, method)
+    plan = model_sweep_plan(engine_model, axis, lo, hi, points, method)
     t0 = time.perf_counter()
     for x in plan.inputs:
         plan.point_fn(x, method)
     t_base = time.perf_counter() - t0
-    if entry.isotropic_settings(settings) is not None:
+    if engine_model.isotropic_reference() is not None:
         t_base *= 2  # the app also sweeps the isotropic reference
     return t_app, t_base
 
@@ -103,10 +94,10 @@ def concurrent_latency(repeats: int = 2):
     """Median single-point latency (turbine, Coleman, cold) while two sessions run Floquet sweeps,
     with the sweeps in threads (no pool) or on the shared process pool; and the sweep times."""
     import threading
+    import dataclasses
     from app.pool import shared_sweep_pool
-    from app.state import compute_point
-    settings = AppState(autorun=False).settings
-    compute_point("nrel5mw", "coleman", settings, 12.0)
+    base = AppState(autorun=False).engine_model()
+    compute_point(base, "coleman")
     pool = shared_sweep_pool()
     if pool is None:
         return None
@@ -122,7 +113,7 @@ def concurrent_latency(repeats: int = 2):
             if name != "idle":
                 def sweep(extra, ex=ex, name=name):
                     t0 = time.perf_counter()
-                    compute_sweep("nrel5mw", "floquet", {**settings, **extra}, 6.0, 16.0, 3, axis="wind_speed",
+                    compute_sweep(dataclasses.replace(base, **extra), "floquet", "wind_speed", 6.0, 16.0, 3,
                                   executor=ex, max_in_flight=1, with_reference=False)
                     sweeps[name].append(time.perf_counter() - t0)
                 jobs = [threading.Thread(target=sweep, args=(e,)) for e in ({}, {"ice_mass": 10.0 * rep + 1})]
@@ -132,7 +123,7 @@ def concurrent_latency(repeats: int = 2):
             for _ in range(4):
                 ws += 0.0131
                 t0 = time.perf_counter()
-                compute_point("nrel5mw", "coleman", {**settings, "wind_speed": ws}, 12.0)
+                compute_point(dataclasses.replace(base, wind_speed=ws), "coleman")
                 lat[name].append(time.perf_counter() - t0)
             for j in jobs:
                 j.join()
@@ -174,7 +165,7 @@ def browser_latency(presses: int = 10):
             cells = page.locator(".tabulator-cell[tabulator-field='frequency (Hz)']")
             cells.first.wait_for(timeout=60000)
             load = time.time() - t0
-            handle = page.locator(".noUi-handle").nth(1)  # the wind speed of the default turbine
+            handle = page.locator(".noUi-handle").nth(0)  # the wind speed of the default turbine
             handle.focus()
             lat = []
             for _ in range(presses):
@@ -208,11 +199,11 @@ def main():
         cases += [(m, meth, "rotor_speed_rpm", None, None, f"{m}/{meth}") for m in ("flapwise", "edgewise")
                   for meth in METHODS]
     ws = np.array([9.37, 10.53, 13.71, 15.29, 17.13])
-    cases += [("nrel5mw", meth, "wind_speed", ws, None, f"turbine wind speed/{meth}") for meth in ("coleman", "floquet")]
-    cases += [("nrel5mw", "coleman", "wind_speed", ws, {"shear_exponent": 0.2},
+    cases += [("turbine", meth, "wind_speed", ws, None, f"turbine wind speed/{meth}") for meth in ("coleman", "floquet")]
+    cases += [("turbine", "coleman", "wind_speed", ws, {"shear_exponent": 0.2},
                "turbine shear 0.2 (+ isotropic ref)/coleman")]
     for model, method, control, values, settings, name in cases:
-        n = 3 if method == "floquet" and model == "nrel5mw" else 8
+        n = 3 if method == "floquet" and model == "turbine" else 8
         app_s, eng_s = slider_latency(model, method, n=n, control=control,
                                       values=None if values is None else values[:n], settings=settings)
         out["slider"][name] = {"app_ms": 1000 * app_s, "engine_ms": 1000 * eng_s, "ratio": app_s / eng_s}
@@ -223,13 +214,13 @@ def main():
     if not args.quick:
         sweeps += [(m, meth, None, None, 1.0, 30.0, args.points, f"{m}/{meth}") for m in ("flapwise", "edgewise")
                    for meth in METHODS]
-        aniso = {"stiffness_factor_1": 1.1, "stiffness_factor_2": 0.95, "stiffness_factor_3": 0.95}
+        aniso = {"blade_stiffness_factors_1": 1.1, "blade_stiffness_factors_2": 0.95, "blade_stiffness_factors_3": 0.95}
         sweeps += [("flapwise", meth, aniso, None, 1.0, 30.0, args.points, f"flapwise anisotropic/{meth}")
                    for meth in ("floquet", "coleman")]
     tp = args.turbine_points
-    sweeps += [("nrel5mw", meth, None, "wind_speed", 4.0, 24.0, tp, f"turbine wind 4-24 m/s x{tp}/{meth}")
+    sweeps += [("turbine", meth, None, "wind_speed", 4.0, 24.0, tp, f"turbine wind 4-24 m/s x{tp}/{meth}")
                for meth in ("coleman", "floquet")]
-    sweeps += [("nrel5mw", "coleman", None, "rotor_speed", 4.0, 14.0, tp, f"turbine rpm 4-14 x{tp}/coleman")]
+    sweeps += [("turbine", "coleman", None, "rotor_speed", 4.0, 14.0, tp, f"turbine rpm 4-14 x{tp}/coleman")]
     for model, method, settings, axis, lo, hi, pts, name in sweeps:
         t_app, t_base = sweep_time(model, method, pts, settings, axis, lo, hi)
         out["sweep"][name] = {"app_s": t_app, "loop_s": t_base, "ratio": t_app / t_base}
@@ -240,7 +231,7 @@ def main():
         list(pool.map(abs, range(pool_workers())))
         time.sleep(5)  # warm-up of the workers (engine import, turbine data)
         name = f"turbine wind x{tp}/coleman, pool of {pool_workers()}"
-        t_app, t_base = sweep_time("nrel5mw", "coleman", tp, None, "wind_speed", 4.0, 24.0, executor=pool,
+        t_app, t_base = sweep_time("turbine", "coleman", tp, None, "wind_speed", 4.0, 24.0, executor=pool,
                                    in_flight=pool_workers())
         out["sweep"][name] = {"app_s": t_app, "loop_s": t_base, "ratio": t_app / t_base}
         print(f"{name:44s} {t_app:7.2f} {t_base:7.2f} {t_app / t_base:6.2f}")

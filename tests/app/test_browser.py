@@ -127,7 +127,8 @@ def test_click_campbell_line_selects_mode(chromium, app_url):
 
 
 def test_method_switch_and_coleman_note_from_shared_url(chromium, app_url):
-    url = app_url + FLAP + "&method=coleman&stiffness_factor_1=1.1&stiffness_factor_2=0.95&stiffness_factor_3=0.95"
+    url = app_url + FLAP + ("&method=coleman&blade_stiffness_factors_1=1.1&blade_stiffness_factors_2=0.95"
+                            "&blade_stiffness_factors_3=0.95")
     with open_page(chromium, url, "coleman_note") as (page, errors):
         note = page.get_by_text("Coleman is only an approximation")
         wait_until(page, lambda: note.is_visible())
@@ -180,10 +181,11 @@ def table_modes(page):
 
 
 def slider_handle(page, control):
-    """The slider handle of ``control`` (every control has one slider, in the order of CONTROLS;
-    checkboxes have none)."""
-    from app.models import CONTROLS
-    sliders = [n for n, c in CONTROLS.items() if c.kind == "number"]
+    """The slider handle of turbine setting ``control`` (the page shows the current model's
+    controls first, in the order of app.settings.ordered_controls; checkboxes have no slider)."""
+    from app.models import MODELS
+    from app.settings import ordered_controls
+    sliders = [c.name for c in ordered_controls(MODELS["turbine"].settings_class) if c.widget.endswith("slider")]
     return page.locator(".noUi-handle").nth(sliders.index(control))
 
 
@@ -212,8 +214,9 @@ def test_turbine_default_page_and_wind_speed(chromium, app_url):
 
 
 def test_turbine_shear_shows_isotropic_reference(chromium, app_url):
-    with open_page(chromium, app_url, "turbine_shear") as (page, errors):
-        note = page.get_by_text("Anisotropic rotor (shear)")
+    # Coleman named in the link: kept with anisotropy (else the page switches to Floquet)
+    with open_page(chromium, app_url + "?method=coleman", "turbine_shear") as (page, errors):
+        note = page.get_by_text("Anisotropic rotor (wind shear exponent)")
         assert not note.is_visible()
         handle = slider_handle(page, "shear_exponent")
         handle.focus()

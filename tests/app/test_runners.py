@@ -184,8 +184,8 @@ def test_dashboard_state_computes_in_workers_like_in_process():
     scheduler = Scheduler(1, warm_up=None)
     try:
         runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
-        settings = dict(model="flapwise", method="floquet", rotor_speed_rpm=12.0, sweep_points=4,
-                        stiffness_factor_1=1.1)
+        settings = dict(model="flapwise", method="floquet", sweep_points=4,
+                        settings={"rotor_speed_rpm": 12.0, "blade_stiffness_factors_1": 1.1})
         clear_caches()
         served = AppState(runner=runner, sweep_executor=runner.executor(), sweep_in_flight=2, **settings)
         wait_for(lambda: not served.point_running and not served.sweep_running, 60)

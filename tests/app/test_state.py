@@ -8,7 +8,7 @@ import pytest
 
 from app import plots, tables
 from app.animation import coordinate_kind, mode_frames
-from app.models import CONTROLS, MODEL_REGISTRY, RPM
+from app.models import MODELS, RPM
 from app.state import AppState, ThreadRunner, clear_caches, compute_point, compute_sweep
 from engine.methods.registry import analyze
 from engine.models import FlapwiseModel
@@ -30,7 +30,7 @@ def test_state_modules_do_not_import_panel():
 
 def test_point_matches_engine(state):
     # the state's result equals a direct engine call at the same rotor speed
-    ref = analyze(FlapwiseModel().system(state.rotor_speed_rpm * RPM), method="floquet")
+    ref = analyze(FlapwiseModel(rotor_speed=state.current.rotor_speed_rpm * RPM).system(), method="floquet")
     np.testing.assert_allclose(state.result.frequencies_hz, ref.frequencies_hz, rtol=1e-12)
     assert state.point_error == ""
     assert state.selected_mode == state.result.modes[0].label
@@ -39,7 +39,7 @@ def test_point_matches_engine(state):
 def test_rotor_speed_changes_numbers():
     s = AppState(model="flapwise", sweep_points=5)
     f_before = s.result.frequencies_hz.copy()
-    s.rotor_speed_rpm = 20.0
+    s.current.rotor_speed_rpm = 20.0
     assert s.result.rotor_speed == pytest.approx(20.0 * RPM)
     assert not np.allclose(s.result.frequencies_hz, f_before)
     # marker of the Campbell data follows the operating point; the sweep is not recomputed
@@ -51,9 +51,8 @@ def test_rotor_speed_changes_numbers():
 def test_anisotropy_gives_reference_and_deltas():
     s = AppState(model="flapwise", sweep_points=5)
     assert s.reference is None and s.campbell_reference is None
-    s.stiffness_factor_1 = 1.1
-    s.stiffness_factor_2 = 0.95
-    s.stiffness_factor_3 = 0.95
+    s.current.param.update(blade_stiffness_factors_1=1.1, blade_stiffness_factors_2=0.95,
+                           blade_stiffness_factors_3=0.95)
     assert not s.result.isotropic
     assert s.reference is not None and s.reference.isotropic
     assert s.campbell_reference is not None
@@ -62,15 +61,16 @@ def test_anisotropy_gives_reference_and_deltas():
     # anisotropy shifts the whirling flap modes (classic case: BW down by about 2 mHz at 12 rpm)
     assert np.nanmax(np.abs(d_f)) > 1e-3
     assert np.isfinite(d_f).all()
-    # the reference is the mean-stiffness rotor: every factor 1.0 here
-    iso = MODEL_REGISTRY["flapwise"].isotropic_settings(s.settings)
-    assert iso["stiffness_factor_1"] == pytest.approx(1.0)
+    # the reference is the engine's: the mean-stiffness rotor, every factor 1.0 here
+    assert s.engine_model().isotropic_reference().blade_stiffness_factors == pytest.approx((1.0, 1.0, 1.0))
+    assert "blade stiffness factors" in s.anisotropy_note
 
 
 def test_coleman_approximation_note():
     s = AppState(model="flapwise", sweep_points=4, method="coleman")
     assert s.approximation_note == ""  # isotropic: Coleman is exact
-    s.stiffness_factor_1 = 1.2
+    s.current.blade_stiffness_factors_1 = 1.2
+    assert s.method == "coleman"  # chosen by the user: kept with anisotropy
     assert "approximation" in s.approximation_note
     s.method = "floquet"
     assert s.approximation_note == ""
@@ -79,10 +79,10 @@ def test_coleman_approximation_note():
 def test_error_is_reported_and_app_recovers():
     s = AppState(model="flapwise", sweep_points=4)
     good = s.result
-    s.rotor_speed_rpm = 0.0  # floquet needs a rotor period
+    s.current.rotor_speed_rpm = 0.0  # floquet needs a rotor period
     assert "rotor_speed must be > 0" in s.point_error
     assert s.result is good  # the last valid result stays
-    s.rotor_speed_rpm = 10.0
+    s.current.rotor_speed_rpm = 10.0
     assert s.point_error == ""
     assert s.result.rotor_speed == pytest.approx(10.0 * RPM)
 
@@ -95,13 +95,15 @@ def test_sweep_error_message():
 
 def test_edgewise_model_and_controls():
     s = AppState(model="edgewise", sweep_points=4)
-    assert s.settings == {}
+    # the rotor speed (rpm) and the non-dimensional constants of the model declaration
+    names = s.current.setting_names()
+    assert names[0] == "rotor_speed_rpm" and {"k_b", "c_t", "S_b"} <= set(names)
     assert s.result.model == "edgewise"
     labels = [m.label for m in s.result.modes]
     assert any("edge" in lab for lab in labels) and any("tower" in lab for lab in labels)
     # non-dimensional model: frequencies proportional to the rotor speed
     f1 = s.result.frequencies_hz.copy()
-    s.rotor_speed_rpm = 2 * s.rotor_speed_rpm
+    s.current.rotor_speed_rpm = 2 * s.current.rotor_speed_rpm
     np.testing.assert_allclose(s.result.frequencies_hz, 2 * f1, rtol=1e-8)
 
 
@@ -139,7 +141,8 @@ def test_unstable_points_flagged(state):
 
 
 def test_spectrum_data_anisotropic():
-    s = AppState(model="flapwise", sweep_points=4, stiffness_factor_1=1.1, stiffness_factor_2=0.95, stiffness_factor_3=0.95)
+    s = AppState(model="flapwise", sweep_points=4, settings=dict(blade_stiffness_factors_1=1.1, blade_stiffness_factors_2=0.95,
+                                                                 blade_stiffness_factors_3=0.95))
     sp = plots.spectrum_data(s.result, 0, "multi-blade", "harmonic j", 6)
     rows = sp["rows"]
     # amplitudes relative to the largest of the mode over both coordinate sets (the engine's spectrum)
@@ -178,7 +181,7 @@ def test_campbell_csv_roundtrip(state):
 
 
 def test_animation_frames(state):
-    fr = mode_frames(state.result, 0, state.point.system, MODEL_REGISTRY["flapwise"].geometry, n_frames=60)
+    fr = mode_frames(state.result, 0, state.point.system, MODELS["flapwise"].geometry, n_frames=60)
     assert fr.rest_front_x.shape == (60, sum(fr.segments))
     # the rotor turns: blade-1 azimuth advances by Omega t
     np.testing.assert_allclose(fr.psi_deg[1] - fr.psi_deg[0], np.degrees(state.result.rotor_speed * fr.time_s[1]))
@@ -189,7 +192,7 @@ def test_animation_frames(state):
     assert np.abs(fr.delta_side_x).max() == pytest.approx(0.22)
     assert not np.allclose(fr.delta_side_x[0], fr.delta_side_x[10])
     # a different mode gives different frames
-    fr2 = mode_frames(state.result, 3, state.point.system, MODEL_REGISTRY["flapwise"].geometry, n_frames=60)
+    fr2 = mode_frames(state.result, 3, state.point.system, MODELS["flapwise"].geometry, n_frames=60)
     assert not np.allclose(fr.delta_side_x, fr2.delta_side_x)
 
 
@@ -201,13 +204,17 @@ def test_coordinate_kinds():
     assert coordinate_kind("unknown", {}) == ""
 
 
-def test_controls_have_units_and_tooltips():
-    for c in CONTROLS.values():
-        assert c.unit and len(c.tooltip) > 20
-        lo, hi = c.bounds
-        assert lo <= c.default <= hi
-    for entry in MODEL_REGISTRY.values():
-        assert not entry.controls or entry.controls[0] == "rotor_speed_rpm"
+def test_controls_have_titles_and_tooltips():
+    for entry in MODELS.values():
+        if entry.settings_class is None:
+            continue
+        obj = entry.settings_class()
+        for c in obj.controls():
+            p = obj.param[c.name]
+            assert p.label and len(p.doc) > 10, c.name
+            if c.widget in ("slider", "int_slider"):
+                lo, hi = p.softbounds or p.bounds
+                assert lo <= getattr(obj, c.name) <= hi
 
 
 def test_thread_runner_supersedes_and_cancels():
@@ -236,24 +243,27 @@ def test_thread_runner_supersedes_and_cancels():
 
 def test_compute_sweep_cancel_and_cache():
     clear_caches()
-    out = compute_sweep("flapwise", "coleman", {f"stiffness_factor_{j}": 1.0 for j in (1, 2, 3)}, 1, 20, 5,
-                        should_stop=lambda: True)
+    out = compute_sweep(FlapwiseModel(), "coleman", "rotor_speed", 1, 20, 5, should_stop=lambda: True)
     assert out.cancelled and out.campbell is None
     calls = []
-    out = compute_sweep("flapwise", "coleman", {f"stiffness_factor_{j}": 1.0 for j in (1, 2, 3)}, 1, 20, 5,
-                        progress=calls.append)
+    out = compute_sweep(FlapwiseModel(), "coleman", "rotor_speed", 1, 20, 5, progress=calls.append)
     assert out.campbell is not None and calls[-1] == pytest.approx(1.0)
-    assert compute_point("flapwise", "coleman", {}, 10.0).error.startswith("Computation failed")
+    np.testing.assert_allclose(out.campbell.rotor_speeds, np.linspace(1, 20, 5) * RPM)
+    assert compute_point(None, "coleman").error.startswith("Computation failed")
 
 
 def test_turbine_structure_entry():
-    pytest.importorskip("engine.models.turbine.structure")
-    s = AppState(model="nrel5mw-structure", method="coleman", rotor_speed_rpm=12.1, sweep_points=3)
+    s = AppState(model="turbine-structure", method="coleman", sweep_points=3, settings={"rpm": 12.1})
+    assert s.engine_model().aero is False and s.engine_model().rpm == 12.1
+    assert "aero" not in s.current.setting_names()  # fixed in this form
+    # parameters that mean nothing without aerodynamics are hidden
+    shear = next(c for c in s.current.controls() if c.name == "shear_exponent")
+    assert not s.current.relevant(shear)
     assert s.point_error == "" and s.sweep_error == ""
     labels = s.mode_labels
     assert any("tower" in lab for lab in labels) and any("flap" in lab for lab in labels)
     assert s.reference is None
-    s.ice_mass = 500.0  # ice on blade 1: anisotropic, reference without ice
+    s.current.ice_mass = 500.0  # ice on blade 1: anisotropic, reference without ice
     assert not s.result.isotropic and s.reference is not None
     assert "approximation" in s.approximation_note
     fr = mode_frames(s.result, s.selected_index, s.point.system, s.entry.geometry, n_frames=12)
@@ -268,7 +278,7 @@ def test_animation_loops_seamlessly(state):
     assert k == 3 and w / (2 * np.pi) == pytest.approx(5 * 0.2 / 3)
     assert (w * k / (2 * np.pi * 0.2)) == pytest.approx(round(w * k / (2 * np.pi * 0.2)))
     n = 60
-    fr = mode_frames(state.result, 0, state.point.system, MODEL_REGISTRY["flapwise"].geometry, n_frames=n)
+    fr = mode_frames(state.result, 0, state.point.system, MODELS["flapwise"].geometry, n_frames=n)
     period = fr.time_s[1] * n  # the loop duration
     m = state.result.modes[0]
     _, w = loop_revolutions(m.eigenvalue.imag, state.result.rotor_speed)

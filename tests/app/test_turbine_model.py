@@ -4,13 +4,11 @@ schedule, per-model sweep defaults, errors; result compaction."""
 import numpy as np
 import pytest
 
-pytest.importorskip("engine.models.turbine.model")
-
-from app import plots, tables  # noqa: E402
-from app.models import MODEL_REGISTRY, RPM  # noqa: E402
-from app.state import AppState, compute_sweep  # noqa: E402
-from app.sweep import MAX_HARMONIC, compact_result  # noqa: E402
-from engine.models.turbine.model import TurbineModel, default_schedule  # noqa: E402
+from app import plots, tables
+from app.models import RPM
+from app.state import AppState, compute_sweep
+from app.sweep import MAX_HARMONIC, compact_result
+from engine.models.turbine.model import TurbineModel, default_schedule
 
 
 @pytest.fixture(scope="module")
@@ -22,9 +20,12 @@ def turbine():
 
 def test_default_is_the_turbine_on_its_schedule(turbine):
     s = turbine
-    assert s.model == "nrel5mw" and s.method == "coleman" and s.sweep_axis == "wind_speed"
+    assert s.model == "turbine" and s.method == "coleman" and s.sweep_axis == "wind_speed"
     op = default_schedule().at(11.4)
-    assert s.rotor_speed_rpm == pytest.approx(op.rpm, abs=1e-4) and s.pitch_deg == pytest.approx(op.pitch_deg, abs=1e-4)
+    cur = s.current
+    assert cur.rpm_scheduled and cur.pitch_scheduled  # rpm and pitch from the schedule (None in the model)
+    assert s.engine_model().rpm is None and s.engine_model().pitch is None
+    assert cur.rpm == pytest.approx(op.rpm, abs=1e-4) and cur.pitch == pytest.approx(op.pitch_deg, abs=1e-4)
     assert (s.sweep_min, s.sweep_max, s.sweep_points) == (4.0, 24.0, 11)
     assert s.point_error == ""
     # the same numbers and labels as the engine's model at the operating point (isotropic: no gravity,
@@ -67,35 +68,36 @@ def test_wind_speed_follows_schedule_without_new_sweep():
     submitted = []
     real = s.runner.submit
     s.runner.submit = lambda kind, *a, **k: (submitted.append(kind), real(kind, *a, **k))
-    s.wind_speed = 15.0
+    s.current.wind_speed = 15.0
     op = default_schedule().at(15.0)
-    assert s.rotor_speed_rpm == pytest.approx(op.rpm, abs=1e-4) and s.pitch_deg == pytest.approx(op.pitch_deg, abs=1e-4)
-    # one point request (rpm and pitch set with the wind speed, not three), and one sweep request
+    assert s.current.rpm == pytest.approx(op.rpm, abs=1e-4) and s.current.pitch == pytest.approx(op.pitch_deg, abs=1e-4)
+    # one point request (rpm and pitch shown with the wind speed, not three), and one sweep request
     assert submitted.count("point") == 1 and submitted.count("sweep") == 1
-    s.wind_speed = 16.0  # along the schedule the sweep does not depend on the operating point
+    s.current.wind_speed = 16.0  # along the schedule the sweep does not depend on the operating point
     assert submitted.count("point") == 2 and submitted.count("sweep") == 1
     assert s.point.wind_speed == pytest.approx(16.0) and s.position == pytest.approx(16.0)
     # by hand: the rotor speed and pitch controls are free, and a rotor-speed sweep depends on them
-    s.use_schedule = False
-    s.rotor_speed_rpm = 10.0
+    s.current.rpm_scheduled = False
+    s.current.rpm = 10.0
     assert s.result.rotor_speed == pytest.approx(10.0 * RPM)
+    assert s.engine_model().rpm == 10.0 and s.engine_model().pitch is None
 
 
 def test_invalid_values_give_engine_messages():
-    s = AppState(autorun=False, use_schedule=False, rotor_speed_rpm=0.0)
+    s = AppState(autorun=False, settings=dict(rpm_scheduled=False, rpm=0.0))
     s.request_point()
     assert "Invalid input" in s.point_error and "rpm > 0" in s.point_error
-    s2 = AppState(autorun=False, wind_speed=1.0)
+    s2 = AppState(autorun=False, settings=dict(wind_speed=1.0))
     s2.request_point()
     assert "unknown operating point" in s2.point_error and "[3, 28]" in s2.point_error
 
 
 def test_shear_gives_isotropic_reference_and_notes():
-    s = AppState(autorun=False, shear_exponent=0.2)
+    s = AppState(autorun=False, method="coleman", settings=dict(shear_exponent=0.2))
     s.request_point()
     assert not s.result.isotropic and not s.result.exact
     assert "approximation" in s.approximation_note
-    assert "shear" in s.anisotropy_note
+    assert "wind shear exponent" in s.anisotropy_note
     ref = s.reference
     assert ref is not None and ref.isotropic
     # the reference is the same operating point without the shear
@@ -104,13 +106,13 @@ def test_shear_gives_isotropic_reference_and_notes():
     df = tables.mode_table(s.result, s.reference, s.reference_matches())
     d_f = df["Δ frequency vs isotropic (Hz)"].to_numpy()
     assert np.isfinite(d_f).sum() >= len(df) - 1 and 0 < np.nanmax(np.abs(d_f)) < 0.05
-    iso_settings = MODEL_REGISTRY["nrel5mw"].isotropic_settings({**s.settings, "gravity": 1.0, "ice_mass": 100.0})
-    assert iso_settings["shear_exponent"] == iso_settings["gravity"] == iso_settings["ice_mass"] == 0.0
+    s.current.param.update(gravity=True, ice_mass=100.0)
+    assert s.anisotropy_causes() == ["wind shear exponent", "ice mass on blade 1", "gravity"]
 
 
 def test_sweep_along_schedule_and_rays():
     s = AppState(autorun=False)
-    out = compute_sweep("nrel5mw", "coleman", s.settings, 6.0, 16.0, 3, axis="wind_speed")
+    out = compute_sweep(s.engine_model(), "coleman", "wind_speed", 6.0, 16.0, 3)
     assert out.error == "", out.error
     cr = out.campbell
     assert cr.parameter == "wind_speed" and list(cr.values) == [6.0, 11.0, 16.0]
@@ -125,7 +127,7 @@ def test_sweep_along_schedule_and_rays():
     csv = tables.campbell_frame(cr)
     assert "wind speed (m/s)" in csv.columns
     # versus rotor speed at the fixed wind speed and pitch: straight rays from the origin
-    out = compute_sweep("nrel5mw", "coleman", s.settings, 8.0, 12.0, 2, axis="rotor_speed")
+    out = compute_sweep(s.engine_model(), "coleman", "rotor_speed", 8.0, 12.0, 2)
     assert out.error == "" and out.campbell.parameter == "rotor_speed"
     np.testing.assert_allclose(out.campbell.rotor_speeds / RPM, [8.0, 12.0])
     data = plots.campbell_data(out.campbell, None, None)
@@ -137,7 +139,7 @@ def test_model_change_applies_sweep_defaults_unless_given():
     s.runner.submit = lambda *a, **k: None  # no computation needed
     s.model = "flapwise"
     assert (s.method, s.sweep_axis, s.sweep_min, s.sweep_max, s.sweep_points) == ("floquet", "rotor_speed", 1.0, 30.0, 25)
-    s.model = "nrel5mw"
+    s.model = "turbine"
     assert (s.method, s.sweep_axis, s.sweep_min, s.sweep_max, s.sweep_points) == ("coleman", "wind_speed", 4.0, 24.0, 11)
     s.sweep_axis = "rotor_speed"
     assert (s.sweep_min, s.sweep_max, s.sweep_points) == (4.0, 14.0, 11)
@@ -147,6 +149,29 @@ def test_model_change_applies_sweep_defaults_unless_given():
     # a method the model does not offer falls back to the model's default
     s.method = "mbc-average"
     assert s.method == "floquet"
+
+
+def test_anisotropy_selects_an_exact_method_unless_chosen():
+    s = AppState(autorun=False)
+    s.runner.submit = lambda *a, **k: None  # the method only
+    assert s.method == "coleman"  # isotropic: Coleman is exact (and fast)
+    s.current.shear_exponent = 0.2
+    assert s.method == "floquet"
+    s.current.shear_exponent = 0.0
+    assert s.method == "coleman"
+    s.current.ice_mass = 200.0  # any anisotropy the engine knows of
+    assert s.method == "floquet"
+    s.method = "coleman"  # the user's choice is kept
+    s.current.shear_exponent = 0.1
+    assert s.method == "coleman"
+    # the structure-only form likewise (a new model: the user's choice is forgotten)
+    s.model = "turbine-structure"
+    assert s.method == "coleman"
+    s.current.gravity = True
+    assert s.method == "floquet"
+    # a shared link naming the method keeps it
+    t = AppState(autorun=False, method="coleman", settings=dict(shear_exponent=0.2))
+    assert t.method == "coleman"
 
 
 def test_compact_result_keeps_the_shown_harmonics():

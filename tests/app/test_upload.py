@@ -6,12 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("engine.models.openfast_lin")
-
-from app.model_openfast import MAX_UPLOAD_FILE_BYTES, SINGLE_SET_NOTE, parse_uploads  # noqa: E402
-from app.state import AppState, compute_sweep  # noqa: E402
-from engine.models.openfast_lin import lin_modes, load_lin_set  # noqa: E402
-from engine.core.validation import InputError  # noqa: E402
+from app.jobs import compute_upload_sweep
+from app.model_openfast import MAX_UPLOAD_FILE_BYTES, SINGLE_SET_NOTE, parse_uploads
+from app.state import AppState
+from engine.models.openfast_lin import lin_modes, load_lin_set
+from engine.core.validation import InputError
 
 LIN = Path(__file__).resolve().parents[2] / "engine" / "data" / "openfast-lin" / "ws00_ws03"
 WS03 = [LIN / f"ws03.0.{k}.lin" for k in (1, 13, 34)]
@@ -58,7 +57,7 @@ def test_upload_is_per_session(session):
 def test_two_operating_points_give_a_campbell_diagram():
     up = parse_uploads(_files(WS03 + [LIN / "ws00.0.1.lin"]))
     assert up.names == ("ws00.0", "ws03.0") and up.parameter == "wind_speed"
-    out = compute_sweep("openfast", "mbc-average", {"upload_point": 0.0}, 0, 1, 2, source=up)
+    out = compute_upload_sweep(up, "mbc-average")
     assert out.error == "" and out.campbell.parameter == "wind_speed"
     np.testing.assert_allclose(out.campbell.values, [0.0, 3.0])
     s = AppState(autorun=False)

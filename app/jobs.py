@@ -1,0 +1,414 @@
+"""What the dashboard computes: pure functions of the settings and their outcomes (no panel).
+
+- :func:`compute_point`: one engine model at its operating point (and its isotropic reference,
+  :meth:`engine.models.parameters.ModelBase.isotropic_reference`) -> :class:`PointOutcome`;
+- :func:`compute_sweep`: a Campbell sweep of an engine model along one of its axes (and of its
+  isotropic reference) -> :class:`SweepOutcome`;
+- :func:`compute_upload_point`, :func:`compute_upload_sweep`: the same for uploaded OpenFAST
+  linearisation files.
+
+None of them raises: errors come back in the outcome's ``error`` text. Results are cached
+server-wide (small LRU keyed by the engine model, a frozen dataclass, or by the digest of the
+uploaded files), so a second session or a slider moved back is served without recomputation.
+
+The runner of a session (``runner.submit(kind, job, on_done, on_progress)``) calls a job as
+``job(should_stop, progress)``: :class:`PointJob`, :class:`SweepJob`, :class:`UploadPointJob` and
+:class:`UploadSweepJob` are picklable top-level callables with picklable fields (engine models,
+uploads, numbers), so they can run in worker processes.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+
+from engine.core.units import RAD_S_PER_RPM
+from engine.core.validation import InputError, require
+from engine.methods.registry import PERIODIC_METHODS
+from engine.modal.results import ModalResult
+from engine.models.parameters import ROTOR_SPEED, parameters_of
+from engine.sweep.campbell import CampbellResult, SweepCancelled
+from engine.sweep.points import ModelPoint
+
+from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
+from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, compact_result, run_sweep
+
+__all__ = ["PointOutcome", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
+           "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_sweep_plan",
+           "steady_details", "clear_caches", "error_text"]
+
+
+def error_text(exc: BaseException) -> str:
+    """The message the page shows for an exception (bad input or a failed computation)."""
+    if isinstance(exc, InputError):
+        return f"Invalid input: {exc}"
+    return f"Computation failed ({type(exc).__name__}): {exc}"
+
+
+@dataclass(frozen=True)
+class SystemView:
+    """What the dashboard keeps of a system (whirl table, animation): its states and blade count.
+    The cached results keep this instead of the system itself (a turbine system carries several MB
+    of Fourier coefficients)."""
+
+    states: tuple
+    n_blades: int
+
+    @classmethod
+    def of_result(cls, result) -> "SystemView":
+        """From a ModalResult's state descriptions (blades numbered 1..B)."""
+        return cls(tuple(result.states), max([s.coordinate.blade or 0 for s in result.states] + [1]))
+
+
+@dataclass(frozen=True)
+class PointOutcome:
+    """Single operating point: the result, its system's states (:class:`SystemView`), the isotropic
+    reference (or None), ``details`` (label -> text, e.g. the turbine's steady loads) and the wind
+    speed in m/s (NaN when the model has none; the marker of a wind-speed Campbell sweep)."""
+
+    result: Optional[ModalResult] = None
+    system: Optional[SystemView] = None
+    reference: Optional[ModalResult] = None
+    error: str = ""
+    seconds: float = 0.0
+    details: dict = field(default_factory=dict)
+    wind_speed: float = math.nan
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """Campbell sweep, with the isotropic reference sweep when anisotropic. ``note`` explains a
+    sweep that was not possible without being an error (one uploaded operating point)."""
+
+    campbell: Optional[CampbellResult] = None
+    reference: Optional[CampbellResult] = None
+    error: str = ""
+    cancelled: bool = False
+    seconds: float = 0.0
+    note: str = ""
+
+
+class _LRU:
+    """Thread-safe LRU cache shared by all sessions of the server (results are immutable)."""
+
+    def __init__(self, size: int):
+        self.size = size
+        self._data: OrderedDict = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key):
+        with self._lock:
+            if key in self._data:
+                self._data.move_to_end(key)
+                return self._data[key]
+        return None
+
+    def put(self, key, value):
+        with self._lock:
+            self._data[key] = value
+            self._data.move_to_end(key)
+            while len(self._data) > self.size:
+                self._data.popitem(last=False)
+
+    def clear(self):
+        with self._lock:
+            self._data.clear()
+
+
+# a compacted Floquet point of the turbine (with its reference) is about 2 MB: at most ~130 MB here
+_POINT_CACHE = _LRU(64)
+_SWEEP_CACHE = _LRU(32)
+
+
+def clear_caches():
+    """Forget cached results (benchmarks measure cold computations)."""
+    _POINT_CACHE.clear()
+    _SWEEP_CACHE.clear()
+
+
+def steady_details(model) -> dict:
+    """The steady operating state of a model that has one (``model.steady()``: the turbine's
+    thrust, torque, power, tip deflections), formatted; ``{}`` otherwise."""
+    if not callable(getattr(model, "steady", None)):
+        return {}
+    st = model.steady()
+    d = {"operating point": f"{model.wind_speed:.2f} m/s, {model.operating_rpm:.3f} rpm, "
+                            f"pitch {model.operating_pitch:.2f} deg"}
+    aero = bool(getattr(model, "aero", False))
+    if aero:
+        d["aerodynamic thrust"] = f"{st.thrust / 1e3:.1f} kN"
+        d["aerodynamic torque"] = f"{st.torque / 1e3:.1f} kN m"
+        d["aerodynamic power"] = f"{st.power / 1e6:.3f} MW"
+    for name, mean, (lo, hi) in (("blade-1 tip flap deflection", st.tip_flap_deflection, st.tip_flap_range),
+                                 ("blade-1 tip edge deflection", st.tip_edge_deflection, st.tip_edge_range)):
+        d[name] = f"{mean:.3f} m" + (f" (over a revolution {lo:.3f} to {hi:.3f} m)" if st.periodic else "")
+    d["steady state"] = (("periodic over one revolution" if st.periodic else "constant (isotropic)")
+                         + (f", residual {st.residual:.1e}" if aero else ""))
+    return d
+
+
+# --------------------------------------------------------------------------------------------------
+def _point_key(model, method: str, with_reference: bool) -> tuple:
+    return ("point", model, method, with_reference)
+
+
+def _upload_key(upload, index: int, method: str) -> tuple:
+    return ("upload", getattr(upload, "key", ""), int(index), method)
+
+
+def compute_point(model, method: str, with_reference: bool = True) -> PointOutcome:
+    """Modal analysis of engine ``model`` at its operating point, and of its isotropic reference
+    (itself cached) when it is anisotropic."""
+    key = _point_key(model, method, with_reference)
+    cached = _POINT_CACHE.get(key)
+    if cached is not None:
+        return cached
+    t0 = time.perf_counter()
+    try:
+        result = compact_result(analyze_model(model, method), MAX_HARMONIC)
+        reference = None
+        iso = model.isotropic_reference() if with_reference else None
+        if iso is not None:
+            ref = compute_point(iso, method, with_reference=False)
+            if ref.error:
+                raise RuntimeError(f"isotropic reference: {ref.error}")
+            reference = ref.result
+        details = steady_details(model)
+        error = "" if result.success else f"The {method} analysis did not succeed: {result.message}"
+    except Exception as exc:  # shown in the page; the app keeps working
+        return PointOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+    out = PointOutcome(result=result, system=SystemView.of_result(result), reference=reference, error=error,
+                       seconds=time.perf_counter() - t0, details=details,
+                       wind_speed=float(getattr(model, "wind_speed", math.nan)))
+    _POINT_CACHE.put(key, out)
+    return out
+
+
+def compute_upload_point(upload, index: int, method: str) -> PointOutcome:
+    """Modes of uploaded operating point ``index`` (no isotropic reference: the files are what
+    they are)."""
+    key = _upload_key(upload, index, method)
+    cached = _POINT_CACHE.get(key)
+    if cached is not None:
+        return cached
+    t0 = time.perf_counter()
+    try:
+        result, details, wind_speed = upload_point(upload, int(index), method)
+        error = "" if result.success else f"The {method} analysis did not succeed: {result.message}"
+    except Exception as exc:
+        return PointOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+    out = PointOutcome(result=result, system=SystemView.of_result(result), error=error,
+                       seconds=time.perf_counter() - t0, details=details, wind_speed=float(wind_speed))
+    _POINT_CACHE.put(key, out)
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+def _schedule_form(model):
+    """``model`` with every optional parameter unset (from the operating schedule): the form a
+    sweep along a non-rotor-speed axis (wind speed along the schedule) varies."""
+    unset = {p.name: None for p in parameters_of(model) if p.kind == "optional_float"}
+    return dataclasses.replace(model, **unset) if unset else model
+
+
+def model_sweep_plan(model, axis: str, lo: float, hi: float, n: int, method: str) -> SweepPlan:
+    """Sweep of engine ``model`` along ``axis`` from ``lo`` to ``hi`` (rpm for ``rotor_speed``,
+    else the parameter's unit) in ``n`` points; every point is built first, so a value the model
+    refuses raises its InputError before anything is computed.
+
+    Along ``rotor_speed`` the other settings stay; along another axis (the turbine's wind speed)
+    the optional parameters (rotor speed, pitch) come from the operating schedule at each point.
+    The periodic methods need a turning rotor: the rotor speed starts at 0.1 rpm or above.
+    """
+    names = [a.name for a in type(model).SWEEP_AXES] + [ROTOR_SPEED]
+    require(axis in names, f"model {type(model).NAME!r} cannot sweep {axis!r}; axes: {', '.join(dict.fromkeys(names))}")
+    unit = "rpm" if axis == ROTOR_SPEED else next((a.unit for a in type(model).SWEEP_AXES if a.name == axis), "")
+    if not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo:
+        raise InputError(f"sweep range must have max > min, got {lo:g} to {hi:g} {unit}")
+    require(int(n) >= 2, f"sweep points must be >= 2, got {n}")
+    if axis == ROTOR_SPEED:
+        p = model.rotor_speed_parameter()
+        floor = 0.1 if method in PERIODIC_METHODS else (0.01 if p is not None and p.positive else 0.0)
+        lo = max(float(lo), floor)
+        if hi <= lo:
+            raise InputError(f"sweep max must be > {lo:g} rpm for model {type(model).NAME!r} with method {method!r}")
+        values = np.linspace(lo, float(hi), int(n)) * RAD_S_PER_RPM
+        base = model
+    else:
+        values = np.linspace(float(lo), float(hi), int(n))
+        base = _schedule_form(model)
+    point = ModelPoint(base.at(axis, float(values[0])), axis, method, max_harmonic=SWEEP_HARMONIC)
+    for v in values:  # every point valid (else the engine's message, before the sweep)
+        point.model_at(float(v))
+    return SweepPlan(point, tuple(float(v) for v in values), values, axis)
+
+
+def _progress_parts(progress, parts):
+    def prog(offset):
+        if not progress:
+            return None
+        return lambda done, total: progress((offset + (done / total if total else 1.0)) / parts)
+    return prog
+
+
+def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points: int,
+                  progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
+                  executor=None, max_in_flight: int = 2, with_reference: bool = True) -> SweepOutcome:
+    """Campbell sweep of engine ``model`` along ``axis`` (:func:`model_sweep_plan`) plus the sweep
+    of its isotropic reference when anisotropic (itself cached, so switching an anisotropy on
+    reuses the isotropic sweep). ``progress(fraction)`` in [0, 1]; ``should_stop()`` cancels."""
+    t0 = time.perf_counter()
+    try:
+        plan = model_sweep_plan(model, axis, lo, hi, n_points, method)
+    except Exception as exc:
+        return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+    template = plan.point_fn.model
+    key = ("sweep", template, axis, plan.inputs, method, with_reference)
+    cached = _SWEEP_CACHE.get(key)
+    if cached is not None:
+        if progress:
+            progress(1.0)
+        return cached
+    try:
+        iso = template.isotropic_reference() if with_reference else None
+        prog = _progress_parts(progress, 2 if iso is not None else 1)
+        campbell = run_sweep(plan, method, executor, max_in_flight, prog(0), should_stop)
+        reference = None
+        if iso is not None:
+            ref_progress = prog(1)
+            ref = compute_sweep(iso, method, axis, lo, hi, n_points,
+                                progress=(lambda f: ref_progress(f, 1.0)) if ref_progress else None,
+                                should_stop=should_stop, executor=executor, max_in_flight=max_in_flight,
+                                with_reference=False)
+            if ref.cancelled:
+                raise SweepCancelled("sweep superseded")
+            if ref.error:
+                raise RuntimeError(f"isotropic reference: {ref.error}")
+            reference = ref.campbell
+    except SweepCancelled:
+        return SweepOutcome(cancelled=True, seconds=time.perf_counter() - t0)
+    except Exception as exc:
+        return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+    out = SweepOutcome(campbell=campbell, reference=reference, seconds=time.perf_counter() - t0)
+    _SWEEP_CACHE.put(key, out)
+    return out
+
+
+def compute_upload_sweep(upload, method: str, progress: Optional[Callable] = None,
+                         should_stop: Optional[Callable] = None, executor=None,
+                         max_in_flight: int = 2) -> SweepOutcome:
+    """Campbell sweep over the uploaded operating points (a note, not an error, with one set)."""
+    t0 = time.perf_counter()
+    key = ("upload-sweep", getattr(upload, "key", ""), method)
+    cached = _SWEEP_CACHE.get(key)
+    if cached is not None:
+        if progress:
+            progress(1.0)
+        return cached
+    try:
+        try:
+            plan = upload_sweep_plan(upload, method)
+        except InputError as exc:
+            if str(exc) == SINGLE_SET_NOTE:
+                return SweepOutcome(note=SINGLE_SET_NOTE, seconds=time.perf_counter() - t0)
+            raise
+        campbell = run_sweep(plan, method, executor, max_in_flight, _progress_parts(progress, 1)(0), should_stop)
+    except SweepCancelled:
+        return SweepOutcome(cancelled=True, seconds=time.perf_counter() - t0)
+    except Exception as exc:
+        return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+    out = SweepOutcome(campbell=campbell, seconds=time.perf_counter() - t0)
+    _SWEEP_CACHE.put(key, out)
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# jobs: what a session's runner runs, ``job(should_stop, progress)``
+@dataclass(frozen=True)
+class PointJob:
+    """:func:`compute_point` of an engine model."""
+
+    model: object
+    method: str
+
+    def __call__(self, should_stop=None, progress=None) -> PointOutcome:
+        return compute_point(self.model, self.method)
+
+    def _cache_key(self) -> tuple:
+        return _point_key(self.model, self.method, True)
+
+    def cached(self) -> Optional[PointOutcome]:
+        """The server's cached outcome (asked before the job goes to a worker), or None."""
+        return _POINT_CACHE.get(self._cache_key())
+
+    def store(self, outcome: PointOutcome):
+        """Keep a worker's outcome in the server's cache."""
+        if outcome.result is not None and not outcome.error:
+            _POINT_CACHE.put(self._cache_key(), outcome)
+
+    def failed(self, message: str) -> PointOutcome:
+        return PointOutcome(error=f"Computation failed: {message}")
+
+
+@dataclass(frozen=True)
+class UploadPointJob:
+    """:func:`compute_upload_point` of uploaded files."""
+
+    upload: object
+    index: int
+    method: str
+
+    def __call__(self, should_stop=None, progress=None) -> PointOutcome:
+        return compute_upload_point(self.upload, self.index, self.method)
+
+    def _cache_key(self) -> tuple:
+        return _upload_key(self.upload, self.index, self.method)
+
+    def cached(self) -> Optional[PointOutcome]:
+        return _POINT_CACHE.get(self._cache_key())
+
+    def store(self, outcome: PointOutcome):
+        if outcome.result is not None and not outcome.error:
+            _POINT_CACHE.put(self._cache_key(), outcome)
+
+    def failed(self, message: str) -> PointOutcome:
+        return PointOutcome(error=f"Computation failed: {message}")
+
+
+@dataclass(frozen=True)
+class SweepJob:
+    """:func:`compute_sweep` of an engine model; ``executor`` (a process pool for the points, or
+    None: serially in the job's own process) and ``max_in_flight`` bound its use of the pool."""
+
+    model: object
+    method: str
+    axis: str
+    lo: float
+    hi: float
+    n_points: int
+    executor: object = field(default=None, compare=False)
+    max_in_flight: int = 2
+
+    def __call__(self, should_stop=None, progress=None) -> SweepOutcome:
+        return compute_sweep(self.model, self.method, self.axis, self.lo, self.hi, self.n_points, progress=progress,
+                             should_stop=should_stop, executor=self.executor, max_in_flight=self.max_in_flight)
+
+
+@dataclass(frozen=True)
+class UploadSweepJob:
+    """:func:`compute_upload_sweep` of uploaded files."""
+
+    upload: object
+    method: str
+    executor: object = field(default=None, compare=False)
+    max_in_flight: int = 2
+
+    def __call__(self, should_stop=None, progress=None) -> SweepOutcome:
+        return compute_upload_sweep(self.upload, self.method, progress=progress, should_stop=should_stop,
+                                    executor=self.executor, max_in_flight=self.max_in_flight)
