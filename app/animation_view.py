@@ -27,7 +27,8 @@ function draw(k) {
   const a = amp.value;
   const seg = segments.data.n;
   const o = k * P;
-  const views = [[front, 'rf_x', 'rf_y', 'df_x', 'df_y', front_rest], [side, 'rs_x', 'rs_y', 'ds_x', 'ds_y', side_rest]];
+  const views = [[front, 'rf_x', 'rf_y', 'df_x', 'df_y', front_rest],
+                 [side, 'rs_x', 'rs_y', 'ds_x', 'ds_y', side_rest]];
   for (const [src, rx, ry, dx, dy, ghost] of views) {
     const RX = frames.data[rx], RY = frames.data[ry], DX = frames.data[dx], DY = frames.data[dy];
     const xs = [], ys = [], gx = [], gy = [];
@@ -45,7 +46,8 @@ function draw(k) {
     src.data = {xs: xs, ys: ys, color: segments.data.color};
     ghost.data = {xs: gx, ys: gy};
   }
-  label.text = `frame ${k + 1}/${F} &nbsp; blade-1 azimuth ψ = ${meta.data.psi[k].toFixed(0)}° &nbsp; t = ${meta.data.time[k].toFixed(2)} s`;
+  label.text = `frame ${k + 1}/${F} &nbsp; blade-1 azimuth ψ = ${meta.data.psi[k].toFixed(0)}° &nbsp; ` +
+               `t = ${meta.data.time[k].toFixed(2)} s`;
 }
 """
 
@@ -70,7 +72,8 @@ class ModeAnimation:
     """Front and side view of the turbine with play/pause, speed and amplitude (one per session)."""
 
     def __init__(self, height: int = 330):
-        self.frames = ColumnDataSource(data={k: [] for k in ("rf_x", "rf_y", "df_x", "df_y", "rs_x", "rs_y", "ds_x", "ds_y")},
+        self.frames = ColumnDataSource(data={k: [] for k in ("rf_x", "rf_y", "df_x", "df_y",
+                                                             "rs_x", "rs_y", "ds_x", "ds_y")},
                                        name="mode_frames")
         self.meta = ColumnDataSource(data={"psi": [], "time": []}, name="mode_frames_meta")
         self.segments = ColumnDataSource(data={"n": [], "color": []}, name="mode_segments")

@@ -93,7 +93,8 @@ class SpectrumFigures:
         tips = [("coordinate", "@coordinate"), ("j", "@j"), ("response", "@response_hz{0.000} Hz"),
                 ("amplitude", "@amplitude{0.0000e}"), ("phase", "@phase{0.0} deg")]
         self.amp = figure(title="Harmonic spectrum", height=height, sizing_mode="stretch_width", y_axis_type="log",
-                          x_range=Range1d(-1.0, 2.0), y_range=Range1d(1e-6, 2.0), tools="pan,wheel_zoom,box_zoom,reset,save,hover",
+                          x_range=Range1d(-1.0, 2.0), y_range=Range1d(1e-6, 2.0),
+                          tools="pan,wheel_zoom,box_zoom,reset,save,hover",
                           tooltips=tips, name="spectrum_amplitude", y_axis_label="relative amplitude |U_j|")
         self.amp.segment("x", 1e-6, "x", "amplitude", source=self.source, line_color="color", line_alpha=0.35,
                          line_width=2)

@@ -29,7 +29,8 @@ the tower would see. The plot shows all harmonics: amplitude (log scale) and pha
 In a **whirling** mode the three blades move with the same amplitude but shifted in phase by
 120°, so the deflection pattern (e.g. the rotor's centre of thrust) travels around the rotor.
 Seen from the ground it whirls **backward** (BW, against the rotation; in the rotating frame the
-blades vibrate at ω + Ω) or **forward** (FW, with the rotation; blades at |ω − Ω|). In the **symmetric** (S, collective) mode all
+blades vibrate at ω + Ω) or **forward** (FW, with the rotation; blades at |ω − Ω|). In the **symmetric**
+(S, collective) mode all
 blades move in phase. The table classifies each harmonic j of each blade coordinate as S, BW or FW."""),
     "table": ("Reading the mode table", """
 Frequency f in Hz, damping ratio ζ in %, logarithmic decrement δ, and the dominant components of

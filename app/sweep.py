@@ -2,7 +2,8 @@
 pool, mode tracking, and the compaction of results kept in the server's caches (no panel).
 
 A sweep is a :class:`SweepPlan`: ``point_fn(input) -> ModalResult`` with the method bound
-(picklable, so it can run in a worker process: :class:`engine.sweep.points.ModelPoint`), the inputs, the swept values and the parameter name. :func:`run_sweep`
+(picklable, so it can run in a worker process: :class:`engine.sweep.points.ModelPoint`), the
+inputs, the swept values and the parameter name. :func:`run_sweep`
 evaluates it with the engine's :func:`engine.sweep.runner.sweep` (serially or on an executor with
 at most ``max_in_flight`` points submitted at a time, so that with one process pool shared by all
 sessions a long sweep of one user never queues more than a few points ahead of another user's)

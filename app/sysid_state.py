@@ -103,7 +103,8 @@ class StudyOutcome:
 def _simulation(g_t: float, g_b: float, d_t: float, d_b: float, excitation_scale: float, rotor_speed: float):
     """Noise-free simulation of one case (shared by all sessions; results are immutable)."""
     model = EdgewiseModel(g_t=g_t, g_b=g_b, d_t=d_t, d_b=d_b)
-    return simulate_edgewise(model, rotor_speed=rotor_speed, excitation=replace(EDGEWISE_PROTOCOL, scale=excitation_scale),
+    return simulate_edgewise(model, rotor_speed=rotor_speed,
+                             excitation=replace(EDGEWISE_PROTOCOL, scale=excitation_scale),
                              decay_revolutions=DECAY_REVOLUTIONS)
 
 

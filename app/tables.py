@@ -62,7 +62,8 @@ def whirl_table(result: Optional[ModalResult], system, index: Optional[int], max
 
 def campbell_frame(campbell: Optional[CampbellResult], reference: Optional[CampbellResult] = None) -> pd.DataFrame:
     """Long-format Campbell data: one row per (case, track, sweep point) with the wind speed (for a
-    sweep along the schedule), rotor speed, frequency, damping ratio, log decrement and sigma; ``case`` is ``anisotropic``/``isotropic reference`` or ``result``."""
+    sweep along the schedule), rotor speed, frequency, damping ratio, log decrement and sigma;
+    ``case`` is ``result`` or ``isotropic reference``."""
     cols = ["case", "track", "mode", "rotor speed (rpm)", "rotor speed (rad/s)", "frequency (Hz)",
             "damping ratio (%)", "log decrement", "sigma (1/s)"]
     frames = []

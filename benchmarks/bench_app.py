@@ -199,7 +199,8 @@ def main():
         cases += [(m, meth, "rotor_speed_rpm", None, None, f"{m}/{meth}") for m in ("flapwise", "edgewise")
                   for meth in METHODS]
     ws = np.array([9.37, 10.53, 13.71, 15.29, 17.13])
-    cases += [("turbine", meth, "wind_speed", ws, None, f"turbine wind speed/{meth}") for meth in ("coleman", "floquet")]
+    cases += [("turbine", meth, "wind_speed", ws, None, f"turbine wind speed/{meth}")
+              for meth in ("coleman", "floquet")]
     cases += [("turbine", "coleman", "wind_speed", ws, {"shear_exponent": 0.2},
                "turbine shear 0.2 (+ isotropic ref)/coleman")]
     for model, method, control, values, settings, name in cases:

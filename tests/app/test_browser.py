@@ -94,7 +94,8 @@ def test_select_mode_changes_animation(chromium, app_url):
         # frames and title are separate model updates: wait for the title too (it raced in CI)
         wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text"))
         # the spectrum follows the selected mode
-        wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('spectrum_amplitude').title.text"))
+        js_spectrum_title = "() => (" + JS_MODEL + ")('spectrum_amplitude').title.text"
+        wait_until(page, lambda: "1st yaw" in page.evaluate(js_spectrum_title))
         # play: the drawn blade moves frame by frame in the browser
         front0 = page.evaluate(JS_FRONT)
         page.get_by_role("button", name="▶ Play").click()
@@ -118,7 +119,8 @@ def test_click_campbell_line_selects_mode(chromium, app_url):
     with open_page(chromium, app_url + FLAP, "campbell_click") as (page, errors):
         page.get_by_text("Campbell sweep: 25 points").wait_for(timeout=60000)
         modes, xs, ys = page.evaluate("() => { const m = (" + JS_MODEL + ")('campbell_lines'); "
-                                      "return [m.data.mode, Array.from(m.data.xs[0]), m.data.ys.map(a => Array.from(a))]; }")
+                                      "return [m.data.mode, Array.from(m.data.xs[0]), "
+                                      "m.data.ys.map(a => Array.from(a))]; }")
         k, s = modes.index("1st yaw"), 18
         px, py = page.evaluate(JS_PIXEL, [xs[s], ys[k][s]])
         page.mouse.click(px, py)

@@ -34,7 +34,8 @@ def test_every_declared_parameter_is_a_setting():
             else:
                 assert p.name in names, (entry.key, p.name)
     # pitch offsets of the turbine are reachable
-    assert {"pitch_offsets_1", "pitch_offsets_2", "pitch_offsets_3"} <= set(MODELS["turbine"].settings_class.setting_names())
+    turbine = set(MODELS["turbine"].settings_class.setting_names())
+    assert {"pitch_offsets_1", "pitch_offsets_2", "pitch_offsets_3"} <= turbine
 
 
 def test_settings_reach_the_turbine_model():

@@ -141,8 +141,9 @@ def test_unstable_points_flagged(state):
 
 
 def test_spectrum_data_anisotropic():
-    s = AppState(model="flapwise", sweep_points=4, settings=dict(blade_stiffness_factors_1=1.1, blade_stiffness_factors_2=0.95,
-                                                                 blade_stiffness_factors_3=0.95))
+    s = AppState(model="flapwise", sweep_points=4, settings={"blade_stiffness_factors_1": 1.1,
+                                                             "blade_stiffness_factors_2": 0.95,
+                                                             "blade_stiffness_factors_3": 0.95})
     sp = plots.spectrum_data(s.result, 0, "multi-blade", "harmonic j", 6)
     rows = sp["rows"]
     # amplitudes relative to the largest of the mode over both coordinate sets (the engine's spectrum)
@@ -285,7 +286,8 @@ def test_animation_loops_seamlessly(state):
     x0 = _responses(state.result, m, np.array([0.0]), w)
     x_end = _responses(state.result, m, np.array([period]), w)
     np.testing.assert_allclose(x_end, x0, atol=1e-9 * np.abs(x0).max())
-    assert (period * state.result.rotor_speed / (2 * np.pi)) == pytest.approx(round(period * state.result.rotor_speed / (2 * np.pi)))
+    revolutions = period * state.result.rotor_speed / (2 * np.pi)
+    assert revolutions == pytest.approx(round(revolutions))
 
 
 def test_thread_runner_new_point_does_not_wait_for_a_long_superseded_one():

@@ -138,9 +138,10 @@ def test_model_change_applies_sweep_defaults_unless_given():
     s = AppState(autorun=False)
     s.runner.submit = lambda *a, **k: None  # no computation needed
     s.model = "flapwise"
-    assert (s.method, s.sweep_axis, s.sweep_min, s.sweep_max, s.sweep_points) == ("floquet", "rotor_speed", 1.0, 30.0, 25)
+    sweep = ("method", "sweep_axis", "sweep_min", "sweep_max", "sweep_points")
+    assert tuple(getattr(s, k) for k in sweep) == ("floquet", "rotor_speed", 1.0, 30.0, 25)
     s.model = "turbine"
-    assert (s.method, s.sweep_axis, s.sweep_min, s.sweep_max, s.sweep_points) == ("coleman", "wind_speed", 4.0, 24.0, 11)
+    assert tuple(getattr(s, k) for k in sweep) == ("coleman", "wind_speed", 4.0, 24.0, 11)
     s.sweep_axis = "rotor_speed"
     assert (s.sweep_min, s.sweep_max, s.sweep_points) == (4.0, 14.0, 11)
     # a shared URL gives model and sweep together: its values win
