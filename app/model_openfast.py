@@ -24,7 +24,6 @@ import numpy as np
 
 from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError, require
-from engine.core.units import rad_s_to_rpm
 from engine.io.lin_file import MAX_LIN_FILE_BYTES
 from engine.models.openfast_lin import lin_modes, lin_set_from_files, parse_lin_text
 
