@@ -2,11 +2,12 @@
 
 Sources of the signals:
 
-- ``--model edgewise|flapwise``: the model is simulated with the excitation protocol of MODELS.md
-  section 2 (``f0 cos(3 psi)`` for 16 revolutions, then free decay), optionally with the edgewise
-  model's cubic damping (``--nonlinear-damping GT GB``) and stiffness (``--nonlinear-stiffness DT
-  DB``), ``--excitation-scale S`` and measurement noise ``--noise SIGMA`` (standard deviation
-  relative to each signal's RMS over the free decay, seeded by ``--seed``);
+- ``--model edgewise|flapwise`` (with the model's options, generated from its declarations as for
+  ``modes``): the model is simulated with the excitation protocol of MODELS.md section 2
+  (``f0 cos(3 psi)`` for 16 revolutions, then free decay), optionally with the edgewise model's
+  cubic damping (``--nonlinear-damping GT GB``) and stiffness (``--nonlinear-stiffness DT DB``),
+  ``--excitation-scale S`` and measurement noise ``--noise SIGMA`` (standard deviation relative
+  to each signal's RMS over the free decay, seeded by ``--seed``);
 - ``--model turbine``: the aeroelastic turbine linearised about its steady state, excited by a
   tower-top or blade-tip force (``--excitation tower-ss|tower-fa|edge|flap``, options in
   :mod:`engine.cli.turbine_excitation`);
@@ -42,7 +43,7 @@ SIMULATED = ("edgewise", "flapwise", "turbine")
 
 
 def build_parser(argv) -> options.CliParser:
-    """The ``identify`` parser; with ``--model turbine`` also the turbine's generated options."""
+    """The ``identify`` parser; with ``--model NAME`` also that model's generated options."""
     first = options.preparse(argv, lin=False)
     p = options.CliParser(prog="python -m engine identify",
                           description="identify modes from a simulated or measured free decay")
