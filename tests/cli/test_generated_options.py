@@ -135,3 +135,26 @@ def test_turbine_structure_at_standstill_needs_no_wind_speed(capsys):
 def test_turbine_option_errors(capsys, argv, fragment):
     code, out, err = run(capsys, "modes", *argv, "--method", "coleman", "--json")
     assert code == 2 and out == "" and fragment in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["modes", "--model", "flapwise", "--lin", "x.1.lin"], "give either --model or --lin/--lin-dir, not both"),
+    (["campbell", "--model", "turbine", "--wind-speeds", "6:8:2", "--wind-speed", "7"],
+     "--wind-speeds sweeps the wind speed"),
+    (["campbell", "--model", "flapwise", "--rotor-speeds", "0.5:1:2", "--rpm", "3"], "the sweep sets the rotor speed"),
+    (["campbell", "--model", "turbine", "--wind-speeds", "6:8:2", "--rpms", "6:8:2"], "exactly one of --wind-speeds"),
+    (["campbell", "--model", "edgewise", "--wind-speeds", "6:8:2"], "unrecognized arguments: --wind-speeds"),
+])
+def test_sweep_and_source_errors(capsys, argv, fragment):
+    code, out, err = run(capsys, *argv, "--method", "coleman", "--json")
+    assert code == 2 and out == "" and fragment in err and err.count("\n") == 1
+
+
+def test_wind_speed_sweep_at_fixed_rotor_speed(capsys):
+    """A sweep axis fixes every other option: --wind-speeds with --rpm keeps the rotor speed."""
+    code, out, err = run(capsys, "campbell", "--model", "turbine", "--wind-speeds", "8:10:2", "--rpm", "11",
+                         "--no-gravity", "--no-tilt", "--method", "coleman", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["wind_speeds"] == [8.0, 10.0]
+    assert doc["rotor_speeds"] == pytest.approx([11 * np.pi / 30] * 2, rel=1e-14)
