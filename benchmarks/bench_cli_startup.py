@@ -3,7 +3,8 @@
 Run:  .venv/bin/python benchmarks/bench_cli_startup.py [--baseline DIR] [--repeats N]
 
 Each command is run as a fresh ``python -m engine ...`` process (what a shell user or a script
-pays), best of N repeats (time.perf_counter around subprocess.run), OMP_NUM_THREADS=1:
+pays), best of N repeats of the wall time (time.perf_counter around subprocess.run) and of the
+process's CPU time (user + system, less sensitive to a loaded machine), OMP_NUM_THREADS=1:
 
 1. ``modes --model flapwise --rotor-speed 1.4`` (Floquet, the default method);
 2. ``campbell --model flapwise --method floquet --rotor-speeds 0.5:3:64``;
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -42,16 +44,20 @@ def _env(tree: Path) -> dict:
     return env
 
 
-def wall_time(args, tree: Path, repeats: int) -> float:
-    best = float("inf")
+def wall_and_cpu_time(args, tree: Path, repeats: int) -> tuple:
+    """Best wall time and best CPU time (user + system of the child) over ``repeats`` runs, s."""
+    best, best_cpu = float("inf"), float("inf")
     for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         p = subprocess.run([sys.executable, *args], cwd=tree, env=_env(tree), capture_output=True, text=True)
         dt = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if p.returncode != 0:
             raise RuntimeError(f"{' '.join(args)} failed in {tree}: {p.stderr.strip()}")
         best = min(best, dt)
-    return best
+        best_cpu = min(best_cpu, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+    return best, best_cpu
 
 
 def import_time(args, tree: Path) -> float:
@@ -80,16 +86,17 @@ def main() -> None:
     if a.baseline is not None:
         trees = {"baseline": a.baseline.resolve(), "this tree": ROOT}
     print(f"best of {a.repeats}; machine load {os.getloadavg()[0]:.2f} (1 min average)")
-    header = f"{'command':40s}" + "".join(f"{name:>22s}" for name in trees)
+    print("wall: best wall time; cpu: best user + system time of the process; imp: -X importtime total")
+    header = f"{'command':40s}" + "".join(f"{name + ' wall / cpu / imp':>30s}" for name in trees)
     if a.baseline is not None:
-        header += f"{'ratio':>8s}"
+        header += f"{'ratio wall':>12s}{'ratio cpu':>11s}"
     print(header)
     for label, args in COMMANDS.items():
-        times = [wall_time(args, tree, a.repeats) for tree in trees.values()]
+        times = [wall_and_cpu_time(args, tree, a.repeats) for tree in trees.values()]
         imports = [import_time(args, tree) for tree in trees.values()]
-        row = f"{label:40s}" + "".join(f"{t:9.3f} s (imp {i:5.3f})" for t, i in zip(times, imports))
+        row = f"{label:40s}" + "".join(f"{t:10.3f} {c:7.3f} {i:7.3f} s" for (t, c), i in zip(times, imports))
         if a.baseline is not None:
-            row += f"{times[0] / times[1]:7.2f}x"
+            row += f"{times[0][0] / times[1][0]:11.2f}x{times[0][1] / times[1][1]:10.2f}x"
         print(row)
 
 
