@@ -59,9 +59,12 @@ class ImplicitFloquetDiagnostics(Diagnostics):
 @dataclass(frozen=True, kw_only=True)
 class HillDiagnostics(Diagnostics):
     """Hill's method: ``n_harmonics`` n (hypermatrix of size (2n+1) N), whether the expansion was
-    in multi-blade (Coleman) coordinates, and how many eigenvalues qualified as basis copies."""
+    in multi-blade (Coleman) coordinates, and how many eigenvalues qualified as basis copies;
+    ``harmonic_step`` g: only the harmonics r = 0 mod g were expanded (hypermatrix of size
+    (2 floor(n/g) + 1) N; engine.methods.hill.harmonic_step)."""
 
     n_harmonics: int = 0
     hypermatrix_size: int = 0
     coleman_form: bool = False
     basis_candidates: int = 0
+    harmonic_step: int = 1

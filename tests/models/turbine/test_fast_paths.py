@@ -1,0 +1,131 @@
+"""The cheaper paths of the turbine operating point against the reference paths they replace:
+the turbine's Floquet step count against 1024 steps, the derivatives of the section loads from
+their structure against brute-force differences, the condensed Newton solve against a sparse LU,
+the coarse Newton matrix against the full Jacobian, the closed-form Floquet factorisation of the
+isotropic turbine against the integration, and Hill's method with only the 3P-coupled harmonics
+against the Floquet result."""
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.sparse
+import scipy.sparse.linalg
+
+from engine.core.propagator import step_count
+from engine.models.turbine.aeroelastic import AeroelasticModel
+from engine.models.turbine.model import TurbineModel, floquet_step_count
+from engine.models.turbine.steady_state import CyclicTrapezoidSolver, isotropic_steady_state, periodic_steady_state
+
+
+def _structural(result):
+    """Eigenvalues of the modes the page shows (not the aero lag modes), by frequency."""
+    return np.array([m.eigenvalue for m in result.modes if m.label != "aero lag"])
+
+
+def _labels(result):
+    """Labels of the structural modes (how many heavily damped aero lag modes come out oscillating
+    differs between methods and step counts; they are not shown)."""
+    return [m.label for m in result.modes if m.label != "aero lag"]
+
+
+def _rel(a, b):
+    assert a.shape == b.shape
+    return float(np.max(np.abs(a - b) / np.abs(b)))
+
+
+@pytest.fixture(scope="module")
+def shear():
+    return TurbineModel.operating_point(11.4, shear_exponent=0.3)
+
+
+@pytest.mark.parametrize("wind_speed, conditions", [
+    (11.4, dict(shear_exponent=0.3)),
+    (4.0, dict(shear_exponent=0.3)),
+    (11.4, dict(ice_mass=500.0, gravity=True, tilt=True)),
+])
+def test_turbine_step_count_keeps_modes_within_1e6_of_1024_steps(wind_speed, conditions):
+    model = TurbineModel.operating_point(wind_speed, **conditions)
+    n = floquet_step_count(model.system())
+    assert n == (64 if wind_speed > 10 else 512)  # 4 m/s: 2.4 rpm on the schedule, T = 25 s
+    fast = model.modes("floquet")
+    ref = model.modes("floquet", n_steps=1024)
+    assert fast.diagnostics.n_steps == n
+    assert _labels(fast) == _labels(ref) and len(_labels(ref)) >= 14
+    assert _rel(_structural(fast), _structural(ref)) < 1e-6
+    assert step_count(model.system()) >= 4 * n   # the generic rule (calibrated to ~1e-9)
+
+
+@pytest.mark.parametrize("conditions", [dict(shear_exponent=0.3), dict(shear_exponent=0.2, yaw_error=np.radians(10.0))])
+def test_section_derivatives_match_brute_force_differences_in_shear(shear, conditions):
+    """The position derivatives come from the velocity derivatives and dV/dz of the shear, the
+    separation derivatives from one forward difference (the loads are linear in f): the state
+    matrix equals central differences of the nonlinear right-hand side in every state."""
+    am = shear.aeroelastic
+    am = AeroelasticModel(am.structure, am.rotor, dataclasses.replace(am.conditions, **conditions))
+    psi = np.array([0.4, 2.5])
+    y = isotropic_steady_state(am).at(psi)
+    a = am.jacobian(psi, y)
+    n_st = am.n_states
+    h = np.r_[np.full(am.n, 1e-4), np.full(am.n, 1e-3), np.full(am.nf, 1e-4)]
+    brute = np.empty_like(a)
+    for i in range(n_st):
+        e = np.zeros(n_st)
+        e[i] = h[i]
+        brute[:, :, i] = (am.derivative(psi, y + e) - am.derivative(psi, y - e)) / (2 * h[i])
+    scale = np.abs(brute).max(axis=1, keepdims=True) + 1e-12
+    assert np.max(np.abs(a - brute) / scale) < 1e-5
+    # the shear terms are there: without the position derivatives the matrix differs
+    assert np.abs(am.aero_terms(psi, y, derivatives=True).d_force_q).max() > 0
+
+
+def test_condensed_newton_solve_equals_sparse_lu():
+    rng = np.random.default_rng(3)
+    m, n, h = 12, 7, 0.1
+    a = rng.normal(size=(m, n, n)) - 3.0 * np.eye(n)
+    rhs = rng.normal(size=m * n)
+    eye = np.eye(n)
+    prev = np.roll(np.arange(m), 1)
+    rows, cols, vals = [], [], []
+    for i in range(m):
+        for j, blk in ((i, eye - 0.5 * h * a[i]), (prev[i], -eye - 0.5 * h * a[prev[i]])):
+            r, c = np.meshgrid(np.arange(n) + i * n, np.arange(n) + j * n, indexing="ij")
+            rows.append(r.ravel()), cols.append(c.ravel()), vals.append(blk.ravel())
+    mat = scipy.sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                                  shape=(m * n, m * n))
+    ref = scipy.sparse.linalg.spsolve(mat, rhs)
+    np.testing.assert_allclose(CyclicTrapezoidSolver(a, h).solve(rhs), ref, rtol=1e-10, atol=1e-12)
+
+
+def test_coarse_newton_matrix_gives_the_same_periodic_state(shear):
+    am = shear.aeroelastic
+    start = isotropic_steady_state(am)
+    fast = periodic_steady_state(am, initial=start)              # Newton matrix from 16 nodes
+    full = periodic_steady_state(am, initial=start, jacobian_nodes=None)
+    assert fast.residual < 1e-9 and full.residual < 1e-9
+    assert np.abs(fast.states - full.states).max() <= 1e-10 * np.abs(full.states).max()
+
+
+def test_isotropic_turbine_closed_form_floquet_equals_integration(shear):
+    iso = shear.isotropic_reference()
+    assert iso is not None and iso.is_isotropic
+    closed = iso.modes("floquet")
+    assert closed.diagnostics.closed_form and closed.diagnostics.n_steps is None
+    integrated = iso.modes("floquet", closed_form=False, n_steps=256)
+    assert not integrated.diagnostics.closed_form
+    assert _labels(closed) == _labels(integrated)
+    assert _rel(_structural(closed), _structural(integrated)) < 1e-8
+    both = [(a, b) for a in closed.modes for b in integrated.modes
+            if a.label != "aero lag" and a.label == b.label]
+    assert len(both) == len(_labels(closed))
+    for a, b in both:
+        assert a.harmonic_index == b.harmonic_index
+        assert abs(a.first_order_share - b.first_order_share) < 1e-6
+
+
+def test_hill_in_shear_uses_3p_harmonics_and_matches_floquet(shear):
+    hill = shear.modes("hill")
+    assert hill.diagnostics.harmonic_step == 3
+    assert hill.diagnostics.hypermatrix_size == 9 * shear.system().n_states   # r = -12, -9, ..., 12
+    ref = shear.modes("floquet", n_steps=512)
+    assert _labels(hill) == _labels(ref)
+    assert _rel(_structural(hill), _structural(ref)) < 1e-6
