@@ -27,7 +27,7 @@ from engine.models.parameters import parameters_of
 from engine.sweep.campbell import CampbellResult, track_modes
 
 from .jobs import (PointJob, PointOutcome, SweepJob, SweepOutcome, UploadPointJob, UploadSweepJob, clear_caches,
-                   compute_point, compute_sweep, error_text)
+                   compute_point, compute_sweep, error_text, model_sweep_plan)
 from .models import DEFAULT_MODEL, MODELS, RPM, AppModel, axis_title
 from .runners import SyncRunner, ThreadRunner
 from .sweep import hide_modes, hide_tracks
@@ -376,7 +376,6 @@ class AppState(param.Parameterized):
         """What the sweep depends on: along the schedule not on the operating point itself."""
         if isinstance(job, UploadSweepJob):
             return ("upload", getattr(job.upload, "key", ""), job.method)
-        from .jobs import model_sweep_plan
         try:
             plan = model_sweep_plan(job.model, job.axis, job.lo, job.hi, job.n_points, job.method)
         except InputError as exc:

@@ -175,32 +175,54 @@ class Dashboard(pn.viewable.Viewer):
         self.animation = ModeAnimation()
         self.animation_pane = pn.pane.Bokeh(self.animation.layout, name="animation")
         # ---- wiring -----------------------------------------------------------------------------
-        # Bokeh models may only change while the document is locked: widget callbacks run unlocked, so
+        # The refreshes are declared below with param.depends on the state's parameters. Bokeh
+        # models may only change while the document is locked: widget callbacks run unlocked, so
         # every refresh is queued and flushed once on the next tick of the session's event loop
         # (which also merges bursts of changes into one update).
         self._doc = pn.state.curdoc
         self._dirty: set = set()
-        self._refreshers = {"model": self._refresh_model, "point": self._refresh_point,
-                            "sweep": self._refresh_sweep, "tracks": self._refresh_tracks,
-                            "spectrum": self._refresh_spectrum}
-        for kind, names in (("point", ["point", "point_error", "selected_mode", "show_hidden_modes"]),
-                            ("sweep", ["sweep", "sweep_error", "sweep_progress", "sweep_running", "sweep_note"]),
-                            ("busy", ["point_running"]),
-                            ("model", ["model", "method", "upload", "upload_error", "sweep_axis"]),
-                            ("tracks", ["damping_measure", "show_reference"]),
-                            ("spectrum", ["spectrum_coordinates", "spectrum_axis", "max_harmonic"])):
-            s.param.watch(lambda *events, kind=kind: self._queue(kind, events), names)
         self._refresh_model()
         self._refresh_point()
         self._refresh_sweep(None)
 
-    def _queue(self, kind, events):
-        if kind == "sweep" and any(e.name == "sweep" for e in events):
-            kind = "sweep+tracks"
-        if kind == "point" and any(e.name == "show_hidden_modes" for e in events):
-            self._dirty.add("sweep+tracks")
+    # ---- what changes what (batched by _queue) ---------------------------------------------------
+    @param.depends("state.point", "state.point_error", "state.selected_mode", watch=True)
+    def _point_changed(self):
+        self._queue("point")
+
+    @param.depends("state.show_hidden_modes", watch=True)
+    def _hidden_modes_changed(self):
+        self._queue("point", "sweep+tracks")
+
+    @param.depends("state.sweep", watch=True)
+    def _sweep_changed(self):
+        self._queue("sweep+tracks")
+
+    @param.depends("state.sweep_error", "state.sweep_progress", "state.sweep_running", "state.sweep_note",
+                   watch=True)
+    def _sweep_status_changed(self):
+        self._queue("sweep")
+
+    @param.depends("state.point_running", watch=True)
+    def _busy_changed(self):
+        self._queue("busy")
+
+    @param.depends("state.model", "state.method", "state.upload", "state.upload_error", "state.sweep_axis",
+                   watch=True)
+    def _model_changed(self):
+        self._queue("model")
+
+    @param.depends("state.damping_measure", "state.show_reference", watch=True)
+    def _tracks_changed(self):
+        self._queue("tracks")
+
+    @param.depends("state.spectrum_coordinates", "state.spectrum_axis", "state.max_harmonic", watch=True)
+    def _spectrum_changed(self):
+        self._queue("spectrum")
+
+    def _queue(self, *kinds):
         first = not self._dirty
-        self._dirty.add(kind)
+        self._dirty.update(kinds)
         if not first:
             return
         doc = self._doc

@@ -53,3 +53,40 @@ def test_cli_and_dashboard_show_the_same_spectrum(case, capsys):
                 assert amp == pytest.approx(doc["coordinates"][name]["amplitude"][r], rel=1e-12, abs=1e-15)
     if speed == 3.0:
         assert negative_letters >= 1  # the -0.159 Hz kind of harmonic is in the comparison
+
+
+@pytest.mark.parametrize("settings", [{}, {"blade_stiffness_factors_1": 1.1, "blade_stiffness_factors_2": 0.95,
+                                          "blade_stiffness_factors_3": 0.95}], ids=["isotropic", "anisotropic"])
+def test_cli_json_and_the_dashboard_page_agree(settings, capsys):
+    """The page itself (state, whirl table widget, spectrum plot source) at 3 rad/s against the CLI
+    JSON, every mode; the issue's case is the isotropic 1st BW flap mode at j = -1 (-0.159 Hz)."""
+    from app.state import AppState
+    from app.views import Dashboard
+    from engine.core.units import rad_s_to_rpm
+    state = AppState(model="flapwise", sweep_points=2, max_harmonic=MAX_HARMONIC,
+                     settings={"rotor_speed_rpm": rad_s_to_rpm(3.0), **settings})
+    page = Dashboard(state)
+    state.spectrum_axis = "harmonic j"
+    factors = [str(settings.get(f"blade_stiffness_factors_{j}", 1.0)) for j in (1, 2, 3)]
+    checked_negative = False
+    for k, mode in enumerate(state.result.modes):
+        state.select_mode(k)
+        code = main(["spectrum", "--model", "flapwise", "--rotor-speed", "3", "--blade-stiffness-factors", *factors,
+                     "--method", "floquet", "--mode", str(k), "--max-harmonic", str(MAX_HARMONIC), "--json"])
+        doc = json.loads(capsys.readouterr()[0])
+        assert code == 0 and doc["label"] == mode.label
+        table = page.whirl_table.value
+        assert table["j"].tolist() == doc["harmonics"]
+        for local, letters in doc["whirl"].items():
+            assert table[f"{local} whirl"].tolist() == letters
+        rows = page.spectrum_figs.source.data
+        assert rows["coordinate"] and set(rows["coordinate"]) <= set(doc["coordinates"]), mode.label
+        for name, j, amp in zip(rows["coordinate"], rows["j"], rows["amplitude"]):
+            r = doc["harmonics"].index(j)
+            assert amp == pytest.approx(doc["coordinates"][name]["amplitude"][r], rel=1e-9)
+        if not settings and mode.label == "1st BW flap":
+            r = doc["harmonics"].index(-1)
+            assert doc["response_frequency_hz"][r] == pytest.approx(-0.159, abs=5e-4)
+            assert table["flap whirl"].iloc[r] == doc["whirl"]["flap"][r] != ""
+            checked_negative = True
+    assert checked_negative or settings
