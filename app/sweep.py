@@ -77,7 +77,8 @@ def analyze_model(model, method: str) -> ModalResult:
     modes = getattr(model, "modes", None)
     if callable(modes):
         return modes(method)
-    return analyze(model.system(), method=method)
+    labelling = model.labelling() if callable(getattr(model, "labelling", None)) else None
+    return analyze(model.system(), method=method, labelling=labelling)
 
 
 def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 2,

@@ -98,18 +98,6 @@ class PeriodicSystem:
         physical time); kept for Coleman's second-order form and energy checks.
     parameters : dict
         Model parameters for reporting (JSON-serialisable values).
-    mode_labeler : callable, optional
-        ``(component, count) -> label`` in the model's own vocabulary, e.g. ``("flap1:BW", 1) ->
-        "1st flap BW"``; default :func:`engine.modal.results.default_label`.
-    label_weights : dict, optional
-        Generalised mass per local coordinate name (kg, kg m^2, ...): the dominant component of a
-        mode (its label) is chosen by kinetic-energy share ``m |amplitude|^2`` (``B m`` for a
-        blade component), which does not depend on the units of the coordinates. Default: the
-        azimuth-mean diagonal of M when ``mck_function`` is given, else plain amplitudes.
-    mode_classifier : callable, optional
-        ``Mode -> label or None``: a fixed label for modes that are not structural modes of the
-        usual vocabulary (e.g. ``"aero lag"`` for dynamic-stall state modes); they are not counted
-        in the ordinals of the others.
     """
 
     name: str
@@ -119,9 +107,6 @@ class PeriodicSystem:
     state_matrix_function: MatrixFunction
     mck_function: Optional[Callable] = None
     parameters: dict = field(default_factory=dict)
-    mode_labeler: Optional[Callable] = None
-    label_weights: Optional[dict] = None
-    mode_classifier: Optional[Callable] = None
 
     def __post_init__(self):
         check_finite("rotor_speed", self.rotor_speed)
@@ -166,12 +151,11 @@ class PeriodicSystem:
         return [s.coordinate for s in self.states if s.is_position]
 
     def kinetic_weights(self) -> Optional[dict]:
-        """Generalised mass per local coordinate name for labelling (see ``label_weights``)."""
+        """Generalised mass per local coordinate name (azimuth-mean diagonal of M; None without
+        ``mck_function``), the default weights of :class:`engine.modal.labels.Labelling`."""
         return self.cached("kinetic_weights", self._kinetic_weights)
 
     def _kinetic_weights(self) -> Optional[dict]:
-        if self.label_weights is not None:
-            return dict(self.label_weights)
         if self.mck_function is None:
             return None
         m = np.asarray(self.mck_function(2 * np.pi * np.arange(3) / 3)[0]).mean(axis=0)
@@ -197,7 +181,7 @@ class PeriodicSystem:
 
 def second_order_system(name: str, coordinates: Sequence[Coordinate], rotor_speed: float,
                         n_blades: int, mck: Callable, parameters: Optional[dict] = None,
-                        mode_labeler: Optional[Callable] = None) -> PeriodicSystem:
+                        ) -> PeriodicSystem:
     """Build the first-order system of ``M y'' + C y' + K y = 0``.
 
     .. math:: A = \\begin{bmatrix} 0 & I \\\\ -M^{-1}K & -M^{-1}C \\end{bmatrix}
@@ -220,4 +204,4 @@ def second_order_system(name: str, coordinates: Sequence[Coordinate], rotor_spee
 
     return PeriodicSystem(name=name, states=states, rotor_speed=float(rotor_speed), n_blades=n_blades,
                           state_matrix_function=state_matrix, mck_function=mck,
-                          parameters=dict(parameters or {}), mode_labeler=mode_labeler)
+                          parameters=dict(parameters or {}))

@@ -5,10 +5,13 @@ scipy.integrate's ``solve_ivp(method=...)``.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 from engine.methods.coleman import coleman_analysis
 from engine.methods.floquet import floquet_analysis
 from engine.methods.hill import hill_analysis
 from engine.methods.implicit_floquet import implicit_floquet_analysis
+from engine.modal.labels import Labelling
 from engine.modal.results import ModalResult
 from engine.core.system import PeriodicSystem
 from engine.core.validation import check_choice
@@ -26,7 +29,13 @@ METHODS = {
 PERIODIC_METHODS = {"floquet", "implicit-floquet"}
 
 
-def analyze(system: PeriodicSystem, method: str = "floquet", **options) -> ModalResult:
-    """Modal analysis of ``system`` with the named method (see ``METHODS``); options are passed on."""
+def analyze(system: PeriodicSystem, method: str = "floquet", labelling: Labelling | None = None,
+            **options) -> ModalResult:
+    """Modal analysis of ``system`` with the named method (see ``METHODS``); options are passed on.
+    ``labelling`` (a model's :class:`~engine.modal.labels.Labelling`, e.g. ``model.labelling()``)
+    names the modes in the model's vocabulary; default: the dominant kinetic-energy component."""
     check_choice("method", method, METHODS)
-    return METHODS[method](system, **options)
+    result = METHODS[method](system, **options)
+    if labelling is None:
+        return result
+    return replace(result, modes=tuple(labelling.label(result.modes, system)))

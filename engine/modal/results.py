@@ -22,11 +22,13 @@ from engine.core.coleman import ColemanTransform, isotropy_check
 from engine.core.fourier import fourier_series
 from engine.core.system import PeriodicSystem
 from engine.modal.diagnostics import Diagnostics
+from engine.modal.labels import Labelling, default_label, dominant_component, label_modes, ordinal
 from engine.modal.spectrum import ModeSpectrum, mode_spectrum
 from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
 
 __all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
-           "whirl_amplitudes", "label_modes", "reduce_to_principal", "ModeSpectrum"]
+           "whirl_amplitudes", "label_modes", "reduce_to_principal", "ModeSpectrum",
+           "Labelling", "default_label", "dominant_component", "ordinal"]
 
 
 def damping_ratio(eigenvalue):
@@ -370,72 +372,15 @@ def _amplitudes(system: PeriodicSystem, tr: ColemanTransform, z0: np.ndarray) ->
     return amps
 
 
-def ordinal(n: int) -> str:
-    """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st, 22nd."""
-    suffix = "th" if 11 <= n % 100 <= 13 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
-    return f"{n}{suffix}"
-
-
-def dominant_component(amplitudes: dict) -> str:
-    """Key of the largest amplitude (``flap:BW``, ``tilt``...). Where backward and forward whirl
-    are equal (a standing, non-whirling blade motion, e.g. at standstill) it is ``flap:BW/FW``."""
-    if not amplitudes:
-        return ""
-    key = max(amplitudes, key=amplitudes.get)
-    if key.endswith((":BW", ":FW")):
-        q = key.rsplit(":", 1)[0]
-        bw, fw = amplitudes.get(q + ":BW", 0.0), amplitudes.get(q + ":FW", 0.0)
-        if abs(bw - fw) <= 1e-6 * max(bw, fw):
-            return q + ":BW/FW"
-    return key
-
-
-def default_label(component: str, count: int) -> str:
-    """``flap:BW`` -> ``1st BW flap``; ``tilt`` -> ``1st tilt``."""
-    if ":" in component:
-        q, whirl = component.split(":", 1)
-        return f"{ordinal(count)} {whirl} {q}"
-    return f"{ordinal(count)} {component}"
-
-
-def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: int = 3) -> list:
-    """Label modes (sorted by frequency) by their dominant component, counting repeats in order of
-    frequency: the second mode dominated by yaw becomes "2nd yaw".
-
-    ``labeler(component, count)`` may override the wording (a model's own vocabulary).
-    ``weights`` (local name -> generalised mass) makes the dominant component the one with the
-    largest kinetic-energy share ``m A^2`` (``B m A^2`` for a blade component), independent of the
-    coordinates' units. ``classifier(mode)`` may return a fixed label for non-structural modes,
-    which are then left out of the counts.
-    """
-    labeler = labeler or default_label
-    counts = {}
-    out = []
-    for m in modes:
-        fixed = classifier(m) if classifier is not None else None
-        if fixed:
-            out.append(replace(m, label=fixed))
-            continue
-        amps = m.amplitudes
-        if weights:
-            amps = {k: weights.get(k.split(":", 1)[0], 1.0) * (n_blades if ":" in k else 1.0) * v * v
-                    for k, v in amps.items()}
-        comp = dominant_component(amps)
-        counts[comp] = counts.get(comp, 0) + 1
-        out.append(replace(m, label=labeler(comp, counts[comp])))
-    return out
-
-
 def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *, multiblade_samples=None,
                 exact: bool = True, success: bool = True, message: str = "",
-                diagnostics: Optional[Diagnostics] = None,
+                diagnostics: Optional[Diagnostics] = None, labelling: Optional[Labelling] = None,
                 isotropy=None, max_harmonics: Optional[int] = None, participation=None) -> ModalResult:
     """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods)."""
     iso = isotropy if isotropy is not None else isotropy_check(system)
     modes = build_modes(system, exponents, shape_samples, method, max_harmonics=max_harmonics,
                         multiblade_samples=multiblade_samples, participation=participation)
-    modes = label_modes(modes, system.mode_labeler, system.kinetic_weights(), system.mode_classifier,
-                        system.n_blades)
+    modes = (labelling or Labelling()).label(modes, system)
     diagnostics = replace(diagnostics if diagnostics is not None else Diagnostics(),
                           time_invariance_error=float(iso.variation))
     return ModalResult(method=method, model=system.name, rotor_speed=system.rotor_speed,

@@ -19,7 +19,8 @@ class ModelPoint:
     rotor speed in rad/s for ``axis="rotor_speed"``, else the parameter's unit).
 
     The model's own analysis is used when it has one (``model.modes(method, **options)``, e.g. the
-    turbine's Floquet step count), else ``analyze(model.system(), method, **options)``. With
+    turbine's Floquet step count and labels), else ``analyze(model.system(), method, **options)``
+    with the model's ``labelling()`` when it has one. With
     ``max_harmonic`` the result keeps only ``|j| <= max_harmonic`` (:meth:`ModalResult.compact`).
     """
 
@@ -36,8 +37,11 @@ class ModelPoint:
     def __call__(self, value) -> ModalResult:
         m = self.model_at(value)
         own = getattr(m, "modes", None)
-        result = own(self.method, **self.options) if callable(own) else analyze(m.system(), method=self.method,
-                                                                                **self.options)
+        if callable(own):
+            result = own(self.method, **self.options)
+        else:
+            labelling = m.labelling() if callable(getattr(m, "labelling", None)) else None
+            result = analyze(m.system(), method=self.method, labelling=labelling, **self.options)
         return result if self.max_harmonic is None else result.compact(self.max_harmonic)
 
 

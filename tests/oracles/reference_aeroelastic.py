@@ -37,7 +37,6 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-from engine.modal.openfast_labels import openfast_labeler
 from engine.core.system import Coordinate, PeriodicSystem, State
 from engine.core.validation import check_choice, check_finite, check_range, require
 from engine.models.turbine.aero import load_aero_rotor, steady_bem
@@ -401,8 +400,7 @@ class AeroelasticTurbine:
             for k in self.ds_sections:
                 states += (State(Coordinate(f"f{k + 1}_{j}", f"f{k + 1}", j), None),)
         return PeriodicSystem(name=name, states=states, rotor_speed=c.rotor_speed, n_blades=nb,
-                              state_matrix_function=state_matrix, parameters=self._parameters(steady),
-                              mode_labeler=openfast_labeler)
+                              state_matrix_function=state_matrix, parameters=self._parameters(steady))
 
     def _parameters(self, steady):
         c = self.conditions

@@ -3,6 +3,8 @@ import numpy as np
 import pytest
 
 from engine.methods.registry import analyze
+from engine.modal.labels import Labelling
+from engine.modal.openfast_labels import openfast_labeler
 from oracles.reference_aeroelastic import AeroelasticTurbine, OperatingConditions
 from engine.core.validation import InputError
 
@@ -27,7 +29,7 @@ def test_steady_state_consistent_with_bem(rated_qs):
 
 def test_aeroelastic_damping_pattern(rated_qs):
     ae, ss = rated_qs
-    res = analyze(ae.linear_system(ss), method="coleman")
+    res = analyze(ae.linear_system(ss), method="coleman", labelling=Labelling(labeler=openfast_labeler))
     zeta = {m.label: m.damping_ratio for m in res.modes}
     for label in ("1st flap BW", "1st flap FW"):
         assert zeta[label] > 0.3                         # flap: highly damped

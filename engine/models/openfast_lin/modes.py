@@ -21,6 +21,7 @@ import numpy as np
 from engine.methods.registry import analyze
 from engine.core.coleman import ISOTROPY_TOLERANCE, IsotropyCheck
 from engine.modal.diagnostics import Diagnostics
+from engine.modal.labels import Labelling
 from engine.modal.results import ModalResult, make_result
 from engine.core.system import PeriodicSystem
 from engine.modal.openfast_labels import openfast_labeler, standstill_labeler
@@ -28,7 +29,7 @@ from engine.models.openfast_lin.lin_set import LinSet
 from engine.models.openfast_lin.mbc import MBCResult, mbc3_transform_matrix, mbc_average
 from engine.models.openfast_lin.periodic import periodic_system
 
-__all__ = ["mbc_average_modes", "lin_modes", "LIN_METHODS", "MBCAverageDiagnostics"]
+__all__ = ["mbc_average_modes", "lin_modes", "lin_labelling", "LIN_METHODS", "MBCAverageDiagnostics"]
 
 #: methods available for linearisation sets (``mbc-average`` plus the engine's)
 LIN_METHODS = ("mbc-average", "floquet", "implicit-floquet", "hill", "coleman")
@@ -65,8 +66,13 @@ def _averaged_system(linset: LinSet, mbc: MBCResult) -> PeriodicSystem:
 
     return PeriodicSystem(name="openfast", states=layout.states, rotor_speed=om, n_blades=max(layout.n_blades, 1),
                           state_matrix_function=state_matrix,
-                          mode_labeler=standstill_labeler if linset.is_standstill else openfast_labeler,
                           parameters={"source": "openfast", "files": linset.paths})
+
+
+def lin_labelling(linset: LinSet) -> Labelling:
+    """Mode labels of a linearisation set: OpenFAST's vocabulary (``1st flap BW``), without whirl
+    names at standstill (no rotation, no whirl)."""
+    return Labelling(labeler=standstill_labeler if linset.is_standstill else openfast_labeler)
 
 
 def mbc_average_modes(linset: LinSet) -> ModalResult:
@@ -94,7 +100,7 @@ def mbc_average_modes(linset: LinSet) -> ModalResult:
     diagnostics = MBCAverageDiagnostics(n_files=linset.n_files, azimuths=tuple(float(a) for a in linset.azimuths),
                                         wind_speed=linset.wind_speed, n_rigid_body=mbc.n_rigid_body)
     result = make_result(system, "mbc-average", lam, u, exact=exact, message=msg, isotropy=iso,
-                         diagnostics=diagnostics)
+                         diagnostics=diagnostics, labelling=lin_labelling(linset))
     natural = tuple(abs(m.eigenvalue) / (2 * np.pi) for m in result.modes)
     return replace(result, diagnostics=replace(result.diagnostics, natural_frequencies_hz=natural))
 
@@ -111,10 +117,8 @@ def lin_modes(linset: LinSet, method: str = "mbc-average", fit_harmonics=None, *
     if linset.is_standstill:
         require(method == "hill", f"method {method!r} needs a rotating rotor; the files are at standstill "
                                   "(use mbc-average, exact at standstill, or hill)")
-        system = periodic_system(linset, n_harmonics=fit_harmonics, mode_labeler=standstill_labeler)
-    else:
-        system = periodic_system(linset, n_harmonics=fit_harmonics)
+    system = periodic_system(linset, n_harmonics=fit_harmonics)
     if method in ("floquet", "implicit-floquet"):
         require(system.rotor_speed > 0, f"method {method!r} needs a rotating rotor; the files are at standstill "
                                         "(use mbc-average or coleman)")
-    return analyze(system, method=method, **options)
+    return analyze(system, method=method, labelling=lin_labelling(linset), **options)

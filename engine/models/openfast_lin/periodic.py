@@ -216,20 +216,18 @@ def averaging_eigenvalue_shift(fit: PeriodicFit) -> AveragingShift:
     return AveragingShift(eigenvalues=lam, shift=delta, resonance=reso)
 
 
-def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str = "openfast",
-                    mode_labeler=None) -> PeriodicSystem:
+def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str = "openfast") -> PeriodicSystem:
     """The engine :class:`PeriodicSystem` of a linearisation set (see module docstring).
 
     States are tagged from the descriptions (:mod:`.states`): blade coordinates with blade number
     and shared local name, inertial ones with ``blade=None``; q-dot states have order 1, first-order
     states order None. At standstill (rotor speed below ``STANDSTILL_SPEED``) the system is the
-    file's time-invariant ``A`` with rotor speed 0; a single rotating file gives ``H = 0``. ``parameters`` record the files and the fit measures.
+    file's time-invariant ``A`` with rotor speed 0; a single rotating file gives ``H = 0``.
+    ``parameters`` record the files and the fit measures. Its modes are named by
+    :func:`engine.models.openfast_lin.modes.lin_labelling` (OpenFAST's vocabulary).
     """
     layout = linset.layout
     om = float(linset.rotor_speed)
-    if mode_labeler is None:
-        from engine.modal.openfast_labels import openfast_labeler
-        mode_labeler = openfast_labeler
     params = {"source": "openfast", "files": linset.paths, "wind_speed": linset.wind_speed,
               "azimuths": [float(a) for a in linset.azimuths]}
     if linset.is_standstill:
@@ -245,7 +243,7 @@ def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str
 
         return PeriodicSystem(name=name, states=layout.states, rotor_speed=om,
                               n_blades=max(layout.n_blades, 1), state_matrix_function=state_matrix,
-                              parameters=params, mode_labeler=mode_labeler)
+                              parameters=params)
     fit = periodic_fit(linset, n_harmonics)
     params.update(n_harmonics=fit.n_harmonics, condition_number=fit.condition_number,
                   fit_residual=fit.residual, harmonic_ratio=fit.harmonic_ratio,
@@ -262,4 +260,4 @@ def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str
         return np.linalg.solve(np.swapaxes(L, 1, 2), np.swapaxes(L @ a_nr + ldot, 1, 2)).swapaxes(1, 2)
 
     return PeriodicSystem(name=name, states=layout.states, rotor_speed=om, n_blades=max(layout.n_blades, 1),
-                          state_matrix_function=state_matrix, parameters=params, mode_labeler=mode_labeler)
+                          state_matrix_function=state_matrix, parameters=params)

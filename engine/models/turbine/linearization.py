@@ -30,7 +30,6 @@ import dataclasses
 
 import numpy as np
 
-from engine.modal.openfast_labels import openfast_labeler
 from engine.core.system import PeriodicSystem
 from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
 from engine.models.turbine.aeroelastic import AeroelasticModel
@@ -107,4 +106,4 @@ def linearize(model: AeroelasticModel, steady: SteadyState, name: str = "turbine
     mck = lin.mck if model.nf == 0 else None
     return PeriodicSystem(name=name, states=model.states, rotor_speed=model.rotor_speed,
                           n_blades=model.n_blades, state_matrix_function=lin, mck_function=mck,
-                          parameters=dict(parameters or {}), mode_labeler=openfast_labeler)
+                          parameters=dict(parameters or {}))

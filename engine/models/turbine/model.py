@@ -29,6 +29,7 @@ from functools import cached_property
 import numpy as np
 
 from engine.modal.results import ModalResult, label_modes
+from engine.modal.labels import Labelling
 from engine.modal.openfast_labels import openfast_labeler
 from engine.core.system import PeriodicSystem
 from engine.core.units import rpm_to_rad_s
@@ -261,10 +262,14 @@ class TurbineModel(ModelBase):
             sys_ = dataclasses.replace(self.structure.system("turbine"), parameters=self.parameters())
         else:
             sys_ = linearize(self.aeroelastic, self.steady_state, name="turbine", parameters=self.parameters())
-        # labels: kinetic-energy share and the aero lag modes of the Oye states (engine.modal.results)
-        has_lag_states = any(s.order is None for s in sys_.states)
-        return dataclasses.replace(sys_, mode_labeler=openfast_labeler, label_weights=self.label_mass_weights(),
-                                   mode_classifier=AeroLagClassifier() if has_lag_states else None)
+        return sys_
+
+    def labelling(self) -> Labelling:
+        """The turbine's mode labels: OpenFAST vocabulary, kinetic-energy shares with the
+        structure's generalised masses, and aero lag modes of the Oye states (when aerodynamic)."""
+        has_lag_states = any(s.order is None for s in self.system().states)
+        return Labelling(labeler=openfast_labeler, weights=self.label_mass_weights(),
+                         classifier=AeroLagClassifier() if has_lag_states else None)
 
     def label_mass_weights(self) -> dict:
         """Generalised mass of every coordinate (local name -> diagonal of M, azimuth mean), kg,
@@ -287,7 +292,7 @@ class TurbineModel(ModelBase):
                 options["n_steps"] = floquet_step_count(system)
             if method == "floquet":
                 options.setdefault("closed_form", True)
-        return analyze(system, method=method, **options)
+        return analyze(system, method=method, labelling=self.labelling(), **options)
 
     def steady(self) -> SteadyResult:
         """Thrust, torque, power and blade-tip deflections of the steady state."""
@@ -374,7 +379,7 @@ class WindSpeedSweep:
 
 @dataclass(frozen=True)
 class AeroLagClassifier:
-    """``mode_classifier`` of the aeroelastic system: a mode whose participation factors lie
+    """``classifier`` of the turbine's Labelling: a mode whose participation factors lie
     mostly (> 1/2) in the dynamic-stall (Oye) states (``Mode.first_order_share``, independent of
     the states' units) is an aerodynamic lag mode, labelled ``"aero lag"`` instead of pushing the
     counts of the structural modes ("1st flap FW (6)"). Measured at rated: lag modes have shares

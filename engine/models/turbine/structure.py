@@ -30,7 +30,6 @@ azimuths once and interpolated exactly by their Fourier coefficients.
 """
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -40,6 +39,7 @@ import numpy as np
 from engine.core.fourier import real_fourier_coefficients
 from engine.core.system import Coordinate, PeriodicSystem, second_order_system
 from engine.core.validation import check_choice, check_finite, check_nonnegative, check_positive, check_range, require
+from engine.modal.labels import Labelling
 from engine.modal.openfast_labels import openfast_labeler
 from engine.models.turbine.beam import BladeBeam, TowerBeam, rot_y, rot_z
 from engine.models.turbine.definition import TurbineDefinition
@@ -556,4 +556,8 @@ class TurbineStructure:
                         "pitch_offsets_deg": [math.degrees(x) for x in p.pitch_offsets],
                         "blade_stiffness_factors": list(p.blade_stiffness_factors),
                         "aero": False, "isotropic": p.is_isotropic})
-        return dataclasses.replace(sys_, mode_labeler=openfast_labeler)
+        return sys_
+
+    def labelling(self) -> Labelling:
+        """Mode labels of the structure: the OpenFAST vocabulary (``1st flap BW``, ``tower FA``)."""
+        return Labelling(labeler=openfast_labeler)

@@ -15,6 +15,7 @@ from engine.methods.registry import analyze
 from engine.models import FlapwiseModel
 from engine.models.openfast_lin.lin_set import load_lin_set
 from engine.models.openfast_lin.mbc import mbc_average
+from engine.models.openfast_lin.modes import lin_labelling
 from engine.models.openfast_lin.periodic import (RESONANCE_LIMIT, AzimuthSamplingWarning, averaging_eigenvalue_shift, periodic_fit,
                                       periodic_system)
 from engine.io.lin_writer import write_system_lin_files
@@ -64,7 +65,7 @@ def test_fit_reproduces_state_matrix_between_files(aniso_files):
 
 def test_floquet_on_imported_files_reproduces_direct_floquet(aniso_files):
     system, s = aniso_files
-    imported = analyze(periodic_system(s), method="floquet")
+    imported = analyze(periodic_system(s), method="floquet", labelling=lin_labelling(s))
     direct = analyze(system, method="floquet")
     np.testing.assert_allclose(imported.eigenvalues, direct.eigenvalues, rtol=1e-9)
     assert [m.harmonic_index for m in imported.modes] == [m.harmonic_index for m in direct.modes]

@@ -18,15 +18,20 @@ def _structural(result):
 
 
 @pytest.fixture(scope="module")
-def iso_system():
-    return TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False).system()
+def iso_model():
+    return TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False)
 
 
 @pytest.fixture(scope="module")
-def iso_results(iso_system):
-    # the turbine system carries its labelling hooks: analyze() gives the turbine labels directly
-    col = analyze(iso_system, method="coleman")
-    flo = analyze(iso_system, method="floquet", n_steps=N_STEPS)
+def iso_system(iso_model):
+    return iso_model.system()
+
+
+@pytest.fixture(scope="module")
+def iso_results(iso_model, iso_system):
+    # the model owns its labelling (OpenFAST names, energy shares, aero lag modes)
+    col = analyze(iso_system, method="coleman", labelling=iso_model.labelling())
+    flo = analyze(iso_system, method="floquet", n_steps=N_STEPS, labelling=iso_model.labelling())
     return col, flo
 
 
@@ -89,8 +94,8 @@ def _inertial_harmonic_energy(result, mode):
 
 
 def test_shear_floquet_anisotropic_with_3p_harmonics():
-    sys_ = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, shear_exponent=0.55).system()
-    res = analyze(sys_, method="floquet", n_steps=N_STEPS)
+    model = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, shear_exponent=0.55)
+    res = analyze(model.system(), method="floquet", n_steps=N_STEPS, labelling=model.labelling())
     assert not res.isotropic
     mode = next(m for m in res.modes if m.label == "1st tower SS")
     j, e = _inertial_harmonic_energy(res, mode)
@@ -100,9 +105,8 @@ def test_shear_floquet_anisotropic_with_3p_harmonics():
 
 
 def test_ice_floquet_anisotropic_with_all_harmonics():
-    sys_ = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False,
-                        ice_mass=2000.0).system()
-    res = analyze(sys_, method="floquet", n_steps=N_STEPS)
+    model = TurbineModel(wind_speed=11.4, rpm=12.1, pitch=0.0, gravity=False, tilt=False, ice_mass=2000.0)
+    res = analyze(model.system(), method="floquet", n_steps=N_STEPS, labelling=model.labelling())
     assert not res.isotropic
     mode = next(m for m in res.modes if m.label == "1st tower SS")
     j, e = _inertial_harmonic_energy(res, mode)

@@ -112,17 +112,18 @@ def test_centrifugal_and_gravity_loads(turbine):
 
 
 def test_methods_agree_on_structure_only_model(turbine):
-    system = TurbineStructure(turbine, StructuralParameters(rotor_speed=RATED, pitch=math.radians(3))).system()
-    ref = analyze(system, method="coleman")
+    structure = TurbineStructure(turbine, StructuralParameters(rotor_speed=RATED, pitch=math.radians(3)))
+    system, names = structure.system(), structure.labelling()
+    ref = analyze(system, method="coleman", labelling=names)
     assert ref.isotropic
-    fl = analyze(system, method="floquet")
-    hill = analyze(system, method="hill")
+    fl = analyze(system, method="floquet", labelling=names)
+    hill = analyze(system, method="hill", labelling=names)
     for other in (fl, hill):
         assert len(other.modes) == len(ref.modes)
         np.testing.assert_allclose(other.eigenvalues.imag, ref.eigenvalues.imag, rtol=1e-7)
         np.testing.assert_allclose(other.eigenvalues.real, ref.eigenvalues.real, atol=1e-7)
         assert [m.label for m in other.modes] == [m.label for m in ref.modes]
-    imp = analyze(system, method="implicit-floquet")
+    imp = analyze(system, method="implicit-floquet", labelling=names)
     for mode in imp.modes:
         assert np.min(np.abs(ref.eigenvalues - mode.eigenvalue)) < 1e-6
     labels = [m.label for m in ref.modes]
