@@ -52,10 +52,24 @@ def precompute_default_page(timeout: float = 120.0) -> dict:
     seconds.setdefault("point", time.perf_counter() - t0)
     seconds["sweep"] = time.perf_counter() - t0
     runner.shutdown()
+    try:  # build the page once: first-use costs of the widgets and figures are not the first visitor's
+        _render(state)
+    except Exception:  # pragma: no cover - the visitors' pages show their own errors
+        log.exception("building the default page at server start failed")
+    seconds["page"] = time.perf_counter() - t0
     _DONE.set()
-    log.warning("default page computed at server start: point %.2f s, sweep %.2f s%s", seconds["point"],
-                seconds["sweep"], "" if not (state.point_running or state.sweep_running) else " (timed out)")
+    log.info("default page computed at server start: point %.2f s, sweep %.2f s, page %.2f s%s",
+                seconds["point"], seconds["sweep"], seconds["page"],
+                "" if not (state.point_running or state.sweep_running) else " (timed out)")
     return seconds
+
+
+def _render(state):
+    from bokeh.document import Document
+
+    import panel as pn
+    from app.views import Dashboard
+    pn.panel(Dashboard(state)).get_root(Document())
 
 
 if __name__ in ("__main__", "panel_setup_module"):

@@ -83,7 +83,9 @@ class Server:
         cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port",
                str(self.port), f"--allow-websocket-origin=127.0.0.1:{self.port}", "--liveness", "--num-procs", "1",
                *SESSION_OPTIONS]
-        if baseline:
+        if baseline == "plain":  # the tree's own defaults (another checkout, e.g. before a change)
+            pass
+        elif baseline:
             env["ROTORMODES_WORKERS"] = "0"
         else:
             cmd += ["--setup", "app/warmup.py"]
@@ -149,7 +151,7 @@ async def open_session(browser, url: str, timeout: float = 120.0):
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     t0 = time.perf_counter()
-    await page.goto(url)
+    await page.goto(url, timeout=1000 * timeout, wait_until="commit")
     table = await wait_for(lambda: _nonempty(page), timeout, 0.05)
     t_table = time.perf_counter() - t0 if table else float("nan")
     sweep = await wait_for(lambda: page.get_by_text("Campbell sweep:").first.is_visible(), timeout, 0.05)
@@ -236,10 +238,10 @@ async def run(args) -> dict:
     out = {"baseline": args.baseline, "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                                                                 capture_output=True, text=True).stdout.strip()}
     (ROOT / "tests" / "artifacts").mkdir(parents=True, exist_ok=True)  # git-ignored
-    log_path = ROOT / "tests" / "artifacts" / f"bench_load_server{'_baseline' if args.baseline else ''}.log"
+    log_path = ROOT / "tests" / "artifacts" / f"bench_load_server{'_' + str(args.baseline) if args.baseline else ''}.log"
     server = Server(args.baseline, args.workers, log_path)
     out["server_start_s"] = server.start_seconds
-    print(f"server up in {server.start_seconds:.1f} s ({'baseline: threads' if args.baseline else 'workers'}), "
+    print(f"server up in {server.start_seconds:.1f} s ({'workers' if not args.baseline else 'plain' if args.baseline == 'plain' else 'baseline: threads'}), "
           f"{server.url}", flush=True)
     try:
         async with async_playwright() as p:
@@ -314,6 +316,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="30 s of load, 10 open/close sessions")
     ap.add_argument("--baseline", action="store_true", help="computations in server threads (no workers)")
+    ap.add_argument("--plain", action="store_true",
+                    help="the checkout's own defaults, no start-up precompute (run a copy of this script in an "
+                         "older checkout to measure it)")
     ap.add_argument("--sessions", type=int, default=10)
     ap.add_argument("--duration", type=float, default=150.0, help="seconds of load")
     ap.add_argument("--open-close", type=int, default=30, help="sessions opened and closed for the memory check")
@@ -321,6 +326,8 @@ def main():
     ap.add_argument("--timeout", type=float, default=60.0, help="a change without a new table after this is a timeout")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
+    if args.plain:
+        args.baseline = "plain"
     if args.quick:
         args.duration = min(args.duration, 30.0)
         args.open_close = min(args.open_close, 10)
