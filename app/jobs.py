@@ -40,8 +40,8 @@ from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, compact_result, run_sweep
 
 __all__ = ["PointOutcome", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
-           "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_sweep_plan",
-           "steady_details", "clear_caches", "error_text"]
+           "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_key",
+           "model_sweep_plan", "steady_details", "clear_caches", "error_text"]
 
 
 def error_text(exc: BaseException) -> str:
@@ -154,8 +154,15 @@ def steady_details(model) -> dict:
 
 
 # --------------------------------------------------------------------------------------------------
+def model_key(model) -> tuple:
+    """Cache key of an engine model: its class and declared parameter values (not the instance,
+    which may hold large cached intermediate results such as the turbine's steady state)."""
+    values = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in model.parameter_values().items())
+    return (type(model).__module__, type(model).__qualname__, values)
+
+
 def _point_key(model, method: str, with_reference: bool) -> tuple:
-    return ("point", model, method, with_reference)
+    return ("point", model_key(model), method, with_reference)
 
 
 def _upload_key(upload, index: int, method: str) -> tuple:
@@ -269,7 +276,7 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
     except Exception as exc:
         return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
     template = plan.point_fn.model
-    key = ("sweep", template, axis, plan.inputs, method, with_reference)
+    key = ("sweep", model_key(template), axis, plan.inputs, method, with_reference)
     cached = _SWEEP_CACHE.get(key)
     if cached is not None:
         if progress:

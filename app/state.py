@@ -27,7 +27,7 @@ from engine.models.parameters import parameters_of
 from engine.sweep.campbell import CampbellResult, track_modes
 
 from .jobs import (PointJob, PointOutcome, SweepJob, SweepOutcome, UploadPointJob, UploadSweepJob, clear_caches,
-                   compute_point, compute_sweep, error_text, model_sweep_plan)
+                   compute_point, compute_sweep, error_text, model_key, model_sweep_plan)
 from .models import DEFAULT_MODEL, MODELS, RPM, AppModel, axis_title
 from .runners import SyncRunner, ThreadRunner
 from .sweep import hide_modes, hide_tracks
@@ -356,8 +356,10 @@ class AppState(param.Parameterized):
             self._last_point = None
             self._apply_point(PointOutcome(error=error_text(exc)))
             return
-        key = (job.__class__.__name__, getattr(job.upload, "key", "") if hasattr(job, "upload") else job.model,
-               getattr(job, "index", None), job.method)
+        if isinstance(job, UploadPointJob):
+            key = ("upload", getattr(job.upload, "key", ""), job.index, job.method)
+        else:
+            key = ("model", model_key(job.model), job.method)
         if key == self._last_point and not force:
             return
         self._last_point = key
@@ -380,7 +382,7 @@ class AppState(param.Parameterized):
             plan = model_sweep_plan(job.model, job.axis, job.lo, job.hi, job.n_points, job.method)
         except InputError as exc:
             return ("invalid", str(exc))
-        return ("model", plan.point_fn.model, job.axis, plan.inputs, job.method)
+        return ("model", model_key(plan.point_fn.model), job.axis, plan.inputs, job.method)
 
     def request_sweep(self, force: bool = False):
         try:

@@ -250,7 +250,8 @@ def test_compute_sweep_cancel_and_cache():
     out = compute_sweep(FlapwiseModel(), "coleman", "rotor_speed", 1, 20, 5, progress=calls.append)
     assert out.campbell is not None and calls[-1] == pytest.approx(1.0)
     np.testing.assert_allclose(out.campbell.rotor_speeds, np.linspace(1, 20, 5) * RPM)
-    assert compute_point(None, "coleman").error.startswith("Computation failed")
+    bad = compute_point(FlapwiseModel(rotor_speed=0.0), "floquet")  # never raises: the message
+    assert bad.result is None and bad.error.startswith("Invalid input") and "rotor_speed" in bad.error
 
 
 def test_turbine_structure_entry():
