@@ -69,8 +69,11 @@ def single_point(args):
     opts = options.analysis_options(args)
     model = options.model_from_args(name, args)
     check_rotor_speed(args.method, float(model.rotor_speed))
-    own = getattr(model, "modes", None)  # the model's own analysis (e.g. the turbine's Floquet step count)
+    # as a sweep point (engine.sweep.points.ModelPoint): the model's own analysis when it has one
+    # (the turbine's Floquet step count and labels), else analyze() with the model's labelling
+    own = getattr(model, "modes", None)
     if callable(own):
         return own(args.method, **opts)
     from engine.methods.registry import analyze
-    return analyze(model.system(), method=args.method, **opts)
+    labelling = model.labelling() if callable(getattr(model, "labelling", None)) else None
+    return analyze(model.system(), method=args.method, labelling=labelling, **opts)
