@@ -28,8 +28,8 @@ import numpy as np
 import scipy.integrate
 
 from engine.methods.registry import analyze
-from engine.sweep.campbell import campbell_sweep
-from engine.models.turbine.model import TurbineModel, WindSpeedSweep, label_aerodynamic_modes
+from engine.sweep.campbell import model_campbell
+from engine.models.turbine.model import TurbineModel, label_aerodynamic_modes
 from engine.models.turbine.steady_state import isotropic_steady_state, periodic_steady_state
 
 
@@ -121,11 +121,12 @@ def main():
 
     # --- Campbell over wind speed along the schedule
     ws = np.linspace(3.0, 25.0, args.sweep_points)
-    sweep_iso = WindSpeedSweep(iso)
-    t_camp, camp = _best(lambda: campbell_sweep(sweep_iso, ws, "coleman", parameter="wind_speed"), 1)
+    # along the schedule: rpm and pitch from the schedule at every wind speed
+    sched_iso = dataclasses.replace(iso, rpm=None, pitch=None)
+    t_camp, camp = _best(lambda: model_campbell(sched_iso, ws, "wind_speed", "coleman"), 1)
     rows[f"Campbell {ws.size} wind speeds, Coleman, isotropic (serial)"] = t_camp
-    sweep_real = WindSpeedSweep(real)
-    t_camp_r, _ = _best(lambda: campbell_sweep(sweep_real, ws, "coleman", parameter="wind_speed"), 1)
+    sched_real = dataclasses.replace(real, rpm=None, pitch=None)
+    t_camp_r, _ = _best(lambda: model_campbell(sched_real, ws, "wind_speed", "coleman"), 1)
     rows[f"Campbell {ws.size} wind speeds, Coleman, realistic (serial)"] = t_camp_r
 
     width = max(len(k) for k in rows)

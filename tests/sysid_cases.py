@@ -2,8 +2,6 @@
 tests/io/; one simulation per case and test session)."""
 from functools import lru_cache
 
-import numpy as np
-
 from engine.methods.registry import analyze
 from engine.models import EdgewiseModel
 from engine.sysid import simulate_edgewise

@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 
-__all__ = ["RAD_S_PER_RPM", "rpm_to_rad_s", "rad_s_to_rpm", "rad_s_to_hz", "rpm_to_hz", "hz_to_rpm", "deg_to_rad", "rad_to_deg",
-           "finite_or_none"]
+__all__ = ["RAD_S_PER_RPM", "rpm_to_rad_s", "rad_s_to_rpm", "rad_s_to_hz", "rpm_to_hz", "hz_to_rpm", "deg_to_rad",
+           "rad_to_deg", "finite_or_none"]
 
 #: rad/s per rpm: 1 rpm = 2 pi / 60 rad/s
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0

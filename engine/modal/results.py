@@ -26,9 +26,10 @@ from engine.modal.labels import Labelling, default_label, dominant_component, la
 from engine.modal.spectrum import ModeSpectrum, mode_spectrum
 from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
 
-__all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
-           "whirl_amplitudes", "label_modes", "reduce_to_principal", "ModeSpectrum",
-           "Labelling", "default_label", "dominant_component", "ordinal"]
+__all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode",
+           "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
+           "whirl_amplitudes", "label_modes", "reduce_to_principal", "ModeSpectrum", "Labelling", "default_label",
+           "dominant_component", "ordinal"]
 
 
 def damping_ratio(eigenvalue):

@@ -20,7 +20,8 @@ from typing import Optional
 import numpy as np
 
 from engine.core.coleman import multiblade_inverse, multiblade_matrix
-from engine.modal.results import ExponentProperties, ModeListProperties, default_label, dominant_component, whirl_amplitudes
+from engine.modal.results import (ExponentProperties, ModeListProperties, default_label, dominant_component,
+                                  whirl_amplitudes)
 from engine.core.units import finite_or_none
 from engine.core.validation import check_choice
 from engine.sysid.cpp import coleman_post_process

@@ -28,8 +28,8 @@ from engine.modal.results import damping_ratio, log_decrement
 from engine.core.validation import check_choice, require
 from engine.sysid.signals import SignalRecord
 
-__all__ = ["PFAResult", "HankelMatrices", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes", "default_block_rows",
-           "SAMPLING"]
+__all__ = ["PFAResult", "HankelMatrices", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes",
+           "default_block_rows", "SAMPLING"]
 
 #: ``time-invariant``: one Hankel column per sample; ``periodic``: one column per rotor period.
 SAMPLING = ("time-invariant", "periodic")

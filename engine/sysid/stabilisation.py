@@ -3,8 +3,8 @@
 METHODS.md: "Stable estimates are those that do not change with the rank r." The partial Floquet
 analysis is repeated for every rank of a list on the same record; an estimate at rank r is marked
 stable when the previous rank in the list has an estimate within ``frequency_tolerance``
-(relative) in frequency and ``damping_tolerance`` (absolute) in damping ratio. The Hankel block size is fixed for the largest rank, so every rank
-sees the same H_0 (and the same singular values).
+(relative) in frequency and ``damping_tolerance`` (absolute) in damping ratio. The Hankel block
+size is fixed for the largest rank, so every rank sees the same H_0 (and the same singular values).
 """
 from __future__ import annotations
 

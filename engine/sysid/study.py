@@ -103,7 +103,8 @@ def edgewise_study(*, g_t: float = 0.0, g_b: float = 0.0, d_t: float = 0.0, d_b:
     model = EdgewiseModel(g_t=g_t, g_b=g_b, d_t=d_t, d_b=d_b)
     om = check_positive("rotor_speed", rotor_speed, "rad/s")
     if simulation is None:
-        simulation = simulate_edgewise(model, rotor_speed=om, excitation=replace(EDGEWISE_PROTOCOL, scale=excitation_scale),
+        simulation = simulate_edgewise(model, rotor_speed=om,
+                                       excitation=replace(EDGEWISE_PROTOCOL, scale=excitation_scale),
                                        decay_revolutions=decay_revolutions, noise=noise, seed=seed)
     else:
         _check_same_case(simulation, model, om, excitation_scale)

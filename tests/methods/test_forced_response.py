@@ -17,7 +17,6 @@ def steady_state_at_zero(system, b, w):
         a = system.state_matrix_at_time(t)
         x = y[:n] + 1j * y[n:2 * n]
         phi = y[2 * n:].reshape(2, n, n)
-        ph = phi[0] + 1j * phi[1]
         dx = a @ x + b(np.array([system.rotor_speed * t]))[0] * np.exp(1j * w * t)
         return np.concatenate([dx.real, dx.imag, (a @ phi[0]).ravel(), (a @ phi[1]).ravel()])
 

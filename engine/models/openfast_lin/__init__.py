@@ -15,11 +15,11 @@ from engine.io.lin_file import LinFile, VariableTable, parse_lin_text, read_lin_
 from engine.models.openfast_lin.lin_set import LinSet, lin_set_from_files, load_lin_set
 from engine.models.openfast_lin.mbc import MBCResult, mbc_average
 from engine.models.openfast_lin.modes import LIN_METHODS, lin_labelling, lin_modes, mbc_average_modes
-from engine.models.openfast_lin.periodic import (AzimuthSamplingWarning, PeriodicFit, averaging_eigenvalue_shift, periodic_fit,
-                       periodic_system)
+from engine.models.openfast_lin.periodic import (AzimuthSamplingWarning, PeriodicFit, averaging_eigenvalue_shift,
+                                                 periodic_fit, periodic_system)
 from engine.io.lin_writer import write_lin_file, write_system_lin_files
 
-__all__ = ["LinFile", "VariableTable", "LinSet", "read_lin_file", "parse_lin_text", "load_lin_set", "lin_set_from_files",
-           "MBCResult", "mbc_average", "mbc_average_modes", "periodic_system", "periodic_fit", "PeriodicFit",
-           "AzimuthSamplingWarning", "averaging_eigenvalue_shift", "lin_modes", "lin_labelling", "LIN_METHODS", "lin_campbell",
-           "group_lin_files", "write_lin_file", "write_system_lin_files"]
+__all__ = ["LinFile", "VariableTable", "LinSet", "read_lin_file", "parse_lin_text", "load_lin_set",
+           "lin_set_from_files", "MBCResult", "mbc_average", "mbc_average_modes", "periodic_system", "periodic_fit",
+           "PeriodicFit", "AzimuthSamplingWarning", "averaging_eigenvalue_shift", "lin_modes", "lin_labelling",
+           "LIN_METHODS", "lin_campbell", "group_lin_files", "write_lin_file", "write_system_lin_files"]

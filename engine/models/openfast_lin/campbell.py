@@ -81,7 +81,8 @@ def lin_campbell(sets: Sequence, method: str = "mbc-average", fit_harmonics=None
         if s.layout.state_names != ref.layout.state_names:
             raise InputError(f"operating points {s.paths[0]} and {ref.paths[0]} have different state lists "
                              f"({s.n_states} vs {ref.n_states} states); a Campbell diagram needs one model")
-    by_wind = all(math.isfinite(s.wind_speed) for s in linsets) and len({round(s.wind_speed, 6) for s in linsets}) == len(linsets)
+    by_wind = (all(math.isfinite(s.wind_speed) for s in linsets)
+               and len({round(s.wind_speed, 6) for s in linsets}) == len(linsets))
     key = (lambda s: s.wind_speed) if by_wind else (lambda s: s.rotor_speed)
     linsets.sort(key=key)
     point = LinSetPoint(method, fit_harmonics, dict(options))

@@ -119,8 +119,9 @@ def lin_set_from_files(files: Sequence[LinFile]) -> LinSet:
     for f in files:
         for attr in ("rotor_speed", "azimuth"):
             if not math.isfinite(getattr(f, attr)):
-                raise InputError(f"{f.path}: the header has no '{'Rotor Speed' if attr == 'rotor_speed' else 'Azimuth'}:' "
-                                 "line; it is needed to combine linearisations")
+                header = "Rotor Speed" if attr == "rotor_speed" else "Azimuth"
+                raise InputError(f"{f.path}: the header has no '{header}:' line; it is needed to combine "
+                                 "linearisations")
     for f in files[1:]:
         if f.n_states != ref.n_states:
             raise InputError(f"{f.path} has {f.n_states} continuous states but {ref.path} has {ref.n_states}; "

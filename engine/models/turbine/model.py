@@ -43,7 +43,7 @@ from engine.models.turbine.schedule import load_operating_schedule
 from engine.models.turbine.steady_state import SteadyState, solve_steady_state
 from engine.models.turbine.structure import StructuralParameters, TurbineStructure
 
-__all__ = ["TurbineModel", "SteadyResult", "WindSpeedSweep", "label_aerodynamic_modes",
+__all__ = ["TurbineModel", "SteadyResult", "label_aerodynamic_modes",
            "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule", "floquet_step_count"]
 
 AERO_LAG_LABEL = "aero lag"
@@ -361,20 +361,6 @@ def floquet_step_count(system: PeriodicSystem) -> int:
     rho = max(spectral_radius(system), system.rotor_speed)
     n = 2 ** math.ceil(math.log2(max(system.period * rho / FLOQUET_STEP_RADIUS, 1.0)))
     return int(min(max(FLOQUET_MIN_STEPS, n), MAX_STEPS))
-
-
-@dataclass(frozen=True)
-class WindSpeedSweep:
-    """Picklable ``wind_speed -> PeriodicSystem`` along the operating schedule (rpm and pitch from
-    the schedule, every other parameter from ``template``), for :func:`engine.sweep.campbell.campbell_sweep`."""
-
-    template: TurbineModel
-
-    def model(self, wind_speed: float) -> TurbineModel:
-        return dataclasses.replace(self.template, wind_speed=float(wind_speed), rpm=None, pitch=None)
-
-    def __call__(self, wind_speed: float) -> PeriodicSystem:
-        return self.model(wind_speed).system()
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from engine.models import FlapwiseModel
 from engine.models.openfast_lin.lin_set import load_lin_set
 from engine.models.openfast_lin.mbc import mbc_average
 from engine.models.openfast_lin.modes import lin_labelling
-from engine.models.openfast_lin.periodic import (RESONANCE_LIMIT, AzimuthSamplingWarning, averaging_eigenvalue_shift, periodic_fit,
-                                      periodic_system)
+from engine.models.openfast_lin.periodic import (RESONANCE_LIMIT, AzimuthSamplingWarning, averaging_eigenvalue_shift,
+                                                 periodic_fit, periodic_system)
 from engine.io.lin_writer import write_system_lin_files
 from engine.core.system import Coordinate, PeriodicSystem, State
 from engine.core.validation import InputError
