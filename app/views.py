@@ -207,7 +207,7 @@ class Dashboard(pn.viewable.Viewer):
     def _busy_changed(self):
         self._queue("busy")
 
-    @param.depends("state.model", "state.method", "state.upload", "state.upload_error", "state.sweep_axis",
+    @param.depends("state.model", "state.upload", "state.upload_error", "state.sweep_axis",
                    watch=True)
     def _model_changed(self):
         self._queue("model")
@@ -312,7 +312,9 @@ class Dashboard(pn.viewable.Viewer):
         s = self.state
         entry = s.entry
         controls = self.model_controls.get(s.model)
-        self.controls_box.objects = [controls.layout] if controls is not None else []
+        shown = [controls.layout] if controls is not None else []
+        if self.controls_box.objects != shown:  # swap only on a model change (no re-render)
+            self.controls_box.objects = shown
         self.model_note.object = entry.description
         self.method_select.options = {METHOD_BUTTONS[m]: m for m in entry.methods}
         self.method_notes.object = "\n".join(f"- **{m}**: {METHOD_TITLES[m]}" for m in entry.methods)

@@ -83,7 +83,7 @@ def sweep_time(model: str, method: str, points: int, settings=None, axis=None, l
     plan = model_sweep_plan(engine_model, axis, lo, hi, points, method)
     t0 = time.perf_counter()
     for x in plan.inputs:
-        plan.point_fn(x, method)
+        plan.point_fn(x)
     t_base = time.perf_counter() - t0
     if engine_model.isotropic_reference() is not None:
         t_base *= 2  # the app also sweeps the isotropic reference

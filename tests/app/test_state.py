@@ -312,3 +312,19 @@ def test_thread_runner_new_point_does_not_wait_for_a_long_superseded_one():
     time.sleep(0.05)
     runner.shutdown()
     assert delivered == ["new"]  # the superseded long job delivers nothing
+
+
+def test_jobs_are_picklable_and_pure():
+    import pickle
+
+    from app.jobs import PointJob, SweepJob
+    job = PointJob(FlapwiseModel(rotor_speed=1.2), "floquet")
+    clear_caches()
+    again = pickle.loads(pickle.dumps(job))
+    assert again == job
+    out = again(lambda: False, lambda f: None)
+    np.testing.assert_allclose(out.result.frequencies_hz,
+                               analyze(FlapwiseModel(rotor_speed=1.2).system(), method="floquet").frequencies_hz)
+    assert job.cached() is out  # the same job answers from the cache of this process
+    sweep = SweepJob(FlapwiseModel(), "coleman", "rotor_speed", 1.0, 20.0, 3)
+    assert pickle.loads(pickle.dumps(sweep)) == sweep
