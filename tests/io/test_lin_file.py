@@ -53,7 +53,8 @@ def test_three_azimuth_set_sorted_and_consistent():
     assert s.layout.n_dof2 == 15 and s.layout.n_blades == 3
     assert s.layout.state_names[:6] == ["tower_fa1", "tower_ss1", "tower_fa2", "tower_ss2", "yaw", "drivetrain"]
     # toolbox convention: rotor speed = header + drivetrain-twist rate
-    om, omd = s.toolbox_rotor_speeds()
+    speeds = s.toolbox_rotor_speeds()
+    om, omd = speeds.omega, speeds.omega_dot
     assert om[0] == pytest.approx(0.7301 + 1.555673634357E-006, abs=1e-12)
     assert omd[0] == pytest.approx(1.177954400191E-004)
 
@@ -173,8 +174,8 @@ def test_sets_that_disagree_are_refused(tmp_path):
     other_speed = _write(tmp_path, _text(MAIN[1]).replace("0.9425 rad/s", "1.0000 rad/s", 1), "speed.lin")
     with pytest.raises(InputError, match=r"speed\.lin has rotor speed 1 rad/s but .*Main\.1\.lin has 0\.9425"):
         load_lin_set([MAIN[0], other_speed])
-    other_states = _write(tmp_path, _text(MAIN[1]).replace("flapwise bending-mode DOF of blade 2", "flapwise X of blade 2", 1),
-                          "states.lin")
+    renamed = _text(MAIN[1]).replace("flapwise bending-mode DOF of blade 2", "flapwise X of blade 2", 1)
+    other_states = _write(tmp_path, renamed, "states.lin")
     with pytest.raises(InputError, match=r"differ in their state descriptions \(state 3"):
         load_lin_set([MAIN[0], other_states])
     with pytest.raises(InputError, match="have 20 continuous states|has 30 continuous states"):

@@ -18,7 +18,7 @@ from engine.core.validation import InputError, require
 from engine.io.lin_file import LinFile, read_lin_file
 from engine.models.openfast_lin.states import StateLayout, state_layout
 
-__all__ = ["LinSet", "load_lin_set", "lin_set_from_files", "ROTOR_SPEED_TOLERANCE", "STANDSTILL_SPEED"]
+__all__ = ["LinSet", "RotorSpeeds", "load_lin_set", "lin_set_from_files", "ROTOR_SPEED_TOLERANCE", "STANDSTILL_SPEED"]
 
 #: rotor speeds of one set may differ by this much (rad/s; the header prints 4 decimals)
 ROTOR_SPEED_TOLERANCE = 1e-3
@@ -28,6 +28,14 @@ WIND_SPEED_TOLERANCE = 1e-3
 STANDSTILL_SPEED = 1e-3
 #: two files closer in azimuth than this (rad) are duplicates
 AZIMUTH_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class RotorSpeeds:
+    """Rotor speed ``omega`` (rad/s) and acceleration ``omega_dot`` (rad/s^2) per file, arrays (P,)."""
+
+    omega: np.ndarray
+    omega_dot: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -88,7 +96,7 @@ class LinSet:
         The header rotor speed, replaced by the derivative operating point of ElastoDyn's generator
         azimuth ``DOF_GeAz`` if present, plus that of the drivetrain twist ``DOF_DrTr`` if present;
         the acceleration from the derivative operating points of the corresponding velocities.
-        Returns ``(omega, omega_dot)``, arrays (P,) in rad/s and rad/s^2.
+        Returns :class:`RotorSpeeds` (``omega``, ``omega_dot``: arrays (P,) in rad/s and rad/s^2).
         """
         omega = np.array([f.rotor_speed for f in self.files], dtype=float)
         omega_dot = np.zeros_like(omega)
@@ -102,7 +110,7 @@ class LinSet:
                         omega = xdot[:, i].copy() if replace else omega + xdot[:, i]
                         omega_dot = xdot[:, i + n2].copy() if replace else omega_dot + xdot[:, i + n2]
                     break
-        return omega, omega_dot
+        return RotorSpeeds(omega, omega_dot)
 
 
 def _same(a, b) -> bool:

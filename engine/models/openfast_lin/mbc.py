@@ -36,7 +36,7 @@ from engine.core.validation import InputError
 from engine.models.openfast_lin.lin_set import LinSet
 from engine.models.openfast_lin.states import StateLayout
 
-__all__ = ["mbc3_matrices", "mbc3_state_matrix", "mbc3_transform_matrix", "OpenFastMode",
+__all__ = ["mbc3_matrices", "mbc3_state_matrix", "mbc3_transform_matrix", "MBCTransform", "OpenFastMode",
            "MBCResult", "mbc_average", "eigen_analysis", "multiblade_names"]
 
 
@@ -65,12 +65,21 @@ def _place(n: int, triplets: np.ndarray, block: np.ndarray, identity: bool) -> n
     return out
 
 
-def mbc3_transform_matrix(layout: StateLayout, psi, omega):
-    """The state transformation of eq. 29 at azimuths ``psi`` (rad, OpenFAST convention).
+@dataclass(frozen=True)
+class MBCTransform:
+    """The state transformation of Bir (2008) eq. 29 at P azimuths, arrays (P, N, N):
+    ``X = matrix X_NR`` and ``X' = matrix X_NR' + R X_NR`` with ``R = r0 + Omega_dot r1``;
+    ``inverse`` is the block-diagonal inverse of the position/velocity blocks."""
 
-    Returns ``(L, Linv_blockdiag, R_without_omega_dot, R_omega_dot)``: ``X = L X_NR`` and
-    ``X' = L X_NR' + R X_NR``, arrays (P, N, N); ``R = R0 + Omega_dot * R1``.
-    """
+    matrix: np.ndarray
+    inverse: np.ndarray
+    r0: np.ndarray
+    r1: np.ndarray
+
+
+def mbc3_transform_matrix(layout: StateLayout, psi, omega) -> MBCTransform:
+    """The :class:`MBCTransform` of eq. 29 at azimuths ``psi`` (rad, OpenFAST convention) and
+    rotor speed ``omega`` (rad/s, scalar or per azimuth)."""
     psi = np.atleast_1d(np.asarray(psi, dtype=float))
     omega = np.broadcast_to(np.asarray(omega, dtype=float), psi.shape)[:, None, None]
     n2, n1 = layout.n_dof2, layout.n_dof1
@@ -81,7 +90,7 @@ def mbc3_transform_matrix(layout: StateLayout, psi, omega):
     t1r = layout.triplets1 - 2 * n2 if layout.triplets1.size else layout.triplets1
     if layout.n_blades == 0:
         eye = np.broadcast_to(np.eye(n), (p, n, n)).copy()
-        return eye, eye.copy(), np.zeros((p, n, n)), np.zeros((p, n, n))
+        return MBCTransform(eye, eye.copy(), np.zeros((p, n, n)), np.zeros((p, n, n)))
     T1 = _place(n2, t2r, tt, True)
     T1v = _place(n2, t2r, ttv, True)
     T2 = _place(n2, t2r, tt2, False)
@@ -106,7 +115,7 @@ def mbc3_transform_matrix(layout: StateLayout, psi, omega):
     R0[:, c, c] = omega * T2q
     R1 = np.zeros((p, n, n))
     R1[:, b, a] = T2
-    return L, Linv, R0, R1
+    return MBCTransform(L, Linv, R0, R1)
 
 
 def mbc3_state_matrix(a: np.ndarray, layout: StateLayout, psi, omega, omega_dot=0.0) -> np.ndarray:
@@ -115,7 +124,8 @@ def mbc3_state_matrix(a: np.ndarray, layout: StateLayout, psi, omega, omega_dot=
     accelerations ``omega_dot`` (rad/s^2)."""
     a = np.asarray(a, dtype=float)
     psi = np.atleast_1d(np.asarray(psi, dtype=float))
-    L, Linv, R0, R1 = mbc3_transform_matrix(layout, psi, omega)
+    tr = mbc3_transform_matrix(layout, psi, omega)
+    L, Linv, R0, R1 = tr.matrix, tr.inverse, tr.r0, tr.r1
     od = np.broadcast_to(np.asarray(omega_dot, dtype=float), psi.shape)[:, None, None]
     return Linv @ (a @ L - (R0 + od * R1))
 
@@ -123,7 +133,8 @@ def mbc3_state_matrix(a: np.ndarray, layout: StateLayout, psi, omega, omega_dot=
 def mbc3_matrices(linset: LinSet) -> np.ndarray:
     """``A_NR`` of every file of ``linset`` with openfast_toolbox's rotor speed and acceleration
     (:meth:`LinSet.toolbox_rotor_speeds`), shape (P, N, N), 1/s."""
-    om, omd = linset.toolbox_rotor_speeds()
+    speeds = linset.toolbox_rotor_speeds()
+    om, omd = speeds.omega, speeds.omega_dot
     return mbc3_state_matrix(linset.state_matrices, linset.layout, linset.azimuths, om, omd)
 
 
@@ -235,7 +246,7 @@ def mbc_average(linset: LinSet) -> MBCResult:
     avg = a_nr.mean(axis=0)
     modes, n_rigid = eigen_analysis(avg)
     variation = time_invariance_error(a_nr)
-    om, _ = linset.toolbox_rotor_speeds()
+    om = linset.toolbox_rotor_speeds().omega
     return MBCResult(mbc_matrices=a_nr, averaged_matrix=avg, modes=modes, names=multiblade_names(linset.layout),
                      rotor_speed=float(np.mean(om)), wind_speed=linset.wind_speed, azimuths=linset.azimuths,
                      time_variation=variation, transformed=linset.layout.n_blades > 0, n_rigid_body=n_rigid)

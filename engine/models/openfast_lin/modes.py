@@ -59,7 +59,8 @@ def _averaged_system(linset: LinSet, mbc: MBCResult) -> PeriodicSystem:
 
     def state_matrix(psi):
         psi_of = np.atleast_1d(np.asarray(psi, dtype=float)) - np.pi
-        L, _, r0, _ = mbc3_transform_matrix(layout, psi_of, om)
+        tr = mbc3_transform_matrix(layout, psi_of, om)
+        L, r0 = tr.matrix, tr.r0
         ldot = r0.copy()
         ldot[:, n2:2 * n2, n2:2 * n2] *= 0.5
         return np.linalg.solve(np.swapaxes(L, 1, 2), np.swapaxes(L @ avg + ldot, 1, 2)).swapaxes(1, 2)
@@ -88,7 +89,7 @@ def mbc_average_modes(linset: LinSet) -> ModalResult:
     lam = np.array([m.eigenvalue for m in mbc.modes], dtype=complex)
     vec = np.array([m.shape for m in mbc.modes]).T if mbc.modes else np.zeros((linset.n_states, 0))
     psi = 2 * np.pi * np.arange(_SHAPE_SAMPLES) / _SHAPE_SAMPLES
-    L, *_ = mbc3_transform_matrix(linset.layout, psi - np.pi, mbc.rotor_speed)
+    L = mbc3_transform_matrix(linset.layout, psi - np.pi, mbc.rotor_speed).matrix
     u = np.einsum("pij,jk->kpi", L, vec)
     iso = IsotropyCheck(coleman_matrices=mbc.mbc_matrices, variation=mbc.time_variation,
                         tolerance=ISOTROPY_TOLERANCE)

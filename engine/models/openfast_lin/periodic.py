@@ -252,7 +252,8 @@ def periodic_system(linset: LinSet, n_harmonics: Optional[int] = None, name: str
     def state_matrix(psi):
         psi_of = np.atleast_1d(np.asarray(psi, dtype=float)) - np.pi
         a_nr = fit.mbc_matrix(psi_of)
-        L, _, r0, _ = mbc3_transform_matrix(layout, psi_of, om)
+        tr = mbc3_transform_matrix(layout, psi_of, om)
+        L, r0 = tr.matrix, tr.r0
         # dL/dt: eq. 29's R has 2 Omega T2 in the velocity block where dL/dt has Omega T2
         n2 = layout.n_dof2
         ldot = r0.copy()

@@ -54,7 +54,8 @@ def bir_nonrotating_matrix(a, rotating_groups, n_dof2, psi, omega, omega_dot):
 
 
 def independent_average(linset):
-    om, omd = linset.toolbox_rotor_speeds()
+    speeds = linset.toolbox_rotor_speeds()
+    om, omd = speeds.omega, speeds.omega_dot
     groups = [list(g) for g in linset.layout.triplets2]
     mats = [bir_nonrotating_matrix(a, groups, linset.layout.n_dof2, psi, w, wd)
             for a, psi, w, wd in zip(linset.state_matrices, linset.azimuths, om, omd)]
