@@ -238,11 +238,12 @@ async def run(args) -> dict:
     out = {"baseline": args.baseline, "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                                                                 capture_output=True, text=True).stdout.strip()}
     (ROOT / "tests" / "artifacts").mkdir(parents=True, exist_ok=True)  # git-ignored
-    log_path = ROOT / "tests" / "artifacts" / f"bench_load_server{'_' + str(args.baseline) if args.baseline else ''}.log"
+    suffix = "_" + str(args.baseline) if args.baseline else ""
+    log_path = ROOT / "tests" / "artifacts" / f"bench_load_server{suffix}.log"
     server = Server(args.baseline, args.workers, log_path)
     out["server_start_s"] = server.start_seconds
-    print(f"server up in {server.start_seconds:.1f} s ({'workers' if not args.baseline else 'plain' if args.baseline == 'plain' else 'baseline: threads'}), "
-          f"{server.url}", flush=True)
+    mode = "workers" if not args.baseline else "plain" if args.baseline == "plain" else "baseline: threads"
+    print(f"server up in {server.start_seconds:.1f} s ({mode}), {server.url}", flush=True)
     try:
         async with async_playwright() as p:
             browser = await p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
@@ -301,8 +302,9 @@ async def run(args) -> dict:
                        "workers_rss_max_mb": max((s["children_mb"] for s in rss_samples), default=None)}
         ld = out["load"]
         print(f"load: {args.sessions} sessions x {args.duration:.0f} s: {ld['changes']} changes, median "
-              f"{num(ld['median_s']):.2f} s, p95 {num(ld['p95_s']):.2f} s, max {num(ld['max_s']):.2f} s; starved: {starved or 'none'}; "
-              f"server RSS max {num(ld['server_rss_max_mb']):.0f} MB, workers {num(ld['workers_rss_max_mb']):.0f} MB", flush=True)
+              f"{num(ld['median_s']):.2f} s, p95 {num(ld['p95_s']):.2f} s, max {num(ld['max_s']):.2f} s; "
+              f"starved: {starved or 'none'}; server RSS max {num(ld['server_rss_max_mb']):.0f} MB, "
+              f"workers {num(ld['workers_rss_max_mb']):.0f} MB", flush=True)
         for i, r in per.items():
             print(f"  session {i}: {r['changes']} changes, median {num(r['median_s']):.2f} s, "
                   f"max {num(r['max_s']):.2f} s, timeouts {r['timeouts']}, first table "

@@ -16,7 +16,8 @@ import numpy as np
 
 from engine.methods.registry import analyze
 from engine.models import FlapwiseModel
-from engine.models.openfast_lin import load_lin_set, periodic_system, read_lin_file, write_lin_file, write_system_lin_files
+from engine.models.openfast_lin import (load_lin_set, periodic_system, read_lin_file, write_lin_file,
+                                        write_system_lin_files)
 from engine.models.openfast_lin.mbc import mbc3_matrices
 
 DATA = Path(__file__).resolve().parents[1] / "engine" / "data" / "openfast-lin"

@@ -30,7 +30,8 @@ def app_url():
     port = _free_port()
     cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port", str(port),
            f"--allow-websocket-origin=127.0.0.1:{port}", "--liveness", "--num-procs", "1"]
-    log = open(ROOT / "tests" / "artifacts" / "server.log", "w") if (ROOT / "tests" / "artifacts").is_dir() else subprocess.DEVNULL
+    artifacts = ROOT / "tests" / "artifacts"
+    log = open(artifacts / "server.log", "w") if artifacts.is_dir() else subprocess.DEVNULL
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     url = f"http://127.0.0.1:{port}/main"
     deadline = time.time() + 60

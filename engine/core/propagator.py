@@ -32,7 +32,8 @@ from scipy.sparse.linalg import expm_multiply
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, require
 
-__all__ = ["batched_expm", "magnus_exponents", "DEFAULT_ORDER", "step_count", "shape_sample_count", "spectral_radius", "Propagator", "MAX_STEPS"]
+__all__ = ["batched_expm", "magnus_exponents", "DEFAULT_ORDER", "step_count", "shape_sample_count", "spectral_radius",
+           "Propagator", "MAX_STEPS"]
 
 _GAUSS = np.sqrt(3.0) / 6.0
 _GAUSS3 = np.sqrt(15.0) / 10.0

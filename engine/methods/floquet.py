@@ -1,10 +1,11 @@
 """Classical Floquet analysis (METHODS.md, "Classical Floquet analysis").
 
 Fundamental solution phi(t) over one period from the N unit initial conditions (phi(0) = I) with
-the Magnus propagator (sixth order by default, engine.core.propagator) over 2^n steps, monodromy C = phi(T), multipliers rho_k =
-eig(C), exponents lambda_p,k = ln(rho_k)/T (principal branch, omega_p in ]-Omega/2, Omega/2]),
-periodic mode shapes u_k(t) = phi(t) v_k exp(-lambda_k t). The modal frequency is identified
-afterwards from the harmonic content of u_k (engine.modal.results.build_modes).
+the Magnus propagator (sixth order by default, engine.core.propagator) over 2^n steps, monodromy
+C = phi(T), multipliers rho_k = eig(C), exponents lambda_p,k = ln(rho_k)/T (principal branch,
+omega_p in ]-Omega/2, Omega/2]), periodic mode shapes u_k(t) = phi(t) v_k exp(-lambda_k t). The
+modal frequency is identified afterwards from the harmonic content of u_k
+(engine.modal.results.build_modes).
 
 Isotropic rotor (:func:`engine.core.coleman.isotropy_check`: A_B constant to round-off): the
 Floquet factorisation is known in closed form, ``phi(t) = T(psi(t)) exp(A_B t) T(0)^-1`` with the

@@ -15,9 +15,10 @@ and the nacelle stiffnesses by ``1 + stiffness_spread (r - 1)/(R - 1)`` (detunin
 modes stay localised). Arnoldi on the monodromy converges at a rate set by the modulus ratio
 |rho_unwanted| / |rho_wanted| = exp((sigma_u - sigma_w) T); with the default growth 5 the blade modes of
 rotor 2 (sigma about -0.07 1/s) are six times as damped as those of rotor 1 (-0.0125 1/s), a
-modulus ratio of about 0.5 per period at Omega = 0.5 rad/s. With equal blade stiffness factors on the three blades of every rotor the
-chain is isotropic and the Coleman analysis is exact; ``blade_stiffness_factors`` (the same for
-every rotor) gives the anisotropic variant. N = 10 R states (R = 30: 300 states).
+modulus ratio of about 0.5 per period at Omega = 0.5 rad/s. With equal blade stiffness factors on
+the three blades of every rotor the chain is isotropic and the Coleman analysis is exact;
+``blade_stiffness_factors`` (the same for every rotor) gives the anisotropic variant. N = 10 R
+states (R = 30: 300 states).
 
 Units as in MODELS.md (kg m^2, N m/rad, N m s/rad); matrices in physical time.
 """
@@ -71,7 +72,8 @@ class RotorChainModel:
         check_nonnegative("damping_growth", self.damping_growth)
         check_nonnegative("stiffness_spread", self.stiffness_spread)
         # validates the factors (3 values, each > 0)
-        object.__setattr__(self, "base", replace(self.base, blade_stiffness_factors=tuple(self.blade_stiffness_factors)))
+        factors = tuple(self.blade_stiffness_factors)
+        object.__setattr__(self, "base", replace(self.base, blade_stiffness_factors=factors))
         object.__setattr__(self, "blade_stiffness_factors", self.base.blade_stiffness_factors)
 
     @property

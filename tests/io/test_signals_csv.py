@@ -84,7 +84,8 @@ def test_nan_and_non_numeric_and_empty_cells_are_rejected(tmp_path):
         read_signals_csv(p, ColumnMapping(blades=("b1", "b2", "b3"), rotor_speed=1.0))
     rows = _rows(); rows[2][2] = "abc"
     with pytest.raises(InputError, match="column 'b1', data row 3: 'abc' is not a number"):
-        read_signals_csv(_write(tmp_path, rows, name="abc.csv"), ColumnMapping(blades=("b1", "b2", "b3"), rotor_speed=1.0))
+        read_signals_csv(_write(tmp_path, rows, name="abc.csv"),
+                         ColumnMapping(blades=("b1", "b2", "b3"), rotor_speed=1.0))
     rows = _rows(); rows[2][5] = ""
     with pytest.raises(InputError, match="column 'tw' is empty in data row 3"):
         read_signals_csv(_write(tmp_path, rows, name="e.csv"),

@@ -257,7 +257,8 @@ class BladeBeam:
         self.mass = sum((disp[:, i, :] * self.point_mass[:, None]).T @ disp[:, i, :] for i in range(2))
         # distance of each point from the apex along the blade axis
         self.axis_distance = self.hub_radius + m.r
-        self.centrifugal_stiffness_unit = m.slope_gram_sum(self.point_mass * self.axis_distance * np.cos(self.precone) ** 2)
+        self.centrifugal_stiffness_unit = m.slope_gram_sum(
+            self.point_mass * self.axis_distance * np.cos(self.precone) ** 2)
 
     def rotating_matrices(self, rotor_speed: float, pitch: float = 0.0):
         """M, G, K of the rotating blade on a fixed hub (module docstring), SI units."""

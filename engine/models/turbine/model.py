@@ -333,9 +333,11 @@ class TurbineModel(ModelBase):
         flap = d[:, 0] * math.cos(be) + d[:, 1] * math.sin(be)
         edge = -d[:, 0] * math.sin(be) + d[:, 1] * math.cos(be)
         return SteadyResult(thrust=0.0, torque=0.0, power=0.0, tip_flap_deflection=float(flap.mean()),
-                            tip_edge_deflection=float(edge.mean()), tip_flap_range=(float(flap.min()), float(flap.max())),
+                            tip_edge_deflection=float(edge.mean()),
+                            tip_flap_range=(float(flap.min()), float(flap.max())),
                             tip_edge_range=(float(edge.min()), float(edge.max())), wind_speed=self.wind_speed,
-                            rpm=self.operating_rpm, pitch=self.operating_pitch, periodic=not self.is_isotropic, residual=0.0,
+                            rpm=self.operating_rpm, pitch=self.operating_pitch, periodic=not self.is_isotropic,
+                            residual=0.0,
                             iterations=0)
 
 

@@ -207,8 +207,9 @@ class StructuralBasis:
         self.tower_top_slope_integral = {
             d: self.tower_modes[d].shapes @ self.tower_beams[d]._top_gram() @ self.tower_modes[d].shapes.T
             for d in ("fa", "ss")}
-        self.tower_modal_stiffness = {d: self.tower_modes[d].shapes @ self.tower_beams[d].stiffness @ self.tower_modes[d].shapes.T
-                                      for d in ("fa", "ss")}
+        self.tower_modal_stiffness = {
+            d: self.tower_modes[d].shapes @ self.tower_beams[d].stiffness @ self.tower_modes[d].shapes.T
+            for d in ("fa", "ss")}
         self.tower_damping_ratios = {"fa": np.array(t.tower.fa_damping_ratio), "ss": np.array(t.tower.ss_damping_ratio)}
 
     def rigid_rna_points(self):
@@ -268,7 +269,7 @@ class TurbineStructure:
                  basis: StructuralBasis | None = None):
         self.turbine = turbine
         self.params = params
-        self.basis = b = basis if basis is not None else structural_basis(turbine)
+        self.basis = basis if basis is not None else structural_basis(turbine)
         nb = turbine.n_blades
         ntm = params.n_tower_modes
         coords = []

@@ -46,7 +46,8 @@ def test_blade_and_tower_distributions(turbine):
     tw = turbine.tower
     assert tw.height_fraction.size == 11 and tw.fa_damping_ratio == (0.01, 0.01)
     # published tower mass 347,460 kg
-    assert np.trapezoid(tw.mass_per_length, tw.height_fraction * turbine.tower_length) == pytest.approx(347460, rel=1e-4)
+    tower_mass = np.trapezoid(tw.mass_per_length, tw.height_fraction * turbine.tower_length)
+    assert tower_mass == pytest.approx(347460, rel=1e-4)
 
 
 def _copy_data(tmp_path):

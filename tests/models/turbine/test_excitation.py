@@ -265,10 +265,12 @@ def test_cli_identify_turbine_edge_excitation(iso, capsys):
     (["--model", "edgewise", "--excitation", "edge"], "--excitation is only used with --model turbine"),
     (["--model", "turbine"], "needs --wind-speed WS"),
     (["--model", "turbine", "--operating-point", "11.4", "--excitation-revs", "1.01"], "must be an integer"),
-    (["--model", "turbine", "--operating-point", "11.4", "--blade-coordinate", "edge"], "unknown blade coordinate 'edge'"),
+    (["--model", "turbine", "--operating-point", "11.4", "--blade-coordinate", "edge"],
+     "unknown blade coordinate 'edge'"),
     (["--model", "turbine", "--operating-point", "11.4", "--excitation-frequency", "-1"],
      "--excitation-frequency must be >= 0 Hz"),
-    (["--model", "turbine", "--operating-point", "11.4", "--nonlinear-damping", "1", "1"], "only defined for --model edgewise"),
+    (["--model", "turbine", "--operating-point", "11.4", "--nonlinear-damping", "1", "1"],
+     "only defined for --model edgewise"),
 ])
 def test_cli_identify_turbine_bad_input_exits_2(argv, message, capsys):
     code = main(["identify", *argv, "--json"])

@@ -4,7 +4,8 @@ The AeroDyn v15 blade nodes of the NREL 5-MW file are the element centres of the
 v13 model plus a root node (BlSpn = 0) and a tip node (r = TipRad). The aerodynamic *sections* used
 here are the interior nodes, each the centre of its strip (strip edges b_0 = HubRad,
 b_{k+1} = 2 r_k - b_k, which closes at TipRad for this file and reproduces the v13 ``DRNodes``;
-strips bounded by the midpoints between nodes otherwise); the widths tile [HubRad, TipRad]. The root and tip nodes carry no load (Prandtl's loss factor is zero there).
+strips bounded by the midpoints between nodes otherwise); the widths tile [HubRad, TipRad]. The
+root and tip nodes carry no load (Prandtl's loss factor is zero there).
 Loads per unit length at the sections are integrated with these widths (midpoint rule).
 """
 from __future__ import annotations
