@@ -27,8 +27,9 @@ def sync_url(location, state: AppState):
     """Keep the page settings and the current model's settings in the page address (shareable
     links): ``?model=flapwise&rotor_speed_rpm=12&blade_stiffness_factors_1=1.1``. Only the
     current model's settings are in it; switching models swaps them."""
+    named_method = "method" in location.query_params  # a link naming the method: the user's choice
     location.sync(state, {name: name for name in AppState.SETTINGS})
-    if "method" in location.query_params:  # a link naming the method: the user's choice
+    if named_method:
         state.method_chosen = True
     synced = []
 

@@ -258,3 +258,19 @@ def test_upload_lin_files_and_corrupted_file(chromium, app_url, tmp_path):
         wait_until(page, lambda: msg.count() > 0 and msg.first.is_visible(), 20)
         assert "is not a number" in msg.first.inner_text()
         assert "1st tower SS" in table_modes(page)  # the previous upload still shown
+
+
+def test_turbine_anisotropy_switches_to_an_exact_method(chromium, app_url):
+    # the default page (Coleman: exact while isotropic) shows Floquet once shear is on, Coleman a click away
+    with open_page(chromium, app_url, "turbine_exact_method") as (page, errors):
+        note = page.get_by_text("Anisotropic rotor (wind shear exponent)")
+        handle = slider_handle(page, "shear_exponent")
+        handle.focus()
+        for _ in range(10):  # 0.10
+            handle.press("ArrowRight")
+        wait_until(page, lambda: "method=floquet" in page.url, 30)
+        wait_until(page, lambda: note.is_visible() and page.get_by_text("method floquet").count() > 0, 90)
+        assert not page.get_by_text("Coleman is only an approximation").is_visible()
+        page.get_by_role("button", name="Coleman", exact=True).click()
+        wait_until(page, lambda: page.get_by_text("Coleman is only an approximation").is_visible(), 60)
+        assert "method=coleman" in page.url
