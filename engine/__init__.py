@@ -7,7 +7,12 @@ Public API (imported on first use, so ``python -m engine`` starts fast)::
 
 - :func:`engine.analyze` (:mod:`engine.methods.registry`): Coleman, Floquet, implicit Floquet and
   Hill behind one entry;
-- :func:`engine.campbell_sweep` (:mod:`engine.sweep.campbell`): tracked sweeps;
+- :func:`engine.campbell_sweep` and :func:`engine.model_campbell` (:mod:`engine.sweep.campbell`):
+  tracked sweeps through one loop (:func:`engine.sweep.runner.sweep`: serial, process pool or Dask,
+  bounded work in flight) of picklable points (:class:`engine.ModelPoint`);
+- results: ``result.spectrum(k)`` (harmonics with the whirl of every blade harmonic),
+  ``mode.time_response(t, Omega)``, typed ``result.diagnostics``; a model's mode names are a
+  :class:`engine.Labelling` (``analyze(..., labelling=model.labelling())``);
 - :class:`engine.PeriodicSystem` (:mod:`engine.core.system`): the periodic system with tagged states;
 - the models in :mod:`engine.models`.
 
@@ -20,6 +25,9 @@ _LAZY = {
     "analyze": "engine.methods.registry",
     "METHODS": "engine.methods.registry",
     "campbell_sweep": "engine.sweep.campbell",
+    "model_campbell": "engine.sweep.campbell",
+    "ModelPoint": "engine.sweep.points",
+    "Labelling": "engine.modal.labels",
     "PeriodicSystem": "engine.core.system",
     "Coordinate": "engine.core.system",
     "State": "engine.core.system",
