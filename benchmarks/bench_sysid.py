@@ -1,4 +1,4 @@
-"""Benchmark of the identification chain (issue 5), as ratios against baselines in the same run.
+"""Benchmark of the identification chain, as ratios against baselines in the same run.
 
 Cases
 -----

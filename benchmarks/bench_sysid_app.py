@@ -1,4 +1,4 @@
-"""Benchmark of the System identification tab (issue 5 item 9): time from Run to results, as ratios
+"""Benchmark of the System identification tab: time from Run to results, as ratios
 against the bare engine call measured in the same run.
 
 Stages of one Run of the standard case (linear edgewise model, pfa-cpp, rank 8, the whole

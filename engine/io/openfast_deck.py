@@ -53,7 +53,7 @@ class MessageFormat:
         return str(path) if self.full_path else path.name
 
 
-#: ``Blade.dat, line 9: field BMassDen: ...`` (ElastoDyn readers; as engine/turbine/schedule.py).
+#: ``Blade.dat, line 9: field BMassDen: ...`` (ElastoDyn readers; as engine/models/turbine/schedule.py).
 NAME_COLON_FORMAT = MessageFormat(
     full_path=False, located="{where}: field {field}: {message}",
     missing="{where}: required field {field!r} not found",

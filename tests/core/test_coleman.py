@@ -1,4 +1,4 @@
-"""Independent review of the Coleman transformation (METHODS.md, "Coleman transformation").
+"""Independent check of the Coleman transformation (METHODS.md, "Coleman transformation").
 
 Checks the multi-blade matrix against its definition, its derivatives by finite differences
 (B' = B R, B'' = B R R with a constant R), the state-level A_B against METHODS.md's second-order

@@ -1,4 +1,4 @@
-"""Independent review of Hill's method sign convention (METHODS.md, "Hill's method").
+"""Independent check of Hill's method sign convention (METHODS.md, "Hill's method").
 
 With x(t) = exp(lambda t) sum_r X_r exp(i r Omega t) in x' = A(t) x and A(t) = sum_l A_l
 exp(i l Omega t), the r-th balance is lambda X_r = sum_c A_{r-c} X_c - i r Omega X_r. A scalar

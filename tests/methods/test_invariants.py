@@ -1,4 +1,4 @@
-"""Invariants of the flapwise model and the Floquet machinery (independent review).
+"""Invariants of the flapwise model and the Floquet machinery (independent checks).
 
 - At standstill the model is a symmetric mechanical system: with S = blockdiag(K, M) and
   E = x^T S x / 2 = u'^T M u' / 2 + u^T K u / 2, dE/dt = x^T S A x = -u'^T C u', i.e.

@@ -1,4 +1,4 @@
-"""Issue 2 acceptance: the four modal methods agree, invariants hold, hand-derived limits."""
+"""The four modal methods agree, invariants hold, hand-derived limits."""
 import numpy as np
 import pytest
 

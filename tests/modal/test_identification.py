@@ -1,4 +1,4 @@
-"""Independent review of frequency identification and of limits derivable by hand.
+"""Independent check of frequency identification and of limits derivable by hand.
 
 - Symmetric flap mode: decoupled from tilt and yaw at every rotor speed (sum of cos psi_j and
   sin psi_j vanish), J_b a0'' + c_b a0' + (G_b + Omega^2 J_b) a0 = 0, so

@@ -1,4 +1,4 @@
-"""Independent review of the whirl convention (METHODS.md, whirl amplitudes and whirl direction).
+"""Independent check of the whirl convention (METHODS.md, whirl amplitudes and whirl direction).
 
 Convention checked: a mode ~ exp(i omega t), omega > 0; in the inertial frame a forward whirl
 (FW) rotor-disc pattern rotates with the rotor, a backward whirl (BW) against it. In the rotating
@@ -126,7 +126,7 @@ def test_engine_labels_agree_with_independent_whirl_classification(om):
 
 def test_bw_frequency_decreases_and_fw_increases_with_rotor_speed():
     # up to 2.2 rad/s: above it the FW flap mode couples strongly with yaw near 1.1..1.5 Hz and the
-    # dominant-amplitude labels of FW / yaw / tilt swap (see the review report)
+    # dominant-amplitude labels of FW / yaw / tilt swap
     speeds = np.linspace(0.2, 2.2, 11)
     f = {"BW": [], "FW": [], "S": []}
     for om in speeds:

@@ -1,4 +1,4 @@
-"""Independent review of the reference model matrices against MODELS.md (sections 1 and 2).
+"""Independent check of the reference model matrices against MODELS.md (sections 1 and 2).
 
 The matrices are re-typed here entry by entry from MODELS.md with plain loops at one azimuth
 (no code shared with engine/models), so a sign or index slip in the vectorised model code fails.

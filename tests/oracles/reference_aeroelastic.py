@@ -1,8 +1,8 @@
 """Independent reference implementation of the aeroelastic turbine, for cross-checks.
 
-The dashboard's aeroelastic model is :mod:`engine.models.turbine.aeroelastic` / :mod:`engine.models.turbine.model`
-(the aeroelastic engineer's). This module couples the same structure (:mod:`.structure`) and strip
-aerodynamics (:mod:`.aero`) with separate code (different kinematics of the sections: the exact
+The engine's aeroelastic model is :mod:`engine.models.turbine.aeroelastic` / :mod:`engine.models.turbine.model`.
+This module couples the same structure (:mod:`engine.models.turbine.structure`) and strip
+aerodynamics (:mod:`engine.models.turbine.aero`) with separate code (different kinematics of the sections: the exact
 Jacobians of massless points at the aerodynamic stations; a first-order state-space Newton), so
 that the two can be compared on thrust, power, steady deflections and aeroelastic damping.
 

@@ -1,6 +1,6 @@
 """Moving-window analysis and mode association (engine/sysid/moving_window.py).
 
-Acceptance (issue 5): with the edgewise model's cubic damping or stiffness the window estimates
+Acceptance: with the edgewise model's cubic damping or stiffness the window estimates
 change with amplitude in the physically right direction and converge to the linear (Coleman)
 values as the free decay dies out; a linear record gives constant estimates.
 """

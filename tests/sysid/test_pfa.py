@@ -1,6 +1,6 @@
 """Partial Floquet analysis (engine/sysid/pfa.py, identify.py) against the Coleman reference.
 
-Acceptance (issue 5): the linear edgewise model's four modes from PFA with Coleman post-processing
+Acceptance: the linear edgewise model's four modes from PFA with Coleman post-processing
 at rank 8 from well under one revolution, from periodic PFA (once per revolution) on a longer
 record, and the spread of singular values when raw blade signals are treated as time-invariant.
 """

@@ -1,4 +1,4 @@
-"""Stabilisation data and graceful degradation with measurement noise (issue 5 acceptance)."""
+"""Stabilisation data and graceful degradation with measurement noise."""
 from functools import lru_cache
 
 import numpy as np

@@ -1,5 +1,4 @@
-"""Aeroelastic coupling (structure + aerodynamics), owned by the aeroelastic engineer; the
-structural engineer provides structure.py only.
+"""Aeroelastic coupling (structure + aerodynamics); the structural model is :mod:`.structure` alone.
 
 Couples :class:`engine.models.turbine.structure.TurbineStructure` (assumed-modes equations, linear in the
 generalised coordinates q about the undeformed rotor) with the strip-theory loads of

@@ -1,4 +1,4 @@
-"""Point-force excitation of the linearised aeroelastic turbine (engine/turbine/excitation.py):
+"""Point-force excitation of the linearised aeroelastic turbine (engine/models/turbine/excitation.py):
 virtual-work input vector against independent code paths and hand limits, input errors, and the
 identification chain (excitation, free decay, PFA with Coleman post-processing) against the
 engine's Coleman/Floquet results for the same system (isotropic and in shear)."""
