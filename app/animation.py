@@ -17,9 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AnimationFrames", "mode_frames", "coordinate_kind", "KINDS", "loop_revolutions"]
-
-KINDS = ("flap", "edge", "tilt", "yaw", "roll", "tower_fa", "tower_ss", "azimuth")
+__all__ = ["AnimationFrames", "mode_frames", "coordinate_kind", "loop_revolutions"]
 
 TOWER_POINTS = 8
 BLADE_POINTS = 8

@@ -8,8 +8,7 @@ import math
 
 import numpy as np
 
-__all__ = ["RAD_S_PER_RPM", "rpm_to_rad_s", "rad_s_to_rpm", "rad_s_to_hz", "rpm_to_hz", "hz_to_rpm", "deg_to_rad",
-           "rad_to_deg", "finite_or_none"]
+__all__ = ["RAD_S_PER_RPM", "rpm_to_rad_s", "rad_s_to_rpm", "rpm_to_hz", "hz_to_rpm", "finite_or_none"]
 
 #: rad/s per rpm: 1 rpm = 2 pi / 60 rad/s
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0
@@ -23,19 +22,6 @@ def rpm_to_rad_s(rpm):
 def rad_s_to_rpm(rad_s):
     """Rotor speed in rev/min from rad/s (scalar or array)."""
     return np.asarray(rad_s, dtype=float) / RAD_S_PER_RPM if np.ndim(rad_s) else float(rad_s) / RAD_S_PER_RPM
-
-
-def rad_s_to_hz(rad_s):
-    """Frequency in Hz from an angular frequency in rad/s."""
-    return np.asarray(rad_s) / (2.0 * math.pi) if np.ndim(rad_s) else float(rad_s) / (2.0 * math.pi)
-
-
-def deg_to_rad(deg):
-    return math.radians(float(deg))
-
-
-def rad_to_deg(rad):
-    return math.degrees(float(rad))
 
 
 def rpm_to_hz(rpm):

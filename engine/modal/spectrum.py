@@ -57,7 +57,9 @@ class ModeSpectrum:
     physical, multiblade : tuple of CoordinateSpectrum
         Position coordinates in the rotating (physical) and in multi-blade coordinates.
     whirl : dict
-        Blade-local coordinate name (e.g. ``flap``) -> tuple of ``S``/``BW``/``FW``/"" per harmonic.
+        Blade-local coordinate name (e.g. ``flap``) -> tuple of ``S``/``BW``/``FW`` (``S``/``alt``
+        for two blades) or "" (below :data:`WHIRL_THRESHOLD`) per harmonic, classified from the
+        signed coefficient (:func:`engine.modal.whirl.blade_harmonic_whirl`).
     """
 
     mode_index: int

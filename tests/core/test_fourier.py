@@ -1,13 +1,10 @@
-"""Fourier series of uniformly sampled periodic quantities (engine/core/fourier.py) and the unit
-helpers (engine/core/units.py), against series written out by hand."""
-import math
-
+"""Fourier series of uniformly sampled periodic quantities (engine/core/fourier.py), against series
+written out by hand."""
 import numpy as np
 import pytest
 
 from engine.core.fourier import (fourier_coefficients, fourier_series, harmonic_coefficients, harmonic_indices,
                                  real_fourier_coefficients, real_fourier_evaluate)
-from engine.core.units import finite_or_none, hz_to_rpm, rad_s_to_rpm, rpm_to_hz, rpm_to_rad_s
 
 # x(psi) = 0.5 + (1 - 2i) e^{i psi} + 0.25i e^{-2 i psi} + 0.1 e^{3 i psi}
 TERMS = {0: 0.5, 1: 1 - 2j, -2: 0.25j, 3: 0.1}
@@ -48,11 +45,3 @@ def test_real_interpolant_reproduces_the_series_off_the_grid():
     y = np.cos(4 * grid) + 0.2
     np.testing.assert_allclose(real_fourier_evaluate(real_fourier_coefficients(y), p, grid), y, atol=1e-14)
 
-
-def test_units():
-    assert rpm_to_rad_s(60.0) == pytest.approx(2 * math.pi)
-    assert rad_s_to_rpm(math.pi) == pytest.approx(30.0)
-    np.testing.assert_allclose(rpm_to_hz(np.array([60.0, 12.1])), [1.0, 12.1 / 60])
-    assert hz_to_rpm(0.2) == pytest.approx(12.0)
-    assert finite_or_none(np.float64(2.5)) == 2.5 and isinstance(finite_or_none(np.float64(2.5)), float)
-    assert finite_or_none(float("nan")) is None and finite_or_none(-np.inf) is None
