@@ -151,12 +151,26 @@ class ModelSettings(param.Parameterized):
         """The engine model of these settings (InputError from the engine on bad values)."""
         return self.model_class(**self.arguments())
 
-    def relevant(self, control: Control) -> bool:
-        """Whether ``control`` has an effect with the current values (its ``relevant_when``)."""
-        w = control.parameter.relevant_when
-        if not w:
+    def relevant(self, control: Control, model=None) -> bool:
+        """Whether ``control`` has an effect with the current values: the engine model of these
+        settings (``model``, else built now) decides (:meth:`ModelBase.relevant`, its
+        ``relevant_when`` may depend on several values); shown when the model cannot be built."""
+        if not control.parameter.relevant_when:
             return True
-        return bool(self.fixed[w]) if w in self.fixed else bool(getattr(self, w))
+        if model is None:
+            try:
+                model = self.model()
+            except InputError:
+                return True
+        return model.relevant(control.parameter)
+
+    def relevance(self) -> dict:
+        """Control name -> :meth:`relevant`, for every control (the engine model built once)."""
+        try:
+            model = self.model()
+        except InputError:
+            return {c.name: True for c in self._controls}
+        return {c.name: self.relevant(c, model) for c in self._controls}
 
     def follow_schedule(self):
         """Show the resolved value (``operating_<name>`` of the model) in every optional number

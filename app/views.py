@@ -81,8 +81,9 @@ class ModelControls:
 
     def refresh(self, *events):
         s = self.settings
+        relevance = s.relevance()
         for c in self.controls:
-            self.rows[c.name].visible = s.relevant(c)
+            self.rows[c.name].visible = relevance[c.name]
             if c.toggles:
                 self.widgets[c.toggles].disabled = bool(getattr(s, c.name))
 

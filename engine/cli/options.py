@@ -9,7 +9,8 @@ at once:
 - the parameter with role ``rotor_speed`` accepts ``--rotor-speed`` (rad/s) and ``--rpm``, converted
   to the parameter's own unit (:mod:`engine.core.units`);
 - an option left out keeps the model's default; one given for a parameter that has no effect in
-  the chosen configuration (``relevant_when``, e.g. ``--shear-exponent`` with ``--no-aero``) is refused.
+  the chosen configuration (``relevant_when``, e.g. ``--shear-exponent`` with ``--no-aero``, or
+  ``--wind-speed`` with ``--no-aero --rpm N --pitch DEG``) is refused.
 
 Parsing is done in two stages (:func:`preparse`): ``--model NAME`` / ``--lin`` first, then a parser
 with that source's options only, so a command imports only the model it runs. ``--model NAME``
@@ -183,11 +184,19 @@ def given_values(cls, args, exclude=()) -> dict:
 
 
 def _check_relevance(cls, values: dict, model) -> None:
+    """Refuse a given option whose parameter has no effect in ``model`` (its ``relevant_when``: a
+    boolean parameter, ``--no-NAME``, or a property described in the model's ``CONDITIONS``)."""
     from engine.models.parameters import parameters_of
-    for p in parameters_of(cls):
+    params = parameters_of(cls)
+    names = {p.name for p in params}
+    for p in params:
         if p.name in values and not model.relevant(p):
             flag = "--rotor-speed/--rpm" if p.role == "rotor_speed" else p.flag
-            raise InputError(f"{flag} has no effect with --no-{p.relevant_when.replace('_', '-')}")
+            w = p.relevant_when
+            if w in names:
+                raise InputError(f"{flag} has no effect with --no-{w.replace('_', '-')}")
+            why = cls.CONDITIONS.get(w, f"in this configuration ({w.replace('_', ' ')} is false)")
+            raise InputError(f"{flag} has no effect {why}")
 
 
 def model_from_args(name: str, args, swept: str | None = None):
@@ -200,7 +209,11 @@ def model_from_args(name: str, args, swept: str | None = None):
         model = extras.build_model(cls, args, values, swept)
     else:
         model = cls(**values)
-    _check_relevance(cls, values, model)
+    # relevance at the sweep's points: the swept parameter set (as at its first value)
+    probe = model
+    if swept is not None and getattr(model, swept, 0.0) is None:
+        probe = dataclasses.replace(model, **{swept: getattr(model, f"operating_{swept}")})
+    _check_relevance(cls, values, probe)
     return model
 
 

@@ -22,8 +22,13 @@ Kinds (:attr:`Parameter.kind`, inferred from the default unless given):
 ``isotropic`` gives the value of the parameter that removes its anisotropy (``0.0`` for shear,
 ``False`` for gravity, ``"mean"`` for a per-blade tuple): :meth:`ModelBase.isotropic_reference` is
 the same operating point with every such parameter set to it. ``relevant_when`` names a boolean
-parameter that must be true for the parameter to mean anything (the wind speed means nothing
-without aerodynamics); interfaces then neither require nor show it.
+attribute of the model, a declared boolean parameter or a property, that must be true for the
+parameter to mean anything: ``"aero"`` for the shear exponent (nothing without aerodynamics), or a
+property when it depends on more than one value (the turbine's ``uses_wind_speed``: the wind speed
+sets the inflow, or the scheduled rotor speed and pitch; structure only with both set by hand, it
+means nothing). :meth:`ModelBase.relevant` evaluates it on a model instance; interfaces then
+neither require nor show the parameter. A model may describe, in :attr:`ModelBase.CONDITIONS`, when
+such a property is false (for the messages of the interfaces).
 """
 from __future__ import annotations
 
@@ -70,7 +75,8 @@ class Parameter:
         Value removing this parameter's anisotropy (``"mean"`` for per-blade tuples); None: the
         parameter does not break the rotor's symmetry.
     relevant_when : str
-        Name of a boolean parameter that must be true for this one to have an effect, or ``""``.
+        Name of a boolean attribute of the model (a declared boolean parameter or a property) that
+        must be true for this one to have an effect, or ``""``.
     group : str
         ``operating``, ``anisotropy``, ``model`` (model configuration) or ``constants`` (physical
         constants of a reference model; advanced).
@@ -198,7 +204,9 @@ class ModelBase:
     """Common behaviour of the engine's models (frozen dataclasses with :func:`parameter` fields).
 
     Class attributes a model sets: ``NAME`` (the CLI ``--model`` name), ``TITLE``, ``DESCRIPTION``,
-    ``SWEEP_AXES`` (tuple of :class:`SweepAxis`, the first the default), ``N_BLADES``.
+    ``SWEEP_AXES`` (tuple of :class:`SweepAxis`, the first the default), ``N_BLADES``, and
+    ``CONDITIONS``: property named by a ``relevant_when`` -> when it is false, in words
+    (``"without aerodynamics when rpm and pitch are both set"``).
     A model implements ``system() -> PeriodicSystem`` at its own operating point.
     """
 
@@ -207,6 +215,7 @@ class ModelBase:
     DESCRIPTION: ClassVar[str] = ""
     SWEEP_AXES: ClassVar[tuple] = ()
     N_BLADES: ClassVar[int] = 3
+    CONDITIONS: ClassVar[dict] = {}
 
     # ---------------------------------------------------------------------------------------------
     def validate_parameters(self):
@@ -223,7 +232,8 @@ class ModelBase:
         return next((p for p in parameters_of(cls) if p.role == ROTOR_SPEED), None)
 
     def relevant(self, p: Parameter) -> bool:
-        """Whether parameter ``p`` has an effect in this configuration."""
+        """Whether parameter ``p`` has an effect in this configuration (its ``relevant_when``
+        attribute or property of this model is true)."""
         return not p.relevant_when or bool(getattr(self, p.relevant_when))
 
     @property

@@ -79,6 +79,30 @@ def test_relevance_hides_parameters_without_effect():
     assert not obj.relevant(shear)
 
 
+def test_structure_only_turbine_hides_wind_speed_when_rpm_and_pitch_are_set():
+    """The wind speed's relevance depends on three values (aero, rpm and pitch scheduled or not):
+    the engine model of the settings decides."""
+    obj = MODELS["turbine-structure"].settings_class()
+    wind = next(c for c in obj.controls() if c.name == "wind_speed")
+    # the page's structure-only turbine: rpm and pitch set by hand, so no wind speed
+    assert not obj.rpm_scheduled and not obj.pitch_scheduled
+    assert not obj.relevant(wind) and not obj.relevance()["wind_speed"]
+    assert obj.relevance()["ice_mass"] and obj.relevance()["rpm"]
+    obj.pitch_scheduled = True
+    assert obj.relevant(wind) and obj.relevance()["wind_speed"]  # the schedule's pitch at that wind
+    obj.param.update(pitch_scheduled=False, rpm_scheduled=True)
+    assert obj.relevant(wind)
+    obj.rpm_scheduled = False
+    assert not obj.relevant(wind)
+    # with aerodynamics it always matters
+    t = MODELS["turbine"].settings_class(rpm_scheduled=False, pitch_scheduled=False)
+    assert t.relevant(next(c for c in t.controls() if c.name == "wind_speed"))
+    # a model that cannot be built: every control stays visible
+    bad = MODELS["turbine"].settings_class(wind_speed=40.0, aero=False)
+    shear = next(c for c in bad.controls() if c.name == "shear_exponent")
+    assert bad.relevant(shear) and all(bad.relevance().values())
+
+
 @dataclass(frozen=True)
 class ExtendedFlapwise(FlapwiseModel):
     """The flapwise model with one more declared parameter: added nacelle tilt inertia."""

@@ -46,7 +46,11 @@ def test_turbine_controls_relevance_and_schedule():
     assert c.rows["shear_exponent"].visible
     s.current.aero = False  # without aerodynamics the inflow parameters mean nothing
     assert not c.rows["shear_exponent"].visible and not c.rows["tilt"].visible
-    assert c.rows["ice_mass"].visible
+    assert c.rows["ice_mass"].visible and c.rows["wind_speed"].visible  # the schedule's pitch needs it
+    s.current.pitch_scheduled = False  # structure only, rpm and pitch by hand: no wind speed
+    assert not c.rows["wind_speed"].visible
+    s.current.aero = True
+    assert c.rows["wind_speed"].visible and c.rows["shear_exponent"].visible
     # pitch offsets are controls of the page
     assert {"pitch_offsets_1", "pitch_offsets_2", "pitch_offsets_3"} <= set(c.widgets)
     s.model = "turbine-structure"

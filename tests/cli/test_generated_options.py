@@ -125,9 +125,23 @@ def test_turbine_structure_at_standstill_needs_no_wind_speed(capsys):
     assert "1st tower FA" in labels and "1st tower SS" in labels
 
 
+def test_turbine_structure_with_rpm_and_pitch_set(capsys):
+    """``--no-aero --rpm 0 --pitch 0``: nothing comes from the schedule; the wind speed means nothing."""
+    code, out, err = run(capsys, "modes", "--model", "turbine", "--no-aero", "--rpm", "0", "--pitch", "0",
+                         "--method", "coleman", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["rotor_speed"] == 0.0 and "1st tower FA" in [m["label"] for m in doc["modes"]]
+    # the pitch from the schedule: the wind speed sets it, so it is accepted
+    args = parse("m", "", ["--model", "turbine", "--no-aero", "--rpm", "0", "--wind-speed", "20"])
+    assert options.model_from_args("turbine", args).operating_pitch > 10.0
+
+
 @pytest.mark.parametrize("argv, fragment", [
     (["--model", "turbine", "--no-aero", "--rpm", "5", "--shear-exponent", "0.2"],
      "--shear-exponent has no effect with --no-aero"),
+    (["--model", "turbine", "--no-aero", "--rpm", "0", "--pitch", "0", "--wind-speed", "8"],
+     "--wind-speed has no effect without aerodynamics when rpm and pitch are both set"),
     (["--model", "turbine", "--no-aero"], "needs --wind-speed WS"),
     (["--model", "turbine", "--operating-point", "8", "--pitch", "2"], "--operating-point takes rpm and pitch"),
     (["--model", "turbine", "--wind-speed", "8", "--blade-stiffness-factors", "1", "1"], "needs 3 values"),

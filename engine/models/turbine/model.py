@@ -146,9 +146,10 @@ class TurbineModel(ModelBase):
         "blade 1, unequal blade stiffness and pitch offsets make the rotor anisotropic.")
     SWEEP_AXES: ClassVar[tuple] = (SweepAxis("wind_speed", "m/s", (4.0, 24.0, 11), "wind speed"),
                                    SweepAxis("rotor_speed", "rpm", (4.0, 14.0, 11), "rotor speed"))
+    CONDITIONS: ClassVar[dict] = {"uses_wind_speed": "without aerodynamics when rpm and pitch are both set"}
 
     wind_speed: float = parameter(
-        11.4, unit="m/s", bounds=(0.0, 50.0), step=0.1, label="Wind speed",
+        11.4, unit="m/s", bounds=(0.0, 50.0), step=0.1, label="Wind speed", relevant_when="uses_wind_speed",
         doc="Hub-height wind speed V_H. The NREL 5-MW schedule covers 3 to 25 m/s (rated 11.4).")
     rpm: float | None = parameter(
         None, kind="optional_float", unit="rpm", bounds=(0.0, 30.0), step=0.1, role=ROTOR_SPEED, label="Rotor speed",
@@ -198,6 +199,13 @@ class TurbineModel(ModelBase):
     @cached_property
     def _scheduled(self):
         return default_schedule().at(self.wind_speed) if self.rpm is None or self.pitch is None else None
+
+    @property
+    def uses_wind_speed(self) -> bool:
+        """Whether the wind speed has an effect: it sets the inflow of the aerodynamics and, when
+        rpm or pitch is unset, the scheduled rotor speed and pitch. Structure only (``aero=False``)
+        with rpm and pitch both set, it means nothing."""
+        return self.aero or self.rpm is None or self.pitch is None
 
     @property
     def operating_rpm(self) -> float:
