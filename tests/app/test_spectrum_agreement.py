@@ -59,7 +59,8 @@ def test_cli_and_dashboard_show_the_same_spectrum(case, capsys):
                                           "blade_stiffness_factors_3": 0.95}], ids=["isotropic", "anisotropic"])
 def test_cli_json_and_the_dashboard_page_agree(settings, capsys):
     """The page itself (state, whirl table widget, spectrum plot source) at 3 rad/s against the CLI
-    JSON, every mode; the issue's case is the isotropic 1st BW flap mode at j = -1 (-0.159 Hz)."""
+    JSON, every mode; the case once reported as disagreeing is the isotropic 1st BW flap mode at
+    j = -1 (-0.159 Hz): its forward-whirling part, FW on both."""
     from app.state import AppState
     from app.views import Dashboard
     from engine.core.units import rad_s_to_rpm
@@ -87,6 +88,6 @@ def test_cli_json_and_the_dashboard_page_agree(settings, capsys):
         if not settings and mode.label == "1st BW flap":
             r = doc["harmonics"].index(-1)
             assert doc["response_frequency_hz"][r] == pytest.approx(-0.159, abs=5e-4)
-            assert table["flap whirl"].iloc[r] == doc["whirl"]["flap"][r] != ""
+            assert table["flap whirl"].iloc[r] == doc["whirl"]["flap"][r] == "FW"
             checked_negative = True
     assert checked_negative or settings
