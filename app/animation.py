@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AnimationFrames", "mode_frames", "coordinate_kind", "loop_revolutions"]
+__all__ = ["AnimationFrames", "AnimationLoop", "mode_frames", "coordinate_kind", "loop_revolutions"]
 
 TOWER_POINTS = 8
 BLADE_POINTS = 8
@@ -79,8 +79,18 @@ def _responses(result, mode, times, omega=None):
     return mode.time_response(times, result.rotor_speed, frequency=omega, decay=False)
 
 
-def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4) -> tuple:
-    """Revolutions ``k`` and drawn modal frequency ``omega'`` of a seamless animation loop.
+@dataclass(frozen=True)
+class AnimationLoop:
+    """A seamless animation loop: ``revolutions`` k rotor turns during which the mode, drawn at
+    ``frequency`` omega' (rad/s), completes a whole number of cycles."""
+
+    revolutions: int
+    frequency: float
+
+
+def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4) -> AnimationLoop:
+    """Revolutions ``k`` and drawn modal frequency ``omega'`` (rad/s) of a seamless animation loop
+    (:class:`AnimationLoop`), for the modal frequency ``omega`` and rotor speed Omega in rad/s.
 
     The response sum_j U_j e^{i(omega + j Omega) t} repeats after T = 2 pi k / Omega only if
     omega T / (2 pi) = omega k / Omega is an integer m. We take the k <= ``max_revolutions`` whose
@@ -91,7 +101,7 @@ def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4)
     best = min(range(1, max_revolutions + 1),
                key=lambda k: (abs(ratio * k - max(1, round(ratio * k))) / max(ratio * k, 1e-12), k))
     m = max(1, round(ratio * best))
-    return best, m * rotor_speed / best
+    return AnimationLoop(best, m * rotor_speed / best)
 
 
 def mode_frames(result, index: int, system, geometry: dict | None = None, n_frames: int = 240,
@@ -106,7 +116,8 @@ def mode_frames(result, index: int, system, geometry: dict | None = None, n_fram
     note = ""
     if om > 0:
         if revolutions is None:
-            revolutions, omega = loop_revolutions(max(mode.eigenvalue.imag, 1e-9), om)
+            loop = loop_revolutions(max(mode.eigenvalue.imag, 1e-9), om)
+            revolutions, omega = loop.revolutions, loop.frequency
             change = omega / max(mode.eigenvalue.imag, 1e-12) - 1
             if abs(change) > 1e-9:
                 note = f" (loop: drawn at {omega / (2 * np.pi):.3f} Hz, {100 * change:+.1f} %)"

@@ -275,7 +275,8 @@ def test_turbine_structure_entry():
 def test_animation_loops_seamlessly(state):
     from app.animation import _responses, loop_revolutions
     # k revolutions and an integer number m of drawn mode cycles: the frame after the last is the first
-    k, w = loop_revolutions(2 * np.pi * 0.32, 2 * np.pi * 0.2)
+    loop = loop_revolutions(2 * np.pi * 0.32, 2 * np.pi * 0.2)
+    k, w = loop.revolutions, loop.frequency
     # omega/Omega = 1.6: k = 1, 2, 3, 4 give 1.6, 3.2, 4.8, 6.4 cycles; 4.8 ~ 5 is the nearest (4 %)
     assert k == 3 and w / (2 * np.pi) == pytest.approx(5 * 0.2 / 3)
     assert (w * k / (2 * np.pi * 0.2)) == pytest.approx(round(w * k / (2 * np.pi * 0.2)))
@@ -283,7 +284,7 @@ def test_animation_loops_seamlessly(state):
     fr = mode_frames(state.result, 0, state.point.system, MODELS["flapwise"].geometry, n_frames=n)
     period = fr.time_s[1] * n  # the loop duration
     m = state.result.modes[0]
-    _, w = loop_revolutions(m.eigenvalue.imag, state.result.rotor_speed)
+    w = loop_revolutions(m.eigenvalue.imag, state.result.rotor_speed).frequency
     x0 = _responses(state.result, m, np.array([0.0]), w)
     x_end = _responses(state.result, m, np.array([period]), w)
     np.testing.assert_allclose(x_end, x0, atol=1e-9 * np.abs(x0).max())
