@@ -45,6 +45,13 @@ def test_principal_exponent_and_floquet_exponents():
     assert p.harmonic_index == 4 and p.exponent == pytest.approx(-0.1 - 0.7j)
     assert reduce_to_principal(-0.1 + 0.99j, 2.0).harmonic_index == 0
     assert reduce_to_principal(0.3j, 0.0).exponent == 0.3j
+    # the principal band is ]-Omega/2, Omega/2]: +Omega/2 stays, -Omega/2 moves up by one harmonic
+    top = reduce_to_principal(-0.1 + 1.0j, 2.0)
+    assert top.harmonic_index == 0 and top.exponent == pytest.approx(-0.1 + 1.0j)
+    bottom = reduce_to_principal(-0.1 - 1.0j, 2.0)
+    assert bottom.harmonic_index == -1 and bottom.exponent == pytest.approx(-0.1 + 1.0j)
+    below = reduce_to_principal(-0.1 - 5.5j, 2.0)
+    assert below.harmonic_index == -3 and below.exponent == pytest.approx(-0.1 + 0.5j)
     c = np.diag([np.exp(-0.2 + 0.5j), np.exp(-0.2 - 0.5j), 0.5])
     fe = floquet_exponents(c, 1.0, left=True)
     np.testing.assert_allclose(np.sort_complex(fe.exponents), np.sort_complex([-0.2 + 0.5j, -0.2 - 0.5j, np.log(0.5)]))

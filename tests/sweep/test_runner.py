@@ -82,6 +82,25 @@ def test_cancellation_cancels_queued_points_and_raises():
         sweep(square, range(5), should_stop=lambda: True)
 
 
+def fails_at_three(x):
+    if x == 3:
+        raise ValueError("point 3 failed")
+    return x
+
+
+def test_a_failing_point_raises_and_cancels_the_queued_points():
+    ex = RecordingExecutor()
+    done = []
+    with pytest.raises(ValueError, match="point 3 failed"):
+        sweep(fails_at_three, range(10), executor=ex, max_in_flight=3, progress=lambda i, n: done.append(i))
+    # points 0..2 collected; 3 failed while 4 and 5 were queued behind it: the uncollected 3, 4, 5
+    # are cancelled (a no-op for a finished future), 6..9 never submitted
+    assert done == [1, 2, 3] and len(ex.pending) == 6 and ex.cancelled == 3
+    assert [f.collected for f in ex.pending] == [True] * 3 + [False] * 3
+    with pytest.raises(ValueError, match="point 3 failed"):
+        sweep(fails_at_three, range(10))
+
+
 def test_bad_bound_is_rejected():
     with pytest.raises(InputError, match="max_in_flight must be >= 1"):
         sweep(square, [1], executor=RecordingExecutor(), max_in_flight=0)
