@@ -24,7 +24,6 @@ import scipy.linalg
 
 from engine.core.coleman import multiblade_inverse
 from engine.core.fourier import fourier_coefficients, harmonic_indices
-from engine.modal.results import damping_ratio, log_decrement
 from engine.core.validation import check_choice, require
 from engine.sysid.signals import SignalRecord
 
@@ -224,10 +223,3 @@ def oscillating_modes(eigenvalues: np.ndarray):
     lam = np.asarray(eigenvalues)
     keep = np.flatnonzero(lam.imag >= 0)
     return keep[np.argsort(lam.imag[keep], kind="stable")]
-
-
-def mode_quantities(eigenvalue: complex) -> dict:
-    """sigma (1/s), frequency (Hz), damping ratio and log decrement of one exponent."""
-    lam = complex(eigenvalue)
-    return {"sigma": lam.real, "frequency_hz": lam.imag / (2 * np.pi),
-            "damping_ratio": damping_ratio(lam), "log_decrement": log_decrement(lam)}
