@@ -172,3 +172,11 @@ def test_wind_speed_sweep_at_fixed_rotor_speed(capsys):
     doc = json.loads(out)
     assert doc["wind_speeds"] == [8.0, 10.0]
     assert doc["rotor_speeds"] == pytest.approx([11 * np.pi / 30] * 2, rel=1e-14)
+
+
+def test_registry_names_are_the_model_names():
+    """``--model NAME`` is the class's NAME; every registered model has declared parameters."""
+    from engine.models.parameters import parameters_of
+    for name in options.MODELS:
+        cls = options.model_class(name)
+        assert cls.NAME == name and parameters_of(cls)
