@@ -10,7 +10,7 @@ Stages of one Run of the standard case (linear edgewise model, pfa-cpp, rank 8, 
 3. ``app.sysid_view.render_figures``: HoloViews elements to Bokeh figures (worker thread).
 4. ``SysIdView._refresh_results``: swapping the figures and the table into the page (event loop).
 
-The browser part (transfer and drawing) is measured by tests/test_sysid_app_browser.py (printed
+The browser part (transfer and drawing) is measured by tests/app/test_sysid_browser.py (printed
 with ``-s``). Run: ``.venv/bin/python benchmarks/bench_sysid_app.py``.
 """
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Baseline (same run): evaluating the structural matrices by the direct point-mass sums at every
 azimuth the integrator asks for, instead of the exact Fourier representation the model keeps
-(both give the same matrices to round-off; tests/test_turbine_structure.py).
+(both give the same matrices to round-off; tests/models/turbine/test_structure.py).
 Run: ``.venv/bin/python benchmarks/bench_turbine.py [--repeat N]``; prints a table and JSON.
 """
 from __future__ import annotations

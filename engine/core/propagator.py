@@ -16,7 +16,7 @@ Sixth order, three Gauss nodes ``t_n + h (1/2 - sqrt(15)/10, 1/2, 1/2 + sqrt(15)
           + \\tfrac{1}{240}[-20\\alpha_1 - \\alpha_3 + C_1, \\alpha_2 + C_2].
 
 Then ``x_{n+1} = exp(Omega_n) x_n``; both are exact for constant A, with global errors O(h^4)
-and O(h^6) (tests/test_core_methods.py measures the orders). The period is divided into
+and O(h^6) (tests/methods/test_methods_agree.py measures the orders). The period is divided into
 ``2^n`` equal steps so that the stored shapes give an exact FFT of the periodic mode shapes. The
 step matrices are exponentiated in one vectorised call (:func:`batched_expm`); for large
 systems :meth:`Propagator.apply` applies them to vectors with ``expm_multiply`` instead.
@@ -63,7 +63,7 @@ def batched_expm(x: np.ndarray) -> np.ndarray:
     the stack with one degree and scaling for the whole stack, chosen from the largest 1-norm.
     The Magnus step exponents have small norms (h rho ~ 0.05), so degree 5 without squaring is
     the usual case: three batched products and one batched solve. Checked against
-    scipy.linalg.expm in tests/test_core_propagator.py.
+    scipy.linalg.expm in tests/core/test_propagator.py.
     """
     x = np.asarray(x)
     norm = float(np.max(np.sum(np.abs(x), axis=-2))) if x.size else 0.0

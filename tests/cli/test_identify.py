@@ -1,4 +1,4 @@
-"""``python -m engine identify`` (engine/sysid/cli.py): JSON contract and one-line errors."""
+"""``python -m engine identify`` (engine/cli/identify.py): JSON contract and one-line errors."""
 import json
 import subprocess
 import sys

@@ -98,7 +98,7 @@ def test_anisotropic_floquet_hill_implicit_agree(anisotropic_results):
 def test_implicit_floquet_converges_step_by_step(anisotropic_results):
     """All ten multipliers of the flapwise model have similar moduli (0.72..0.96), so Arnoldi
     needs the full Krylov space (10 integrations) and is then exact; stopping earlier is reported
-    as not converged. (Early convergence on a large system: tests/test_implicit_large.py.)"""
+    as not converged. (Early convergence on a large system: tests/methods/test_implicit_floquet_large.py.)"""
     fl = anisotropic_results["floquet"]
     imp = anisotropic_results["implicit-floquet"]
     assert imp.diagnostics.converged and imp.diagnostics.n_integrations == 10

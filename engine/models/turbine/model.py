@@ -379,7 +379,7 @@ class AeroLagClassifier:
     mostly (> 1/2) in the dynamic-stall (Oye) states (``Mode.first_order_share``, independent of
     the states' units) is an aerodynamic lag mode, labelled ``"aero lag"`` instead of pushing the
     counts of the structural modes ("1st flap FW (6)"). Measured at rated: lag modes have shares
-    of 1.00, structural modes 0.00 (tests/test_turbine_aeroelastic_modes.py)."""
+    of 1.00, structural modes 0.00 (tests/models/turbine/test_aeroelastic_modes.py)."""
 
     threshold: float = 0.5
 

@@ -1,5 +1,5 @@
 """Cross-check of the aeroelastic model against the independent reference coupling
-(tests/reference_aeroelastic.py, kept with the tests as an independent implementation: exact
+(tests/oracles/reference_aeroelastic.py, kept with the tests as an independent implementation: exact
 Jacobians of massless points at the sections, brute-force state differences), same structure and
 aerodynamics library."""
 import numpy as np
