@@ -5,10 +5,13 @@
 as ``param`` parameters, and the latest :class:`engine.sysid.IdentificationStudy`. All numbers come
 from :mod:`engine.sysid` (:func:`engine.sysid.edgewise_study`); this module only chooses the
 arguments, checks that the ranks fit the records (with the engine's own Hankel sizing), caches
-simulations and schedules the run through a runner: :class:`SyncRunner` in tests,
-:class:`ThreadRunner` in the served app (the run is off the event loop and a newer Run supersedes an
-older one). The runners have the interface of those in :mod:`app.state` (either kind works here);
-they are repeated here so that this tab does not import the modal-analysis tab's model registry.
+simulations and schedules the run through a runner (:mod:`app.runners`): :class:`SyncRunner` in
+tests, the session's runner in the served app (a newer Run supersedes an older one).
+
+The run is a :class:`SysIdJob`, a picklable top-level job whose only field is the settings, so the
+served app computes it in its worker processes, never in the server's own. The figures of a study
+(the ``render`` hook) are Bokeh models of the server's documents: they are drawn in the server,
+after the study arrived, by ``render_runner`` (a thread off the event loop when served).
 """
 from __future__ import annotations
 
@@ -26,8 +29,8 @@ from engine.sysid.pfa import default_block_rows
 from engine.core.validation import InputError
 from .runners import SyncRunner, ThreadRunner  # noqa: F401  (re-exported for the views and tests)
 
-__all__ = ["SysIdState", "SyncRunner", "ThreadRunner", "StudyOutcome", "CASES", "METHODS", "compute_study", "max_rank",
-           "DECAY_REVOLUTIONS", "clear_simulation_cache"]
+__all__ = ["SysIdState", "SysIdJob", "SyncRunner", "ThreadRunner", "StudyOutcome", "CASES", "METHODS",
+           "compute_study", "max_rank", "DECAY_REVOLUTIONS", "clear_simulation_cache"]
 
 
 @dataclass(frozen=True)
@@ -155,6 +158,37 @@ def compute_study(settings: dict, progress=None) -> StudyOutcome:
     return StudyOutcome(study, "", time.perf_counter() - t0, cached)
 
 
+@dataclass(frozen=True)
+class SysIdJob:
+    """One identification run as a runner job (picklable: the settings only, as sorted pairs).
+
+    ``job(should_stop, progress)`` is :func:`compute_study` of the settings (progress 0.5 after the
+    simulation, 0.8 after the identification); :meth:`failed` is the outcome shown when the worker
+    running it failed."""
+
+    settings: tuple
+
+    @classmethod
+    def of(cls, settings: dict) -> "SysIdJob":
+        return cls(tuple(sorted(settings.items())))
+
+    def __call__(self, should_stop, progress) -> StudyOutcome:
+        return compute_study(dict(self.settings), progress)
+
+    def failed(self, message: str) -> StudyOutcome:
+        return StudyOutcome(error=f"Identification failed: {message}")
+
+
+def _render(render, outcome: StudyOutcome) -> StudyOutcome:
+    """``outcome`` with the figures ``render(study)`` (the error text when drawing failed)."""
+    t0 = time.perf_counter()
+    try:
+        rendered = render(outcome.study)
+    except Exception as exc:  # shown in the page
+        return replace(outcome, study=None, error=f"Plotting failed ({type(exc).__name__}): {exc}")
+    return replace(outcome, rendered=rendered, seconds=outcome.seconds + time.perf_counter() - t0)
+
+
 def clear_simulation_cache():
     """Forget cached simulations (benchmarks measure cold runs)."""
     _simulation.cache_clear()
@@ -206,12 +240,17 @@ class SysIdState(param.Parameterized):
     SETTINGS = ("case", "excitation_scale", "noise_percent", "seed", "method", "rank", "record_revolutions",
                 "window_revolutions", "rotor_speed")
 
-    def __init__(self, runner=None, render=None, **params):
-        """``runner``: :class:`SyncRunner` (default) or :class:`ThreadRunner`. ``render``: optional
-        ``study -> object`` run in the worker after a successful computation (the GUI builds its
-        figures there, off the event loop); its output is stored in :attr:`rendered`."""
+    def __init__(self, runner=None, render=None, render_runner=None, **params):
+        """``runner``: where the :class:`SysIdJob` runs (:class:`SyncRunner` by default; the served
+        app's runner sends it to a worker process). ``render``: optional ``study -> object`` called
+        after a successful computation (the GUI builds its figures there), through
+        ``render_runner`` (default: a :class:`ThreadRunner` on the runner's ``deliver`` when it has
+        one, else :class:`SyncRunner`); its output is stored in :attr:`rendered`."""
         self.runner = runner or SyncRunner()
+        deliver = getattr(self.runner, "deliver", None)
+        self.render_runner = render_runner or (ThreadRunner(deliver) if deliver is not None else SyncRunner())
         self.render = render
+        self._run_id = 0
         super().__init__(**params)
         self.param.watch(self._on_setting, list(self.SETTINGS))
 
@@ -229,22 +268,28 @@ class SysIdState(param.Parameterized):
 
     def run(self):
         """Request a run with the current settings (supersedes a running one)."""
-        settings, render = self.settings, self.render
+        self._run_id += 1
+        run_id = self._run_id
         self.running = True
         self.progress = 0.0
+        self.runner.submit("sysid", SysIdJob.of(self.settings), functools.partial(self._computed, run_id),
+                           self._apply_progress)
 
-        def job(stop, progress):
-            outcome = compute_study(settings, progress)
-            if outcome.study is None or render is None or stop():
-                return outcome
-            t0 = time.perf_counter()
-            try:
-                rendered = render(outcome.study)
-            except Exception as exc:  # shown in the page
-                return replace(outcome, study=None, error=f"Plotting failed ({type(exc).__name__}): {exc}")
-            return replace(outcome, rendered=rendered, seconds=outcome.seconds + time.perf_counter() - t0)
+    def _computed(self, run_id: int, outcome: StudyOutcome):
+        """The study arrived: draw its figures (``render``), then show both."""
+        if run_id != self._run_id:
+            return
+        render = self.render
+        if outcome.study is None or render is None:
+            self._apply(outcome)
+            return
+        self._apply_progress(0.9)
+        self.render_runner.submit("sysid-render", lambda stop, progress: _render(render, outcome),
+                                  functools.partial(self._rendered, run_id))
 
-        self.runner.submit("sysid", job, self._apply, self._apply_progress)
+    def _rendered(self, run_id: int, outcome: StudyOutcome):
+        if run_id == self._run_id:  # not superseded by a newer run meanwhile
+            self._apply(outcome)
 
     def _apply_progress(self, fraction: float):
         if self.running:
@@ -264,3 +309,4 @@ class SysIdState(param.Parameterized):
 
     def shutdown(self):
         self.runner.shutdown()
+        self.render_runner.shutdown()

@@ -4,16 +4,19 @@ Numbers are checked against the linear modal reference (Coleman, exact for the i
 model) that the tab overlays, and against the direction in which each cubic term must shift the
 moving-window estimates (MODELS.md section 2 cases of interest).
 """
+import os
+import pickle
 import subprocess
 import sys
 import threading
+import time
 
 import holoviews as hv
 import numpy as np
 import pytest
 
 from app import sysid_plots as plots
-from app.sysid_state import (CASES, SysIdState, SyncRunner, ThreadRunner, compute_study, max_rank)
+from app.sysid_state import CASES, SysIdJob, SysIdState, SyncRunner, ThreadRunner, compute_study, max_rank
 from engine.methods.registry import analyze
 from engine.models import EdgewiseModel
 
@@ -269,3 +272,74 @@ def test_thread_runner_supersedes_older_runs():
 
 def test_sync_runner_is_the_default():
     assert isinstance(SysIdState().runner, SyncRunner)
+
+
+# ---- the run as a picklable job ------------------------------------------------------------------
+def test_job_pickles_and_gives_the_direct_result(linear):
+    job = SysIdJob.of(DEFAULTS)
+    clone = pickle.loads(pickle.dumps(job))
+    assert clone == job and dict(clone.settings) == DEFAULTS
+    fractions = []
+    out = clone(lambda: False, fractions.append)
+    assert out.error == "" and fractions == [0.5, 0.8]
+    np.testing.assert_allclose(out.study.identification.frequencies_hz, linear.identification.frequencies_hz,
+                               rtol=1e-12)
+    np.testing.assert_allclose(out.study.identification.damping_ratios, linear.identification.damping_ratios,
+                               rtol=1e-12)
+    assert SysIdJob.of({**DEFAULTS, "rank": 99})(lambda: False, fractions.append).error.startswith("Invalid input")
+    assert job.failed("worker lost").error == "Identification failed: worker lost"
+
+
+class PicklingRunner:
+    """Runs each job as a worker process would receive it: pickled, then called (synchronously)."""
+
+    def __init__(self):
+        self.jobs = []
+
+    def submit(self, kind, job, on_done, on_progress=None):
+        copy = pickle.loads(pickle.dumps(job))
+        self.jobs.append((kind, copy))
+        on_done(copy(lambda: False, on_progress or (lambda f: None)))
+
+    def shutdown(self):
+        pass
+
+
+def test_state_sends_a_picklable_job_and_renders_after_it(linear):
+    progress = []
+    s = SysIdState(runner=PicklingRunner(), render=lambda study: ("figures", study.settings["rank"]))
+    s.param.watch(lambda e: progress.append(e.new), "progress")
+    s.run()
+    [(kind, job)] = s.runner.jobs
+    assert kind == "sysid" and isinstance(job, SysIdJob)
+    assert s.error == "" and s.rendered == ("figures", 8) and not s.running and s.progress == 1.0
+    assert progress == [0.5, 0.8, 0.9, 1.0]
+    np.testing.assert_allclose(s.study.identification.frequencies_hz, linear.identification.frequencies_hz, rtol=1e-12)
+    # a failing render is the page's message; the study is not shown with missing figures
+    s.render = lambda study: 1 / 0
+    s.run()
+    assert s.error.startswith("Plotting failed (ZeroDivisionError)") and s.rendered == ("figures", 8)
+
+
+def test_served_state_computes_in_a_worker_process(linear, caplog):
+    from app.runners import ProcessRunner
+    from app.scheduler import Scheduler
+    scheduler = Scheduler(1, warm_up=None)
+    drawn = []
+    try:
+        runner = ProcessRunner(scheduler, deliver=lambda cb: cb())
+        s = SysIdState(runner=runner, render=lambda study: drawn.append(os.getpid()) or "figures")
+        with caplog.at_level("WARNING", logger="rotormodes.runners"):
+            s.run()
+            deadline = time.time() + 120
+            while s.running and time.time() < deadline:
+                time.sleep(0.02)
+        assert not s.running and s.error == "" and s.rendered == "figures"
+        assert "cannot be sent to a worker process" not in caplog.text
+        assert scheduler.stats["completed"] >= 1
+        assert drawn == [os.getpid()]  # the figures belong to the server's documents
+        np.testing.assert_allclose(s.study.identification.frequencies_hz, linear.identification.frequencies_hz,
+                                   rtol=1e-12)
+        s.shutdown()
+    finally:
+        scheduler.shutdown()
