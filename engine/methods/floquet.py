@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from engine.core.coleman import ColemanTransform, isotropy_check
+from engine.core.coleman import ColemanTransform, isotropy_check, multiblade_inverse
 from engine.modal.diagnostics import FloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
@@ -54,11 +54,16 @@ def floquet_exponents(monodromy: np.ndarray, period: float, left: bool = False) 
 
 def _shapes(transform: ColemanTransform, phi: np.ndarray, vec: np.ndarray, lam: np.ndarray, t: np.ndarray):
     """Periodic shapes u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m) and their multi-blade form
-    z = T(psi_m)^-1 u, both (K, P, N), by batched matrix products."""
+    z = T(psi_m)^-1 u, both (K, P, N): one matrix product for u, the B x B inverse Coleman matrix
+    on each blade group for z."""
+    p_n, n, _ = phi.shape
     decay = np.exp(-np.outer(t, lam))[:, None, :]                       # (P, 1, K)
-    u = ((phi @ vec.real) + 1j * (phi @ vec.imag)) * decay               # (P, N, K)
-    tinv = transform.inverse(transform.system.rotor_speed * t)
-    z = (tinv @ u.real) + 1j * (tinv @ u.imag)
+    flat = phi.reshape(p_n * n, n)
+    u = ((flat @ vec.real) + 1j * (flat @ vec.imag)).reshape(p_n, n, -1) * decay   # (P, N, K)
+    z = u.copy()
+    binv = multiblade_inverse(transform.system.rotor_speed * t, transform.system.n_blades)  # (P, B, B)
+    for idx in transform.blade_groups:
+        z[:, idx, :] = binv @ u[:, idx, :]
     return np.ascontiguousarray(u.transpose(2, 0, 1)), np.ascontiguousarray(z.transpose(2, 0, 1))
 
 

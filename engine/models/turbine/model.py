@@ -350,27 +350,38 @@ class TurbineModel(ModelBase):
 
 
 # ==================================================================================================
-#: largest step size times spectral radius of A(psi) of the turbine's Floquet analyses
-FLOQUET_STEP_RADIUS = 2.0
+#: error measure (h rho)^6 (Omega/rho)^2 allowed in the turbine's Floquet analyses (see below)
+FLOQUET_ERROR_MEASURE = 0.15
+#: largest h rho (convergence of the Magnus series needs the step's integral of |A| below pi)
+FLOQUET_MAX_STEP_RADIUS = 3.0
 #: fewest Magnus steps per period of the turbine's Floquet analyses
 FLOQUET_MIN_STEPS = 64
 
 
 def floquet_step_count(system: PeriodicSystem) -> int:
     """Sixth-order Magnus steps per period for the aeroelastic turbine: the smallest power of two
-    (at least 64) with ``h rho <= 2``, rho the spectral radius of A(psi) (1/s), h = T / n.
+    n >= 64 with ``(h rho)^6 (Omega/rho)^2 <= 0.15`` and ``h rho <= 3``, h = T / n, rho the
+    spectral radius of A(psi) (1/s), Omega the rotor speed.
 
-    The generic rule (:func:`engine.core.propagator.step_count`, calibrated on the reference
-    models to about 1e-9) asks 512 steps at rated here. The turbine's global error behaves as
-    ``C (h rho)^6`` with C about 1e-8 (measured against 1024 steps: 3.9e-7 relative at
-    h rho = 1.9, 5.9e-9 at 0.94, for shear 0.3 and for ice + gravity + tilt), so h rho <= 2 keeps the
-    eigenvalues of the structural modes within 1e-6 relative of the converged values along the
-    whole schedule (tests/models/turbine/test_fast_paths.py).
+    The measure is the generic rule's (:func:`engine.core.propagator.step_count`: the error
+    vanishes for constant A and grows with the rate Omega at which A varies), whose bound 1e-6 was
+    calibrated on the reference models to about 1e-9 and asks 512 to 2048 steps here. The turbine's
+    error constant is far smaller; measured against 2048 steps (eigenvalues of the structural
+    modes, relative): rated, 64 steps (measure 0.12): 3.9e-7; 6 m/s, 64 steps (0.63): 2.3e-6,
+    128 steps: 3.3e-8; 4 m/s (2.4 rpm), 128 steps (h rho = 4.7): labels change, 256 steps: 7e-8;
+    the same with ice + gravity + tilt. So the bound keeps the shown modes within 1e-6 relative
+    of the converged values along the schedule (tests/models/turbine/test_fast_paths.py).
     """
     from engine.core.propagator import MAX_STEPS, spectral_radius
-    rho = max(spectral_radius(system), system.rotor_speed)
-    n = 2 ** math.ceil(math.log2(max(system.period * rho / FLOQUET_STEP_RADIUS, 1.0)))
-    return int(min(max(FLOQUET_MIN_STEPS, n), MAX_STEPS))
+    om = system.rotor_speed
+    rho = max(spectral_radius(system), om)
+    n = FLOQUET_MIN_STEPS
+    while n < MAX_STEPS:
+        hr = system.period / n * rho
+        if hr <= FLOQUET_MAX_STEP_RADIUS and hr ** 6 * (om / rho) ** 2 <= FLOQUET_ERROR_MEASURE:
+            break
+        n *= 2
+    return n
 
 
 @dataclass(frozen=True)

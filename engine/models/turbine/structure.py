@@ -489,8 +489,9 @@ class TurbineStructure:
         # p_kl[p, x] = L^T hw[..., x] L (batched products)
         lt = np.swapaxes(pt_l, 1, 2)[:, None]
         pkl = lt @ np.moveaxis(hw, 3, 1) @ pt_l[:, None]
-        pkl -= _EZ[None, :, None, None] * self.s_top[None, None, :, :]
-        pkl -= q[:, :, 2][:, :, None, None] * pt_sb[:, None, :, :]
+        pkl[:, 2] -= self.s_top                                  # _EZ s_top: the z component only
+        bent = np.flatnonzero(np.any(pt_sb, axis=(1, 2)))          # points with a shortening Hessian
+        pkl[bent] -= q[bent, :, 2][:, :, None, None] * pt_sb[bent, None, :, :]
         return J, J1, J2, pkl, y0, y2
 
     def point_matrices(self, psi: float, points=None):

@@ -1,5 +1,5 @@
 """The cheaper paths of the turbine operating point against the reference paths they replace:
-the turbine's Floquet step count against 1024 steps, the derivatives of the section loads from
+the turbine's Floquet step count against 2048 steps, the derivatives of the section loads from
 their structure against brute-force differences, the condensed Newton solve against a sparse LU,
 the coarse Newton matrix against the full Jacobian, the closed-form Floquet factorisation of the
 isotropic turbine against the integration, and Hill's method with only the 3P-coupled harmonics
@@ -41,14 +41,15 @@ def shear():
 @pytest.mark.parametrize("wind_speed, conditions", [
     (11.4, dict(shear_exponent=0.3)),
     (4.0, dict(shear_exponent=0.3)),
+    (6.0, dict(shear_exponent=0.3)),
     (11.4, dict(ice_mass=500.0, gravity=True, tilt=True)),
 ])
-def test_turbine_step_count_keeps_modes_within_1e6_of_1024_steps(wind_speed, conditions):
+def test_turbine_step_count_keeps_modes_within_1e6_of_2048_steps(wind_speed, conditions):
     model = TurbineModel.operating_point(wind_speed, **conditions)
     n = floquet_step_count(model.system())
-    assert n == (64 if wind_speed > 10 else 512)  # 4 m/s: 2.4 rpm on the schedule, T = 25 s
+    assert n == {11.4: 64, 6.0: 128, 4.0: 256}[wind_speed]  # 4 m/s: 2.4 rpm on the schedule, T = 25 s
     fast = model.modes("floquet")
-    ref = model.modes("floquet", n_steps=1024)
+    ref = model.modes("floquet", n_steps=2048)
     assert fast.diagnostics.n_steps == n
     assert _labels(fast) == _labels(ref) and len(_labels(ref)) >= 14
     assert _rel(_structural(fast), _structural(ref)) < 1e-6
