@@ -122,7 +122,8 @@ def sweep(pythonpath: str, repeat: int) -> dict:
         if out.returncode != 0:
             raise RuntimeError(out.stderr)
         best = {"wall": min(best["wall"], wall),
-                "cpu": min(best["cpu"], (c1.children_user - c0.children_user) + (c1.children_system - c0.children_system))}
+                "cpu": min(best["cpu"], (c1.children_user - c0.children_user)
+                           + (c1.children_system - c0.children_system))}
     return best
 
 
@@ -174,8 +175,8 @@ def main():
                   "shear, hill (12 harmonics)": _rel(ref["hill"], ref["shear/1024"])}
     print(f"baseline {args.baseline}; best of {args.repeat}; wall / CPU seconds; accuracy: max relative "
           f"eigenvalue difference of the shown modes against the baseline's Floquet with 1024 steps\n")
-    print(f"| turbine at 11.4 m/s | before wall | before CPU | after wall | after CPU | ratio (CPU) "
-          f"| accuracy before | accuracy after |")
+    print("| turbine at 11.4 m/s | before wall | before CPU | after wall | after CPU | ratio (CPU) "
+          "| accuracy before | accuracy after |")
     print("|---|---|---|---|---|---|---|---|")
     table = []
     for key, a in after["rows"].items():
@@ -184,6 +185,8 @@ def main():
         if b is None:
             continue
         label = key + (f" ({a['n_steps']} steps)" if a.get("n_steps") else "")
+        if key != base_key:
+            label += " (before: fresh)"
         ratio = b["cpu"] / a["cpu"]
         ab, aa = acc_before.get(base_key), acc.get(base_key)
         fmt = (lambda x: "" if x is None else f"{x:.1e}")
@@ -191,8 +194,9 @@ def main():
               f"| {fmt(ab)} | {fmt(aa)} |")
         table.append({"row": label, "before": b, "after": a, "ratio_cpu": ratio, "accuracy_before": ab,
                       "accuracy_after": aa})
-    print(f"| CLI sweep, 11 points, Floquet, --workers 2 | {sweep_before['wall']:.2f} | {sweep_before['cpu']:.2f} "
-          f"| {sweep_after['wall']:.2f} | {sweep_after['cpu']:.2f} | {sweep_before['cpu'] / sweep_after['cpu']:.1f}x | | |")
+    print(f"| CLI sweep, 11 points, Floquet, --workers 2 | {sweep_before['wall']:.2f} "
+          f"| {sweep_before['cpu']:.2f} | {sweep_after['wall']:.2f} | {sweep_after['cpu']:.2f} "
+          f"| {sweep_before['cpu'] / sweep_after['cpu']:.1f}x | | |")
     table.append({"row": "CLI sweep", "before": sweep_before, "after": sweep_after})
     print("\n" + json.dumps({"baseline": args.baseline, "rows": table}, default=float))
 
