@@ -151,7 +151,7 @@ def _csv_record(args):
             "--nonlinear-damping, --nonlinear-stiffness and --noise are only used with --model")
     require(args.rpm is None, "--rpm is not used with --csv (give --rotor-speed in rad/s)")
     reject_turbine_options(args)
-    from engine.io.signals_csv import ColumnMapping, read_signals_csv
+    from engine.sysid.signals_csv import ColumnMapping, read_signals_csv
     mapping = ColumnMapping(blades=tuple(args.blades or ()), tower=tuple(args.tower or ()),
                             time=args.time_column, azimuth=args.azimuth, azimuth_unit=args.azimuth_unit,
                             rotor_speed_column=args.rotor_speed_column, rotor_speed=args.rotor_speed,

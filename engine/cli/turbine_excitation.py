@@ -1,7 +1,7 @@
 """``python -m engine identify --model turbine``: the simulated record of the aeroelastic turbine.
 
 Glue between the ``identify`` command (:mod:`engine.cli.identify`) and
-:func:`engine.models.turbine.excitation.simulate_turbine`; it only parses options and calls the public API.
+:func:`engine.sysid.turbine_excitation.simulate_turbine`; it only parses options and calls the public API.
 
 ::
 
@@ -72,7 +72,7 @@ def turbine_record(args, decay_revs=None):
     """``(record, source)`` for ``identify --model turbine``: the analysed part of the simulated
     free decay and the JSON source description (model, operating point, excitation)."""
     from engine.cli.options import model_from_args
-    from engine.models.turbine.excitation import TurbineExcitation, simulate_turbine
+    from engine.sysid.turbine_excitation import TurbineExcitation, simulate_turbine
     require(args.nonlinear_damping is None and args.nonlinear_stiffness is None,
             "--nonlinear-damping and --nonlinear-stiffness are only defined for --model edgewise")
     for opt in ("blades", "azimuth", "rotor_speed_column"):

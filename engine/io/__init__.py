@@ -1,4 +1,5 @@
-"""Input and output: OpenFAST input decks, OpenFAST linearisation files, measured-signal CSV files.
+"""Input and output: OpenFAST input decks and OpenFAST linearisation files (measured-signal CSV
+files are read by :mod:`engine.sysid.signals_csv`, into the identification's signal record).
 
 ``PACKAGE_DATA`` is the folder of the data shipped with the engine (turbine decks, .lin sets).
 """

@@ -17,7 +17,7 @@ from engine.sysid.identify import IDENTIFICATION_METHODS, IdentificationResult, 
 from engine.sysid.moving_window import ModeTrack, MovingWindowResult, WindowEstimate, moving_window_analysis
 from engine.sysid.pfa import PFAResult, partial_floquet_analysis
 from engine.sysid.signals import SignalRecord
-from engine.io.signals_csv import ColumnMapping, read_signals_csv, write_signals_csv
+from engine.sysid.signals_csv import ColumnMapping, read_signals_csv, write_signals_csv
 from engine.sysid.simulate import (EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, Excitation, SimulationResult,
                        simulate_edgewise, simulate_flapwise, simulate_model, simulate_system)
 from engine.sysid.stabilisation import StabilisationPoint, StabilisationResult, stabilisation_diagram

@@ -1,4 +1,4 @@
-"""Measured-signal CSV reader (engine/io/signals_csv.py)."""
+"""Measured-signal CSV reader (engine/sysid/signals_csv.py)."""
 import numpy as np
 import pytest
 

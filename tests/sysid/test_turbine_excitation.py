@@ -1,4 +1,4 @@
-"""Point-force excitation of the linearised aeroelastic turbine (engine/models/turbine/excitation.py):
+"""Point-force excitation of the linearised aeroelastic turbine (engine/sysid/turbine_excitation.py):
 virtual-work input vector against independent code paths and hand limits, input errors, and the
 identification chain (excitation, free decay, PFA with Coleman post-processing) against the
 engine's Coleman/Floquet results for the same system (isotropic and in shear)."""
@@ -10,7 +10,7 @@ import pytest
 
 from engine.cli.main import main
 from engine.sysid import Excitation, identify, simulate_system
-from engine.models.turbine.excitation import (TurbineExcitation, _generalised_force_direct, force_input, force_keys,
+from engine.sysid.turbine_excitation import (TurbineExcitation, _generalised_force_direct, force_input, force_keys,
                                        simulate_turbine)
 from engine.models.turbine.model import TurbineModel
 from engine.core.validation import InputError
