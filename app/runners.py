@@ -116,6 +116,28 @@ _COORDINATORS = ThreadPoolExecutor(max_workers=32, thread_name_prefix="app-coord
 _local = threading.local()
 
 
+# equal jobs (hashable, with a ``cached`` hook: pure functions of their fields) queued or running
+# for any session: job -> Future
+_SHARED: dict = {}
+_SHARED_LOCK = threading.RLock()
+
+
+def _share_key(job):
+    if not callable(getattr(job, "cached", None)):
+        return None
+    try:
+        hash(job)
+    except TypeError:
+        return None
+    return job
+
+
+def _forget_shared(key, future):
+    with _SHARED_LOCK:
+        if _SHARED.get(key) is future:
+            del _SHARED[key]
+
+
 class ProcessRunner:
     """One session's runner on the server's :class:`app.scheduler.Scheduler` (module docstring).
 
@@ -166,17 +188,35 @@ class ProcessRunner:
         if kind in self.COORDINATING:
             _COORDINATORS.submit(self._coordinate, kind, gen, job, progress, finish, superseded)
             return
-        try:
-            future = self.scheduler.submit(self.sid, kind, gen, job, with_context=True, priority=POINT,
-                                           on_progress=progress)
-        except NotPicklable as exc:
-            log.warning("a %r job (%s) cannot be sent to a worker process (%s); it runs in a server thread",
-                        kind, type(job).__name__, exc)
-            self._threads().submit(kind, job, finish, on_progress)
-            return
+        self._remote(kind, gen, job, progress, finish, superseded, on_progress)
+
+    def _remote(self, kind, gen, job, progress, finish, superseded, on_progress):
+        """Run ``job`` in a worker; an equal job already queued or running for another session is
+        joined instead of computed twice (when that session moves on first, it is submitted anew)."""
+        key = _share_key(job)
+        with _SHARED_LOCK:  # never held while waiting for the scheduler (its callbacks take it)
+            future = _SHARED.get(key) if key is not None else None
+        joined = future is not None and not future.done()
+        if not joined:
+            try:
+                future = self.scheduler.submit(self.sid, kind, gen, job, with_context=True, priority=POINT,
+                                               on_progress=progress)
+            except NotPicklable as exc:
+                log.warning("a %r job (%s) cannot be sent to a worker process (%s); it runs in a server thread",
+                            kind, type(job).__name__, exc)
+                self._threads().submit(kind, job, finish, on_progress)
+                return
+            if key is not None:
+                with _SHARED_LOCK:
+                    _SHARED[key] = future
+                future.add_done_callback(lambda f, key=key: _forget_shared(key, f))
 
         def done(f: Future):
-            if f.cancelled() or superseded():
+            if superseded():
+                return
+            if f.cancelled():
+                if joined:  # the session that submitted it moved on: this one still wants it
+                    self._remote(kind, gen, job, progress, finish, superseded, on_progress)
                 return
             exc = f.exception()
             if exc is None:

@@ -166,6 +166,8 @@ async def _nonempty(page):
 async def slider_handles(page) -> dict:
     """Control title -> its slider handle (slider titles and handles come in the same order)."""
     titles = await page.locator(".bk-slider-title").all_inner_texts()
+    if len(titles) != await page.locator(".noUi-handle").count():
+        return {}
     out = {}
     for name in CONTROLS:
         for k, t in enumerate(titles):
@@ -198,10 +200,13 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
     record["first_table_s"] = t_table
     handles = await slider_handles(page)
     record["controls"] = sorted(handles)
+    record["failures"] = []
     values = {"Wind speed": 11.4, "Wind shear exponent": 0.0}
     until = time.monotonic() + duration  # changes for ``duration`` s once the page is there
     try:
         while time.monotonic() < until and handles:
+            # sliders may appear or disappear with the settings (relevance): find them each time
+            handles = await slider_handles(page) or handles
             name = rng.choice(sorted(handles))
             lo, hi, step = CONTROLS[name]
             presses = rng.randint(1, 5)
@@ -211,7 +216,12 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
             if values[name] - presses * step < lo:
                 up = True
             values[name] += (1 if up else -1) * presses * step
-            latency = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout)
+            try:
+                latency = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout)
+            except Exception as exc:  # the browser did not take the key presses in time
+                record["failures"].append(f"{type(exc).__name__}: {str(exc).splitlines()[0]}")
+                await asyncio.sleep(1.0)
+                continue
             if latency is None:
                 record["timeouts"] += 1
             else:
@@ -293,7 +303,7 @@ async def run(args) -> dict:
                    "median_s": statistics.median(r["latencies"]) if r["latencies"] else None,
                    "max_s": max(r["latencies"]) if r["latencies"] else None,
                    "first_table_s": r["first_table_s"], "page_errors": len(r["errors"]),
-                   "controls": r.get("controls", [])} for i, r in stats.items()}
+                   "controls": r.get("controls", []), "browser_failures": r.get("failures", [])} for i, r in stats.items()}
         starved = [i for i, r in per.items() if r["changes"] == 0 or r["timeouts"] > 0]
         out["load"] = {"sessions": args.sessions, "duration_s": args.duration, "changes": len(lat),
                        "median_s": statistics.median(lat) if lat else None, "p95_s": pct(lat, 0.95),

@@ -82,3 +82,12 @@ class Fails:
 def timed_point(label, seconds):
     """A sweep point: ``(label, pid, start, end)``."""
     return Sleep(seconds, label)()
+
+
+@dataclass(frozen=True)
+class Shareable(Sleep):
+    """A :class:`Sleep` that is a pure function of its fields (it has a ``cached`` hook, with
+    nothing cached): equal jobs of several sessions are computed once."""
+
+    def cached(self):
+        return None

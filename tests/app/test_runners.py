@@ -199,3 +199,21 @@ def test_dashboard_state_computes_in_workers_like_in_process():
         runner.shutdown()
     finally:
         scheduler.shutdown()
+
+
+def test_equal_jobs_of_two_sessions_are_computed_once(scheduler):
+    from runner_jobs import Shareable
+    a, b = ProcessRunner(scheduler, deliver=lambda cb: cb()), ProcessRunner(scheduler, deliver=lambda cb: cb())
+    got_a, got_b = [], []
+    a.submit("point", Shareable(0.3, "same"), got_a.append)
+    b.submit("point", Shareable(0.3, "same"), got_b.append)
+    wait_for(lambda: got_a and got_b)
+    assert got_a == got_b and scheduler.stats["started"] == 1
+    # the session that submitted it moves on: the other one still gets it (computed again for it)
+    a.submit("point", Shareable(0.3, "x"), got_a.append)
+    b.submit("point", Shareable(0.3, "x"), got_b.append)  # joins a's task
+    a.submit("point", Value("a-newest"), got_a.append)  # cancels a's task
+    wait_for(lambda: len(got_b) == 2 and len(got_a) == 2, 30)
+    assert got_b[1][0] == "x" and got_a[1] == "a-newest"
+    a.shutdown()
+    b.shutdown()
