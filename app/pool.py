@@ -5,7 +5,9 @@ all sessions (no panel).
 one, at least one; ``0`` runs the computations in the sessions' threads instead, in the server
 process). The older name ``ROTORMODES_SWEEP_WORKERS`` is still read. ``ROTORMODES_CANCEL_GRACE``
 is how long (s) a worker may keep running a superseded task before it is terminated and replaced
-(default 1; ``inf``: never terminate, only drop the result). ``ROTORMODES_MAX_QUEUED`` bounds the
+(default 3, above a turbine point's time: measured in benchmarks/bench_scheduler.py, replacing a
+worker costs more than letting a short superseded point finish; ``inf``: never terminate, only
+drop the result). ``ROTORMODES_MAX_QUEUED`` bounds the
 sweep points one session may have queued (default 8).
 """
 from __future__ import annotations
@@ -44,7 +46,7 @@ def shared_scheduler() -> Scheduler | None:
     with _LOCK:
         if _SCHEDULER is None:
             _SCHEDULER = Scheduler(n, max_queued=int(_env("ROTORMODES_MAX_QUEUED", "8")),
-                                   cancel_grace=float(_env("ROTORMODES_CANCEL_GRACE", "1")))
+                                   cancel_grace=float(_env("ROTORMODES_CANCEL_GRACE", "3")))
             atexit.register(shutdown_scheduler)
         return _SCHEDULER
 

@@ -13,9 +13,10 @@ Cancellation: :meth:`Scheduler.cancel` drops a session's queued tasks of one kin
 generation (they never start; their futures are cancelled) and cancels its running ones: their
 results are dropped, the worker's stop flag is raised (``should_stop()`` of the job returns True),
 and a worker still busy with a cancelled task after ``cancel_grace`` seconds is terminated and
-replaced by a fresh process. A short superseded task (most single points) thus finishes and its
-worker is reused (cheaper than starting a process: about 1 s of CPU for the imports), while a long
-one (a Hill analysis of the turbine) does not hold a worker for long.
+replaced by a fresh process. A short superseded task (a single point of the turbine: about 1 s)
+thus finishes and its worker is reused, which is cheaper than starting a process (the imports and
+the warm-up: about 1 s of CPU, measured in benchmarks/bench_scheduler.py), while a long one does
+not hold a worker for more than the grace time.
 
 Tasks are pickled when submitted (:class:`NotPicklable` if they cannot be, so the caller can run
 them elsewhere). Workers are started with ``spawn`` (forking a threaded Tornado server is unsafe)
@@ -158,7 +159,7 @@ class Scheduler:
     and replaced (``math.inf``: never terminate, only drop the result; ``0``: terminate at once).
     """
 
-    def __init__(self, workers: int, max_queued: int = 8, cancel_grace: float = 1.0,
+    def __init__(self, workers: int, max_queued: int = 8, cancel_grace: float = 3.0,
                  warm_up: Callable | None = _warm_up, start_method: str = "spawn"):
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers}")

@@ -2,9 +2,9 @@
 
 Real dashboard jobs (:class:`app.jobs.PointJob` of the aeroelastic turbine, cold caches) on a
 :class:`app.scheduler.Scheduler` with one worker process, for three policies for a running task
-that was superseded: terminate its worker at once and start a new one (``cancel_grace=0``), let
-it run for up to 1 s then terminate (the default), or never terminate and only drop its result
-(``inf``). Scenarios:
+that was superseded (``--graces``): terminate its worker at once and start a new one
+(``cancel_grace=0``), let it run for up to 1 s or 3 s (the default) then terminate, or never
+terminate and only drop its result (``inf``). Scenarios:
 
 1. **Drag**: session A changes the wind speed 6 times, 0.25 s apart (shear 0.2, Floquet: each
    point about 1 s on a quiet machine); measured: from A's last change to its result, and the
@@ -16,7 +16,7 @@ Each (scenario, policy) is repeated ``--repeats`` times, best and median reporte
 number of workers terminated and results dropped. The machine is shared: compare policies within
 one run.
 
-Run: ``.venv/bin/python benchmarks/bench_scheduler.py [--repeats 3]``.
+Run: ``.venv/bin/python benchmarks/bench_scheduler.py [--repeats 3] [--graces 0,1,3,inf]``.
 """
 from __future__ import annotations
 
@@ -96,10 +96,11 @@ def hill(scheduler: Scheduler, base: float) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--graces", default="0,1,inf", help="cancel_grace values (s) to compare, comma-separated")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     out = {}
-    for grace in (0.0, 1.0, math.inf):
+    for grace in (float(g) for g in args.graces.split(",")):
         scheduler = Scheduler(1, cancel_grace=grace)
         try:
             ready(scheduler)
