@@ -7,7 +7,8 @@ import numpy as np
 import pandas as pd
 
 from engine.sweep.campbell import CampbellResult
-from engine.modal.results import ModalResult, dominant_component
+from engine.modal.labels import dominant_component
+from engine.modal.results import ModalResult
 
 from .models import RPM
 from .plots import damping_values

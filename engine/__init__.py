@@ -16,8 +16,9 @@ Public API (imported on first use, so ``python -m engine`` starts fast)::
 - :class:`engine.PeriodicSystem` (:mod:`engine.core.system`): the periodic system with tagged states;
 - the models in :mod:`engine.models`.
 
-Layers (enforced by import-linter, see pyproject.toml): ``core`` < ``methods`` / ``modal`` <
-``sweep`` < ``io`` < ``models`` < ``sysid`` < ``cli``. The engine never imports GUI libraries.
+Layers (enforced by import-linter, see pyproject.toml): ``core`` < ``modal`` < ``methods`` <
+``sweep`` and ``io`` (independent of each other) < ``models`` < ``sysid`` < ``cli``. The engine
+never imports GUI libraries.
 """
 import importlib
 

@@ -1,6 +1,7 @@
-"""Mode labels in OpenFAST's vocabulary, from the coordinate names of :mod:`.states`.
+"""Mode labels in OpenFAST's vocabulary, from the coordinate names of
+:mod:`engine.models.openfast_lin.states`.
 
-The engine labels a mode by its dominant amplitude component (:func:`engine.modal.results.label_modes`):
+The engine labels a mode by its dominant amplitude component (:func:`engine.modal.labels.label_modes`):
 ``flap1:BW`` (backward-whirling part of the blade-local coordinate ``flap1``), ``tower_fa1``
 (an inertial coordinate), ... This module turns those components into the names turbine engineers
 use: ``1st flap BW``, ``1st tower FA``, ``2nd tower SS``, ``drivetrain``; whirl ``S`` (symmetric,
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 import re
 
-from engine.modal.results import ordinal
+from engine.modal.labels import ordinal
 
 __all__ = ["coordinate_label", "openfast_labeler", "standstill_labeler"]
 

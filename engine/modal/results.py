@@ -22,14 +22,13 @@ from engine.core.coleman import ColemanTransform, isotropy_check
 from engine.core.fourier import fourier_series
 from engine.core.system import PeriodicSystem
 from engine.modal.diagnostics import Diagnostics
-from engine.modal.labels import Labelling, default_label, dominant_component, label_modes, ordinal
+from engine.modal.labels import Labelling
 from engine.modal.spectrum import ModeSpectrum, mode_spectrum
-from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
+from engine.modal.whirl import whirl_amplitudes
 
-__all__ = ["ExponentProperties", "ModeListProperties", "participation_factors", "first_order_mask", "Mode",
-           "ModalResult", "build_modes", "make_result", "blade_harmonic_whirl", "damping_ratio", "log_decrement",
-           "whirl_amplitudes", "label_modes", "reduce_to_principal", "ModeSpectrum", "Labelling", "default_label",
-           "dominant_component", "ordinal"]
+__all__ = ["ExponentProperties", "ModeListProperties", "PrincipalExponent", "participation_factors",
+           "first_order_mask", "Mode", "ModalResult", "build_modes", "make_result", "damping_ratio", "log_decrement",
+           "reduce_to_principal"]
 
 
 def damping_ratio(eigenvalue):
@@ -291,7 +290,7 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
         ``Mode.first_order_share``.
 
     Returns the oscillating modes (omega_k > 0), one per conjugate pair, sorted by frequency,
-    without labels (see :func:`label_modes`).
+    without labels (see :func:`engine.modal.labels.label_modes`).
     """
     om = system.rotor_speed
     exponents = np.asarray(exponents, dtype=complex)

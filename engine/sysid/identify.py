@@ -20,8 +20,9 @@ from typing import Optional
 import numpy as np
 
 from engine.core.coleman import multiblade_inverse, multiblade_matrix
-from engine.modal.results import (ExponentProperties, ModeListProperties, default_label, dominant_component,
-                                  whirl_amplitudes)
+from engine.modal.labels import default_label, dominant_component
+from engine.modal.results import ExponentProperties, ModeListProperties
+from engine.modal.whirl import whirl_amplitudes
 from engine.core.units import finite_or_none
 from engine.core.validation import check_choice
 from engine.sysid.cpp import coleman_post_process
@@ -175,7 +176,7 @@ def _whirl(record: SignalRecord, analysed: SignalRecord, syn: SynthesisResult, m
     coordinates (already so after CPP; otherwise ``a = B(psi)^-1 u`` per sample), multiplied by
     ``exp(-lambda_k (t - t_0))`` and averaged over whole revolutions (the j = 0 component; constant
     for a time-invariant fit), then ``A_S = |a_0|``, ``A_BW = |a_1 - i b_1|/2``,
-    ``A_FW = |a_1 + i b_1|/2`` (engine.modal.results.whirl_amplitudes)."""
+    ``A_FW = |a_1 + i b_1|/2`` (engine.modal.whirl.whirl_amplitudes)."""
     blades = record.blade_names
     if not blades or len(blades) != 3:
         return {}

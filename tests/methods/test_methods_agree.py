@@ -153,6 +153,6 @@ def test_sparse_shift_invert_hill_finds_the_band_of_interest(anisotropic_results
 
 
 def test_ordinals_of_labels():
-    from engine.modal.results import ordinal
+    from engine.modal.labels import ordinal
     assert [ordinal(i) for i in (1, 2, 3, 4, 11, 12, 13, 21, 22, 112)] == \
         ["1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "112th"]

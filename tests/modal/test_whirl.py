@@ -10,7 +10,7 @@ import pytest
 
 from engine.methods.registry import analyze
 from engine.core.coleman import multiblade_matrix
-from engine.modal.results import blade_harmonic_whirl, whirl_amplitudes
+from engine.modal.whirl import blade_harmonic_whirl, whirl_amplitudes
 from engine.models import FlapwiseModel
 
 

@@ -28,8 +28,8 @@ from functools import cached_property
 
 import numpy as np
 
-from engine.modal.results import ModalResult, label_modes
-from engine.modal.labels import Labelling
+from engine.modal.labels import Labelling, label_modes
+from engine.modal.results import ModalResult
 from engine.modal.openfast_labels import openfast_labeler
 from engine.core.system import PeriodicSystem
 from engine.core.units import rpm_to_rad_s
@@ -403,7 +403,7 @@ def label_aerodynamic_modes(result: ModalResult, mass_weights: dict | None = Non
     """Relabel a result of a turbine system built without the labelling hooks of
     :meth:`TurbineModel.system` (e.g. the reference model): aero lag modes by
     :class:`AeroLagClassifier` (when the system has first-order states), the others by the
-    kinetic-energy share with ``mass_weights`` (engine.modal.results.label_modes)."""
+    kinetic-energy share with ``mass_weights`` (engine.modal.labels.label_modes)."""
     has_lag_states = any(s.order is None for s in result.states)
     n_blades = max([s.coordinate.blade or 0 for s in result.states] + [1])
     classifier = AeroLagClassifier() if has_lag_states else None
