@@ -303,7 +303,8 @@ async def run(args) -> dict:
                    "median_s": statistics.median(r["latencies"]) if r["latencies"] else None,
                    "max_s": max(r["latencies"]) if r["latencies"] else None,
                    "first_table_s": r["first_table_s"], "page_errors": len(r["errors"]),
-                   "controls": r.get("controls", []), "browser_failures": r.get("failures", [])} for i, r in stats.items()}
+                   "controls": r.get("controls", []), "browser_failures": r.get("failures", [])}
+               for i, r in stats.items()}
         starved = [i for i, r in per.items() if r["changes"] == 0 or r["timeouts"] > 0]
         out["load"] = {"sessions": args.sessions, "duration_s": args.duration, "changes": len(lat),
                        "median_s": statistics.median(lat) if lat else None, "p95_s": pct(lat, 0.95),
