@@ -202,23 +202,30 @@ def _checked_values(values, parameter: str) -> np.ndarray:
 
 
 def tracked_campbell(results: Sequence[ModalResult], method: str, parameter: str, values,
-                     keep_results: bool = True) -> CampbellResult:
+                     keep_results: bool = True, *, model: Optional[str] = None,
+                     label_fallback: Optional[Sequence[bool]] = None) -> CampbellResult:
     """Track the modes of per-point results (:func:`track_modes`) into a :class:`CampbellResult`;
     each track is labelled with its most frequent label. ``keep_results=False`` drops the
-    per-point results (shapes, spectra) to keep the result small."""
+    per-point results (shapes, spectra) to keep the result small. ``model`` names the model
+    (default: the first result's); ``label_fallback[p]`` true: point ``p``'s labels count only for
+    a track that has no label at the other points (a parked rotor has no whirl names)."""
     tracking = track_modes(results)
     tracks, macs = tracking.tracks, tracking.mac
     n_t, n_p = len(tracks), len(results)
+    fallback = list(label_fallback) if label_fallback is not None else [False] * n_p
     eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
     labels = []
     for t, tr in enumerate(tracks):
-        names = []
+        names, spare = [], []
         for s, k in enumerate(tr):
             if k >= 0:
                 eig[t, s] = results[s].modes[k].eigenvalue
-                names.append(results[s].modes[k].label)
+                (spare if fallback[s] else names).append(results[s].modes[k].label)
+        names = names or spare
         labels.append(Counter(names).most_common(1)[0][0] if names else "")
-    return CampbellResult(method=method, model=results[0].model if n_p else "", parameter=parameter,
+    if model is None:
+        model = results[0].model if n_p else ""
+    return CampbellResult(method=method, model=model, parameter=parameter,
                           values=np.asarray(values, dtype=float),
                           rotor_speeds=np.array([r.rotor_speed for r in results]), labels=labels,
                           eigenvalues=eig, mac=np.array(macs, dtype=float).reshape(n_t, n_p),

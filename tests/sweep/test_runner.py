@@ -146,3 +146,23 @@ def test_campbell_sweeps_agree_with_per_point_analysis_on_processes():
     assert all(set(m.harmonics.tolist()) == set(range(-abs(m.harmonic_index), abs(m.harmonic_index) + 1))
                for m in compact.modes)
     assert any(m.harmonic_index != 0 for m in compact.modes)
+
+
+def test_tracked_campbell_labels_from_rotating_points_first():
+    """``label_fallback`` points (a parked rotor: no whirl names) label a track only when no other
+    point does; ``model`` names the model."""
+    import dataclasses
+
+    from engine.sweep.campbell import tracked_campbell
+    results = [analyze(FlapwiseModel().system(om), "coleman") for om in (1.0, 1.2, 1.4)]
+    parked = [dataclasses.replace(r, modes=tuple(dataclasses.replace(m, label="parked") for m in r.modes))
+              for r in results[:2]]
+    mixed = [*parked, results[2]]
+    rotating = sorted(m.label for m in results[2].modes)
+    assert sorted(tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4]).labels) == ["parked"] * 5
+    c = tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4], model="openfast",
+                         label_fallback=[True, True, False])
+    assert sorted(c.labels) == rotating and c.model == "openfast"
+    assert tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4]).model == results[0].model
+    only_parked = tracked_campbell(parked, "coleman", "rotor_speed", [1.0, 1.2], label_fallback=[True, True])
+    assert only_parked.labels == ["parked"] * 5 and only_parked.eigenvalues.shape == (5, 2)

@@ -12,14 +12,12 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
-import numpy as np
 
 from engine.modal.results import ModalResult
-from engine.sweep.campbell import CampbellResult, track_modes
+from engine.sweep.campbell import CampbellResult, tracked_campbell
 from engine.sweep.runner import sweep
 from engine.core.validation import InputError, require
 from engine.models.openfast_lin.lin_set import LinSet, load_lin_set
@@ -87,21 +85,6 @@ def lin_campbell(sets: Sequence, method: str = "mbc-average", fit_harmonics=None
     linsets.sort(key=key)
     point = LinSetPoint(method, fit_harmonics, dict(options))
     results = sweep(point, linsets, executor, max_in_flight, progress, should_stop)
-    tracking = track_modes(results)
-    tracks, macs = tracking.tracks, tracking.mac
-    n_t, n_p = len(tracks), len(results)
-    eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
-    labels = []
-    for t, tr in enumerate(tracks):
-        names, parked = [], []
-        for p, k in enumerate(tr):
-            if k >= 0:
-                eig[t, p] = results[p].modes[k].eigenvalue
-                (parked if linsets[p].is_standstill else names).append(results[p].modes[k].label)
-        names = names or parked  # whirl names from rotating points where there are any
-        labels.append(Counter(names).most_common(1)[0][0] if names else "")
-    return CampbellResult(method=method, model="openfast", parameter="wind_speed" if by_wind else "rotor_speed",
-                          values=np.array([key(s) for s in linsets]),
-                          rotor_speeds=np.array([r.rotor_speed for r in results]), labels=labels,
-                          eigenvalues=eig, mac=np.array(macs, dtype=float), mode_index=np.array(tracks, dtype=int),
-                          results=tuple(results))
+    # whirl names from rotating points where there are any
+    return tracked_campbell(results, method, "wind_speed" if by_wind else "rotor_speed", [key(s) for s in linsets],
+                            model="openfast", label_fallback=[s.is_standstill for s in linsets])
