@@ -337,18 +337,11 @@ def compute_upload_sweep(upload, method: str, progress: Optional[Callable] = Non
 
 # --------------------------------------------------------------------------------------------------
 # jobs: what a session's runner runs, ``job(should_stop, progress)``
-@dataclass(frozen=True)
-class PointJob:
-    """:func:`compute_point` of an engine model."""
-
-    model: object
-    method: str
-
-    def __call__(self, should_stop=None, progress=None) -> PointOutcome:
-        return compute_point(self.model, self.method)
+class _CachedPointJob:
+    """The runner hooks of a single-point job keyed by ``_cache_key()`` in the server's cache."""
 
     def _cache_key(self) -> tuple:
-        return _point_key(self.model, self.method, True)
+        raise NotImplementedError
 
     def cached(self) -> Optional[PointOutcome]:
         """The server's cached outcome (asked before the job goes to a worker), or None."""
@@ -364,7 +357,21 @@ class PointJob:
 
 
 @dataclass(frozen=True)
-class UploadPointJob:
+class PointJob(_CachedPointJob):
+    """:func:`compute_point` of an engine model."""
+
+    model: object
+    method: str
+
+    def __call__(self, should_stop=None, progress=None) -> PointOutcome:
+        return compute_point(self.model, self.method)
+
+    def _cache_key(self) -> tuple:
+        return _point_key(self.model, self.method, True)
+
+
+@dataclass(frozen=True)
+class UploadPointJob(_CachedPointJob):
     """:func:`compute_upload_point` of uploaded files."""
 
     upload: object
@@ -376,16 +383,6 @@ class UploadPointJob:
 
     def _cache_key(self) -> tuple:
         return _upload_key(self.upload, self.index, self.method)
-
-    def cached(self) -> Optional[PointOutcome]:
-        return _POINT_CACHE.get(self._cache_key())
-
-    def store(self, outcome: PointOutcome):
-        if outcome.result is not None and not outcome.error:
-            _POINT_CACHE.put(self._cache_key(), outcome)
-
-    def failed(self, message: str) -> PointOutcome:
-        return PointOutcome(error=f"Computation failed: {message}")
 
 
 @dataclass(frozen=True)
