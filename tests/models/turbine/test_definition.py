@@ -64,36 +64,26 @@ def _replace_line(path, old, new):
     return idx + 1
 
 
-def test_malformed_elastodyn_field_names_file_line_field(tmp_path):
+@pytest.mark.parametrize("name, old, new, message", [
+    ("ElastoDyn.dat", "    -5.0191   OverHang", "    -5.0x91   OverHang",
+     r"ElastoDyn.dat, line {line}: field OverHang: expected a number"),
+    ("ElastoDyn.dat", "GBRatio ", "GBRatiX ", r"ElastoDyn.dat: required field 'GBRatio' not found"),
+    ("NRELOffshrBsline5MW_Blade.dat", "4.0063800E+02", "4.00638abc02",
+     r"Blade.dat, line {line}: field BMassDen \(row 9\)"),
+    ("NRELOffshrBsline5MW_Onshore_ElastoDyn_Tower.dat", "  1.1582000E+11  1.1582000E+11", "",
+     r"Tower.dat, line \d+: table .* expected 4 columns"),
+])
+def test_corrupt_files_name_file_line_field(tmp_path, name, old, new, message):
     d = _copy_data(tmp_path)
-    line = _replace_line(d / "ElastoDyn.dat", "    -5.0191   OverHang", "    -5.0x91   OverHang")
-    with pytest.raises(InputError, match=rf"ElastoDyn.dat, line {line}: field OverHang: expected a number"):
+    line = _replace_line(d / name, old, new)
+    with pytest.raises(InputError, match=message.replace("{line}", str(line))):
         load_turbine(d / "ElastoDyn.dat")
 
 
-def test_missing_field_and_missing_blade_file(tmp_path):
+def test_missing_blade_file(tmp_path):
     d = _copy_data(tmp_path)
-    _replace_line(d / "ElastoDyn.dat", "GBRatio ", "GBRatiX ")
-    with pytest.raises(InputError, match=r"ElastoDyn.dat: required field 'GBRatio' not found"):
-        load_turbine(d / "ElastoDyn.dat")
-    d2 = tmp_path / "b"
-    shutil.copytree(DATA_DIR, d2)
-    (d2 / "NRELOffshrBsline5MW_Blade.dat").unlink()
+    (d / "NRELOffshrBsline5MW_Blade.dat").unlink()
     with pytest.raises(InputError, match=r"line \d+: field BldFile\(1\): file .* not found"):
-        load_turbine(d2 / "ElastoDyn.dat")
-
-
-def test_malformed_blade_table_row(tmp_path):
-    d = _copy_data(tmp_path)
-    line = _replace_line(d / "NRELOffshrBsline5MW_Blade.dat", "4.0063800E+02", "4.00638abc02")
-    with pytest.raises(InputError, match=rf"Blade.dat, line {line}: field BMassDen \(row 9\)"):
-        load_turbine(d / "ElastoDyn.dat")
-
-
-def test_short_tower_table(tmp_path):
-    d = _copy_data(tmp_path)
-    _replace_line(d / "NRELOffshrBsline5MW_Onshore_ElastoDyn_Tower.dat", "  1.1582000E+11  1.1582000E+11", "")
-    with pytest.raises(InputError, match=r"Tower.dat, line \d+: table .* expected 4 columns"):
         load_turbine(d / "ElastoDyn.dat")
 
 

@@ -51,53 +51,37 @@ def test_aerodyn_and_inflow_values():
     assert (w.wind_speed, w.reference_height, w.shear_exponent) == (8.0, 90.0, 0.0)
 
 
-def test_blade_bad_number_names_file_line_field(tmp_path):
-    bad = _corrupt(tmp_path, BLADE, "4.4580000E+00", "4.45x0E+00")
-    with pytest.raises(InputError, match=r"NRELOffshrBsline5MW_AeroDyn_blade\.dat, line 13, "
-                                         r"field blade table row 7 column BlChord: expected a number"):
-        load_aero_blade(bad)
+AIRFOIL = DATA / "Airfoils" / "DU25_A17.dat"
+LOADERS = {"blade": load_aero_blade, "airfoil": load_airfoil, "aerodyn": load_aerodyn, "inflow": load_inflow_wind}
 
 
-def test_blade_negative_chord_and_short_table(tmp_path):
-    bad = _corrupt(tmp_path, BLADE, "4.4580000E+00", "-4.458")
-    with pytest.raises(InputError, match=r"line 13, field blade table row 7 column BlChord: must be > 0"):
-        load_aero_blade(bad)
-    bad = _corrupt(tmp_path, BLADE, "19   NumBlNds", "25   NumBlNds")
-    with pytest.raises(InputError, match=r"field blade table: table ends after 20 of 25 rows"):
-        load_aero_blade(bad)
-    bad = _corrupt(tmp_path, BLADE, "19   NumBlNds", "x9   NumBlNds")
-    with pytest.raises(InputError, match=r"line 4, field NumBlNds: expected an integer"):
-        load_aero_blade(bad)
+@pytest.mark.parametrize("loader, source, old, new, message", [
+    ("blade", BLADE, "4.4580000E+00", "4.45x0E+00",
+     r"NRELOffshrBsline5MW_AeroDyn_blade\.dat, line 13, field blade table row 7 column BlChord: expected a number"),
+    ("blade", BLADE, "4.4580000E+00", "-4.458", r"line 13, field blade table row 7 column BlChord: must be > 0"),
+    ("blade", BLADE, "19   NumBlNds", "25   NumBlNds", r"field blade table: table ends after 20 of 25 rows"),
+    ("blade", BLADE, "19   NumBlNds", "x9   NumBlNds", r"line 4, field NumBlNds: expected an integer"),
+    ("airfoil", AIRFOIL, "   -175.00    0.368", "   -175.00    0.3z8",
+     r"DU25_A17\.dat, line 56, field polar table row 2 column Cl"),
+    ("airfoil", AIRFOIL, "   -175.00", "   -185.00", r"polar table row 2 column Alpha: must increase"),
+    ("airfoil", AIRFOIL, "6.4462   C_nalpha", "abc   C_nalpha",
+     r"line 22, field C_nalpha: expected a number, got 'abc'"),
+    ("airfoil", AIRFOIL, "True          InclUAdata", "Maybe          InclUAdata",
+     r"field InclUAdata: expected True or False"),
+    ("aerodyn", DATA / "AeroDyn.dat", '"default"     AirDens', "-1.0     AirDens",
+     r"AeroDyn\.dat, line 17, field AirDens: must be a finite"),
+    ("inflow", DATA / "InflowWind.dat", "0   PLExp", "zero   PLExp", r"InflowWind\.dat, line 16, field PLExp"),
+    ("inflow", DATA / "InflowWind.dat", "90   RefHt ", "90   RefHeight ", r"field RefHt: parameter not found"),
+])
+def test_corrupt_files_name_file_line_and_field(tmp_path, loader, source, old, new, message):
+    bad = _corrupt(tmp_path, source, old, new)
+    with pytest.raises(InputError, match=message):
+        LOADERS[loader](bad)
 
 
-def test_airfoil_errors(tmp_path):
-    src = DATA / "Airfoils" / "DU25_A17.dat"
-    bad = _corrupt(tmp_path, src, "   -175.00    0.368", "   -175.00    0.3z8")
-    with pytest.raises(InputError, match=r"DU25_A17\.dat, line 56, field polar table row 2 column Cl"):
-        load_airfoil(bad)
-    bad = _corrupt(tmp_path, src, "   -175.00", "   -185.00")
-    with pytest.raises(InputError, match=r"polar table row 2 column Alpha: must increase"):
-        load_airfoil(bad)
-    bad = _corrupt(tmp_path, src, "6.4462   C_nalpha", "abc   C_nalpha")
-    with pytest.raises(InputError, match=r"line 22, field C_nalpha: expected a number, got 'abc'"):
-        load_airfoil(bad)
-    bad = _corrupt(tmp_path, src, "True          InclUAdata", "Maybe          InclUAdata")
-    with pytest.raises(InputError, match=r"field InclUAdata: expected True or False"):
-        load_airfoil(bad)
-
-
-def test_aerodyn_and_inflow_errors(tmp_path):
-    bad = _corrupt(tmp_path, DATA / "AeroDyn.dat", '"default"     AirDens', "-1.0     AirDens")
-    with pytest.raises(InputError, match=r"AeroDyn\.dat, line 17, field AirDens: must be a finite"):
-        load_aerodyn(bad)
-    bad = _corrupt(tmp_path, DATA / "InflowWind.dat", "0   PLExp", "zero   PLExp")
-    with pytest.raises(InputError, match=r"InflowWind\.dat, line 16, field PLExp"):
-        load_inflow_wind(bad)
+def test_missing_file(tmp_path):
     with pytest.raises(InputError, match=r"cannot read file"):
         load_aerodyn(tmp_path / "missing.dat")
-    bad = _corrupt(tmp_path, DATA / "InflowWind.dat", "90   RefHt ", "90   RefHeight ")
-    with pytest.raises(InputError, match=r"field RefHt: parameter not found"):
-        load_inflow_wind(bad)
 
 
 def test_rotor_missing_airfoil_and_bad_airfoil_id(tmp_path):
