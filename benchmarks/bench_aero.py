@@ -9,24 +9,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 
 import numpy as np
 from scipy.optimize import brentq
 
+from timing import best_of
 from engine.models.turbine.aero.bem import _induction, steady_bem
 from engine.models.turbine.aero.rotor import load_aero_rotor
 from engine.models.turbine.aero.section import rigid_section_inputs
 from engine.models.turbine.schedule import load_operating_schedule
-
-
-def _best(fun, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fun()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def scalar_bem_power(rotor, ws, rpm, pitch_deg):
@@ -61,20 +52,20 @@ def main(argv=None):
     steady_bem(rotor, 11.4, 12.1, 0.0)   # warm-up
 
     rows = {}
-    t_base, p_base = _best(lambda: scalar_bem_power(flat, 11.4, 12.1, 0.0), args.repeat)
-    t_flat, r_flat = _best(lambda: steady_bem(flat, 11.4, 12.1, 0.0), args.repeat)
+    t_base, p_base = best_of(lambda: scalar_bem_power(flat, 11.4, 12.1, 0.0), args.repeat)
+    t_flat, r_flat = best_of(lambda: steady_bem(flat, 11.4, 12.1, 0.0), args.repeat)
     rows["baseline brentq loop, 1 azimuth, 17 sections"] = t_base
     rows["steady_bem, 1 azimuth (axisymmetric)"] = t_flat
-    t_one, _ = _best(lambda: steady_bem(rotor, 11.4, 12.1, 0.0), args.repeat)
+    t_one, _ = best_of(lambda: steady_bem(rotor, 11.4, 12.1, 0.0), args.repeat)
     rows["steady_bem, 12 azimuths (tilt + cone)"] = t_one
-    t_sched, res = _best(lambda: [steady_bem(rotor, o.wind_speed, o.rpm, o.pitch_deg) for o in ops],
+    t_sched, res = best_of(lambda: [steady_bem(rotor, o.wind_speed, o.rpm, o.pitch_deg) for o in ops],
                          max(1, args.repeat // 2))
     rows["steady_bem over 23 operating points (12 azimuths each)"] = t_sched
-    t_base23, _ = _best(lambda: [scalar_bem_power(flat, o.wind_speed, o.rpm, o.pitch_deg) for o in ops], 1)
+    t_base23, _ = best_of(lambda: [scalar_bem_power(flat, o.wind_speed, o.rpm, o.pitch_deg) for o in ops], 1)
     rows["baseline over 23 operating points (1 azimuth each)"] = t_base23
     bem36 = steady_bem(rotor, 11.4, 12.1, 0.0, n_azimuths=36)
     inp = rigid_section_inputs(rotor, bem36)
-    t_sec, _ = _best(lambda: inp.loads(rotor, separation=bem36.f_static), args.repeat)
+    t_sec, _ = best_of(lambda: inp.loads(rotor, separation=bem36.f_static), args.repeat)
     rows["section_loads, 36 azimuths x 17 sections (Oye)"] = t_sec
 
     assert abs(p_base - r_flat.power) < 1e-6 * abs(p_base), (p_base, r_flat.power)

@@ -31,19 +31,12 @@ from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from timing import best_of  # noqa: E402
+
 from engine.methods.registry import analyze  # noqa: E402
 from engine.sweep.campbell import campbell_sweep  # noqa: E402
 from engine.models import FlapwiseModel  # noqa: E402
 from engine.core.propagator import Propagator, step_count  # noqa: E402
-
-
-def best_time(fn, repeats: int) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def multiplier_error(rho: np.ndarray, exact: np.ndarray) -> float:
@@ -87,14 +80,14 @@ def bench_floquet_vs_rk45(quick: bool) -> list:
 
     res = analyze(system, "floquet")
     ours_err = multiplier_error(res.diagnostics.multipliers, exact)
-    t_ours = best_time(lambda: analyze(system, "floquet"), 10 if quick else 30)
+    t_ours = best_of(lambda: analyze(system, "floquet"), 10 if quick else 30)[0]
     n_steps = step_count(system)
 
     def core():
         _, mono = Propagator(system, n_steps).fundamental_solution(1)
         np.linalg.eigvals(mono)
 
-    t_core = best_time(core, 10 if quick else 30)
+    t_core = best_of(core, 10 if quick else 30)[0]
 
     rows = [("ours: floquet analysis (full, with identification)", f"{n_steps} Magnus steps", ours_err, t_ours),
             ("ours: monodromy + eig only", f"{n_steps} Magnus steps", ours_err, t_core)]
@@ -109,7 +102,7 @@ def bench_floquet_vs_rk45(quick: bool) -> list:
         rows.append(rk_row)
         if err <= ours_err:
             # re-time the accepted tolerance once more (best of two: the scan runs are single shots)
-            t_rk = min(t_rk, best_time(lambda: rk45_monodromy(system, rtol, rtol / 100), 1))
+            t_rk = min(t_rk, best_of(lambda: rk45_monodromy(system, rtol, rtol / 100), 1)[0])
             rk_row = rk_row[:3] + (t_rk,)
             rows[-1] = rk_row
             break
@@ -128,8 +121,8 @@ def bench_sweeps(quick: bool):
     f_speeds = np.linspace(0.5, 3.0, 64)
     c_speeds = np.linspace(0.5, 3.0, 100)
     campbell_sweep(model.system, f_speeds[:2], method="floquet")  # warm-up
-    t_f = best_time(lambda: campbell_sweep(model.system, f_speeds, method="floquet"), 2 if quick else 5)
-    t_c = best_time(lambda: campbell_sweep(model.system, c_speeds, method="coleman"), 3 if quick else 10)
+    t_f = best_of(lambda: campbell_sweep(model.system, f_speeds, method="floquet"), 2 if quick else 5)[0]
+    t_c = best_of(lambda: campbell_sweep(model.system, c_speeds, method="coleman"), 3 if quick else 10)[0]
     n_steps = sum(step_count(model.system(o)) for o in f_speeds)
     return t_f, t_c, n_steps
 

@@ -18,7 +18,6 @@ import argparse
 import dataclasses
 import pickle
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -26,18 +25,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from timing import best_of  # noqa: E402
+
 from engine.models import FlapwiseModel  # noqa: E402
 from engine.sweep.points import ModelPoint  # noqa: E402
 from engine.sweep.runner import sweep  # noqa: E402
-
-
-def best_time(fn, repeats: int) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def main():
@@ -62,11 +54,11 @@ def main():
     model = dataclasses.replace(FlapwiseModel(), blade_stiffness_factors=(1.1, 0.95, 0.95))
     point = ModelPoint(model, "rotor_speed", "floquet", max_harmonic=0)
     values = list(np.linspace(0.5, 3.0, args.points))
-    t_serial = best_time(lambda: sweep(point, values), args.repeat)
+    t_serial = best_of(lambda: sweep(point, values), args.repeat)[0]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         sweep(point, values[:args.workers], executor=pool)  # start the workers
-        t_all = best_time(lambda: sweep(point, values, executor=pool), args.repeat)
-        t_bound = best_time(lambda: sweep(point, values, executor=pool, max_in_flight=args.workers), args.repeat)
+        t_all = best_of(lambda: sweep(point, values, executor=pool), args.repeat)[0]
+        t_bound = best_of(lambda: sweep(point, values, executor=pool, max_in_flight=args.workers), args.repeat)[0]
     print(f"flapwise Floquet sweep, {args.points} points, {args.workers} worker processes:")
     print(f"  serial in-process      {t_serial:.3f} s")
     print(f"  pool, all submitted    {t_all:.3f} s  ({t_serial / t_all:.2f}x serial)")

@@ -23,10 +23,11 @@ from __future__ import annotations
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from timing import best_of  # noqa: E402
 
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
@@ -36,16 +37,6 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 from engine.models import EdgewiseModel  # noqa: E402
 from engine.sysid import coleman_post_process, identify, moving_window_analysis, simulate_edgewise  # noqa: E402
 from engine.sysid.pfa import default_block_rows, hankel_matrices  # noqa: E402
-
-
-def best_of(fn, repeat=3):
-    times = []
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def baseline_simulation(model: EdgewiseModel):

@@ -17,25 +17,15 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from timing import best_of  # noqa: E402
+
 from engine.sysid import edgewise_study  # noqa: E402
 from app.sysid_state import SysIdState, clear_simulation_cache, compute_study  # noqa: E402
 from app.sysid_view import SysIdView, render_figures  # noqa: E402
-
-
-def best_of(fn, repeat=3, before=None):
-    times, out = [], None
-    for _ in range(repeat):
-        if before:
-            before()
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main():
