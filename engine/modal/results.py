@@ -85,10 +85,12 @@ class ExponentProperties:
 
     @property
     def damping_ratio(self) -> float:
+        """zeta = -sigma / |lambda| (METHODS.md), dimensionless."""
         return damping_ratio(self.eigenvalue)
 
     @property
     def log_decrement(self) -> float:
+        """delta = -2 pi sigma / |omega| (METHODS.md), per cycle."""
         return log_decrement(self.eigenvalue)
 
 
@@ -134,6 +136,7 @@ class Mode(ExponentProperties):
 
     @property
     def principal_frequency_hz(self) -> float:
+        """omega_p / (2 pi) of the principal exponent, Hz, in ]-Omega/2, Omega/2] / (2 pi)."""
         return float(self.principal_eigenvalue.imag / (2 * np.pi))
 
     def response_frequencies_hz(self, rotor_speed: float) -> np.ndarray:

@@ -229,6 +229,7 @@ class ModelBase:
 
     @classmethod
     def rotor_speed_parameter(cls) -> Optional[Parameter]:
+        """The declaration with role ``rotor_speed`` (unit rad/s or rpm), or None (no rotor speed)."""
         return next((p for p in parameters_of(cls) if p.role == ROTOR_SPEED), None)
 
     def relevant(self, p: Parameter) -> bool:

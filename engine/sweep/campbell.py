@@ -102,6 +102,10 @@ class CampbellResult:
 
     Attributes
     ----------
+    method : str
+        Method name of the registry used at every point.
+    model : str
+        Name of the analysed system (``PeriodicSystem.name`` of the first point).
     parameter : str
         Name of the swept quantity (``rotor_speed`` in rad/s, or e.g. ``wind_speed`` in m/s).
     values : ndarray (S,)
@@ -114,6 +118,8 @@ class CampbellResult:
         Identified exponent of each track at each point (nan where the track has no mode).
     mac : ndarray (M, S)
         MAC of each tracked mode with its predecessor (nan at the start of a track).
+    mode_index : ndarray of int (M, S)
+        Index of the track's mode in ``results[s].modes`` (-1 where the track has no mode).
     results : tuple of ModalResult
         Full results per point (shapes, spectra).
     """
@@ -131,10 +137,12 @@ class CampbellResult:
 
     @property
     def frequency_hz(self) -> np.ndarray:
+        """omega / (2 pi) per track and point, Hz (nan where a track has no mode)."""
         return self.eigenvalues.imag / (2 * np.pi)
 
     @property
     def sigma(self) -> np.ndarray:
+        """Real part of the exponent per track and point, 1/s (negative: damped)."""
         return self.eigenvalues.real
 
     @property
