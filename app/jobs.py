@@ -169,15 +169,30 @@ def _upload_key(upload, index: int, method: str) -> tuple:
     return ("upload", getattr(upload, "key", ""), int(index), method)
 
 
-def compute_point(model, method: str, with_reference: bool = True) -> PointOutcome:
-    """Modal analysis of engine ``model`` at its operating point, and of its isotropic reference
-    (itself cached) when it is anisotropic."""
-    key = _point_key(model, method, with_reference)
+def _point_outcome(key: tuple, method: str, compute: Callable[[], dict]) -> PointOutcome:
+    """The server's cached outcome of ``key``, else ``compute()`` (the :class:`PointOutcome`
+    fields, ``result`` among them) timed, checked and cached; never raises (the error text)."""
     cached = _POINT_CACHE.get(key)
     if cached is not None:
         return cached
     t0 = time.perf_counter()
     try:
+        fields = compute()
+    except Exception as exc:  # shown in the page; the app keeps working
+        return PointOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+    result = fields["result"]
+    error = "" if result.success else f"The {method} analysis did not succeed: {result.message}"
+    out = PointOutcome(system=SystemView.of_result(result), error=error, seconds=time.perf_counter() - t0,
+                       **fields)
+    _POINT_CACHE.put(key, out)
+    return out
+
+
+def compute_point(model, method: str, with_reference: bool = True) -> PointOutcome:
+    """Modal analysis of engine ``model`` at its operating point, and of its isotropic reference
+    (itself cached) when it is anisotropic."""
+
+    def compute() -> dict:
         result = compact_result(analyze_model(model, method), MAX_HARMONIC)
         reference = None
         iso = model.isotropic_reference() if with_reference else None
@@ -186,34 +201,21 @@ def compute_point(model, method: str, with_reference: bool = True) -> PointOutco
             if ref.error:
                 raise RuntimeError(f"isotropic reference: {ref.error}")
             reference = ref.result
-        details = steady_details(model)
-        error = "" if result.success else f"The {method} analysis did not succeed: {result.message}"
-    except Exception as exc:  # shown in the page; the app keeps working
-        return PointOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
-    out = PointOutcome(result=result, system=SystemView.of_result(result), reference=reference, error=error,
-                       seconds=time.perf_counter() - t0, details=details,
-                       wind_speed=float(getattr(model, "wind_speed", math.nan)))
-    _POINT_CACHE.put(key, out)
-    return out
+        return dict(result=result, reference=reference, details=steady_details(model),
+                    wind_speed=float(getattr(model, "wind_speed", math.nan)))
+
+    return _point_outcome(_point_key(model, method, with_reference), method, compute)
 
 
 def compute_upload_point(upload, index: int, method: str) -> PointOutcome:
     """Modes of uploaded operating point ``index`` (no isotropic reference: the files are what
     they are)."""
-    key = _upload_key(upload, index, method)
-    cached = _POINT_CACHE.get(key)
-    if cached is not None:
-        return cached
-    t0 = time.perf_counter()
-    try:
+
+    def compute() -> dict:
         result, details, wind_speed = upload_point(upload, int(index), method)
-        error = "" if result.success else f"The {method} analysis did not succeed: {result.message}"
-    except Exception as exc:
-        return PointOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
-    out = PointOutcome(result=result, system=SystemView.of_result(result), error=error,
-                       seconds=time.perf_counter() - t0, details=details, wind_speed=float(wind_speed))
-    _POINT_CACHE.put(key, out)
-    return out
+        return dict(result=result, details=details, wind_speed=float(wind_speed))
+
+    return _point_outcome(_upload_key(upload, index, method), method, compute)
 
 
 # --------------------------------------------------------------------------------------------------
