@@ -118,8 +118,9 @@ def test_model_point_is_the_models_analysis_at_the_value_compacted():
         keep = np.abs(f.harmonics) <= max(2, abs(f.harmonic_index))
         assert keep.sum() < f.harmonics.size and m.harmonics.tolist() == f.harmonics[keep].tolist()
         np.testing.assert_array_equal(m.physical_spectrum, f.physical_spectrum[keep])
-    # any parameter is an axis: the same model with another blade-1 stiffness
+    # the rotor-speed axis sets the rotor speed (rad/s); any declared parameter is an axis too
     assert point.model_at(2.0).rotor_speed == 2.0
+    assert ModelPoint(model, "J_b").model_at(4e6).J_b == 4e6
     with pytest.raises(InputError, match="no parameter 'nope'"):
         ModelPoint(model, "nope")(1.0)
 
