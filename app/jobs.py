@@ -266,6 +266,14 @@ def _progress_parts(progress, parts):
     return prog
 
 
+def _cached_sweep(key: tuple, progress: Optional[Callable]) -> Optional[SweepOutcome]:
+    """The server's cached sweep of ``key`` (reported as complete to ``progress``), or None."""
+    cached = _SWEEP_CACHE.get(key)
+    if cached is not None and progress:
+        progress(1.0)
+    return cached
+
+
 def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points: int,
                   progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
                   executor=None, max_in_flight: int = 2, with_reference: bool = True) -> SweepOutcome:
@@ -279,10 +287,8 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
         return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
     template = plan.point_fn.model
     key = ("sweep", model_key(template), axis, plan.inputs, method, with_reference)
-    cached = _SWEEP_CACHE.get(key)
+    cached = _cached_sweep(key, progress)
     if cached is not None:
-        if progress:
-            progress(1.0)
         return cached
     try:
         iso = template.isotropic_reference() if with_reference else None
@@ -315,10 +321,8 @@ def compute_upload_sweep(upload, method: str, progress: Optional[Callable] = Non
     """Campbell sweep over the uploaded operating points (a note, not an error, with one set)."""
     t0 = time.perf_counter()
     key = ("upload-sweep", getattr(upload, "key", ""), method)
-    cached = _SWEEP_CACHE.get(key)
+    cached = _cached_sweep(key, progress)
     if cached is not None:
-        if progress:
-            progress(1.0)
         return cached
     try:
         try:
