@@ -188,19 +188,24 @@ def _point_outcome(key: tuple, method: str, compute: Callable[[], dict]) -> Poin
     return out
 
 
-def compute_point(model, method: str, with_reference: bool = True) -> PointOutcome:
+def compute_point(model, method: str, with_reference: bool = True, progress=None) -> PointOutcome:
     """Modal analysis of engine ``model`` at its operating point, and of its isotropic reference
-    (itself cached) when it is anisotropic."""
+    (itself cached) when it is anisotropic. ``progress(fraction)`` after each stage: the point's
+    analysis (steady state, linearisation, method, labels), then its reference."""
+    report = progress or (lambda fraction: None)
 
     def compute() -> dict:
-        result = compact_result(analyze_model(model, method), MAX_HARMONIC)
-        reference = None
         iso = model.isotropic_reference() if with_reference else None
+        report(0.02)
+        result = compact_result(analyze_model(model, method), MAX_HARMONIC)
+        report(0.6 if iso is not None else 0.95)
+        reference = None
         if iso is not None:
             ref = compute_point(iso, method, with_reference=False)
             if ref.error:
                 raise RuntimeError(f"isotropic reference: {ref.error}")
             reference = ref.result
+            report(0.95)
         return dict(result=result, reference=reference, details=steady_details(model),
                     wind_speed=float(getattr(model, "wind_speed", math.nan)))
 
@@ -370,7 +375,7 @@ class PointJob(_CachedPointJob):
     method: str
 
     def __call__(self, should_stop=None, progress=None) -> PointOutcome:
-        return compute_point(self.model, self.method)
+        return compute_point(self.model, self.method, progress=progress)
 
     def _cache_key(self) -> tuple:
         return _point_key(self.model, self.method, True)

@@ -109,6 +109,7 @@ class AppState(param.Parameterized):
     sweep_progress = param.Number(default=0.0, bounds=(0.0, 1.0), precedence=-1)
     sweep_running = param.Boolean(default=False, precedence=-1)
     point_running = param.Boolean(default=False, precedence=-1)
+    point_progress = param.Number(default=0.0, bounds=(0.0, 1.0), precedence=-1)
     sweep_seconds = param.Number(default=0.0, precedence=-1)
     point_seconds = param.Number(default=0.0, precedence=-1)
 
@@ -363,8 +364,10 @@ class AppState(param.Parameterized):
         if key == self._last_point and not force:
             return
         self._last_point = key
-        self.point_running = True
-        self.runner.submit("point", job, self._apply_point)
+        with param.parameterized.batch_call_watchers(self):
+            self.point_progress = 0.0
+            self.point_running = True
+        self.runner.submit("point", job, self._apply_point, self._apply_point_progress)
 
     def _sweep_job(self):
         entry = self.entry
@@ -444,6 +447,10 @@ class AppState(param.Parameterized):
 
     def _apply_progress(self, fraction: float):
         self.sweep_progress = float(min(max(fraction, 0.0), 1.0))
+
+    def _apply_point_progress(self, fraction: float):
+        if self.point_running:
+            self.point_progress = float(min(max(fraction, 0.0), 1.0))
 
     def _apply_sweep(self, outcome: SweepOutcome):
         if outcome.cancelled:

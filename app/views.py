@@ -204,7 +204,7 @@ class Dashboard(pn.viewable.Viewer):
     def _sweep_status_changed(self):
         self._queue("sweep")
 
-    @param.depends("state.point_running", watch=True)
+    @param.depends("state.point_running", "state.point_progress", watch=True)
     def _busy_changed(self):
         self._queue("busy")
 
@@ -237,8 +237,8 @@ class Dashboard(pn.viewable.Viewer):
         dirty, self._dirty = self._dirty, set()
         if "model" in dirty:
             self._refresh_model()
-        if "busy" in dirty and not dirty & {"point", "sweep", "sweep+tracks"}:  # the spinner only
-            self.point_spinner.value = bool(self.state.point_running)
+        if "busy" in dirty and not dirty & {"point", "sweep", "sweep+tracks"}:  # spinner and status text only
+            self._update_status()
         if "point" in dirty:
             self._refresh_point()  # includes tracks and spectrum
             dirty -= {"tracks", "spectrum"}
@@ -390,6 +390,9 @@ class Dashboard(pn.viewable.Viewer):
                          f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "
                          f"{'isotropic' if s.result.isotropic else 'anisotropic'} rotor; "
                          f"computed in {1000 * s.point_seconds:.0f} ms.")
+        if s.point_running:
+            parts.append(f"Operating point computing: {100 * s.point_progress:.0f} % (steady state, "
+                         f"linearisation and {s.method}, then the isotropic reference)")
         if s.sweep_running:
             parts.append(f"Campbell sweep running: {100 * s.sweep_progress:.0f} %")
         elif s.campbell is not None:

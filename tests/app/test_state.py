@@ -329,3 +329,30 @@ def test_jobs_are_picklable_and_pure():
     assert job.cached() is out  # the same job answers from the cache of this process
     sweep = SweepJob(FlapwiseModel(), "coleman", "rotor_speed", 1.0, 20.0, 3)
     assert pickle.loads(pickle.dumps(sweep)) == sweep
+
+
+def test_point_progress_reaches_the_state_by_stage():
+    """The single point reports its stages (analysis, then the isotropic reference) to the state
+    while it runs, and the status text shows it; a finished point stops reporting."""
+    from app.jobs import PointJob, clear_caches
+    from engine.models import FlapwiseModel
+
+    clear_caches()
+    seen = []
+    job = PointJob(FlapwiseModel(rotor_speed=1.4, blade_stiffness_factors=(1.1, 0.95, 0.95)), "floquet")
+    outcome = job(lambda: False, seen.append)
+    assert outcome.error == "" and outcome.reference is not None
+    assert seen == [0.02, 0.6, 0.95]
+    clear_caches()
+    seen.clear()
+    PointJob(FlapwiseModel(rotor_speed=1.4), "floquet")(lambda: False, seen.append)
+    assert seen == [0.02, 0.95]  # isotropic: no reference stage
+
+    from app.state import AppState
+    s = AppState(model="flapwise", autorun=False)
+    s.point_running = True
+    s._apply_point_progress(0.6)
+    assert s.point_progress == 0.6
+    s.point_running = False
+    s._apply_point_progress(0.95)
+    assert s.point_progress == 0.6  # after the result: ignored

@@ -56,3 +56,12 @@ def test_turbine_controls_relevance_and_schedule():
     s.model = "turbine-structure"
     assert d.controls_box.objects == [d.model_controls["turbine-structure"].layout]
     assert "aero" not in d.model_controls["turbine-structure"].widgets
+
+
+def test_point_progress_in_the_status_text(flapwise):
+    s, d = flapwise
+    s.point_running = True
+    s._apply_point_progress(0.6)
+    assert "Operating point computing: 60 %" in d.status.object
+    s.point_running = False
+    assert "Operating point computing" not in d.status.object
