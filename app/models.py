@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional
 
-from engine.core.units import RAD_S_PER_RPM
 from engine.models import EdgewiseModel, FlapwiseModel
 from engine.models.parameters import SweepAxis
 from engine.models.turbine.model import AERO_LAG_LABEL, TurbineModel
@@ -23,10 +22,7 @@ from engine.models.turbine.model import AERO_LAG_LABEL, TurbineModel
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
 from .settings import settings_class
 
-__all__ = ["AppModel", "MODELS", "DEFAULT_MODEL", "OPENFAST", "RPM", "ENGINE_METHODS", "axis_title"]
-
-#: rad/s per rpm (engine.core.units)
-RPM = RAD_S_PER_RPM
+__all__ = ["AppModel", "MODELS", "DEFAULT_MODEL", "OPENFAST", "ENGINE_METHODS", "axis_title"]
 
 #: the engine's methods (every engine model offers them)
 ENGINE_METHODS = ("floquet", "implicit-floquet", "hill", "coleman")

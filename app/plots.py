@@ -18,8 +18,8 @@ import numpy as np
 from engine.core.units import hz_to_rpm, rpm_to_hz
 from engine.sweep.campbell import CampbellResult
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
+from engine.core.units import rad_s_to_rpm
 
-from .models import RPM
 
 __all__ = ["campbell_data", "damping_data", "spectrum_data", "damping_values", "TRACK_COLORS",
            "EXCITATION_ORDERS", "track_color", "nearest_track", "sweep_x", "x_title"]
@@ -51,7 +51,7 @@ def damping_title(measure: str) -> str:
 def sweep_x(campbell: CampbellResult) -> np.ndarray:
     """x of the sweep points: rotor speed in rpm, or the swept value (wind speed in m/s)."""
     if campbell.parameter == "rotor_speed":
-        return np.asarray(campbell.values, dtype=float) / RPM
+        return rad_s_to_rpm(np.asarray(campbell.values, dtype=float))
     return np.asarray(campbell.values, dtype=float)
 
 
@@ -91,7 +91,7 @@ def _end_labels(campbell: Optional[CampbellResult], values: Optional[np.ndarray]
 def _position(result: Optional[ModalResult], position: Optional[float]) -> float:
     if position is not None:
         return float(position)
-    return result.rotor_speed / RPM if result is not None else float("nan")
+    return rad_s_to_rpm(result.rotor_speed) if result is not None else float("nan")
 
 
 def _x_range(campbell: Optional[CampbellResult], marker: float) -> tuple:

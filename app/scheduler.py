@@ -62,7 +62,7 @@ class WorkerError(RuntimeError):
 def _warm_up():
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     try:
-        import app.state  # noqa: F401  (what jobs unpickle into)
+        import app.jobs  # noqa: F401  (what jobs unpickle into)
         from engine.models.turbine.model import TurbineModel
         TurbineModel(wind_speed=11.4, gravity=False, tilt=False).structure  # loads the turbine data
     except Exception:  # pragma: no cover - the turbine data is optional

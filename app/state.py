@@ -25,10 +25,11 @@ from engine.core.validation import InputError
 from engine.modal.results import ModalResult
 from engine.models.parameters import parameters_of
 from engine.sweep.campbell import CampbellResult, track_modes
+from engine.core.units import rad_s_to_rpm
 
 from .jobs import (PointJob, PointOutcome, SweepJob, SweepOutcome, UploadPointJob, UploadSweepJob, clear_caches,
                    compute_point, compute_sweep, error_text, model_key, model_sweep_plan)
-from .models import DEFAULT_MODEL, MODELS, RPM, AppModel, axis_title
+from .models import DEFAULT_MODEL, MODELS, AppModel, axis_title
 from .runners import SyncRunner, ThreadRunner
 from .sweep import hide_modes, hide_tracks
 
@@ -229,7 +230,7 @@ class AppState(param.Parameterized):
             cur = self.current
             return float(getattr(cur, "wind_speed", math.nan)) if cur is not None else math.nan
         r = self.result
-        return r.rotor_speed / RPM if r is not None else float("nan")
+        return rad_s_to_rpm(r.rotor_speed) if r is not None else float("nan")
 
     @property
     def mode_labels(self) -> list:

@@ -9,8 +9,8 @@ import pandas as pd
 from engine.sweep.campbell import CampbellResult
 from engine.modal.labels import dominant_component
 from engine.modal.results import ModalResult
+from engine.core.units import rad_s_to_rpm
 
-from .models import RPM
 from .plots import damping_values
 
 __all__ = ["mode_table", "whirl_table", "campbell_frame", "campbell_csv", "dominant_components"]
@@ -77,7 +77,7 @@ def campbell_frame(campbell: Optional[CampbellResult], reference: Optional[Campb
             frame = {"case": case, "track": t, "mode": lab}
             if cr.parameter == "wind_speed":
                 frame["wind speed (m/s)"] = cr.values
-            frame.update({"rotor speed (rpm)": cr.rotor_speeds / RPM, "rotor speed (rad/s)": cr.rotor_speeds,
+            frame.update({"rotor speed (rpm)": rad_s_to_rpm(cr.rotor_speeds), "rotor speed (rad/s)": cr.rotor_speeds,
                           "frequency (Hz)": cr.frequency_hz[t], "damping ratio (%)": dr[t], "log decrement": ld[t],
                           "sigma (1/s)": cr.sigma[t]})
             frames.append(pd.DataFrame(frame))

@@ -7,11 +7,13 @@ import panel as pn
 import param
 from panel.io.state import set_curdoc
 
+from engine.core.units import rad_s_to_rpm
+
 from . import plots, tables
 from .animation import mode_frames
 from .animation_view import ModeAnimation
 from .figures import SpectrumFigures, TrackFigure
-from .models import MODELS, RPM, axis_title
+from .models import MODELS, axis_title
 from .notes import NOTES
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
@@ -386,7 +388,7 @@ class Dashboard(pn.viewable.Viewer):
         if self.point_spinner.value != bool(s.point_running):  # value only: a visibility change re-lays out the page
             self.point_spinner.value = bool(s.point_running)
         if s.result is not None:
-            parts.append(f"Operating point: {s.result.rotor_speed / RPM:.2f} rpm "
+            parts.append(f"Operating point: {rad_s_to_rpm(s.result.rotor_speed):.2f} rpm "
                          f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "
                          f"{'isotropic' if s.result.isotropic else 'anisotropic'} rotor; "
                          f"computed in {1000 * s.point_seconds:.0f} ms.")

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from app import models as app_models
-from app.models import MODELS, RPM, AppModel
+from app.models import MODELS, AppModel
+from engine.core.units import RAD_S_PER_RPM as RPM
 from app.settings import SCHEDULED_SUFFIX, settings_class
 from app.state import AppState
 from engine.core.validation import InputError

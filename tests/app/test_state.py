@@ -8,7 +8,8 @@ import pytest
 
 from app import plots, tables
 from app.animation import coordinate_kind, mode_frames
-from app.models import MODELS, RPM
+from app.models import MODELS
+from engine.core.units import RAD_S_PER_RPM as RPM
 from app.state import AppState, ThreadRunner, clear_caches, compute_point, compute_sweep
 from engine.methods.registry import analyze
 from engine.models import FlapwiseModel

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from app import plots, tables
-from app.models import RPM
+from engine.core.units import RAD_S_PER_RPM as RPM
 from app.state import AppState, compute_sweep
 from app.sweep import MAX_HARMONIC, compact_result
 from engine.models.turbine.model import TurbineModel, default_schedule
