@@ -29,12 +29,12 @@ def app_url():
     (a wildcard websocket origin with an explicit port is rejected, TESTING.md)."""
     port = _free_port()
     cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port", str(port),
-           f"--allow-websocket-origin=127.0.0.1:{port}", "--liveness", "--num-procs", "1"]
+           f"--allow-websocket-origin=127.0.0.1:{port}", "--setup", "app/warmup.py", "--liveness", "--num-procs", "1"]
     artifacts = ROOT / "tests" / "artifacts"
     log = open(artifacts / "server.log", "w") if artifacts.is_dir() else subprocess.DEVNULL
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     url = f"http://127.0.0.1:{port}/main"
-    deadline = time.time() + 60
+    deadline = time.time() + 180
     try:
         while True:
             if proc.poll() is not None:
@@ -44,7 +44,7 @@ def app_url():
                 break
             except OSError:
                 if time.time() > deadline:
-                    raise RuntimeError("panel serve did not answer within 60 s")
+                    raise RuntimeError("panel serve did not answer within 180 s")
                 time.sleep(0.3)
         yield url
     finally:
