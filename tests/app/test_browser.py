@@ -227,7 +227,9 @@ def test_turbine_shear_shows_isotropic_reference(chromium, app_url):
         wait_until(page, lambda: note.is_visible(), 60)
         assert page.get_by_text("Coleman is only an approximation").is_visible()
         wait_until(page, lambda: page.locator(".tabulator-col", has_text="Δf vs iso").count() == 1, 10)
-        assert "shear_exponent=0.2" in page.url
+        # the key presses reach the server one by one: the note shows at the first, the link at the last
+        shear_in_url = lambda: float((re.search(r"shear_exponent=([0-9.e-]+)", page.url) or [0, "nan"])[1])  # noqa: E731
+        wait_until(page, lambda: shear_in_url() == pytest.approx(0.2), 30)
 
 
 # ---- OpenFAST .lin upload -------------------------------------------------------------------------
