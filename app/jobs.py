@@ -281,10 +281,12 @@ def _cached_sweep(key: tuple, progress: Optional[Callable]) -> Optional[SweepOut
 
 def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points: int,
                   progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
-                  executor=None, max_in_flight: int = 2, with_reference: bool = True) -> SweepOutcome:
+                  executor=None, max_in_flight: int = 2, with_reference: bool = True,
+                  partial: Optional[Callable] = None) -> SweepOutcome:
     """Campbell sweep of engine ``model`` along ``axis`` (:func:`model_sweep_plan`) plus the sweep
     of its isotropic reference when anisotropic (itself cached, so switching an anisotropy on
-    reuses the isotropic sweep). ``progress(fraction)`` in [0, 1]; ``should_stop()`` cancels."""
+    reuses the isotropic sweep). ``progress(fraction)`` in [0, 1]; ``should_stop()`` cancels;
+    ``partial(campbell)`` receives the diagram of the points so far while the sweep runs."""
     t0 = time.perf_counter()
     try:
         plan = model_sweep_plan(model, axis, lo, hi, n_points, method)
@@ -298,7 +300,7 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
     try:
         iso = template.isotropic_reference() if with_reference else None
         prog = _progress_parts(progress, 2 if iso is not None else 1)
-        campbell = run_sweep(plan, method, executor, max_in_flight, prog(0), should_stop)
+        campbell = run_sweep(plan, method, executor, max_in_flight, prog(0), should_stop, partial=partial)
         reference = None
         if iso is not None:
             ref_progress = prog(1)
@@ -409,10 +411,13 @@ class SweepJob:
     n_points: int
     executor: object = field(default=None, compare=False)
     max_in_flight: int = 2
+    #: ``partial(campbell)`` with the points so far (runs where the sweep is coordinated: the server)
+    partial: object = field(default=None, compare=False)
 
     def __call__(self, should_stop=None, progress=None) -> SweepOutcome:
         return compute_sweep(self.model, self.method, self.axis, self.lo, self.hi, self.n_points, progress=progress,
-                             should_stop=should_stop, executor=self.executor, max_in_flight=self.max_in_flight)
+                             should_stop=should_stop, executor=self.executor, max_in_flight=self.max_in_flight,
+                             partial=self.partial)
 
 
 @dataclass(frozen=True)

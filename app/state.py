@@ -16,6 +16,7 @@ link that names it).
 from __future__ import annotations
 
 import math
+import time
 from typing import Optional
 
 import numpy as np
@@ -128,6 +129,7 @@ class AppState(param.Parameterized):
         self._adjusting = False
         self._last_point = None
         self._last_sweep = None
+        self._sweep_requests = 0
         self._memo = {}
         #: the user chose the method (kept when the rotor turns anisotropic)
         self.method_chosen = "method" in params
@@ -376,7 +378,32 @@ class AppState(param.Parameterized):
         if entry.needs_source:
             return UploadSweepJob(self.upload, self.method, self.sweep_executor, self.sweep_in_flight)
         return SweepJob(self.engine_model(), self.method, axis, float(self.sweep_min), float(self.sweep_max),
-                        int(self.sweep_points), self.sweep_executor, self.sweep_in_flight)
+                        int(self.sweep_points), self.sweep_executor, self.sweep_in_flight,
+                        partial=self._partial_sweep_receiver(self._sweep_requests + 1))
+
+    #: least time between two partial Campbell diagrams of a running sweep on the page, s
+    PARTIAL_SWEEP_INTERVAL = 0.5
+
+    def _partial_sweep_receiver(self, request: int):
+        """``partial(campbell)`` for sweep request number ``request``: the diagram of the points so far
+        reaches the page (through the runner's ``deliver``, on the session's event loop) while that
+        request is the current one and still running."""
+        deliver = getattr(self.runner, "deliver", None)
+        last = [-math.inf]
+
+        def receive(campbell):
+            now = time.monotonic()
+            if now - last[0] < self.PARTIAL_SWEEP_INTERVAL:  # each redraw costs the server's page time
+                return
+            last[0] = now
+            apply = lambda: self._apply_partial_sweep(request, campbell)  # noqa: E731
+            deliver(apply) if deliver is not None else apply()
+
+        return receive
+
+    def _apply_partial_sweep(self, request: int, campbell):
+        if request == self._sweep_requests and self.sweep_running:
+            self.sweep = SweepOutcome(campbell=campbell)
 
     def _sweep_key(self, job) -> tuple:
         """What the sweep depends on: along the schedule not on the operating point itself."""
@@ -402,6 +429,7 @@ class AppState(param.Parameterized):
         if self.entry.needs_source and self.upload is None:  # nothing uploaded yet: the point shows the message
             self._apply_sweep(SweepOutcome())
             return
+        self._sweep_requests += 1
         self.sweep_running = True
         self.sweep_progress = 0.0
         self.runner.submit("sweep", job, self._apply_sweep, self._apply_progress)

@@ -82,12 +82,25 @@ def analyze_model(model, method: str) -> ModalResult:
 
 
 def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 2,
-              progress: Optional[Callable] = None, should_stop: Optional[Callable] = None) -> CampbellResult:
+              progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
+              partial: Optional[Callable] = None) -> CampbellResult:
     """Evaluate ``plan`` and track the modes over the points.
 
     ``progress(done, total)`` after each point; ``should_stop()`` is polled while waiting and
-    raises :class:`engine.sweep.campbell.SweepCancelled`. The result keeps no per-point results
-    (``results=()``): the dashboard only needs the tracked exponents.
+    raises :class:`engine.sweep.campbell.SweepCancelled`; ``partial(campbell)`` receives the
+    tracked diagram of the points collected so far as each one arrives (not after the last). The
+    result keeps no per-point results (``results=()``): the dashboard only needs the tracked
+    exponents.
     """
-    results = sweep(plan.point_fn, plan.inputs, executor, max(1, int(max_in_flight)), progress, should_stop)
+    collected = []
+    n = len(plan.inputs)
+
+    def on_point(index, result):
+        collected.append(result)
+        if partial is not None and len(collected) < n:
+            partial(tracked_campbell(collected, method, plan.parameter, plan.values[:len(collected)],
+                                     keep_results=False))
+
+    results = sweep(plan.point_fn, plan.inputs, executor, max(1, int(max_in_flight)), progress, should_stop,
+                    on_point=on_point)
     return tracked_campbell(results, method, plan.parameter, plan.values, keep_results=False)

@@ -41,7 +41,8 @@ def _wait(future, should_stop):
 
 
 def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optional[int] = None,
-          progress: Optional[Callable] = None, should_stop: Optional[Callable] = None) -> list:
+          progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
+          on_point: Optional[Callable] = None) -> list:
     """``[point(v) for v in values]``, serially (``executor=None``) or on ``executor``.
 
     Parameters
@@ -56,6 +57,9 @@ def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optio
         ``progress(done, total)`` after each collected point.
     should_stop : callable, optional
         Returning True cancels the sweep (queued points are cancelled, :class:`SweepCancelled`).
+    on_point : callable, optional
+        ``on_point(index, result)`` as each point's result is collected (in the order of
+        ``values``), e.g. to show a partial Campbell diagram while the sweep runs.
     """
     values = list(values)
     total = len(values)
@@ -68,6 +72,8 @@ def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optio
             if should_stop is not None and should_stop():
                 raise SweepCancelled("sweep superseded")
             results.append(point(v))
+            if on_point is not None:
+                on_point(i, results[-1])
             if progress is not None:
                 progress(i + 1, total)
         return results
@@ -80,6 +86,8 @@ def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optio
                 submitted += 1
             results.append(_wait(pending[i], should_stop))
             del pending[i]
+            if on_point is not None:
+                on_point(i, results[-1])
             if progress is not None:
                 progress(i + 1, total)
     finally:

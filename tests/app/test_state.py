@@ -357,3 +357,25 @@ def test_point_progress_reaches_the_state_by_stage():
     s.point_running = False
     s._apply_point_progress(0.95)
     assert s.point_progress == 0.6  # after the result: ignored
+
+
+def test_sweep_points_reach_the_page_as_they_arrive():
+    """While a sweep runs, the tracked diagram of the points collected so far replaces the page's
+    sweep after each point (1, 2, ... of 5), then the complete sweep; the partial diagrams agree
+    with the complete one on the points they have."""
+    from app.jobs import clear_caches
+
+    clear_caches()
+    s = AppState(model="flapwise", sweep_points=5, autorun=False)
+    s.PARTIAL_SWEEP_INTERVAL = 0.0  # every point (the served page redraws at most every 0.5 s)
+    seen = []
+    s.param.watch(lambda e: seen.append(e.new.campbell), "sweep")
+    s.request_sweep(force=True)
+    sizes = [len(c.values) for c in seen if c is not None]
+    assert sizes == [1, 2, 3, 4, 5]
+    full = seen[-1]
+    part = seen[-2]
+    for t, label in enumerate(part.labels):
+        row = full.labels.index(label)
+        np.testing.assert_allclose(part.frequency_hz[t], full.frequency_hz[row, :4], rtol=1e-12)
+    assert not s.sweep_running and s.campbell is full

@@ -58,6 +58,20 @@ def test_serial_sweep_keeps_order_and_reports_progress():
     assert done == [(1, 3), (2, 3), (3, 3)]
 
 
+@pytest.mark.parametrize("executor", [None, "recording"])
+def test_each_point_is_handed_on_as_it_is_collected(executor):
+    ex = RecordingExecutor() if executor else None
+    arrived = []
+
+    def on_point(i, r):
+        arrived.append((i, r, None if ex is None else sum(f.collected for f in ex.pending)))
+
+    assert sweep(square, [3, 1, 2], executor=ex, max_in_flight=2, on_point=on_point) == [9, 1, 4]
+    assert [(i, r) for i, r, _ in arrived] == [(0, 9), (1, 1), (2, 4)]
+    if ex is not None:  # handed on before the next point is collected
+        assert [c for _, _, c in arrived] == [1, 2, 3]
+
+
 @pytest.mark.parametrize("bound, expected_peak", [(1, 1), (3, 3), (None, 10)])
 def test_work_in_flight_is_bounded(bound, expected_peak):
     ex = RecordingExecutor()
