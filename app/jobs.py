@@ -37,7 +37,7 @@ from engine.sweep.campbell import CampbellResult, SweepCancelled
 from engine.sweep.points import ModelPoint
 
 from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
-from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, compact_result, run_sweep
+from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, run_sweep
 
 __all__ = ["PointOutcome", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
            "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_key",
@@ -197,7 +197,7 @@ def compute_point(model, method: str, with_reference: bool = True, progress=None
     def compute() -> dict:
         iso = model.isotropic_reference() if with_reference else None
         report(0.02)
-        result = compact_result(analyze_model(model, method), MAX_HARMONIC)
+        result = analyze_model(model, method).compact(MAX_HARMONIC)
         report(0.6 if iso is not None else 0.95)
         reference = None
         if iso is not None:

@@ -27,7 +27,7 @@ from engine.core.validation import InputError, require
 from engine.io.lin_file import MAX_LIN_FILE_BYTES
 from engine.models.openfast_lin import lin_modes, lin_set_from_files, parse_lin_text
 
-from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, compact_result
+from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan
 
 __all__ = ["LinUpload", "parse_uploads", "upload_point", "upload_sweep_plan", "MAX_UPLOAD_FILE_BYTES",
            "MAX_UPLOAD_TOTAL_BYTES", "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE", "NO_UPLOAD"]
@@ -120,7 +120,7 @@ def _analyze_set(linset, method: str, max_harmonic: int = MAX_HARMONIC):
         warnings.simplefilter("always")
         result = lin_modes(linset, method)
     notes = tuple(dict.fromkeys(str(w.message) for w in caught))
-    return compact_result(result, max_harmonic), notes
+    return result.compact(max_harmonic), notes
 
 
 @dataclass(frozen=True)

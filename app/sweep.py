@@ -22,7 +22,7 @@ from engine.sweep.campbell import CampbellResult, tracked_campbell
 from engine.sweep.runner import sweep
 from engine.modal.results import ModalResult
 
-__all__ = ["SweepPlan", "analyze_model", "run_sweep", "compact_result", "hide_modes", "hide_tracks",
+__all__ = ["SweepPlan", "analyze_model", "run_sweep", "hide_modes", "hide_tracks",
            "MAX_HARMONIC", "SWEEP_HARMONIC"]
 
 #: largest |j| kept in the mode spectra of cached results (the spectrum view shows at most 20)
@@ -30,14 +30,6 @@ MAX_HARMONIC = 20
 #: sweep points keep only the identified harmonic (j = 0: the mean shape the MAC tracking uses), so
 #: little is pickled back from worker processes
 SWEEP_HARMONIC = 0
-
-
-def compact_result(result: ModalResult, max_harmonic: int = MAX_HARMONIC) -> ModalResult:
-    """``result`` with the mode spectra cut to ``|j| <= max_harmonic``.
-
-    (:meth:`engine.modal.results.ModalResult.compact`).
-    """
-    return result.compact(max_harmonic)
 
 
 def hide_modes(result: Optional[ModalResult], labels: Sequence[str]) -> Optional[ModalResult]:

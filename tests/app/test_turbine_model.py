@@ -7,7 +7,7 @@ import pytest
 from app import plots, tables
 from engine.core.units import RAD_S_PER_RPM as RPM
 from app.state import AppState, compute_sweep
-from app.sweep import MAX_HARMONIC, compact_result
+from app.sweep import MAX_HARMONIC
 from engine.models.turbine.model import TurbineModel, default_schedule
 
 
@@ -179,7 +179,7 @@ def test_compact_result_keeps_the_shown_harmonics():
     m = TurbineModel.operating_point(11.4, gravity=False, tilt=False, aero=False)
     from engine.methods.registry import analyze
     full = analyze(m.system(), method="floquet", n_steps=256)
-    small = compact_result(full)
+    small = full.compact(MAX_HARMONIC)
     assert max(np.abs(full.modes[0].harmonics)) > MAX_HARMONIC
     for a, b in zip(full.modes, small.modes):
         assert np.abs(b.harmonics).max() <= max(MAX_HARMONIC, abs(a.harmonic_index))
