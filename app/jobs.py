@@ -286,7 +286,7 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
     """Campbell sweep of engine ``model`` along ``axis`` (:func:`model_sweep_plan`) plus the sweep
     of its isotropic reference when anisotropic (itself cached, so switching an anisotropy on
     reuses the isotropic sweep). ``progress(fraction)`` in [0, 1]; ``should_stop()`` cancels;
-    ``partial(campbell)`` receives the diagram of the points so far while the sweep runs."""
+    ``partial(diagram)`` as each point arrives, ``diagram()`` the tracked points so far."""
     t0 = time.perf_counter()
     try:
         plan = model_sweep_plan(model, axis, lo, hi, n_points, method)
@@ -411,7 +411,8 @@ class SweepJob:
     n_points: int
     executor: object = field(default=None, compare=False)
     max_in_flight: int = 2
-    #: ``partial(campbell)`` with the points so far (runs where the sweep is coordinated: the server)
+    #: ``partial(diagram)`` as points arrive (``diagram()``: the tracked points so far), called where
+    #: the sweep is coordinated (the server)
     partial: object = field(default=None, compare=False)
 
     def __call__(self, should_stop=None, progress=None) -> SweepOutcome:

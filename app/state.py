@@ -385,17 +385,18 @@ class AppState(param.Parameterized):
     PARTIAL_SWEEP_INTERVAL = 0.5
 
     def _partial_sweep_receiver(self, request: int):
-        """``partial(campbell)`` for sweep request number ``request``: the diagram of the points so far
+        """``partial(diagram)`` for sweep request number ``request``: the diagram of the points so far
         reaches the page (through the runner's ``deliver``, on the session's event loop) while that
         request is the current one and still running."""
         deliver = getattr(self.runner, "deliver", None)
         last = [-math.inf]
 
-        def receive(campbell):
+        def receive(diagram):
             now = time.monotonic()
             if now - last[0] < self.PARTIAL_SWEEP_INTERVAL:  # each redraw costs the server's page time
                 return
             last[0] = now
+            campbell = diagram()
             apply = lambda: self._apply_partial_sweep(request, campbell)  # noqa: E731
             deliver(apply) if deliver is not None else apply()
 

@@ -79,10 +79,10 @@ def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 
     """Evaluate ``plan`` and track the modes over the points.
 
     ``progress(done, total)`` after each point; ``should_stop()`` is polled while waiting and
-    raises :class:`engine.sweep.campbell.SweepCancelled`; ``partial(campbell)`` receives the
-    tracked diagram of the points collected so far as each one arrives (not after the last). The
-    result keeps no per-point results (``results=()``): the dashboard only needs the tracked
-    exponents.
+    raises :class:`engine.sweep.campbell.SweepCancelled`; ``partial(diagram)`` is called as each
+    point arrives (not after the last) with ``diagram()``, which tracks the points collected so far,
+    so a receiver that skips this one does not pay for the tracking. The result keeps no per-point
+    results (``results=()``): the dashboard only needs the tracked exponents.
     """
     collected = []
     n = len(plan.inputs)
@@ -90,8 +90,9 @@ def run_sweep(plan: SweepPlan, method: str, executor=None, max_in_flight: int = 
     def on_point(index, result):
         collected.append(result)
         if partial is not None and len(collected) < n:
-            partial(tracked_campbell(collected, method, plan.parameter, plan.values[:len(collected)],
-                                     keep_results=False))
+            so_far = tuple(collected)
+            partial(lambda: tracked_campbell(so_far, method, plan.parameter, plan.values[:len(so_far)],
+                                             keep_results=False))
 
     results = sweep(plan.point_fn, plan.inputs, executor, max(1, int(max_in_flight)), progress, should_stop,
                     on_point=on_point)
