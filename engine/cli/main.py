@@ -23,6 +23,7 @@ COMMANDS = {
     "spectrum": ("engine.cli.spectrum", "harmonic spectrum of one periodic mode shape"),
     "steady": ("engine.cli.steady", "steady state of the aeroelastic turbine (thrust, torque, power, tip deflections)"),
     "identify": ("engine.cli.identify", "identify modes from a simulated or measured free decay"),
+    "map": ("engine.cli.map", "stability map: tracked modes over a grid of two model parameters"),
 }
 
 _USAGE = ("usage: python -m engine {" + ",".join(COMMANDS) + "} ... --json\n\n"

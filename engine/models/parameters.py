@@ -200,6 +200,17 @@ class SweepAxis:
     title: str = ""
 
 
+def _blade_component(params: dict, axis: str, n_blades: int):
+    """``(name, j)`` when ``axis`` is ``<name>_<j>`` of a per-blade parameter ``name`` (1 <= j <=
+    n_blades), else None."""
+    name, _, j = axis.rpartition("_")
+    p = params.get(name)
+    if p is None or p.kind != "per_blade" or not j.isdigit():
+        return None
+    require(1 <= int(j) <= n_blades, f"{axis}: blade number must be in [1, {n_blades}], got {j}")
+    return name, int(j)
+
+
 class ModelBase:
     """Common behaviour of the engine's models (frozen dataclasses with :func:`parameter` fields).
 
@@ -257,12 +268,39 @@ class ModelBase:
 
     def at(self, axis: str, value: float):
         """This model at sweep value ``value`` of ``axis`` (rad/s for ``rotor_speed``, else the
-        parameter's own unit)."""
+        parameter's own unit); ``<name>_<j>`` is blade ``j``'s entry of a per-blade parameter
+        (``blade_stiffness_factors_1``), the other blades keep theirs."""
         if axis == ROTOR_SPEED:
             p = self.rotor_speed_parameter()
             require(p is not None, f"model {self.NAME!r} has no rotor-speed parameter")
             v = rad_s_to_rpm(value) if p.unit == "rpm" else float(value)
             return dataclasses.replace(self, **{p.name: v})
-        names = [p.name for p in parameters_of(self)]
-        require(axis in names, f"model {self.NAME!r} has no parameter {axis!r}; parameters: {', '.join(names)}")
+        params = {p.name: p for p in parameters_of(self)}
+        component = _blade_component(params, axis, self.N_BLADES)
+        if component is not None:
+            name, j = component
+            values = list(getattr(self, name))
+            values[j - 1] = value
+            return dataclasses.replace(self, **{name: tuple(values)})
+        require(axis in params, f"model {self.NAME!r} has no parameter {axis!r}; parameters: {', '.join(params)}")
         return dataclasses.replace(self, **{axis: value})
+
+    @classmethod
+    def map_axes(cls) -> tuple:
+        """Every continuous quantity a sweep or a stability map can vary (:class:`SweepAxis`, the
+        ``default`` range empty): ``rotor_speed`` in rad/s (when the model has a rotor speed),
+        every float parameter in its unit, and each blade's entry of a per-blade parameter
+        (``blade_stiffness_factors_1`` ...). Booleans and integers (configuration) are not axes."""
+        axes = []
+        if cls.rotor_speed_parameter() is not None:
+            axes.append(SweepAxis(ROTOR_SPEED, "rad/s", (), "rotor speed"))
+        for p in parameters_of(cls):
+            if p.name == ROTOR_SPEED:
+                continue  # the axis above
+            label = p.label or p.name.replace("_", " ")
+            if p.kind in ("float", "optional_float"):
+                axes.append(SweepAxis(p.name, p.unit, (), label))
+            elif p.kind == "per_blade":
+                axes.extend(SweepAxis(f"{p.name}_{j}", p.unit, (), f"{label}, blade {j}")
+                            for j in range(1, cls.N_BLADES + 1))
+        return tuple(axes)
