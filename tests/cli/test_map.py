@@ -134,3 +134,20 @@ def test_help_lists_the_axes_of_the_model(capsys):
     assert "wind-speed, rpm, pitch, shear-exponent, yaw-error, ice-mass, blade-stiffness-factors-1" in text
     code, out, _ = run(capsys, "--help")
     assert "map" in out and "stability map" in out
+
+
+def test_a_flapwise_map_imports_neither_the_turbine_nor_the_gui_stack():
+    code = ("import contextlib, io, sys\nfrom engine.cli.main import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    rc = main(['map', '--model', 'flapwise', '--x', 'rotor-speed=1:2:2', '--y', 'c-b=1e5:2e5:2',"
+            " '--json'])\n"
+            "print(rc, ' '.join(sorted(m for m in sys.modules if m.startswith(('engine.', 'panel', 'holoviews', "
+            "'bokeh')))))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    rc, _, loaded = p.stdout.strip().partition(" ")
+    assert rc == "0", p.stderr
+    loaded = loaded.split()
+    assert "engine.sweep.stability_map" in loaded
+    for prefix in ("engine.models.turbine", "engine.models.openfast_lin", "engine.sysid", "panel", "holoviews",
+                   "bokeh"):
+        assert not [m for m in loaded if m == prefix or m.startswith(prefix + ".")], prefix
