@@ -24,6 +24,7 @@ COMMANDS = {
     "steady": ("engine.cli.steady", "steady state of the aeroelastic turbine (thrust, torque, power, tip deflections)"),
     "identify": ("engine.cli.identify", "identify modes from a simulated or measured free decay"),
     "map": ("engine.cli.map", "stability map: tracked modes over a grid of two model parameters"),
+    "response": ("engine.cli.response", "frequency response to a harmonic input, peaks attributed to modes"),
 }
 
 _USAGE = ("usage: python -m engine {" + ",".join(COMMANDS) + "} ... --json\n\n"

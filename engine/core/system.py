@@ -98,6 +98,11 @@ class PeriodicSystem:
         physical time); kept for Coleman's second-order form and energy checks.
     parameters : dict
         Model parameters for reporting (JSON-serialisable values).
+    mass_function : callable, optional
+        ``psi -> M`` of shape (P, n, n), kg (or kg m^2), for a system whose structural part is second
+        order but which has extra first-order states (no ``mck_function``): the mass matrix that
+        multiplies y'' of the position coordinates, so a generalised force f enters the velocity
+        rows as ``M^-1 f`` (:meth:`mass_matrix`).
     """
 
     name: str
@@ -107,6 +112,7 @@ class PeriodicSystem:
     state_matrix_function: MatrixFunction
     mck_function: Optional[Callable] = None
     parameters: dict = field(default_factory=dict)
+    mass_function: Optional[Callable] = None
 
     def __post_init__(self):
         check_finite("rotor_speed", self.rotor_speed)
@@ -163,6 +169,16 @@ class PeriodicSystem:
         for i, c in enumerate(self.coordinates):
             weights.setdefault(c.local, float(m[i, i]))
         return weights
+
+    def mass_matrix(self, psi) -> Optional[np.ndarray]:
+        """M(psi) of the position coordinates, shape (P, n, n) (from ``mck_function`` or
+        ``mass_function``), or None when the system has neither."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        if self.mck_function is not None:
+            return np.asarray(self.mck_function(psi)[0])
+        if self.mass_function is not None:
+            return np.asarray(self.mass_function(psi))
+        return None
 
     def state_matrix(self, psi) -> np.ndarray:
         """A(psi) of shape (P, N, N) in 1/s for azimuths ``psi`` (rad); scalar psi gives (N, N)."""

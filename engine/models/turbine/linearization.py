@@ -69,6 +69,11 @@ class AeroelasticLinearization:
             a[:, 2 * n:, :] = gq
         return a
 
+    def mass(self, psi) -> np.ndarray:
+        """Structural mass matrix M(psi), (P, n, n): the only matrix multiplying q'' (aerodynamic
+        forces depend on q, q' and the separation states only)."""
+        return self.structure.mck(np.atleast_1d(np.asarray(psi, dtype=float)))[0]
+
     def mck(self, psi):
         """(M, C - Q_q', K - Q_q) for the quasi-steady model (no separation states)."""
         n = self.n
@@ -106,4 +111,4 @@ def linearize(model: AeroelasticModel, steady: SteadyState, name: str = "turbine
     mck = lin.mck if model.nf == 0 else None
     return PeriodicSystem(name=name, states=model.states, rotor_speed=model.rotor_speed,
                           n_blades=model.n_blades, state_matrix_function=lin, mck_function=mck,
-                          parameters=dict(parameters or {}))
+                          parameters=dict(parameters or {}), mass_function=lin.mass)

@@ -1,0 +1,117 @@
+"""``python -m engine response``: frequency response (harmonic transfer function) of a periodic system.
+
+``python -m engine response --model flapwise --blade-stiffness-factors 1.1 0.95 0.95 --rotor-speed 1.4
+--input tilt --output tilt --output theta_1 --frequencies 0.2:2.3:2101 [--harmonics N] --json``
+
+- ``--input NAME`` (repeatable, summed): a unit harmonic generalised force (N or N m) on a position
+  coordinate of the model (flapwise ``theta_1..3``, ``tilt``, ``yaw``; edgewise ``theta_1..3``,
+  ``tower``; turbine ``flap1_1`` (first flap mode of blade 1), ``tower_fa1``, ``tower_ss1``, ...), or
+  for the turbine a unit point force in N: ``tower_top_fa``, ``tower_top_ss``, ``tip_flap_j``,
+  ``tip_edge_j`` (engine.sysid.turbine_excitation);
+- ``--output NAME`` (repeatable): any state (``tilt``, ``theta_1``, ``tilt_dot``) or multi-blade
+  coordinate (``flap:a1``);
+- ``--frequencies START:STOP:COUNT`` excitation frequencies in Hz;
+- ``--harmonics N`` truncation of the harmonic expansion (response harmonics |j| <= N; default: the
+  largest N <= 12 that keeps the hypermatrix small); ``--method`` the modal analysis that labels the
+  peaks (default floquet).
+
+The document (CLI.md ``response``): ``frequencies_hz``, ``rotor_speed``, ``outputs`` (coordinate,
+rms per frequency, harmonics j, amplitude and phase_deg per frequency and j), ``peaks`` (local maxima
+of each output's RMS attributed to a mode and harmonic: ``"0.41 Hz = 1st FW flap - 2P"``) and
+``resonances`` (every excited modal frequency and side band in the range).
+"""
+from __future__ import annotations
+
+from engine.cli import options
+from engine.cli.analysis import check_method, model_name, parse
+from engine.core.validation import InputError, require
+
+__all__ = ["run", "response_json", "resolve_inputs"]
+
+
+def _options(p, model):
+    p.add_argument("--input", action="append", metavar="COORD", required=True,
+                   help="unit harmonic generalised force on this coordinate (N or N m; repeatable, summed); "
+                        "turbine also: tower_top_fa, tower_top_ss, tip_flap_J, tip_edge_J point forces (N)")
+    p.add_argument("--output", action="append", metavar="COORD", required=True,
+                   help="output coordinate: any state or multi-blade coordinate (repeatable)")
+    p.add_argument("--frequencies", required=True, metavar="START:STOP:COUNT",
+                   help="excitation frequencies, Hz")
+
+
+def resolve_inputs(model, system, names) -> dict:
+    """Input name -> amplitude (generalised force on a coordinate) or input vector (a turbine point
+    force); unknown names raise InputError listing the valid ones."""
+    from engine.methods.frequency_response import input_names
+    coords = input_names(system)
+    point_keys: tuple = ()
+    if getattr(model, "NAME", "") == "turbine":
+        from engine.sysid.turbine_excitation import force_keys
+        point_keys = force_keys(system.n_blades)
+    inputs: dict = {}
+    for name in names:
+        if name in coords:
+            inputs[name] = inputs.get(name, 0.0) + 1.0
+        elif name in point_keys:
+            require(name not in inputs, f"--input {name} given twice")
+            from engine.sysid.turbine_excitation import force_input
+            inputs[name] = force_input(model, {name: 1.0}, system)
+        else:
+            raise InputError(f"unknown input coordinate {name!r}; choose one of {', '.join(coords + list(point_keys))}")
+    return inputs
+
+
+def response_json(result, modal) -> dict:
+    """The ``response`` document of a :class:`~engine.methods.frequency_response.FrequencyResponse`."""
+    harmonics = [int(j) for j in result.harmonics]
+    outputs = [{"coordinate": o.coordinate, "rms": o.rms, "harmonics": harmonics,
+                "amplitude": o.amplitude, "phase_deg": o.phase_deg} for o in result.outputs]
+
+    def resonance(r):
+        return {"frequency_hz": r.frequency_hz, "label": r.label, "mode": r.mode_index, "harmonic": r.harmonic,
+                "sign": r.sign, "damping_ratio": r.damping_ratio, "side_band": r.is_side_band,
+                "expression": r.expression, "text": r.text, "weight": r.weight}
+
+    peaks = [{"coordinate": p.coordinate, "frequency_hz": p.frequency_hz, "rms": p.rms, "label": p.label,
+              "mode": p.mode_index, "harmonic": p.harmonic, "sign": p.resonance.sign,
+              "resonance_frequency_hz": p.resonance.frequency_hz, "expression": p.resonance.expression,
+              "text": p.text} for p in result.peaks]
+    return {"model": modal.model, "method": modal.method, "rotor_speed": result.rotor_speed,
+            "isotropic": bool(modal.isotropic), "inputs": list(result.inputs),
+            "n_harmonics": result.n_harmonics, "hypermatrix_size": result.hypermatrix_size,
+            "frequencies_hz": result.frequencies_hz, "harmonics": harmonics, "outputs": outputs,
+            "peaks": peaks, "resonances": [resonance(r) for r in result.resonances]}
+
+
+def run(argv) -> dict:
+    args = parse("python -m engine response", "frequency response (harmonic transfer function)", argv, _options)
+    require(args.source != "lin", "response needs --model (OpenFAST .lin files carry no input matrix here)")
+    name = model_name(args)
+    check_method(args)
+    frequencies = options.parse_range(args.frequencies, "--frequencies")
+    require(frequencies.min() >= 0, f"--frequencies must be >= 0 Hz, got {args.frequencies!r}")
+    n_harmonics = args.harmonics
+    if n_harmonics is not None:
+        from engine.methods.forced_response import MAX_HARMONICS
+        require(0 <= n_harmonics <= MAX_HARMONICS, f"--harmonics must be in [0, {MAX_HARMONICS}], got {n_harmonics}")
+    if args.method != "hill":
+        args.harmonics = None  # the expansion's, not the modal method's
+    opts = options.analysis_options(args)
+    model = options.model_from_args(name, args)
+    system = model.system()
+    from engine.methods.frequency_response import check_outputs, frequency_response
+    from engine.methods.forced_response import hill_expansion
+    inputs = resolve_inputs(model, system, args.input)
+    check_outputs(system, args.output)
+    expansion = hill_expansion(system, n_harmonics)  # bounded before anything large is allocated
+    from engine.cli.analysis import check_rotor_speed
+    check_rotor_speed(args.method, float(system.rotor_speed))
+    own = getattr(model, "modes", None)
+    if callable(own):
+        modal = own(args.method, **opts)
+    else:
+        from engine.methods.registry import analyze
+        labelling = model.labelling() if callable(getattr(model, "labelling", None)) else None
+        modal = analyze(system, method=args.method, labelling=labelling, **opts)
+    result = frequency_response(system, inputs, args.output, frequencies, modes=modal, expansion=expansion)
+    return response_json(result, modal)

@@ -1,0 +1,186 @@
+"""Frequency response (harmonic transfer function) against a brute-force time simulation, side bands
+of isotropic and anisotropic rotors, peak attribution and the bounds on the work."""
+import numpy as np
+import pytest
+
+from engine.core.validation import InputError
+from engine.methods import forced_response as fr_module
+from engine.methods.forced_response import force_input, hill_expansion, output_specs, pole_residues
+from engine.methods.frequency_response import MAX_FREQUENCIES, frequency_response, output_names
+from engine.methods.hill import hill_matrix
+from engine.methods.registry import analyze
+from engine.core.fourier import harmonic_coefficients
+from engine.models import EdgewiseModel, FlapwiseModel
+from tests.oracles.steady_harmonic_simulation import simulate_harmonics
+
+ANISO = (1.1, 0.95, 0.95)
+OMEGA = 1.4
+
+
+def _compare(system, forces, numerators, q, n_windows):
+    """Every harmonic |j| <= 8 of every position coordinate: HTF versus the simulation's last window,
+    relative to the coordinate's largest harmonic; returns (worst error, worst window change)."""
+    sim = simulate_harmonics(system, forces, numerators, q, n_windows)
+    f_hz = np.asarray(numerators) / q * system.rotor_speed / (2 * np.pi)
+    names = [c.name for c in system.coordinates]
+    res = frequency_response(system, forces, names, f_hz, n_harmonics=12, modes=())
+    keep = np.isin(res.harmonics, sim.harmonics)
+    worst = change = 0.0
+    for i, name in enumerate(names):
+        htf = res.output(name).coefficients[:, keep]           # (A, J)
+        ref = sim.last[:, :, i]
+        top = np.abs(ref).max(axis=1, keepdims=True)
+        worst = max(worst, float((np.abs(htf - ref) / top).max()))
+        change = max(change, float((np.abs(sim.previous[:, :, i] - ref) / top).max()))
+    return worst, change, sim
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("factors", [(1.0, 1.0, 1.0), ANISO])
+def test_harmonic_transfer_function_matches_time_simulation_flapwise(factors):
+    """Tilt moment plus a flap moment on blade 2 (summed inputs: an inertial and a rotating-frame
+    input), three excitation frequencies w = (a/4) Omega, blade damping raised fivefold so the
+    transients decay within 32 windows of 4 revolutions (the window change shows they have)."""
+    system = FlapwiseModel(blade_stiffness_factors=factors, c_b=5e5).system(OMEGA)
+    worst, change, sim = _compare(system, {"tilt": 1e6, "theta_2": 3e5}, [9, 15, 27], 4, n_windows=32)
+    assert change < 1e-6
+    assert worst < 1e-4
+    # the side bands are there in the simulation too: the blade input reaches tilt at w +/- Omega
+    tilt = np.abs(sim.last[:, :, 3])
+    assert (tilt[:, sim.harmonics != 0].max(axis=1) / tilt.max(axis=1) > 1e-3).all()
+
+
+@pytest.mark.slow
+def test_harmonic_transfer_function_matches_time_simulation_edgewise():
+    """Edgewise model (non-dimensional, Omega = 1 rad/s): force on blade 1 only, tower damping raised."""
+    system = EdgewiseModel(c_t=40.0, c_b=0.5).system()
+    worst, change, _ = _compare(system, {"theta_1": 1.0}, [1, 3, 5], 4, n_windows=20)
+    assert change < 1e-6
+    assert worst < 1e-4
+
+
+@pytest.mark.parametrize("coleman", [True, False])
+def test_isotropic_rotor_has_no_side_bands_in_inertial_and_multiblade_outputs(coleman):
+    """Inertial input on an isotropic rotor: the multi-blade system is time-invariant, so inertial and
+    multi-blade outputs answer at the input frequency only (also when expanded in the rotating-frame
+    coordinates, where the side bands cancel only numerically); the blade coordinate answers at
+    w +/- Omega (the rotating frame)."""
+    system = FlapwiseModel().system(OMEGA)
+    ex = hill_expansion(system, 12, coleman=coleman)
+    names = ["tilt", "yaw", "theta_1"] + (["flap:a0", "flap:a1", "flap:b1"] if coleman else [])
+    pr = pole_residues(ex, force_input(system, {"tilt": 1.0}), output_specs(ex, names))
+    y = np.abs(pr.evaluate(2 * np.pi * np.linspace(0.2, 2.3, 211)))   # (F, O, J)
+    j = pr.harmonics
+    for i, name in enumerate(names):
+        top = y[:, i, :].max()
+        if name == "theta_1":
+            assert y[:, i, np.abs(j) == 1].max() > 0.1 * top
+            assert y[:, i, np.abs(j) != 1].max() < 1e-8 * top
+        else:
+            assert y[:, i, j != 0].max() < 1e-8 * top, name
+
+
+def test_anisotropic_rotor_has_side_bands():
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    res = frequency_response(system, ["tilt"], ["tilt", "flap:a1"], [0.6, 1.2], modes=())
+    for o in res.outputs:
+        side = o.amplitude[:, res.harmonics != 0].max(axis=1) / o.amplitude[:, res.harmonics == 0][:, 0]
+        assert (side > 1e-3).all()
+
+
+def test_pole_residue_form_equals_direct_hill_solve():
+    """The class-shifted modal sum of the multi-blade expansion equals solving the physical Hill
+    system (i w I - A_hat) X = b_hat at each frequency (no diagonalisation, no Coleman)."""
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    n_h = 14
+    b = force_input(system, {"tilt": 1.0, "theta_3": 0.5})
+    res = frequency_response(system, {"tilt": 1.0, "theta_3": 0.5}, system.state_names, [0.31, 0.86, 1.7],
+                             n_harmonics=n_h, modes=())
+    psi = 2 * np.pi * np.arange(128) / 128
+    a_hat = hill_matrix(harmonic_coefficients(system.state_matrix(psi), 2 * n_h), n_h, OMEGA)
+    bc = harmonic_coefficients(b(psi), n_h)
+    b_hat = np.concatenate([bc[r] for r in range(-n_h, n_h + 1)])
+    n = system.n_states
+    for fi, f in enumerate(res.frequencies_hz):
+        x = np.linalg.solve(1j * 2 * np.pi * f * np.eye(a_hat.shape[0]) - a_hat, b_hat).reshape(2 * n_h + 1, n)
+        for si, name in enumerate(system.state_names):
+            got = res.output(name).coefficients[fi]
+            ref = x[:, si]
+            mid = np.abs(np.arange(-n_h, n_h + 1)) <= 6   # away from both truncations
+            assert np.abs(got[mid] - ref[mid]).max() < 1e-7 * np.abs(ref).max()
+
+
+def test_peak_attribution_of_the_anisotropic_flapwise_rotor():
+    """1.1/0.95/0.95 at 1.4 rad/s, tilt moment to tilt: the modal peaks and the side bands at
+    omega_k + n Omega; each peak lies where its stated mode and harmonic say."""
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    modes = analyze(system, "floquet")
+    res = frequency_response(system, ["tilt"], ["tilt"], np.linspace(0.2, 2.3, 2101), modes=modes)
+    texts = [p.text for p in res.peaks]
+    assert texts == ["0.415 Hz = 1st FW flap - 2P", "0.447 Hz = 1st BW flap", "0.525 Hz = 1st S flap - 1P",
+                     "0.86 Hz = 1st FW flap", "0.892 Hz = 1st BW flap + 2P", "0.971 Hz = 1st S flap + 1P",
+                     "1.14 Hz = 1st tilt - 2P", "1.46 Hz = 1st yaw", "1.59 Hz = 1st tilt", "2.03 Hz = 1st tilt + 2P"]
+    for p in res.peaks:
+        m = modes.modes[p.mode_index]
+        expected = p.resonance.sign * m.frequency_hz + p.harmonic * OMEGA / (2 * np.pi)
+        bandwidth = abs(m.sigma) / (2 * np.pi)
+        assert p.resonance.frequency_hz == pytest.approx(expected, abs=1e-6)
+        assert abs(p.frequency_hz - expected) < 1.5 * bandwidth + 1e-3
+    # the 2P side band of the first forward whirl is the issue's example: 0.41 Hz
+    fw = [p for p in res.peaks if p.label == "1st FW flap" and p.harmonic == -2][0]
+    assert fw.frequency_hz == pytest.approx(0.415, abs=2e-3)
+
+
+def test_isotropic_rotor_shows_only_the_modal_peaks():
+    system = FlapwiseModel().system(OMEGA)
+    modes = analyze(system, "floquet")
+    res = frequency_response(system, ["tilt"], ["tilt", "theta_1"], np.linspace(0.2, 2.3, 2101), modes=modes)
+    assert {r.harmonic for r in res.resonances} == {0} and all(r.sign == 1 for r in res.resonances)
+    assert [p.label for p in res.peaks_of("tilt")] == ["1st BW flap", "1st FW flap", "1st yaw", "1st tilt"]
+    assert all(not p.resonance.is_side_band for p in res.peaks)
+
+
+def test_rms_is_the_time_rms_of_the_multi_harmonic_response():
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    f = 0.37  # not a multiple of Omega / 2: all response frequencies distinct
+    res = frequency_response(system, ["yaw"], ["theta_1"], [f], modes=())
+    o = res.output("theta_1")
+    t = np.linspace(0, 4000, 400001)
+    y = np.real(np.exp(1j * np.outer(t, 2 * np.pi * res.response_frequencies_hz()[0])) @ o.coefficients[0])
+    assert o.rms[0] == pytest.approx(np.sqrt(np.mean(y ** 2)), rel=1e-3)
+
+
+def test_unknown_names_list_the_valid_ones():
+    system = FlapwiseModel().system(OMEGA)
+    with pytest.raises(InputError, match=r"unknown input coordinate 'mast'; choose one of theta_1, theta_2, "
+                                         r"theta_3, tilt, yaw$"):
+        frequency_response(system, ["mast"], ["tilt"], [1.0], modes=())
+    with pytest.raises(InputError, match=r"unknown output coordinate 'mast'; choose one of theta_1, .*flap:a1"):
+        frequency_response(system, ["tilt"], ["mast"], [1.0], modes=())
+    assert "flap:b1" in output_names(system) and "tilt_dot" in output_names(system)
+
+
+def test_work_is_bounded_before_allocation(monkeypatch):
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    with pytest.raises(InputError, match=f"1 to {MAX_FREQUENCIES} excitation frequencies"):
+        frequency_response(system, ["tilt"], ["tilt"], np.zeros(MAX_FREQUENCIES + 1), modes=())
+    with pytest.raises(InputError, match=r"harmonics must be an integer in \[0, 40\], got 41"):
+        hill_expansion(system, 41)
+    with pytest.raises(InputError, match="frequencies must be finite and >= 0"):
+        frequency_response(system, ["tilt"], ["tilt"], [-1.0], modes=())
+
+    def no_eig(*a, **k):
+        raise AssertionError("diagonalised a refused hypermatrix")
+
+    monkeypatch.setattr(fr_module, "MAX_HYPERMATRIX_SIZE", 200)
+    monkeypatch.setattr(fr_module.scipy.linalg, "eig", no_eig)
+    with pytest.raises(InputError, match=r"hypermatrix of size 250 \(25 harmonic blocks x 10 states\), above the "
+                                         r"limit 200; use at most 9 harmonics"):
+        hill_expansion(system, 12)
+
+
+def test_default_truncation_keeps_the_hypermatrix_small():
+    iso = hill_expansion(FlapwiseModel().system(OMEGA))
+    aniso = hill_expansion(FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA))
+    assert (iso.step, iso.size, iso.n_harmonics) == (0, 10, 12)      # time-invariant in multi-blade form
+    assert (aniso.step, aniso.size, aniso.n_harmonics) == (1, 250, 12)
