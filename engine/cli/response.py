@@ -24,9 +24,9 @@ from __future__ import annotations
 
 from engine.cli import options
 from engine.cli.analysis import check_method, model_name, parse
-from engine.core.validation import InputError, require
+from engine.core.validation import require
 
-__all__ = ["run", "response_json", "resolve_inputs"]
+__all__ = ["run", "response_json"]
 
 
 def _options(p, model):
@@ -39,29 +39,7 @@ def _options(p, model):
                    help="excitation frequencies, Hz")
 
 
-def resolve_inputs(model, system, names) -> dict:
-    """Input name -> amplitude (generalised force on a coordinate) or input vector (a turbine point
-    force); unknown names raise InputError listing the valid ones."""
-    from engine.methods.frequency_response import input_names
-    coords = input_names(system)
-    point_keys: tuple = ()
-    if getattr(model, "NAME", "") == "turbine":
-        from engine.sysid.turbine_excitation import force_keys
-        point_keys = force_keys(system.n_blades)
-    inputs: dict = {}
-    for name in names:
-        if name in coords:
-            inputs[name] = inputs.get(name, 0.0) + 1.0
-        elif name in point_keys:
-            require(name not in inputs, f"--input {name} given twice")
-            from engine.sysid.turbine_excitation import force_input
-            inputs[name] = force_input(model, {name: 1.0}, system)
-        else:
-            raise InputError(f"unknown input coordinate {name!r}; choose one of {', '.join(coords + list(point_keys))}")
-    return inputs
-
-
-def response_json(result, modal) -> dict:
+def response_json(result) -> dict:
     """The ``response`` document of a :class:`~engine.methods.frequency_response.FrequencyResponse`."""
     harmonics = [int(j) for j in result.harmonics]
     outputs = [{"coordinate": o.coordinate, "rms": o.rms, "harmonics": harmonics,
@@ -76,8 +54,8 @@ def response_json(result, modal) -> dict:
               "mode": p.mode_index, "harmonic": p.harmonic, "sign": p.resonance.sign,
               "resonance_frequency_hz": p.resonance.frequency_hz, "expression": p.resonance.expression,
               "text": p.text} for p in result.peaks]
-    return {"model": modal.model, "method": modal.method, "rotor_speed": result.rotor_speed,
-            "isotropic": bool(modal.isotropic), "inputs": list(result.inputs),
+    return {"model": result.model, "method": result.method, "rotor_speed": result.rotor_speed,
+            "isotropic": result.isotropic, "inputs": list(result.inputs),
             "n_harmonics": result.n_harmonics, "hypermatrix_size": result.hypermatrix_size,
             "frequencies_hz": result.frequencies_hz, "harmonics": harmonics, "outputs": outputs,
             "peaks": peaks, "resonances": [resonance(r) for r in result.resonances]}
@@ -98,20 +76,9 @@ def run(argv) -> dict:
         args.harmonics = None  # the expansion's, not the modal method's
     opts = options.analysis_options(args)
     model = options.model_from_args(name, args)
-    system = model.system()
-    from engine.methods.frequency_response import check_outputs, frequency_response
-    from engine.methods.forced_response import hill_expansion
-    inputs = resolve_inputs(model, system, args.input)
-    check_outputs(system, args.output)
-    expansion = hill_expansion(system, n_harmonics)  # bounded before anything large is allocated
     from engine.cli.analysis import check_rotor_speed
-    check_rotor_speed(args.method, float(system.rotor_speed))
-    own = getattr(model, "modes", None)
-    if callable(own):
-        modal = own(args.method, **opts)
-    else:
-        from engine.methods.registry import analyze
-        labelling = model.labelling() if callable(getattr(model, "labelling", None)) else None
-        modal = analyze(system, method=args.method, labelling=labelling, **opts)
-    result = frequency_response(system, inputs, args.output, frequencies, modes=modal, expansion=expansion)
-    return response_json(result, modal)
+    check_rotor_speed(args.method, float(model.rotor_speed))
+    from engine.sysid.model_response import model_frequency_response
+    result = model_frequency_response(model, args.input, args.output, frequencies, n_harmonics=n_harmonics,
+                                      method=args.method, **opts)
+    return response_json(result)

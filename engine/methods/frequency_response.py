@@ -96,6 +96,10 @@ class FrequencyResponse:
     coleman : bool
         Expanded in multi-blade coordinates.
     model : str
+    method : str
+        The modal method of the peak labels ("" without).
+    isotropic : bool or None
+        The modal result's isotropy (None without a modal result).
     """
 
     frequencies_hz: np.ndarray
@@ -109,6 +113,8 @@ class FrequencyResponse:
     hypermatrix_size: int
     coleman: bool
     model: str = ""
+    method: str = ""
+    isotropic: Optional[bool] = None
 
     def output(self, name: str) -> OutputResponse:
         for o in self.outputs:
@@ -235,7 +241,8 @@ def frequency_response(system: PeriodicSystem, inputs: InputSpec, outputs: Seque
     return FrequencyResponse(frequencies_hz=f, rotor_speed=ex.rotor_speed, inputs=record, outputs=outs,
                              harmonics=pr.harmonics, peaks=tuple(peaks), resonances=in_range,
                              n_harmonics=ex.n_harmonics, hypermatrix_size=ex.size, coleman=ex.coleman,
-                             model=system.name)
+                             model=system.name, method=str(getattr(modes, "method", "")),
+                             isotropic=None if getattr(modes, "isotropic", None) is None else bool(modes.isotropic))
 
 
 __all__ += ["Resonance", "ResponsePeak"]
