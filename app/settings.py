@@ -14,6 +14,8 @@ declaration kind          settings parameters
 ``per_blade``             one ``param.Number`` per blade: ``<name>_1`` ... ``<name>_B``
 ``optional_float``        ``param.Number`` ``<name>`` and ``param.Boolean`` ``<name>_scheduled``
                           (on: ``None`` reaches the model, "from the operating schedule")
+``text`` with choices     ``param.Selector`` of the declared choices (the turbine)
+``text`` without choices  not shown: a file path of the server is not set from a page
 ========================  =====================================================================
 
 The rotor-speed parameter (role ``rotor_speed``) declared in rad/s is shown in rpm as
@@ -25,6 +27,7 @@ shows, in declaration order, each with its declaration (group, relevance).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar, Optional
@@ -52,7 +55,7 @@ class Control:
     parameter : Parameter
         The engine declaration it comes from (group, unit, ``relevant_when``).
     widget : str
-        ``slider``, ``int_slider``, ``input`` (number box), ``checkbox``.
+        ``slider``, ``int_slider``, ``input`` (number box), ``checkbox``, ``select``.
     toggles : str
         For a "from the schedule" checkbox: the number it replaces (disabled while checked).
     """
@@ -131,7 +134,7 @@ class ModelSettings(param.Parameterized):
         per-blade tuples assembled, ``None`` for scheduled optional values)."""
         out = dict(self.fixed)
         for p in parameters_of(self.model_class):
-            if p.name in self.fixed:
+            if p.name in self.fixed or (p.kind == "text" and not p.choices):
                 continue
             name = _display_name(p)
             if p.kind == "per_blade":
@@ -172,6 +175,34 @@ class ModelSettings(param.Parameterized):
             return {c.name: True for c in self._controls}
         return {c.name: self.relevant(c, model) for c in self._controls}
 
+    def follow_bounds(self, model=None) -> dict:
+        """Narrow the ranges of the numbers to the model's :meth:`interface_bounds` (the
+        turbine's ice mass and rotor speed), clipping values outside; returns the changed
+        settings name -> (low, high). Nothing when the model cannot be built."""
+        if model is None:
+            try:
+                model = self.model()
+            except InputError:
+                # e.g. an ice mass beyond a newly chosen turbine's range: the turbine alone decides
+                keep = {p.name for p in parameters_of(self.model_class) if p.kind == "text"}
+                try:
+                    model = self.model_class(**{k: v for k, v in self.arguments().items()
+                                                if k in keep or k in self.fixed})
+                except InputError:
+                    return {}
+        changed = {}
+        for name, (lo, hi) in model.interface_bounds().items():
+            if name not in self.param or not isinstance(self.param[name], param.Number):
+                continue
+            p = self.param[name]
+            if p.bounds != (lo, hi):
+                p.bounds = (lo, hi)
+                changed[name] = (lo, hi)
+            value = getattr(self, name)
+            if value is not None and not lo <= value <= hi:
+                setattr(self, name, min(max(value, lo), hi))
+        return changed
+
     def follow_schedule(self):
         """Show the resolved value (``operating_<name>`` of the model) in every optional number
         whose "from the schedule" toggle is on; nothing when the model cannot be built."""
@@ -200,15 +231,26 @@ def settings_class(model_class: type, fixed: Optional[dict] = None, presets: Opt
     fixed = dict(fixed or {})
     presets = dict(presets or {})
     sweep_hi = next((a.default[1] for a in model_class.SWEEP_AXES if a.name == ROTOR_SPEED), None)
+    try:
+        narrow = model_class(**fixed).interface_bounds()
+    except InputError:
+        narrow = {}
     attrs: dict = {}
     controls = []
     for p in parameters_of(model_class):
         if p.name in fixed:
             continue
+        if p.name in narrow and p.kind in ("float", "optional_float"):
+            p = dataclasses.replace(p, bounds=tuple(float(b) for b in narrow[p.name]))
         default = presets.get(p.name, p.default)
         label = p.label or p.name.replace("_", " ")
         doc = p.doc
-        if p.kind == "bool":
+        if p.kind == "text":
+            if not p.choices:
+                continue
+            attrs[p.name] = param.Selector(default=default, objects=list(p.choices), doc=doc, label=label)
+            controls.append(Control(p.name, p, "select"))
+        elif p.kind == "bool":
             attrs[p.name] = param.Boolean(default=bool(default), doc=doc, label=label)
             controls.append(Control(p.name, p, "checkbox"))
         elif p.kind == "per_blade":
@@ -247,7 +289,7 @@ def _resolved(model_class, fixed, p: Parameter) -> float:
 
 
 #: order of the control groups on the page (declaration order within a group)
-GROUPS = ("operating", "anisotropy", "model", "constants")
+GROUPS = ("turbine", "operating", "anisotropy", "model", "constants")
 
 
 def ordered_controls(settings_cls) -> list:

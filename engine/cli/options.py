@@ -114,9 +114,12 @@ def _help(p, cls, unit: str | None = None, scale: float = 1.0) -> str:
                      (f" {unit}" if unit and unit != "-" else ""))
     elif p.kind == "bool":
         parts.append(f"default {'on' if p.default else 'off'}")
+    elif p.kind == "text":
+        if p.choices:
+            parts.append(f"built in: {', '.join(p.choices)}; default {p.default}")
     elif p.default is not None:
         parts.append("default " + _number(p.default * scale, unit))
-    if p.bounds is not None and p.kind != "bool":
+    if p.bounds is not None and p.kind not in ("bool", "text"):
         parts.append(f"range [{p.bounds[0] * scale:g}, {p.bounds[1] * scale:g}]" +
                      (f" {unit}" if unit and unit != "-" else ""))
     if p.relevant_when:
@@ -127,7 +130,8 @@ def _help(p, cls, unit: str | None = None, scale: float = 1.0) -> str:
 _METAVARS = {"deg": "DEG", "m/s": "M_S", "kg": "KG", "rpm": "RPM", "rad/s": "RAD_S"}
 
 
-_GROUP_TITLES = {"operating": "operating point", "anisotropy": "anisotropy", "model": "model configuration",
+_GROUP_TITLES = {"turbine": "turbine",
+                 "operating": "operating point", "anisotropy": "anisotropy", "model": "model configuration",
                  "constants": "model constants (advanced)"}
 
 
@@ -149,6 +153,9 @@ def add_model_options(parser, cls, exclude=()) -> None:
                                       to_rad_s / rpm_to_rad_s(1.0)))
         elif p.kind == "bool":
             g.add_argument(p.flag, dest=p.name, action=argparse.BooleanOptionalAction, default=None,
+                           help=_help(p, cls))
+        elif p.kind == "text":
+            g.add_argument(p.flag, dest=p.name, type=str, metavar="NAME_OR_PATH" if p.choices else "FILE",
                            help=_help(p, cls))
         elif p.kind == "per_blade":
             # nargs="+": a wrong count is reported by the declaration ("needs 3 values (one per blade)")

@@ -26,8 +26,12 @@ import numpy as np
 
 from engine.core.validation import InputError
 
-__all__ = ["OpenFastFile", "read_openfast_file", "MessageFormat", "NAME_COLON_FORMAT",
-           "PATH_COMMA_FORMAT"]
+__all__ = ["OpenFastFile", "read_openfast_file", "read_text_capped", "MessageFormat", "NAME_COLON_FORMAT",
+           "PATH_COMMA_FORMAT", "MAX_INPUT_FILE_BYTES"]
+
+#: largest OpenFAST input file read (bytes): the largest file of a turbine deck (an airfoil file
+#: with several tables, a blade file with hundreds of stations) is well below 1 MB
+MAX_INPUT_FILE_BYTES = 8 * 2 ** 20
 
 _SECTION = re.compile(r"^\s*-{3,}")
 _TOKEN = re.compile(r'"[^"]*"|\'[^\']*\'|\S+')  # whitespace-separated, quoted strings kept whole
@@ -120,6 +124,15 @@ class OpenFastFile:
                 return i
         where = self.messages.file(self.path)
         raise InputError(self.messages.missing.format(where=where, field=key))
+
+    def has(self, key: str, start: int = 0) -> bool:
+        """Whether a line at or after ``start`` gives ``key`` (any case)."""
+        return any(i >= start for i in self._keys.get(key.lower(), ()))
+
+    def key_of(self, *keys: str, start: int = 0) -> str:
+        """The first of ``keys`` the file gives (spellings of one field in different file versions,
+        ``BldFile(1)`` / ``BldFile1``); the first key when none is there (its error names it)."""
+        return next((k for k in keys if self.has(k, start)), keys[0])
 
     def raw(self, key: str, start: int = 0) -> tuple:
         """``(token, line_index)`` of the value of ``key`` (quotes removed)."""
@@ -251,12 +264,34 @@ class OpenFastFile:
         return {c: data[:, k].copy() for k, c in enumerate(columns)}
 
 
-def read_openfast_file(path, messages: MessageFormat = NAME_COLON_FORMAT) -> OpenFastFile:
-    """Read an OpenFAST input file; a missing or unreadable file raises :class:`InputError`."""
+def read_text_capped(path, max_bytes: int = MAX_INPUT_FILE_BYTES, what: str = "input file") -> str:
+    """Text of ``path`` (UTF-8, undecodable bytes replaced), at most ``max_bytes`` read: a larger
+    file, a missing or unreadable one raises :class:`InputError` naming the file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8", errors="replace")
+        with p.open("rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read {what} {str(p)!r}: {exc.strerror or exc}") from None
+    if len(data) > max_bytes:
+        raise InputError(f"{what} {str(p)!r} is larger than {max_bytes} bytes; not read")
+    return data.decode("utf-8", errors="replace")
+
+
+def read_openfast_file(path, messages: MessageFormat = NAME_COLON_FORMAT,
+                       max_bytes: int = MAX_INPUT_FILE_BYTES) -> OpenFastFile:
+    """Read an OpenFAST input file (at most ``max_bytes``); a missing, unreadable or too large
+    file raises :class:`InputError`."""
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            data = fh.read(max_bytes + 1)
     except OSError as exc:
         raise InputError(messages.unreadable.format(where=messages.file(p), path=str(p),
                                                     reason=exc.strerror or exc)) from None
+    if len(data) > max_bytes:
+        raise InputError(messages.unreadable.format(
+            where=messages.file(p), path=str(p),
+            reason=f"larger than {max_bytes} bytes, the limit of an input file"))
+    text = data.decode("utf-8", errors="replace")
     return OpenFastFile(path=p, lines=tuple(text.splitlines()), messages=messages)

@@ -17,7 +17,11 @@ Kinds (:attr:`Parameter.kind`, inferred from the default unless given):
 
 - ``float``, ``int``, ``bool``;
 - ``per_blade``: a tuple of one float per blade (``blade_stiffness_factors``);
-- ``optional_float``: a float or ``None`` (``None`` means "from the operating schedule").
+- ``optional_float``: a float or ``None`` (``None`` means "from the operating schedule");
+- ``text``: a string (the turbine's name or deck path); ``choices`` lists the values an interface
+  offers (a page offers only those; the command line and the API also take other values, which the
+  model checks, e.g. a deck path). A ``text`` parameter without ``choices`` (a file path) is set on
+  the command line and in the API only, not on a page.
 
 ``isotropic`` gives the value of the parameter that removes its anisotropy (``0.0`` for shear,
 ``False`` for gravity, ``"mean"`` for a per-blade tuple): :meth:`ModelBase.isotropic_reference` is
@@ -45,7 +49,9 @@ __all__ = ["Parameter", "parameter", "parameters_of", "ModelBase", "SweepAxis", 
 #: role of the parameter that sets the rotor speed (rad/s or rpm); the sweep axis ``rotor_speed``
 ROTOR_SPEED = "rotor_speed"
 
-_KINDS = ("float", "int", "bool", "per_blade", "optional_float")
+_KINDS = ("float", "int", "bool", "per_blade", "optional_float", "text")
+#: longest value of a ``text`` parameter
+MAX_TEXT_LENGTH = 4096
 
 
 @dataclass(frozen=True)
@@ -82,6 +88,8 @@ class Parameter:
         constants of a reference model; advanced).
     positive : bool
         The value must be > 0 (strict lower bound; ``bounds[0]`` is then not attained).
+    choices : tuple of str
+        ``text`` parameters: the values an interface offers (module docstring).
     """
 
     name: str
@@ -97,6 +105,7 @@ class Parameter:
     relevant_when: str = ""
     group: str = "operating"
     positive: bool = False
+    choices: tuple = ()
 
     @property
     def flag(self) -> str:
@@ -118,6 +127,11 @@ class Parameter:
             return bool(value)
         if self.kind == "optional_float" and value is None:
             return None
+        if self.kind == "text":
+            require(isinstance(value, str), f"{self.name} must be text, got {value!r}")
+            require(len(value) <= MAX_TEXT_LENGTH and "\x00" not in value,
+                    f"{self.name} must be at most {MAX_TEXT_LENGTH} characters without NUL")
+            return value
         if self.kind == "per_blade":
             try:
                 values = tuple(value)
@@ -163,6 +177,8 @@ def _infer_kind(default) -> str:
         return "per_blade"
     if default is None:
         return "optional_float"
+    if isinstance(default, str):
+        return "text"
     return "float"
 
 
@@ -233,6 +249,12 @@ class ModelBase:
         """Check and normalise every declared parameter in place (call from ``__post_init__``)."""
         for p in parameters_of(self):
             object.__setattr__(self, p.name, p.check(getattr(self, p.name), self.N_BLADES))
+
+    def interface_bounds(self) -> dict:
+        """Ranges an interface offers in this configuration where they are narrower than the
+        declared bounds (parameter name -> (low, high), e.g. the turbine's ice mass up to about
+        its blade mass); empty by default."""
+        return {}
 
     def parameter_values(self) -> dict:
         """Declared parameter name -> value (JSON-serialisable: tuples become lists)."""

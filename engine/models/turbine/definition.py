@@ -146,6 +146,10 @@ class TurbineDefinition:
         One per blade.
     tower : TowerStructure
     source : str
+    yaw_bearing_mass : float
+        Point mass at the tower top (``YawBrMass``), kg; carried with the nacelle (:attr:`top_mass`).
+    notes : tuple of str
+        What the model leaves out of the deck (e.g. the support structure below the tower base).
     """
 
     n_blades: int
@@ -171,6 +175,8 @@ class TurbineDefinition:
     blades: tuple
     tower: TowerStructure
     source: str = ""
+    yaw_bearing_mass: float = 0.0
+    notes: tuple = ()
 
     @property
     def blade_length(self) -> float:
@@ -188,6 +194,29 @@ class TurbineDefinition:
         return self.tower_height + self.twr2shft + self.overhang * np.sin(self.shaft_tilt)
 
     @property
+    def top_mass(self) -> float:
+        """Nacelle plus yaw-bearing mass, kg (one rigid body on the tower top)."""
+        return self.nacelle_mass + self.yaw_bearing_mass
+
+    @property
+    def top_mass_cm(self) -> tuple:
+        """Centre of mass of :attr:`top_mass` relative to the tower top (the yaw bearing sits on
+        the tower axis at the tower top), m."""
+        if self.yaw_bearing_mass == 0:
+            return tuple(self.nacelle_cm)
+        return tuple(self.nacelle_mass * c / self.top_mass for c in self.nacelle_cm)
+
+    @property
+    def blade_mass(self) -> float:
+        """Mass of blade 1, kg."""
+        return self.blades[0].total_mass(self.blade_length)
+
+    @property
+    def rotor_mass(self) -> float:
+        """Blades plus hub, kg."""
+        return sum(b.total_mass(self.blade_length) for b in self.blades) + self.hub_mass
+
+    @property
     def generator_inertia_lss(self) -> float:
         """Generator inertia seen from the low-speed shaft, GenIner * GBRatio^2, kg m^2."""
         return self.generator_inertia * self.gearbox_ratio ** 2
@@ -195,14 +224,21 @@ class TurbineDefinition:
 
 # --------------------------------------------------------------------------------------------------
 def _resolve(base: Path, name: str, ed: OpenFastFile, field_name: str) -> Path:
-    p = (base / name)
-    if p.exists():
+    rel = Path(name.replace("\\", "/"))
+    p = rel if rel.is_absolute() else base / rel
+    if p.is_file():
         return p
-    alt = base / Path(name.replace("\\", "/")).name
-    if alt.exists():
+    alt = base / rel.name
+    if alt.is_file():
         return alt
     raise InputError(f"{ed.path.name}, line {ed.find(field_name) + 1}: field {field_name}: file "
                      f"{name!r} not found (looked in {str(base)!r})")
+
+
+def _percent(f: OpenFastFile, *keys: str) -> float:
+    """A damping ratio given in percent of critical under one of the spellings ``keys``
+    (``BldFlDmp(1)`` in the NREL 5-MW files, ``BldFlDmp1`` in newer ones), as a fraction."""
+    return f.number(f.key_of(*keys), 0, 100) / 100
 
 
 def _read_blade(path: Path) -> BladeStructure:
@@ -217,8 +253,8 @@ def _read_blade(path: Path) -> BladeStructure:
         span_fraction=t["BlFract"], structural_twist=np.radians(t["StrcTwst"]),
         mass_per_length=adj_m * t["BMassDen"], flap_stiffness=adj_f * t["FlpStff"],
         edge_stiffness=adj_e * t["EdgStff"],
-        flap_damping_ratio=(f.number("BldFlDmp(1)", 0, 100) / 100, f.number("BldFlDmp(2)", 0, 100) / 100),
-        edge_damping_ratio=f.number("BldEdDmp(1)", 0, 100) / 100, source=path.name)
+        flap_damping_ratio=(_percent(f, "BldFlDmp(1)", "BldFlDmp1"), _percent(f, "BldFlDmp(2)", "BldFlDmp2")),
+        edge_damping_ratio=_percent(f, "BldEdDmp(1)", "BldEdDmp1"), source=path.name)
 
 
 def _read_tower(path: Path) -> TowerStructure:
@@ -229,8 +265,8 @@ def _read_tower(path: Path) -> TowerStructure:
         height_fraction=t["HtFract"], mass_per_length=f.number("AdjTwMa", 1e-6) * t["TMassDen"],
         fa_stiffness=f.number("AdjFASt", 1e-6) * t["TwFAStif"],
         ss_stiffness=f.number("AdjSSSt", 1e-6) * t["TwSSStif"],
-        fa_damping_ratio=(f.number("TwrFADmp(1)", 0, 100) / 100, f.number("TwrFADmp(2)", 0, 100) / 100),
-        ss_damping_ratio=(f.number("TwrSSDmp(1)", 0, 100) / 100, f.number("TwrSSDmp(2)", 0, 100) / 100),
+        fa_damping_ratio=(_percent(f, "TwrFADmp(1)", "TwrFADmp1"), _percent(f, "TwrFADmp(2)", "TwrFADmp2")),
+        ss_damping_ratio=(_percent(f, "TwrSSDmp(1)", "TwrSSDmp1"), _percent(f, "TwrSSDmp(2)", "TwrSSDmp2")),
         source=path.name)
 
 
@@ -256,10 +292,11 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
     hub = ed.number("HubRad", 0)
     require(tip > hub, f"{path.name}, line {ed.find('TipRad') + 1}: field TipRad: must exceed HubRad "
                        f"({hub:g} m), got {tip:g}")
-    precones = [ed.number(f"PreCone({j})", -45, 45) for j in range(1, nb + 1)]
+    precones = [ed.number(ed.key_of(f"PreCone({j})", f"PreCone{j}"), -45, 45) for j in range(1, nb + 1)]
     require(len(set(precones)) == 1, f"{path.name}: PreCone must be the same for every blade, got {precones}")
     base = path.parent
-    blade_files = [_resolve(base, ed.string(f"BldFile({j})"), ed, f"BldFile({j})") for j in range(1, nb + 1)]
+    blade_keys = [ed.key_of(f"BldFile({j})", f"BldFile{j}") for j in range(1, nb + 1)]
+    blade_files = [_resolve(base, ed.string(k), ed, k) for k in blade_keys]
     cache = {}
     blades = []
     for bf in blade_files:
@@ -271,6 +308,10 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
     tower_base = ed.number("TowerBsHt", -1e3, 1e3)
     require(tower_height > tower_base, f"{path.name}, line {ed.find('TowerHt') + 1}: field TowerHt: must "
                                        f"exceed TowerBsHt ({tower_base:g} m), got {tower_height:g}")
+    notes = ()
+    if tower_base != 0:
+        notes = (f"the tower is clamped at its base height {tower_base:g} m (TowerBsHt); the support "
+                 f"structure below it is not modelled",)
     return TurbineDefinition(
         n_blades=nb, tip_radius=tip, hub_radius=hub, precone=np.radians(precones[0]),
         shaft_tilt=np.radians(ed.number("ShftTilt", -90, 90)), overhang=ed.number("OverHang"),
@@ -281,4 +322,5 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
         generator_inertia=ed.number("GenIner", 0), gearbox_ratio=ed.number("GBRatio", 1e-6),
         drivetrain_stiffness=ed.number("DTTorSpr", 1e-6), drivetrain_damping=ed.number("DTTorDmp", 0),
         rated_rotor_speed=rpm_to_rad_s(ed.number("RotSpeed", 0)), blades=tuple(blades), tower=tower,
-        source=path.name)
+        source=path.name, yaw_bearing_mass=ed.number("YawBrMass", 0) if ed.has("YawBrMass") else 0.0,
+        notes=notes)

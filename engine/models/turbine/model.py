@@ -1,10 +1,13 @@
-"""The aeroelastic NREL 5-MW turbine model of the dashboard (MODELS.md section 3): one frozen
-dataclass of operating and anisotropy parameters, with its steady state and its linear periodic
-system.
+"""The aeroelastic turbine model of the dashboard (MODELS.md section 3): one frozen dataclass of the
+turbine, its operating and anisotropy parameters, with its steady state and its linear periodic
+system. The turbine is a built-in reference turbine (``turbine="nrel5mw"``, the default, or
+``"iea15mw"``) or any OpenFAST deck by the path of its main file (``turbine="path/Main.fst"``,
+optionally ``schedule="ops.csv"``), see :mod:`engine.models.turbine.catalog`.
 
 ::
 
     model = TurbineModel.operating_point(11.4)             # rpm and pitch from the schedule
+    model = TurbineModel.operating_point(9.0, turbine="iea15mw")
     model.steady().thrust                                   # N, aerodynamic rotor thrust
     result = analyze(model.system(), method="floquet")      # engine modal analysis
     result = label_aerodynamic_modes(result)                # "aero lag" modes (see below)
@@ -37,7 +40,7 @@ from engine.core.validation import check_range, require
 from engine.models.parameters import ROTOR_SPEED, ModelBase, SweepAxis, parameter
 from engine.models.turbine.aero import integrate_rotor_loads, load_aero_rotor
 from engine.models.turbine.aeroelastic import AeroConditions, AeroelasticModel
-from engine.models.turbine.definition import load_turbine
+from engine.models.turbine.catalog import BUILT_IN_TURBINES, DEFAULT_TURBINE, TurbineDeck, turbine_deck
 from engine.models.turbine.linearization import linearize
 from engine.models.turbine.schedule import load_operating_schedule
 from engine.models.turbine.steady_state import SteadyState, solve_steady_state
@@ -47,31 +50,40 @@ __all__ = ["TurbineModel", "SteadyResult", "label_aerodynamic_modes",
            "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule", "floquet_step_count"]
 
 AERO_LAG_LABEL = "aero lag"
-MAX_ICE_MASS = 20000.0   # kg; about the blade mass of the NREL 5-MW (17.7 t)
+#: declared upper bound of the ice mass, kg; each turbine accepts up to about its blade mass
+#: (:attr:`TurbineDeck.max_ice_mass`: 20 t for the NREL 5-MW, 70 t for the IEA 15-MW)
+MAX_ICE_MASS = 100000.0
 
 
-@functools.lru_cache(maxsize=2)
-def _turbine(tilt: bool):
-    t = load_turbine()
+@functools.lru_cache(maxsize=8)
+def _turbine(deck: TurbineDeck, tilt: bool):
+    t = deck.definition
     return t if tilt else dataclasses.replace(t, shaft_tilt=0.0)
 
 
 @functools.lru_cache(maxsize=8)
-def _structure(tilt: bool, params: StructuralParameters) -> TurbineStructure:
-    """The structural model, built once per process and structural parameters: it does not
+def _structure(deck: TurbineDeck, tilt: bool, params: StructuralParameters) -> TurbineStructure:
+    """The structural model, built once per process, turbine and structural parameters: it does not
     depend on the inflow (wind speed, shear, yaw), so a change of those reuses it. Read-only."""
-    return TurbineStructure(_turbine(tilt), params)
+    return TurbineStructure(_turbine(deck, tilt), params)
 
 
-@functools.lru_cache(maxsize=2)
-def _aero_rotor(tilt: bool):
-    return load_aero_rotor(turbine=_turbine(tilt))
+@functools.lru_cache(maxsize=8)
+def _aero_rotor(deck: TurbineDeck, tilt: bool):
+    require(deck.has_aerodynamics, f"turbine {deck.name!r} has no aerodynamics (CompAero = 0): use "
+                                   f"aero=False (--no-aero)")
+    return load_aero_rotor(deck.aerodyn_file, deck.inflow_file, turbine=_turbine(deck, tilt))
 
 
 @functools.lru_cache(maxsize=1)
 def default_schedule():
     """The NREL 5-MW operating schedule (cached)."""
     return load_operating_schedule()
+
+
+_TURBINE_DOC = ("Turbine: " + ", ".join(f"{k} ({v.title})" for k, v in BUILT_IN_TURBINES.items())
+                + ", or the path of an OpenFAST main file (.fst) whose ElastoDyn, AeroDyn 15 and "
+                  "InflowWind files are read (tower clamped at its base height).")
 
 
 # ==================================================================================================
@@ -129,7 +141,7 @@ _AERO = dict(relevant_when="aero")
 
 @dataclass(frozen=True)
 class TurbineModel(ModelBase):
-    """NREL 5-MW aeroelastic model at one operating point.
+    """Aeroelastic turbine model (the NREL 5-MW by default) at one operating point.
 
     Every field is a declared :func:`~engine.models.parameters.parameter` (unit, bounds, doc: the
     command line and the dashboard are generated from them). ``rpm`` and ``pitch`` may be None:
@@ -138,9 +150,10 @@ class TurbineModel(ModelBase):
     """
 
     NAME: ClassVar[str] = "turbine"
-    TITLE: ClassVar[str] = "NREL 5-MW aeroelastic turbine"
+    TITLE: ClassVar[str] = "Aeroelastic turbine"
     DESCRIPTION: ClassVar[str] = (
-        "NREL 5-MW reference turbine: flexible blades (1st/2nd flap, 1st edge), tower fore-aft and "
+        "Reference turbine (NREL 5-MW, IEA Wind 15-MW) or any OpenFAST deck: flexible "
+        "blades (1st/2nd flap, 1st edge), tower fore-aft and "
         "side-side bending, drivetrain torsion; BEM aerodynamics with Oye dynamic stall about the steady "
         "(or, with anisotropy, periodic) operating state. Shear, yaw error, gravity, shaft tilt, ice on "
         "blade 1, unequal blade stiffness and pitch offsets make the rotor anisotropic.")
@@ -148,9 +161,17 @@ class TurbineModel(ModelBase):
                                    SweepAxis("rotor_speed", "rpm", (4.0, 14.0, 11), "rotor speed"))
     CONDITIONS: ClassVar[dict] = {"uses_wind_speed": "without aerodynamics when rpm and pitch are both set"}
 
+    turbine: str = parameter(
+        DEFAULT_TURBINE, kind="text", choices=tuple(BUILT_IN_TURBINES), group="turbine", label="Turbine",
+        doc=_TURBINE_DOC)
+    schedule: str = parameter(
+        "", kind="text", group="turbine", label="Operating schedule",
+        doc="CSV file wind_speed_m_s,rotor_speed_rpm,pitch_deg of the turbine's steady schedule; empty: the "
+            "built-in turbine's own (a deck given by path has none: then set rpm and pitch).")
     wind_speed: float = parameter(
         11.4, unit="m/s", bounds=(0.0, 50.0), step=0.1, label="Wind speed", relevant_when="uses_wind_speed",
-        doc="Hub-height wind speed V_H. The NREL 5-MW schedule covers 3 to 25 m/s (rated 11.4).")
+        doc="Hub-height wind speed V_H. The schedules cover 3 to 25 m/s (NREL 5-MW, rated 11.4) and "
+            "0.5 to 25 m/s (IEA 15-MW, rated 10.7).")
     rpm: float | None = parameter(
         None, kind="optional_float", unit="rpm", bounds=(0.0, 30.0), step=0.1, role=ROTOR_SPEED, label="Rotor speed",
         doc="Mean rotor speed Omega; unset: from the operating schedule at the wind speed.")
@@ -166,7 +187,8 @@ class TurbineModel(ModelBase):
     ice_mass: float = parameter(
         0.0, unit="kg", bounds=(0.0, MAX_ICE_MASS), step=10.0, isotropic=0.0, group="anisotropy",
         label="Ice mass on blade 1",
-        doc="Added mass along blade 1 (IEC ice distribution): icing or mass unbalance.")
+        doc="Added mass along blade 1 (IEC ice distribution): icing or mass unbalance; up to about the "
+            "blade mass (20 t NREL 5-MW, 70 t IEA 15-MW).")
     gravity: bool = parameter(True, isotropic=False, group="anisotropy", label="Gravity",
                               doc="Gravity loads (periodic in the rotating blades).")
     aero: bool = parameter(True, group="model", label="Aerodynamics",
@@ -181,7 +203,8 @@ class TurbineModel(ModelBase):
                                     doc="Oye separation states; off: quasi-steady lift.", **_AERO)
     tilt: bool = parameter(
         True, isotropic=False, group="anisotropy", label="Shaft tilt",
-        doc="The turbine's 5 deg shaft tilt and the full effect of the tower-top rotation on the inflow; "
+        doc="The turbine's shaft tilt (5 deg NREL 5-MW, 6 deg IEA 15-MW) and the full "
+            "effect of the tower-top rotation on the inflow; "
             "off: zero tilt, the steady tower-top rotation folded into the inflow direction.", **_AERO)
     n_tower_modes: int = parameter(2, bounds=(1, 2), group="model", label="Tower modes per direction",
                                    doc="Bending modes per tower direction (fore-aft and side-side).")
@@ -190,15 +213,45 @@ class TurbineModel(ModelBase):
 
     def __post_init__(self):
         self.validate_parameters()
+        deck = self.deck  # loads the turbine (InputError naming file, line and field)
+        require(self.ice_mass <= deck.max_ice_mass,
+                f"ice_mass must be in [0, {deck.max_ice_mass:g}] kg for turbine {self.turbine!r} (about its "
+                f"blade mass, {deck.definition.blade_mass:.0f} kg), got {self.ice_mass!r}")
         rpm = self.operating_rpm  # resolves the schedule (InputError outside it)
         self.operating_pitch
         if self.aero:
             require(rpm > 0, f"the aerodynamic model needs rpm > 0 (got {rpm:g}); use aero=False "
                              f"(--no-aero) at standstill")
+            require(deck.has_aerodynamics, f"turbine {self.turbine!r} has no aerodynamics (CompAero = 0): "
+                                           f"use aero=False (--no-aero)")
+
+    def __getstate__(self):
+        """Pickled state: the declared fields only. The cached turbine data, structure and steady
+        state stay behind (a worker process loads the turbine once, from its own cache)."""
+        names = {f.name for f in dataclasses.fields(self)}
+        return {k: v for k, v in self.__dict__.items() if k in names}
+
+    @cached_property
+    def deck(self) -> TurbineDeck:
+        """The turbine (:func:`engine.models.turbine.catalog.turbine_deck`, cached per process)."""
+        return turbine_deck(self.turbine, self.schedule or None)
+
+    def interface_bounds(self) -> dict:
+        """Slider ranges of this turbine: the ice mass up to about its blade mass, the rotor speed
+        up to about 2.5 times its rated speed (:class:`TurbineDeck`)."""
+        d = self.deck
+        return {"ice_mass": (0.0, d.max_ice_mass), "rpm": (0.0, d.max_rotor_speed_rpm)}
+
+    @property
+    def notes(self) -> tuple:
+        """What the model leaves out of the turbine's deck (for the interfaces to show)."""
+        return self.deck.notes
 
     @cached_property
     def _scheduled(self):
-        return default_schedule().at(self.wind_speed) if self.rpm is None or self.pitch is None else None
+        if self.rpm is not None and self.pitch is not None:
+            return None
+        return self.deck.require_schedule().at(self.wind_speed)
 
     @property
     def uses_wind_speed(self) -> bool:
@@ -219,9 +272,11 @@ class TurbineModel(ModelBase):
 
     @classmethod
     def operating_point(cls, wind_speed: float, **overrides) -> "TurbineModel":
-        """Model at the schedule's rotor speed and pitch for ``wind_speed`` (m/s); an unknown or
-        out-of-range wind speed raises InputError."""
-        op = default_schedule().at(wind_speed)
+        """Model at the schedule's rotor speed and pitch for ``wind_speed`` (m/s) of the turbine
+        in ``overrides`` (default NREL 5-MW); an unknown or out-of-range wind speed, or a turbine
+        without a schedule, raises InputError."""
+        deck = turbine_deck(overrides.get("turbine", DEFAULT_TURBINE), overrides.get("schedule") or None)
+        op = deck.require_schedule().at(wind_speed)
         return cls(wind_speed=op.wind_speed, rpm=op.rpm, pitch=op.pitch_deg, **overrides)
 
     # ---------------------------------------------------------------------------------------------
@@ -243,7 +298,7 @@ class TurbineModel(ModelBase):
             pitch_offsets=tuple(math.radians(o) for o in self.pitch_offsets),
             blade_stiffness_factors=self.blade_stiffness_factors, ice_mass=self.ice_mass,
             gravity=self.gravity, generator="locked", n_tower_modes=self.n_tower_modes)
-        return _structure(self.tilt, params)
+        return _structure(self.deck, self.tilt, params)
 
     @cached_property
     def aeroelastic(self) -> AeroelasticModel:
@@ -251,7 +306,7 @@ class TurbineModel(ModelBase):
         cond = AeroConditions(wind_speed=self.wind_speed, shear_exponent=self.shear_exponent,
                               yaw_error=math.radians(self.yaw_error), dynamic_stall=self.dynamic_stall,
                               inflow_follows_tower_top=not self.tilt)
-        return AeroelasticModel(self.structure, _aero_rotor(self.tilt), cond)
+        return AeroelasticModel(self.structure, _aero_rotor(self.deck, self.tilt), cond)
 
     @cached_property
     def steady_state(self) -> SteadyState:

@@ -15,12 +15,15 @@ import numpy as np
 
 from engine.core.units import rpm_to_rad_s
 from engine.core.validation import InputError, check_finite
+from engine.io.openfast_deck import read_text_capped
 from engine.models.turbine.definition import DATA_DIR
 
 __all__ = ["OperatingPoint", "OperatingSchedule", "load_operating_schedule", "DEFAULT_SCHEDULE"]
 
 DEFAULT_SCHEDULE = DATA_DIR / "operating_points.csv"
 _COLUMNS = ("wind_speed_m_s", "rotor_speed_rpm", "pitch_deg")
+#: largest schedule file read, bytes (a schedule has tens of rows)
+MAX_SCHEDULE_BYTES = 2 ** 20
 
 
 @dataclass(frozen=True)
@@ -84,10 +87,7 @@ def load_operating_schedule(path=None) -> OperatingSchedule:
     Malformed files raise :class:`InputError` naming file, line and column.
     """
     p = Path(path) if path is not None else DEFAULT_SCHEDULE
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read operating schedule {str(p)!r}: {exc.strerror}") from None
+    text = read_text_capped(p, MAX_SCHEDULE_BYTES, what="operating schedule")
     rows = list(csv.reader(text.splitlines()))
     if not rows or tuple(c.strip() for c in rows[0]) != _COLUMNS:
         raise InputError(f"{p.name}, line 1: header must be {','.join(_COLUMNS)}, got "

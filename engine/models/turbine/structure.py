@@ -216,7 +216,7 @@ class StructuralBasis:
         """Masses (P,) and positions relative to the tower top (P, 3) of the rigid rotor-nacelle
         assembly at azimuth 0, standstill, zero pitch."""
         t = self.turbine
-        masses, pos = [t.nacelle_mass], [np.asarray(t.nacelle_cm, dtype=float)]
+        masses, pos = [t.top_mass], [np.asarray(t.top_mass_cm, dtype=float)]
         for j in range(t.n_blades):
             q = self.r_tilt @ rot_x(2 * np.pi * j / t.n_blades + np.pi) @ rot_y(t.precone)
             y0 = (q @ np.stack([np.zeros_like(self.blade_z0), np.zeros_like(self.blade_z0), self.blade_z0])).T
@@ -344,8 +344,8 @@ class TurbineStructure:
         lmap.append(np.repeat(l_tower[None], nh, axis=0))
         sb.append(np.zeros((nh, n, n)))
         # nacelle: a rotor-free point (Q = 0)
-        masses.append(np.array([t.nacelle_mass]))
-        a_list.append(np.asarray(t.nacelle_cm, dtype=float)[None])
+        masses.append(np.array([t.top_mass]))
+        a_list.append(np.asarray(t.top_mass_cm, dtype=float)[None])
         off.append(np.zeros(1))
         pitch.append(np.zeros(1))
         cone.append(np.zeros(1))

@@ -54,7 +54,7 @@ DEFAULT_TAU_F = 6.0
 
 # Resolution of the tabulated separation function (rad); 0.1 deg resolves the 1-deg polar tables.
 _FINE_STEP = np.deg2rad(0.1)
-_NO_LIFT = 1e-6
+_NO_LIFT = 1e-3  # |C_L| below this everywhere: a cylinder (the IEA 15-MW files give 1e-4)
 
 
 @dataclass(frozen=True)
