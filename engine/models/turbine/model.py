@@ -161,13 +161,6 @@ class TurbineModel(ModelBase):
                                    SweepAxis("rotor_speed", "rpm", (4.0, 14.0, 11), "rotor speed"))
     CONDITIONS: ClassVar[dict] = {"uses_wind_speed": "without aerodynamics when rpm and pitch are both set"}
 
-    turbine: str = parameter(
-        DEFAULT_TURBINE, kind="text", choices=tuple(BUILT_IN_TURBINES), group="turbine", label="Turbine",
-        doc=_TURBINE_DOC)
-    schedule: str = parameter(
-        "", kind="text", group="turbine", label="Operating schedule",
-        doc="CSV file wind_speed_m_s,rotor_speed_rpm,pitch_deg of the turbine's steady schedule; empty: the "
-            "built-in turbine's own (a deck given by path has none: then set rpm and pitch).")
     wind_speed: float = parameter(
         11.4, unit="m/s", bounds=(0.0, 50.0), step=0.1, label="Wind speed", relevant_when="uses_wind_speed",
         doc="Hub-height wind speed V_H. The schedules cover 3 to 25 m/s (NREL 5-MW, rated 11.4) and "
@@ -210,6 +203,13 @@ class TurbineModel(ModelBase):
                                    doc="Bending modes per tower direction (fore-aft and side-side).")
     n_intervals: int = parameter(48, bounds=(8, 512), group="model", label="Steady-state intervals",
                                  doc="Finite-difference intervals per revolution of the periodic steady state.")
+    turbine: str = parameter(
+        DEFAULT_TURBINE, kind="text", choices=tuple(BUILT_IN_TURBINES), group="turbine", label="Turbine",
+        doc=_TURBINE_DOC)
+    schedule: str = parameter(
+        "", kind="text", group="turbine", label="Operating schedule",
+        doc="CSV file wind_speed_m_s,rotor_speed_rpm,pitch_deg of the turbine's steady schedule; empty: the "
+            "built-in turbine's own (a deck given by path has none: then set rpm and pitch).")
 
     def __post_init__(self):
         self.validate_parameters()
