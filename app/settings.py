@@ -40,6 +40,10 @@ from engine.models.parameters import ROTOR_SPEED, Parameter, parameters_of
 
 __all__ = ["Control", "ModelSettings", "settings_class", "ordered_controls", "GROUPS", "SCHEDULED_SUFFIX"]
 
+#: whether ``text`` parameters with choices (the turbine) are page controls (the page's selector
+#: widget is not wired yet: until then the page keeps the model's default)
+SELECT_CONTROLS = False
+
 #: suffix of the "from the schedule" toggle of an optional parameter
 SCHEDULED_SUFFIX = "_scheduled"
 
@@ -134,7 +138,7 @@ class ModelSettings(param.Parameterized):
         per-blade tuples assembled, ``None`` for scheduled optional values)."""
         out = dict(self.fixed)
         for p in parameters_of(self.model_class):
-            if p.name in self.fixed or (p.kind == "text" and not p.choices):
+            if p.name in self.fixed or (p.kind == "text" and not (p.choices and SELECT_CONTROLS)):
                 continue
             name = _display_name(p)
             if p.kind == "per_blade":
@@ -246,7 +250,7 @@ def settings_class(model_class: type, fixed: Optional[dict] = None, presets: Opt
         label = p.label or p.name.replace("_", " ")
         doc = p.doc
         if p.kind == "text":
-            if not p.choices:
+            if not p.choices or not SELECT_CONTROLS:
                 continue
             attrs[p.name] = param.Selector(default=default, objects=list(p.choices), doc=doc, label=label)
             controls.append(Control(p.name, p, "select"))

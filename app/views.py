@@ -59,8 +59,6 @@ class ModelControls:
             p = settings.param[c.name]
             if c.widget == "checkbox":
                 w = pn.widgets.Checkbox.from_param(p, name=p.label)
-            elif c.widget == "select":
-                w = pn.widgets.Select.from_param(p, name=p.label, sizing_mode="stretch_width")
             elif c.widget in ("slider", "int_slider"):
                 lo, hi = p.softbounds or p.bounds
                 cls = pn.widgets.IntSlider if c.widget == "int_slider" else pn.widgets.FloatSlider
@@ -85,10 +83,6 @@ class ModelControls:
 
     def refresh(self, *events):
         s = self.settings
-        for name, (lo, hi) in s.follow_bounds().items():   # the turbine's slider ranges
-            w = self.widgets.get(name)
-            if w is not None and hasattr(w, "start"):
-                w.param.update(start=lo, end=hi)
         relevance = s.relevance()
         for c in self.controls:
             self.rows[c.name].visible = relevance[c.name]

@@ -24,7 +24,7 @@ def test_every_declared_parameter_is_a_setting():
             continue
         names = set(entry.settings_class.setting_names())
         for p in parameters_of(entry.model_class):
-            if p.name in entry.fixed or (p.kind == "text" and not p.choices):
+            if p.name in entry.fixed or p.kind == "text":
                 assert p.name not in names   # fixed, or a file path (command line and API only)
             elif p.kind == "per_blade":
                 assert {f"{p.name}_{j}" for j in (1, 2, 3)} <= names
