@@ -41,6 +41,8 @@ def _one_line(text: str) -> None:
 def main(argv=None) -> int:
     """Entry point; returns the exit code (0 ok, 2 bad input, 1 internal failure)."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    from engine.cli.options import NOTES
+    NOTES.clear()
     try:
         if argv and argv[0] in ("-h", "--help"):
             print(_USAGE)
@@ -62,5 +64,7 @@ def main(argv=None) -> int:
     except Exception as exc:  # numerical failure: still one line, no traceback, no partial JSON
         _one_line(f"internal error: {type(exc).__name__}: {exc}")
         return 1
+    for text_note in NOTES:   # what the model leaves out of its input (a turbine deck's modules)
+        _one_line(f"note: {text_note}")
     print(text)
     return 0

@@ -27,7 +27,7 @@ import importlib
 from engine.core.units import rad_s_to_rpm, rpm_to_rad_s
 from engine.core.validation import InputError, check_finite, check_nonnegative, require
 
-__all__ = ["CliParser", "MODELS", "MODEL_EXTRAS", "model_class", "model_extras", "preparse",
+__all__ = ["note", "NOTES", "CliParser", "MODELS", "MODEL_EXTRAS", "model_class", "model_extras", "preparse",
            "add_source_selection", "add_model_options", "add_method_options", "model_from_args", "given_values",
            "analysis_options", "parse_range", "Executor", "ROTOR_SPEED_DESTS"]
 
@@ -42,6 +42,17 @@ MODELS: dict = {
 #: ``--model NAME`` -> module with the model's CLI-only options (``add_options(parser)``,
 #: ``build_model(cls, args, values, swept)``)
 MODEL_EXTRAS: dict = {"turbine": "engine.cli.turbine"}
+
+#: notes of the current command (what a model leaves out of its input), printed on standard error
+#: as ``note: ...`` lines after a successful run (:func:`engine.cli.main.main`)
+NOTES: list = []
+
+
+def note(text: str) -> None:
+    """Record a note for the current command (once per text)."""
+    if text not in NOTES:
+        NOTES.append(text)
+
 
 #: argparse destinations of ``--rotor-speed`` (rad/s) and ``--rpm``
 ROTOR_SPEED_DESTS = ("rotor_speed_rad_s", "rotor_speed_rpm")

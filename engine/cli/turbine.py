@@ -4,11 +4,16 @@
   ``--wind-speed WS`` with ``--rpm``/``--pitch`` left out, which also take the schedule's values);
 - the operating point must be given (``--wind-speed`` or ``--operating-point``) unless it means
   nothing: structure only (``--no-aero``) at a given rotor speed, or when a sweep sets it;
+- ``--turbine nrel5mw|iea15mw|path/to/Main.fst [--schedule ops.csv]`` (generated from the model's
+  declarations) chooses the turbine; what the model leaves out of a deck (the support structure
+  below the clamped tower base, ServoDyn's controller) is printed as ``note: ...`` lines on
+  standard error;
 - the analysis is the model's own (:meth:`TurbineModel.modes`: its own Magnus step count for the
   Floquet methods unless ``--n-steps`` is given).
 """
 from __future__ import annotations
 
+from engine.cli.options import note
 from engine.core.validation import require
 
 __all__ = ["add_options", "build_model"]
@@ -21,7 +26,14 @@ def add_options(p) -> None:
 
 def build_model(cls, args, values: dict, swept: str | None = None):
     """The turbine of the parsed options (module docstring); ``swept`` names the parameter a sweep
-    sets (``wind_speed`` or ``rpm``)."""
+    sets (``wind_speed`` or ``rpm``). The turbine's notes go to standard error."""
+    model = _build(cls, args, values, swept)
+    for text in model.notes:
+        note(text)
+    return model
+
+
+def _build(cls, args, values: dict, swept: str | None = None):
     op = getattr(args, "operating_point", None)
     if op is not None:
         require("rpm" not in values and "pitch" not in values,
