@@ -1,0 +1,106 @@
+"""State of the frequency-response view of one session (param, no panel): the chosen input and
+outputs, the frequency range, the latest result. The model and operating point are the dashboard's
+(:meth:`app.state.AppState.engine_model`); the computation is a :class:`app.response_jobs.ResponseJob`
+on the session's runner (worker processes when served)."""
+from __future__ import annotations
+
+import param
+
+from engine.core.validation import InputError
+
+from .jobs import error_text
+from .response_jobs import ResponseJob, ResponseOutcome, defaults_for
+
+__all__ = ["ResponseState", "MAX_OUTPUTS_SHOWN"]
+
+#: outputs drawn at once
+MAX_OUTPUTS_SHOWN = 6
+
+
+class ResponseState(param.Parameterized):
+    """``ResponseState(app_state)``; :meth:`request` computes for the dashboard's current model."""
+
+    app_state = param.Parameter(precedence=-1)
+    input = param.Selector(default=None, objects=[], check_on_set=False, label="Input",
+                           doc="Unit harmonic force cos(2 pi f t): a generalised force (N or N m) on a "
+                               "coordinate, or for the turbine a point force (N) on the tower top or a blade tip.")
+    output_coordinates = param.ListSelector(default=[], objects=[], label="Outputs",
+                                 doc="Coordinates whose steady response is shown: states, velocities (_dot) or "
+                                     "multi-blade coordinates (a0 collective, a1/b1 cyclic).")
+    f_min = param.Number(default=0.2, bounds=(0.0, 50.0), step=0.05, label="From (Hz)",
+                         doc="Lowest excitation frequency, Hz.")
+    f_max = param.Number(default=2.3, bounds=(0.01, 50.0), step=0.05, label="To (Hz)",
+                         doc="Highest excitation frequency, Hz.")
+    n_points = param.Integer(default=1500, bounds=(50, 5000), label="Frequencies",
+                             doc="Number of excitation frequencies (one eigen-decomposition serves them all).")
+
+    result = param.Parameter(default=None, precedence=-1, doc="FrequencyResponse of the last run.")
+    error = param.String(default="", precedence=-1)
+    running = param.Boolean(default=False, precedence=-1)
+    seconds = param.Number(default=0.0, precedence=-1)
+    summary = param.String(default="", precedence=-1, doc="What the result was computed for.")
+    runs = param.Integer(default=0, precedence=-1)
+
+    def __init__(self, app_state, **params):
+        super().__init__(app_state=app_state, **params)
+        self._model_name = None
+        self._reset_for_model()
+        app_state.param.watch(lambda *e: self._reset_for_model(), "model")
+
+    def _reset_for_model(self):
+        """New model: its default input, output and range (the full choice lists arrive with the
+        first result)."""
+        try:
+            model = self.app_state.engine_model()
+        except InputError:
+            model = None
+        name = getattr(model, "NAME", None)
+        if model is None or name == self._model_name:
+            return
+        self._model_name = name
+        inp, out, lo, hi = defaults_for(model)
+        with param.parameterized.batch_call_watchers(self):
+            self.param.input.objects = [inp]
+            self.param.output_coordinates.objects = [out]
+            self.input = inp
+            self.output_coordinates = [out]
+            self.f_min, self.f_max = lo, hi
+            self.result = None
+
+    def request(self):
+        """Compute for the dashboard's current model and operating point."""
+        try:
+            model = self.app_state.engine_model()
+            if model is None:
+                raise InputError("the frequency response needs one of the models (uploaded OpenFAST files carry "
+                                 "no input matrix)")
+            self._reset_for_model()
+            if not self.output_coordinates:
+                raise InputError("choose at least one output")
+            if not self.f_min < self.f_max:
+                raise InputError(f"the frequency range needs From < To, got {self.f_min:g} to {self.f_max:g} Hz")
+            job = ResponseJob(model, (self.input,), tuple(self.output_coordinates[:MAX_OUTPUTS_SHOWN]), float(self.f_min),
+                              float(self.f_max), int(self.n_points))
+        except InputError as exc:
+            self.error = error_text(exc)
+            return
+        self.running = True
+        self.error = ""
+        speed = getattr(model, "rotor_speed", None)
+        self._pending = (f"{self.app_state.entry.title}" +
+                         (f", rotor speed {float(speed):.4g} rad/s" if speed is not None else ""))
+        self.app_state.runner.submit("response", job, self._apply)
+
+    def _apply(self, outcome: ResponseOutcome):
+        with param.parameterized.batch_call_watchers(self):
+            if outcome.inputs:
+                self.param.input.objects = list(outcome.inputs)
+            if outcome.outputs:
+                self.param.output_coordinates.objects = list(outcome.outputs)
+            self.running = False
+            self.seconds = outcome.seconds
+            self.error = outcome.error
+            if outcome.result is not None:
+                self.summary = getattr(self, "_pending", "")
+                self.result = outcome.result
+            self.runs += 1
