@@ -55,6 +55,10 @@ class ResponseJob:
     n_points: int
     n_harmonics: Optional[int] = None
 
+    def failed(self, message: str) -> ResponseOutcome:
+        """The outcome shown when the worker process failed."""
+        return ResponseOutcome(error=f"Computation failed: {message}")
+
     def __call__(self, should_stop=None, progress=None) -> ResponseOutcome:
         from engine.core.validation import require
         from engine.sysid.model_response import input_choices, model_frequency_response, output_choices

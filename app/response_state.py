@@ -79,8 +79,8 @@ class ResponseState(param.Parameterized):
                 raise InputError("choose at least one output")
             if not self.f_min < self.f_max:
                 raise InputError(f"the frequency range needs From < To, got {self.f_min:g} to {self.f_max:g} Hz")
-            job = ResponseJob(model, (self.input,), tuple(self.output_coordinates[:MAX_OUTPUTS_SHOWN]), float(self.f_min),
-                              float(self.f_max), int(self.n_points))
+            outputs = tuple(self.output_coordinates[:MAX_OUTPUTS_SHOWN])
+            job = ResponseJob(model, (self.input,), outputs, float(self.f_min), float(self.f_max), int(self.n_points))
         except InputError as exc:
             self.error = error_text(exc)
             return

@@ -91,8 +91,8 @@ class ResponseView(pn.viewable.Viewer):
         super().__init__(state=state or ResponseState(app_state), **params)
         s = self.state
         self.input_select = pn.widgets.Select.from_param(s.param.input, description=s.param.input.doc)
-        self.output_select = pn.widgets.MultiChoice.from_param(s.param.output_coordinates, description=s.param.output_coordinates.doc,
-                                                               max_items=MAX_OUTPUTS_SHOWN)
+        self.output_select = pn.widgets.MultiChoice.from_param(
+            s.param.output_coordinates, description=s.param.output_coordinates.doc, max_items=MAX_OUTPUTS_SHOWN)
         self.range_inputs = [pn.widgets.FloatInput.from_param(s.param.f_min, description=s.param.f_min.doc),
                              pn.widgets.FloatInput.from_param(s.param.f_max, description=s.param.f_max.doc),
                              pn.widgets.IntInput.from_param(s.param.n_points, description=s.param.n_points.doc)]
@@ -118,7 +118,8 @@ class ResponseView(pn.viewable.Viewer):
 
     def _refresh_status(self, *events):
         s = self.state
-        self.alert.object = s.error + ("  \nThe plot shows the last result." if s.error and s.result is not None else "")
+        last = "  \nThe plot shows the last result." if s.error and s.result is not None else ""
+        self.alert.object = s.error + last
         self.alert.visible = bool(s.error)
         self.compute_button.loading = s.running
         r = s.result

@@ -34,7 +34,7 @@ COMMANDS = [line.split("-m engine", 1)[1].split() for block in _blocks("bash") f
 
 
 def test_readme_lists_commands():
-    assert {argv[0] for argv in COMMANDS} == {"modes", "campbell", "spectrum", "steady", "identify", "map"}
+    assert {argv[0] for argv in COMMANDS} == {"modes", "campbell", "spectrum", "steady", "identify", "map", "response"}
 
 
 @pytest.mark.parametrize("argv", COMMANDS, ids=[" ".join(a[:3]) + f" #{i}" for i, a in enumerate(COMMANDS)])
