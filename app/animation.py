@@ -105,11 +105,21 @@ def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4)
 
 
 def mode_frames(result, index: int, system, geometry: dict | None = None, n_frames: int = 240,
-                revolutions: float | None = None, rotor_radius: float = 0.6) -> AnimationFrames:
+                revolutions: float | None = None, rotor_radius: float = 0.6,
+                proportions: dict | None = None) -> AnimationFrames:
     """Frames of mode ``index`` of ``result`` (a ModalResult of ``system``) over ``revolutions``
     rotor turns (default: a seamless loop, :func:`loop_revolutions`), or over 4 mode periods at
-    standstill (seamless too)."""
+    standstill (seamless too).
+
+    ``proportions``: the turbine's own drawing proportions in tower lengths (the engine model's
+    ``drawing_proportions()``: ``rotor_radius``, ``shaft_height``, ``overhang``); default the
+    generic picture (``rotor_radius``, shaft 0.04 above the tower top, hub 0.16 upwind)."""
     geometry = geometry or {}
+    shaft_height, overhang = HUB_HEIGHT_OFFSET, OVERHANG
+    if proportions:
+        rotor_radius = float(proportions.get("rotor_radius", rotor_radius))
+        shaft_height = float(proportions.get("shaft_height", shaft_height))
+        overhang = float(proportions.get("overhang", overhang))
     mode = result.modes[index]
     om = result.rotor_speed
     omega = mode.eigenvalue.imag
@@ -147,8 +157,8 @@ def mode_frames(result, index: int, system, geometry: dict | None = None, n_fram
     s_t = np.linspace(0, 1, TOWER_POINTS)
     tower_rest = np.stack([np.zeros_like(s_t), np.zeros_like(s_t), s_t], axis=-1)
     top = np.array([0.0, 0.0, 1.0])
-    hub = top + np.array([-OVERHANG, 0.0, HUB_HEIGHT_OFFSET])
-    nacelle_rest = np.array([top + [0.10, 0, HUB_HEIGHT_OFFSET], hub])
+    hub = top + np.array([-overhang, 0.0, shaft_height])
+    nacelle_rest = np.array([top + [0.10, 0, shaft_height], hub])
     r = np.linspace(0.03, 1.0, BLADE_POINTS) * rotor_radius
     e_r = np.stack([np.zeros_like(psij), np.sin(psij), -np.cos(psij)], axis=-1)  # (F, B, 3), psi=0 down
     e_t = np.stack([np.zeros_like(psij), np.cos(psij), np.sin(psij)], axis=-1)

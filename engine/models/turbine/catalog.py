@@ -142,7 +142,7 @@ class TurbineDeck:
         all divided by the flexible tower length."""
         t = self.definition
         h = t.tower_length
-        return {"rotor_radius": t.tip_radius / h, "hub_height": (t.hub_height - t.tower_base_height) / h,
+        return {"rotor_radius": t.tip_radius / h, "hub_height": float(t.hub_height - t.tower_base_height) / h,
                 "overhang": -t.overhang / h, "shaft_height": t.twr2shft / h}
 
     def require_schedule(self) -> OperatingSchedule:

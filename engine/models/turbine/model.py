@@ -242,6 +242,11 @@ class TurbineModel(ModelBase):
         d = self.deck
         return {"ice_mass": (0.0, d.max_ice_mass), "rpm": (0.0, d.max_rotor_speed_rpm)}
 
+    def drawing_proportions(self) -> dict:
+        """The turbine's proportions for a drawing with tower length 1 (rotor radius, shaft height
+        above the tower top, overhang upwind; :attr:`TurbineDeck.geometry`)."""
+        return dict(self.deck.geometry)
+
     @property
     def notes(self) -> tuple:
         """What the model leaves out of the turbine's deck (for the interfaces to show)."""

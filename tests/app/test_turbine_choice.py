@@ -1,0 +1,41 @@
+"""The dashboard side of the turbine choice: the selector generated from the declaration, slider
+ranges following the turbine, the animation drawn in the turbine's proportions."""
+import numpy as np
+
+import app.settings as settings_module
+from app.animation import BLADE_POINTS, TOWER_POINTS, mode_frames
+from engine.models.turbine.model import TurbineModel
+
+
+def test_turbine_selector_and_its_slider_ranges(monkeypatch):
+    monkeypatch.setattr(settings_module, "SELECT_CONTROLS", True)
+    cls = settings_module.settings_class(TurbineModel, name="Settings_turbine_choice")
+    controls = {c.name: c for c in cls.controls()}
+    assert controls["turbine"].widget == "select" and "schedule" not in controls   # no server paths
+    s = cls()
+    assert s.param["turbine"].objects == ["nrel5mw", "iea15mw"]
+    assert s.param["ice_mass"].bounds == (0.0, 20000.0) and s.param["rpm"].bounds == (0.0, 30.0)
+    s.ice_mass = 15000.0
+    s.turbine = "iea15mw"
+    assert s.follow_bounds() == {"ice_mass": (0.0, 70000.0), "rpm": (0.0, 20.0)}
+    s.ice_mass = 60000.0
+    s.turbine = "nrel5mw"          # the model cannot be built with 60 t on a 5-MW blade
+    assert s.follow_bounds() == {"ice_mass": (0.0, 20000.0), "rpm": (0.0, 30.0)}
+    assert s.ice_mass == 20000.0 and s.model().turbine == "nrel5mw"
+    assert [c.name for c in settings_module.ordered_controls(cls)][0] == "turbine"
+
+
+def test_animation_in_the_turbine_s_proportions():
+    model = TurbineModel(turbine="iea15mw", aero=False, rpm=5.0, pitch=0.0, gravity=False)
+    result = model.modes("coleman")
+    prop = model.drawing_proportions()
+    assert prop["rotor_radius"] == 120.97 / (144.386 - 15.0)
+    fr = mode_frames(result, 0, model.system(), n_frames=4, proportions=prop)
+    hub_x = fr.rest_front_x[0, TOWER_POINTS + 1]
+    hub_y = fr.rest_front_y[0, TOWER_POINTS + 1]
+    tip = TOWER_POINTS + 2 + BLADE_POINTS - 1
+    radius = np.hypot(fr.rest_front_x[0, tip] - hub_x, fr.rest_front_y[0, tip] - hub_y)
+    assert abs(radius - prop["rotor_radius"]) < 1e-12
+    assert hub_y == 1.0 + prop["shaft_height"]
+    default = mode_frames(result, 0, model.system(), n_frames=4)
+    assert default.rest_front_y[0, TOWER_POINTS + 1] == 1.04      # the generic picture unchanged
