@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-import scipy.signal
 
 __all__ = ["Resonance", "ResponsePeak", "resonances", "find_peaks", "MIN_RELATIVE_HEIGHT"]
 
@@ -185,6 +184,7 @@ def find_peaks(poles, rms: np.ndarray, frequencies_hz: np.ndarray, output: int, 
     rms = np.asarray(rms, dtype=float)
     if rms.size < 3 or not np.isfinite(rms).all() or rms.max() <= 0:
         return ()
+    import scipy.signal  # only here: its import costs more than the rest of a response
     idx, _ = scipy.signal.find_peaks(rms, height=MIN_RELATIVE_HEIGHT * float(rms.max()))
     by_pole = {r.pole: r for r in resonance_list}
     name = poles.output_names[output]
