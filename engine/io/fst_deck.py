@@ -115,8 +115,7 @@ def read_fst(path) -> FstDeck:
         if f.has(key) and f.integer(key, low=0) != 0:
             left_out.append(module)
     if left_out:
-        notes.append(f"{', '.join(left_out)} not modelled (a fixed-bottom model: the tower is clamped "
-                     f"at its base)")
+        notes.append(f"{', '.join(left_out)} not modelled (a fixed-bottom model)")
     if f.has("CompServo") and f.integer("CompServo", low=0) != 0:
         notes.append("ServoDyn's controller is not modelled: rotor speed and pitch come from the "
                      "operating schedule or are set by hand")

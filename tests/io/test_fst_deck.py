@@ -40,7 +40,7 @@ def test_iea_main_file_resolves_its_module_files():
     assert d.title == "IEA 15 MW offshore reference model monopile configuration"
     # HydroDyn/SubDyn/ServoDyn files are named but absent: fine, and said
     notes = " ".join(d.notes)
-    assert "HydroDyn, SubDyn not modelled" in notes and "clamped at its base" in notes
+    assert "HydroDyn, SubDyn not modelled (a fixed-bottom model)" in notes
     assert "ServoDyn" in notes
 
 

@@ -53,6 +53,7 @@ class _BuiltIn:
     fst: Optional[Path] = None
     schedule: Optional[Path] = None
     rotor_speed_sweep: tuple = ()  # (start, stop, count) in rpm; () = derived from the schedule
+    notes: tuple = ()
 
 
 _NREL = PACKAGE_DATA / "nrel5mw"
@@ -64,7 +65,9 @@ BUILT_IN_TURBINES = {
                         inflow=_NREL / "InflowWind.dat", schedule=_NREL / "operating_points.csv",
                         rotor_speed_sweep=(4.0, 14.0, 11)),
     "iea15mw": _BuiltIn("IEA Wind 15-MW", fst=_IEA / "IEA-15-240-RWT-Monopile" / "IEA-15-240-RWT-Monopile.fst",
-                        schedule=_IEA / "operating_points.csv", rotor_speed_sweep=(2.0, 9.0, 8)),
+                        schedule=_IEA / "operating_points.csv", rotor_speed_sweep=(2.0, 9.0, 8),
+                        notes=("the schedule's pitch is from a model with blade torsion (HAWCStab2); without "
+                               "torsion the aerodynamic power above rated exceeds 15 MW at the scheduled pitch",)),
 }
 
 
@@ -165,7 +168,8 @@ def _built_in(name: str, schedule: Optional[str]) -> TurbineDeck:
     definition = load_turbine(elastodyn)
     sched = load_operating_schedule(schedule if schedule else spec.schedule)
     return TurbineDeck(name=name, title=spec.title, definition=definition, aerodyn_file=aerodyn,
-                       inflow_file=inflow, schedule=sched, notes=tuple(notes) + definition.notes,
+                       inflow_file=inflow, schedule=sched,
+                       notes=tuple(notes) + definition.notes + (spec.notes if not schedule else ()),
                        rotor_speed_sweep_default=spec.rotor_speed_sweep)
 
 
