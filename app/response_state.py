@@ -40,12 +40,28 @@ class ResponseState(param.Parameterized):
     seconds = param.Number(default=0.0, precedence=-1)
     summary = param.String(default="", precedence=-1, doc="What the result was computed for.")
     runs = param.Integer(default=0, precedence=-1)
+    stale = param.Boolean(default=False, precedence=-1,
+                          doc="The dashboard's model or operating point changed since the result.")
 
     def __init__(self, app_state, **params):
         super().__init__(app_state=app_state, **params)
         self._model_name = None
         self._reset_for_model()
         app_state.param.watch(lambda *e: self._reset_for_model(), "model")
+        app_state.param.watch(self._on_point, "point")
+        self._computed_for = None
+
+    def _key(self):
+        from .jobs import model_key
+        try:
+            model = self.app_state.engine_model()
+        except InputError:
+            return None
+        return None if model is None else model_key(model)
+
+    def _on_point(self, *events):
+        """A new operating point on the dashboard: the result shown is for another one."""
+        self.stale = self.result is not None and self._key() != self._computed_for
 
     def _reset_for_model(self):
         """New model: its default input, output and range (the full choice lists arrive with the
@@ -86,6 +102,7 @@ class ResponseState(param.Parameterized):
             return
         self.running = True
         self.error = ""
+        self._requested_for = self._key()
         speed = getattr(model, "rotor_speed", None)
         self._pending = (f"{self.app_state.entry.title}" +
                          (f", rotor speed {float(speed):.4g} rad/s" if speed is not None else ""))
@@ -102,5 +119,7 @@ class ResponseState(param.Parameterized):
             self.error = outcome.error
             if outcome.result is not None:
                 self.summary = getattr(self, "_pending", "")
+                self._computed_for = getattr(self, "_requested_for", None)
+                self.stale = False
                 self.result = outcome.result
             self.runs += 1

@@ -102,11 +102,14 @@ class ResponseView(pn.viewable.Viewer):
         self.compute_button.on_click(lambda event: self.state.request())
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, name="response_error")
         self.status = pn.pane.Markdown("", name="response_status")
+        self.stale_alert = pn.pane.Alert("The model or operating point changed since this result: press "
+                                         "**Compute response**.", alert_type="info", visible=False,
+                                         name="response_stale")
         self.figure = ResponseFigure()
         self.table = pn.widgets.Tabulator(rp.peak_table(None), disabled=True, show_index=False, name="response_table",
                                           sizing_mode="stretch_width", height=260, layout="fit_data_stretch")
         s.param.watch(self._refresh_result, ["result"])
-        s.param.watch(self._refresh_status, ["error", "running", "seconds", "runs", "summary"])
+        s.param.watch(self._refresh_status, ["error", "running", "seconds", "runs", "summary", "stale"])
         self._refresh_status()
         if s.result is None:
             s.request()
@@ -122,6 +125,7 @@ class ResponseView(pn.viewable.Viewer):
         self.alert.object = s.error + last
         self.alert.visible = bool(s.error)
         self.compute_button.loading = s.running
+        self.stale_alert.visible = bool(s.stale and not s.running)
         r = s.result
         if s.running:
             self.status.object = "Computing the frequency response ..."
@@ -140,7 +144,7 @@ class ResponseView(pn.viewable.Viewer):
                              width=340, name="response_controls")
         main = pn.Column(
             pn.pane.Markdown("## Frequency response (harmonic transfer function)", sizing_mode="stretch_width"),
-            self.alert, self.status,
+            self.alert, self.stale_alert, self.status,
             pn.pane.Bokeh(self.figure.fig, sizing_mode="stretch_width"),
             "### Peaks and their modes", self.table,
             pn.Card(pn.pane.Markdown(_NOTE.strip(), sizing_mode="stretch_width"),

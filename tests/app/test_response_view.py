@@ -66,3 +66,16 @@ def test_job_is_picklable_and_reports_failures():
     assert pickle.loads(pickle.dumps(out)).result.outputs[0].coordinate == "yaw"
     assert "Computation failed: boom" in job.failed("boom").error
     assert list(peak_table(None).columns) == ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution"]
+
+
+def test_a_new_operating_point_marks_the_result_stale():
+    app = AppState(model="flapwise", autorun=False)
+    view = ResponseView(app)
+    s = view.state
+    app.request_point()
+    assert s.stale is False   # the same operating point
+    app.current.blade_stiffness_factors_1 = 1.1
+    assert s.stale is True and view.stale_alert.visible
+    s.request()
+    assert s.stale is False and not view.stale_alert.visible
+    assert s.result.isotropic is False
