@@ -35,6 +35,7 @@ from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError, require
 from engine.io import PACKAGE_DATA
 from engine.io.fst_deck import read_fst
+from engine.models.turbine.aero.inputs import load_aerodyn
 from engine.models.turbine.definition import TurbineDefinition, load_turbine
 from engine.models.turbine.schedule import OperatingSchedule, load_operating_schedule
 
@@ -157,6 +158,17 @@ class TurbineDeck:
         return self.schedule
 
 
+def _aero_notes(aerodyn: Optional[Path]) -> tuple:
+    """Notes on what the model does not take from the AeroDyn file (read now: errors early)."""
+    if aerodyn is None:
+        return ()
+    settings = load_aerodyn(aerodyn)
+    if settings.table_mode != 1:
+        return (f"AFTabMod = {settings.table_mode} (interpolation between airfoil tables) is not modelled: "
+                f"the first table of each airfoil file is used",)
+    return ()
+
+
 def _built_in(name: str, schedule: Optional[str]) -> TurbineDeck:
     spec = BUILT_IN_TURBINES[name]
     notes = ()
@@ -169,7 +181,8 @@ def _built_in(name: str, schedule: Optional[str]) -> TurbineDeck:
     sched = load_operating_schedule(schedule if schedule else spec.schedule)
     return TurbineDeck(name=name, title=spec.title, definition=definition, aerodyn_file=aerodyn,
                        inflow_file=inflow, schedule=sched,
-                       notes=tuple(notes) + definition.notes + (spec.notes if not schedule else ()),
+                       notes=tuple(notes) + definition.notes + _aero_notes(aerodyn)
+                       + (spec.notes if not schedule else ()),
                        rotor_speed_sweep_default=spec.rotor_speed_sweep)
 
 
@@ -178,7 +191,8 @@ def _from_path(path: Path, schedule: Optional[str]) -> TurbineDeck:
     definition = load_turbine(fst.elastodyn)
     sched = load_operating_schedule(schedule) if schedule else None
     return TurbineDeck(name=str(path), title=path.name, definition=definition, aerodyn_file=fst.aerodyn,
-                       inflow_file=fst.inflow, schedule=sched, notes=fst.notes + definition.notes)
+                       inflow_file=fst.inflow, schedule=sched,
+                       notes=fst.notes + definition.notes + _aero_notes(fst.aerodyn))
 
 
 @functools.lru_cache(maxsize=8)

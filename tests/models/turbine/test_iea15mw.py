@@ -122,3 +122,39 @@ def test_broken_deck_errors_name_file_line_and_field(tmp_path):
     with pytest.raises(InputError, match=rf"IEA-15-240-RWT_AeroDyn15_Polar_20\.dat, line {row + 1}, field polar "
                                          rf"table row 2 column Cl: must be finite"):
         TurbineModel(turbine=fst, rpm=7.0, pitch=0.0, wind_speed=10.0).aeroelastic
+
+
+def _two_tables(path):
+    """Rewrite an AirfoilInfo file with one table into one with two (the second at another
+    Reynolds number, its lift doubled so that reading it would show)."""
+    lines = path.read_text().splitlines()
+    i_tabs = next(i for i, x in enumerate(lines) if "NumTabs" in x)
+    i_table = next(i for i, x in enumerate(lines) if x.split()[1:2] == ["Re"])
+    table = lines[i_table:]
+    second = [x.replace("3.000000                 Re", "9.000000                 Re") for x in table]
+    n_alf = next(i for i, x in enumerate(second) if "NumAlf" in x)
+    for k in range(n_alf + 3, len(second)):
+        parts = second[k].split()
+        if len(parts) == 4:
+            second[k] = f"{parts[0]} {2 * float(parts[1]):.6e} {parts[2]} {parts[3]}"
+    lines[i_tabs] = lines[i_tabs].replace("1                        NumTabs", "2                        NumTabs")
+    path.write_text("\n".join(lines[:i_table] + table + second) + "\n")
+
+
+def test_airfoil_file_with_several_tables_uses_the_first(tmp_path):
+    from engine.models.turbine.aero.inputs import load_airfoil
+    shutil.copytree(PACKAGE_DATA / "iea15mw", tmp_path / "iea")
+    root = tmp_path / "iea"
+    polar = root / "IEA-15-240-RWT" / "Airfoils" / "IEA-15-240-RWT_AeroDyn15_Polar_20.dat"
+    one = load_airfoil(polar)
+    _two_tables(polar)
+    two = load_airfoil(polar)
+    assert one.n_tables == 1 and two.n_tables == 2
+    assert two.reynolds_millions == 3.0 and np.array_equal(two.cl, one.cl) and two.alpha_deg.size == 200
+    assert two.unsteady.c_nalpha == one.unsteady.c_nalpha == 7.778098
+    no_ua = load_airfoil(root / "IEA-15-240-RWT" / "Airfoils" / "IEA-15-240-RWT_AeroDyn15_Polar_00.dat")
+    assert no_ua.unsteady is None
+    ad = root / "IEA-15-240-RWT-Monopile" / "IEA-15-240-RWT-Monopile_AeroDyn15.dat"
+    ad.write_text(ad.read_text().replace("1                      AFTabMod", "2                      AFTabMod"))
+    deck = turbine_deck(str(root / "IEA-15-240-RWT-Monopile" / "IEA-15-240-RWT-Monopile.fst"))
+    assert any("AFTabMod = 2" in n and "first table" in n for n in deck.notes)

@@ -160,6 +160,8 @@ class AirfoilTable:
         Lift, drag and quarter-chord pitching-moment (nose up positive) coefficients.
     unsteady : UnsteadyAirfoilCoefficients or None
         Present when the file has ``InclUAdata = True``.
+    n_tables : int
+        ``NumTabs`` of the file (only the first table is read: AeroDyn's ``AFTabMod = 1``).
     """
 
     path: Path
@@ -170,6 +172,7 @@ class AirfoilTable:
     cd: np.ndarray
     cm: np.ndarray
     unsteady: Optional[UnsteadyAirfoilCoefficients]
+    n_tables: int = 1
 
 
 def _read_unsteady(f: OpenFastFile, start: int) -> UnsteadyAirfoilCoefficients:
@@ -190,7 +193,7 @@ def load_airfoil(path, n_columns: int = 4) -> AirfoilTable:
         3 (alpha, Cl, Cd) or 4 (with Cm, as AeroDyn's ``InCol_Cm = 4``).
     """
     f = read_openfast_file(path, PATH_COMMA_FORMAT)
-    f.integer("NumTabs", low=1, high=10**6)
+    n_tables = f.integer("NumTabs", low=1, high=10**6)
     start = f.find("NumTabs")
     re_m = f.number("Re", start=start, low=0.0)
     has_ua = f.flag("InclUAdata", start=start)
@@ -215,7 +218,7 @@ def load_airfoil(path, n_columns: int = 4) -> AirfoilTable:
     cm = data[:, 3].copy() if n_columns >= 4 else np.zeros(n_alpha)
     return AirfoilTable(path=f.path, name=f.path.stem, reynolds_millions=re_m,
                         alpha_deg=alpha.copy(), cl=data[:, 1].copy(), cd=data[:, 2].copy(), cm=cm,
-                        unsteady=ua)
+                        unsteady=ua, n_tables=n_tables)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -244,6 +247,9 @@ class AeroDynSettings:
         ``MaxIter``.
     airfoil_files : tuple of str
         ``AFNames`` as written in the file (relative to the file's folder).
+    table_mode : int
+        ``AFTabMod`` (1 = first table of each airfoil file only, the model's interpolation; 2 and 3
+        interpolate between tables, which the model does not: it uses the first table).
     blade_files : tuple of str
         ``ADBlFile(1..3)``.
     """
@@ -261,6 +267,7 @@ class AeroDynSettings:
     max_iterations: int
     airfoil_files: tuple
     blade_files: tuple
+    table_mode: int = 1
 
 
 def load_aerodyn(path) -> AeroDynSettings:
@@ -297,7 +304,8 @@ def load_aerodyn(path) -> AeroDynSettings:
                            drag_in_tangential_induction=f.flag("TIDrag"),
                            induction_tolerance=tol,
                            max_iterations=f.integer("MaxIter", low=1, high=10**6),
-                           airfoil_files=tuple(names), blade_files=tuple(blades))
+                           airfoil_files=tuple(names), blade_files=tuple(blades),
+                           table_mode=f.integer("AFTabMod", low=1, high=3) if f.has("AFTabMod") else 1)
 
 
 # ------------------------------------------------------------------------------------------------
