@@ -54,11 +54,15 @@ def response_json(result) -> dict:
               "mode": p.mode_index, "harmonic": p.harmonic, "sign": p.resonance.sign,
               "resonance_frequency_hz": p.resonance.frequency_hz, "expression": p.resonance.expression,
               "text": p.text} for p in result.peaks]
-    return {"model": result.model, "method": result.method, "rotor_speed": result.rotor_speed,
-            "isotropic": result.isotropic, "inputs": list(result.inputs),
-            "n_harmonics": result.n_harmonics, "hypermatrix_size": result.hypermatrix_size,
-            "frequencies_hz": result.frequencies_hz, "harmonics": harmonics, "outputs": outputs,
-            "peaks": peaks, "resonances": [resonance(r) for r in result.resonances]}
+    doc = {"model": result.model, "method": result.method, "rotor_speed": result.rotor_speed,
+           "isotropic": result.isotropic, "inputs": list(result.inputs),
+           "n_harmonics": result.n_harmonics, "hypermatrix_size": result.hypermatrix_size,
+           "eigenvector_condition": result.condition,
+           "frequencies_hz": result.frequencies_hz, "harmonics": harmonics, "outputs": outputs,
+           "peaks": peaks, "resonances": [resonance(r) for r in result.resonances]}
+    if result.message:
+        doc["message"] = result.message
+    return doc
 
 
 def run(argv) -> dict:

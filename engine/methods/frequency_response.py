@@ -30,12 +30,14 @@ from engine.methods.forced_response import (HillExpansion, PoleResidues, force_i
 from engine.methods.response_peaks import Resonance, ResponsePeak, find_peaks, resonances
 
 __all__ = ["OutputResponse", "FrequencyResponse", "frequency_response", "input_names", "output_names", "check_outputs",
-           "MAX_FREQUENCIES", "MAX_OUTPUTS"]
+           "MAX_FREQUENCIES", "MAX_OUTPUTS", "CONDITION_WARNING"]
 
 #: most excitation frequencies of one response
 MAX_FREQUENCIES = 20000
 #: most outputs of one response
 MAX_OUTPUTS = 64
+#: eigenvector condition number above which a result carries a warning
+CONDITION_WARNING = 1e8
 
 
 @dataclass(frozen=True)
@@ -100,6 +102,12 @@ class FrequencyResponse:
         The modal method of the peak labels ("" without).
     isotropic : bool or None
         The modal result's isotropy (None without a modal result).
+    condition : float
+        Condition number of the hypermatrix's eigenvector matrix (the modal sum loses about
+        log10 of it in digits).
+    message : str
+        A warning when that condition is above :data:`CONDITION_WARNING` (a nearly defective
+        hypermatrix: repeated, coupled modes), else "".
     """
 
     frequencies_hz: np.ndarray
@@ -115,6 +123,8 @@ class FrequencyResponse:
     model: str = ""
     method: str = ""
     isotropic: Optional[bool] = None
+    condition: float = 1.0
+    message: str = ""
 
     def output(self, name: str) -> OutputResponse:
         for o in self.outputs:
@@ -238,11 +248,16 @@ def frequency_response(system: PeriodicSystem, inputs: InputSpec, outputs: Seque
     for i, o in enumerate(outs):
         peaks += find_peaks(pr, o.rms, f, i, every)
     in_range = tuple(r for r in every if f.min() <= r.frequency_hz <= f.max())
+    message = ""
+    if ex.condition > CONDITION_WARNING:
+        message = (f"the harmonic expansion is nearly defective (eigenvector condition {ex.condition:.1e}): "
+                   f"the response may lose about {int(np.log10(ex.condition))} digits")
     return FrequencyResponse(frequencies_hz=f, rotor_speed=ex.rotor_speed, inputs=record, outputs=outs,
                              harmonics=pr.harmonics, peaks=tuple(peaks), resonances=in_range,
                              n_harmonics=ex.n_harmonics, hypermatrix_size=ex.size, coleman=ex.coleman,
                              model=system.name, method=str(getattr(modes, "method", "")),
-                             isotropic=None if getattr(modes, "isotropic", None) is None else bool(modes.isotropic))
+                             isotropic=None if getattr(modes, "isotropic", None) is None else bool(modes.isotropic),
+                             condition=ex.condition, message=message)
 
 
 __all__ += ["Resonance", "ResponsePeak"]

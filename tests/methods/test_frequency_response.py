@@ -184,3 +184,13 @@ def test_default_truncation_keeps_the_hypermatrix_small():
     aniso = hill_expansion(FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA))
     assert (iso.step, iso.size, iso.n_harmonics) == (0, 10, 12)      # time-invariant in multi-blade form
     assert (aniso.step, aniso.size, aniso.n_harmonics) == (1, 250, 12)
+
+
+def test_a_nearly_defective_expansion_carries_a_warning(monkeypatch):
+    from engine.methods import frequency_response as mod
+    system = FlapwiseModel().system(OMEGA)
+    res = frequency_response(system, ["tilt"], ["tilt"], [1.0], modes=())
+    assert res.message == "" and 1 <= res.condition < 1e3
+    monkeypatch.setattr(mod, "CONDITION_WARNING", 1.0)
+    res = frequency_response(system, ["tilt"], ["tilt"], [1.0], modes=())
+    assert "nearly defective (eigenvector condition" in res.message
