@@ -17,6 +17,7 @@ from typing import Optional
 
 from engine.models import EdgewiseModel, FlapwiseModel
 from engine.models.parameters import SweepAxis
+from engine.models.turbine.catalog import BUILT_IN_TURBINES
 from engine.models.turbine.model import AERO_LAG_LABEL, TurbineModel
 
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
@@ -42,7 +43,8 @@ class AppModel:
     Attributes
     ----------
     key : str
-        URL value of ``model`` (``flapwise``, ``turbine``, ``turbine-structure``, ``openfast``).
+        URL value of ``model`` (``flapwise``, ``turbine`` (the NREL 5-MW), ``turbine-iea15mw``,
+        ``turbine-structure``, ``openfast``).
     model_class : type or None
         Engine model class (None for the uploaded files).
     fixed : dict
@@ -108,9 +110,29 @@ def axis_title(name: str) -> tuple:
     return name.replace("_", " "), ""
 
 
+_TURBINE_PARTS = ("flexible blades (1st/2nd flap, 1st edge), tower fore-aft and side-side bending, drivetrain "
+                  "torsion; BEM aerodynamics with Oye dynamic stall about the steady (or, with anisotropy, "
+                  "periodic) operating state. Shear, yaw error, gravity, shaft tilt, ice on blade 1, unequal blade "
+                  "stiffness and pitch offsets make the rotor anisotropic.")
+
+
+def _turbine_axes(name: str) -> tuple:
+    """Sweep axes of a built-in turbine: the schedule's wind speeds, its own rotor-speed range."""
+    return (SweepAxis("wind_speed", "m/s", (4.0, 24.0, 11), "wind speed"),
+            SweepAxis("rotor_speed", "rpm", BUILT_IN_TURBINES[name].rotor_speed_sweep, "rotor speed"))
+
+
 def _models() -> dict:
     models = [
         AppModel("turbine", TurbineModel, presets={"gravity": False, "tilt": False}, default_method="coleman",
+                 title="NREL 5-MW aeroelastic turbine", description="NREL 5-MW reference turbine: " + _TURBINE_PARTS,
+                 hidden_labels=(AERO_LAG_LABEL,), geometry=_TURBINE_GEOMETRY),
+        AppModel("turbine-iea15mw", TurbineModel, fixed={"turbine": "iea15mw"},
+                 presets={"gravity": False, "tilt": False}, default_method="coleman",
+                 title="IEA Wind 15-MW aeroelastic turbine",
+                 description="IEA Wind 15-MW reference turbine (direct drive, 240 m rotor; its OpenFAST monopile "
+                             "deck with the tower clamped at its base 15 m above the sea, no monopile): "
+                             + _TURBINE_PARTS, sweep_axes=_turbine_axes("iea15mw"),
                  hidden_labels=(AERO_LAG_LABEL,), geometry=_TURBINE_GEOMETRY),
         AppModel("flapwise", FlapwiseModel, geometry={"flap": "flap", "tilt": "tilt", "yaw": "yaw"}),
         AppModel("edgewise", EdgewiseModel, geometry={"edge": "edge", "tower": "tower_ss"}),

@@ -39,3 +39,23 @@ def test_animation_in_the_turbine_s_proportions():
     assert hub_y == 1.0 + prop["shaft_height"]
     default = mode_frames(result, 0, model.system(), n_frames=4)
     assert default.rest_front_y[0, TOWER_POINTS + 1] == 1.04      # the generic picture unchanged
+
+
+def test_iea15mw_entry_of_the_model_menu():
+    from app.models import MODELS
+    from app.state import AppState
+    entry = MODELS["turbine-iea15mw"]
+    assert entry.title == "IEA Wind 15-MW aeroelastic turbine" and MODELS["turbine"].title.startswith("NREL 5-MW")
+    assert entry.axis("rotor_speed").default == (2.0, 9.0, 8)
+    s = AppState(model="turbine-iea15mw", method="coleman", sweep_points=2, settings={"wind_speed": 10.0,
+                                                                                     "dynamic_stall": False})
+    m = s.engine_model()
+    assert m.turbine == "iea15mw" and "turbine" not in s.current.setting_names()
+    assert s.current.param["ice_mass"].bounds == (0.0, 70000.0)
+    assert s.point_error == "" and s.sweep_error == ""
+    ref = TurbineModel(turbine="iea15mw", wind_speed=10.0, gravity=False, tilt=False,
+                       dynamic_stall=False).modes("coleman")
+    shown = [mo.frequency_hz for mo in ref.modes if mo.label != "aero lag"]
+    np.testing.assert_allclose(sorted(mo.frequency_hz for mo in s.result.modes if mo.label != "aero lag"),
+                               sorted(shown), rtol=1e-12)
+    assert "1st tower FA" in s.mode_labels
