@@ -60,14 +60,16 @@ def peak_data(result) -> dict:
 
 
 def peak_table(result: Optional[object]) -> pd.DataFrame:
-    cols = ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution"]
+    cols = ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution", "off resonance (bandwidths)"]
     if result is None:  # typed like a filled table (the page's table keeps its column formats)
         return pd.DataFrame({"output": pd.Series([], dtype=object), "peak (Hz)": pd.Series([], dtype=float),
                              "RMS": pd.Series([], dtype=object), "mode": pd.Series([], dtype=object),
-                             "harmonic n": pd.Series([], dtype=int), "attribution": pd.Series([], dtype=object)})
+                             "harmonic n": pd.Series([], dtype=int), "attribution": pd.Series([], dtype=object),
+                             "off resonance (bandwidths)": pd.Series([], dtype=float)})
     return pd.DataFrame({"output": [p.coordinate for p in result.peaks],
                          "peak (Hz)": [round(p.frequency_hz, 4) for p in result.peaks],
                          "RMS": [f"{p.rms:.3e}" for p in result.peaks],
                          "mode": [p.label for p in result.peaks],
                          "harmonic n": [p.harmonic for p in result.peaks],
-                         "attribution": [p.text for p in result.peaks]}, columns=cols)
+                         "attribution": [p.text for p in result.peaks],
+                         "off resonance (bandwidths)": [round(p.detuning, 2) for p in result.peaks]}, columns=cols)

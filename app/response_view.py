@@ -31,7 +31,8 @@ an **anisotropic** rotor, at **side bands** f_k ± nΩ/2π (red dotted lines, e.
 An isotropic rotor driven on a tower or nacelle coordinate shows only the modal peaks (its
 multi-blade equations are time-invariant); a force on one blade is seen by the tower at f ± Ω/2π
 (the blade rotates), so its peaks appear shifted by one rotor speed. Each peak in the table is
-attributed to the mode and harmonic whose resonance produces it.
+attributed to the mode and harmonic whose resonance produces it; "off resonance" is its distance from
+that resonance in half-power bandwidths (well above 1: a maximum shaped by several modes).
 """
 
 

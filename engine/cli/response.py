@@ -53,7 +53,7 @@ def response_json(result) -> dict:
     peaks = [{"coordinate": p.coordinate, "frequency_hz": p.frequency_hz, "rms": p.rms, "label": p.label,
               "mode": p.mode_index, "harmonic": p.harmonic, "sign": p.resonance.sign,
               "resonance_frequency_hz": p.resonance.frequency_hz, "expression": p.resonance.expression,
-              "text": p.text} for p in result.peaks]
+              "detuning": p.detuning, "text": p.text} for p in result.peaks]
     doc = {"model": result.model, "method": result.method, "rotor_speed": result.rotor_speed,
            "isotropic": result.isotropic, "inputs": list(result.inputs),
            "n_harmonics": result.n_harmonics, "hypermatrix_size": result.hypermatrix_size,

@@ -88,6 +88,10 @@ class ResponsePeak:
         The pole dominating the output at the maximum.
     text : str
         "0.41 Hz = 1st FW - 2P".
+    detuning : float
+        |peak - resonance frequency| in half-power bandwidths |Re p| of the resonance: below about 1
+        the peak is that resonance; larger, it is a maximum shaped by several (e.g. a broad peak
+        split by a lightly damped mode nearby), attributed to the nearest.
     """
 
     coordinate: str
@@ -95,6 +99,7 @@ class ResponsePeak:
     rms: float
     resonance: Resonance
     text: str
+    detuning: float = 0.0
 
     @property
     def label(self) -> str:
@@ -172,10 +177,11 @@ def _resonance_at(poles, w: float, output: int, by_pole: dict):
     contrib = poles.contributions(w, output)
     candidates = [q for q in np.flatnonzero(contrib >= _MIN_SHARE * contrib.max()) if q in by_pole]
     if not candidates:
-        return None
+        return None, np.inf
     p = poles.poles[candidates]
     detuning = np.abs(p.imag - w) / np.maximum(np.abs(p.real), 1e-12 * (np.abs(p) + 1e-300))
-    return by_pole[int(candidates[int(np.argmin(detuning))])]
+    best = int(np.argmin(detuning))
+    return by_pole[int(candidates[best])], float(detuning[best])
 
 
 def find_peaks(poles, rms: np.ndarray, frequencies_hz: np.ndarray, output: int, resonance_list) -> tuple:
@@ -191,9 +197,9 @@ def find_peaks(poles, rms: np.ndarray, frequencies_hz: np.ndarray, output: int, 
     out = []
     for i in idx:
         f = float(frequencies_hz[i])
-        res = _resonance_at(poles, 2 * np.pi * f, output, by_pole)
+        res, detuning = _resonance_at(poles, 2 * np.pi * f, output, by_pole)
         if res is None:
             continue
         out.append(ResponsePeak(coordinate=name, frequency_hz=f, rms=float(rms[i]), resonance=res,
-                                text=f"{f:.3g} Hz = {res.expression}"))
+                                text=f"{f:.3g} Hz = {res.expression}", detuning=detuning))
     return tuple(out)

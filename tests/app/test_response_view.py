@@ -65,7 +65,8 @@ def test_job_is_picklable_and_reports_failures():
     assert out.error == "" and len(out.result.frequencies_hz) == 100
     assert pickle.loads(pickle.dumps(out)).result.outputs[0].coordinate == "yaw"
     assert "Computation failed: boom" in job.failed("boom").error
-    assert list(peak_table(None).columns) == ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution"]
+    assert list(peak_table(None).columns) == ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution",
+                                        "off resonance (bandwidths)"]
 
 
 def test_a_new_operating_point_marks_the_result_stale():

@@ -194,3 +194,10 @@ def test_a_nearly_defective_expansion_carries_a_warning(monkeypatch):
     monkeypatch.setattr(mod, "CONDITION_WARNING", 1.0)
     res = frequency_response(system, ["tilt"], ["tilt"], [1.0], modes=())
     assert "nearly defective (eigenvector condition" in res.message
+
+
+def test_peaks_of_single_resonances_lie_within_their_bandwidth():
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    res = frequency_response(system, ["tilt"], ["tilt"], np.linspace(0.2, 2.3, 2101), modes=analyze(system, "floquet"))
+    d = {p.text: p.detuning for p in res.peaks}
+    assert d["0.415 Hz = 1st FW flap - 2P"] < 1 and d["0.86 Hz = 1st FW flap"] < 1 and d["1.59 Hz = 1st tilt"] < 1
