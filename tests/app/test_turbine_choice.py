@@ -59,3 +59,17 @@ def test_iea15mw_entry_of_the_model_menu():
     np.testing.assert_allclose(sorted(mo.frequency_hz for mo in s.result.modes if mo.label != "aero lag"),
                                sorted(shown), rtol=1e-12)
     assert "1st tower FA" in s.mode_labels
+
+
+def test_dashboard_sliders_of_the_iea15mw():
+    from app.state import AppState
+    from app.views import Dashboard
+    s = AppState(autorun=False)
+    s.runner.submit = lambda *a, **k: None  # the layout only
+    d = Dashboard(s)
+    iea, nrel = d.model_controls["turbine-iea15mw"], d.model_controls["turbine"]
+    assert (iea.widgets["ice_mass"].start, iea.widgets["ice_mass"].end) == (0.0, 70000.0)
+    assert (nrel.widgets["ice_mass"].start, nrel.widgets["ice_mass"].end) == (0.0, 20000.0)
+    assert iea.widgets["rpm"].end == 20.0 and nrel.widgets["rpm"].end == 30.0
+    s.model = "turbine-iea15mw"
+    assert d.controls_box.objects == [iea.layout]

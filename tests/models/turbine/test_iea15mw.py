@@ -158,3 +158,14 @@ def test_airfoil_file_with_several_tables_uses_the_first(tmp_path):
     ad.write_text(ad.read_text().replace("1                      AFTabMod", "2                      AFTabMod"))
     deck = turbine_deck(str(root / "IEA-15-240-RWT-Monopile" / "IEA-15-240-RWT-Monopile.fst"))
     assert any("AFTabMod = 2" in n and "first table" in n for n in deck.notes)
+
+
+def test_a_model_pickles_its_fields_only():
+    import pickle
+    m = TurbineModel(turbine="iea15mw", aero=False, rpm=5.0, pitch=0.0)
+    m.structure  # cached: the deck, the structure
+    data = pickle.dumps(m)
+    assert len(data) < 2000                       # not the turbine data (a worker loads its own)
+    back = pickle.loads(data)
+    assert back == m and "structure" not in back.__dict__
+    assert back.deck is m.deck                    # the per-process cache
