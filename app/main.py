@@ -60,13 +60,16 @@ def create_app():
     return dashboard
 
 
+from app.map_view import MapView  # noqa: E402
 from app.response_view import ResponseView  # noqa: E402
 from app.sysid_view import SysIdView  # noqa: E402
 
-# the frequency-response and identification tabs are only built when they are first opened
+# the frequency-response, identification and map tabs are only built when they are first opened
 dashboard = create_app()
 pn.Tabs(("Modal analysis", dashboard),
         ("Frequency response", pn.param.ParamFunction(lambda: ResponseView(dashboard.state), lazy=True,
                                                       sizing_mode="stretch_width")),
         ("System identification", pn.param.ParamFunction(lambda: SysIdView(), lazy=True, sizing_mode="stretch_width")),
+        ("Stability map", pn.param.ParamFunction(lambda: MapView(dashboard.state), lazy=True,
+                                                 sizing_mode="stretch_width")),
         dynamic=True, sizing_mode="stretch_width").servable(title="Rotor modes dashboard")

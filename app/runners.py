@@ -146,7 +146,7 @@ class ProcessRunner:
     replaced, see the scheduler), including the points of a superseded sweep.
     """
 
-    COORDINATING = frozenset({"sweep"})
+    COORDINATING = frozenset({"sweep", "map"})
 
     def __init__(self, scheduler, deliver: Callable, progress_interval: float = 0.1):
         self.scheduler = scheduler
