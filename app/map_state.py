@@ -32,16 +32,25 @@ LEAST_DAMPED = "least damped (minimum over modes)"
 _GROUPS = ("operating", "anisotropy", "model")
 
 
-def axis_choices(model_class) -> dict:
+def axis_choices(model_class, fixed=(), model=None) -> dict:
     """Page title -> axis name of the quantities a map of ``model_class`` can vary (the engine's
-    :meth:`map_axes` without the model constants; rotor speed once, in rpm)."""
-    groups = {p.name: p.group for p in parameters_of(model_class)}
+    :meth:`map_axes` without the parameters ``fixed`` for this form of the model, those without
+    effect in ``model`` (the engine's :meth:`relevant`, e.g. the wind speed of the structure only)
+    and the model constants, unless fewer than two axes remain; rotor speed once, in rpm)."""
+    params = {p.name: p for p in parameters_of(model_class)}
+    groups = {n: p.group for n, p in params.items()}
     speed = model_class.rotor_speed_parameter()
+
+    def usable_parameter(n):
+        return (n not in fixed and (speed is None or n != speed.name)
+                and (model is None or model.relevant(params[n])))
+
+    usable = [a for a in model_class.map_axes()
+              if a.name == ROTOR_SPEED or usable_parameter(a.name if a.name in groups else a.name.rpartition("_")[0])]
+    plain = [a for a in usable if a.name == ROTOR_SPEED or groups.get(
+        a.name if a.name in groups else a.name.rpartition("_")[0]) in _GROUPS]
     out = {}
-    for a in model_class.map_axes():
-        name = a.name.rpartition("_")[0] if a.name not in groups and a.name != ROTOR_SPEED else a.name
-        if a.name != ROTOR_SPEED and (groups.get(name) not in _GROUPS or (speed is not None and name == speed.name)):
-            continue
+    for a in (plain if len(plain) >= 2 else usable):
         unit = "rpm" if a.name == ROTOR_SPEED else a.unit
         title = (a.title or a.name.replace("_", " "))
         title = title[:1].upper() + title[1:]
@@ -103,7 +112,8 @@ class MapState(param.Parameterized):
         """Offer the current model's axes (default: its first sweep axis along x, its first
         anisotropy parameter along y)."""
         cls = self._model_class()
-        choices = axis_choices(cls) if cls is not None else {}
+        model = _model_or_none(self.app_state)
+        choices = axis_choices(cls, self.app_state.entry.fixed, model) if cls is not None else {}
         names = list(choices.values())
         self._titles = {v: k for k, v in choices.items()}
         self.param.x_axis.objects = names
@@ -246,6 +256,14 @@ class MapState(param.Parameterized):
         update.update(settings_update(settings, m.y.name, py))
         settings.param.update(update)
         return px, py
+
+
+def _model_or_none(app_state):
+    """The engine model of the page's settings, or None when they are invalid."""
+    try:
+        return app_state.engine_model()
+    except InputError:
+        return None
 
 
 def track_names(labels) -> list:

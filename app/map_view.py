@@ -13,7 +13,7 @@ import panel as pn
 from panel.io.state import set_curdoc
 
 from .map_plots import heat_map, map_grid
-from .map_state import LEAST_DAMPED, MapState, _page_values, axis_choices, track_names
+from .map_state import LEAST_DAMPED, MapState, _model_or_none, _page_values, axis_choices, track_names
 from .state import METHOD_TITLES
 
 __all__ = ["MapView"]
@@ -81,7 +81,7 @@ class MapView(pn.viewable.Viewer):
         self._dirty = False
         s, a = self.state, self.app_state
         cls = a.entry.model_class
-        options = axis_choices(cls) if cls is not None else {}
+        options = axis_choices(cls, a.entry.fixed, _model_or_none(a)) if cls is not None else {}
         if self.x_select.options != options:
             s.model_changed()
             self.x_select.options = options

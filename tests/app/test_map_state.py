@@ -39,6 +39,12 @@ def test_axes_offered_for_the_models():
     flap = axis_choices(FlapwiseModel)
     assert list(flap.values()) == ["rotor_speed", "blade_stiffness_factors_1", "blade_stiffness_factors_2",
                                    "blade_stiffness_factors_3"]  # no model constants
+    structure = axis_choices(TurbineModel, {"aero": False}, TurbineModel(aero=False, rpm=12.0, pitch=0.0))
+    assert "wind_speed" not in structure.values() and "shear_exponent" not in structure.values()
+    assert "ice_mass" in structure.values() and "pitch" in structure.values()
+    from engine.models import EdgewiseModel
+    edge = list(axis_choices(EdgewiseModel).values())  # one operating axis: the constants too
+    assert edge[0] == "rotor_speed" and len(edge) >= 2
 
 
 def test_defaults_follow_the_model():
