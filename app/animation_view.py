@@ -13,6 +13,7 @@ from bokeh.models import ColumnDataSource, CustomJS, Div, Range1d, Slider, Toggl
 from bokeh.plotting import figure
 
 from .animation import AnimationFrames
+from .bokeh_sync import update_source
 
 __all__ = ["ModeAnimation"]
 
@@ -121,22 +122,24 @@ class ModeAnimation:
             return
         segs = list(frames.segments)
         colors = [_SEGMENT_COLORS[min(i, len(_SEGMENT_COLORS) - 1)] for i in range(len(segs))]
-        self.segments.data = {"n": segs, "color": colors}
-        flat = lambda a: np.ascontiguousarray(a, dtype=float).ravel()  # noqa: E731
-        self.frames.data = {"rf_x": flat(frames.rest_front_x), "rf_y": flat(frames.rest_front_y),
-                            "df_x": flat(frames.delta_front_x), "df_y": flat(frames.delta_front_y),
-                            "rs_x": flat(frames.rest_side_x), "rs_y": flat(frames.rest_side_y),
-                            "ds_x": flat(frames.delta_side_x), "ds_y": flat(frames.delta_side_y)}
+        update_source(self.segments, {"n": segs, "color": colors})
+        # float32 halves what the browser receives (drawing needs far less than 7 digits); only the
+        # changed arrays are sent (the undeformed positions stay when the frame times do)
+        flat = lambda a: np.ascontiguousarray(a, dtype=np.float32).ravel()  # noqa: E731
+        update_source(self.frames, {"rf_x": flat(frames.rest_front_x), "rf_y": flat(frames.rest_front_y),
+                                    "df_x": flat(frames.delta_front_x), "df_y": flat(frames.delta_front_y),
+                                    "rs_x": flat(frames.rest_side_x), "rs_y": flat(frames.rest_side_y),
+                                    "ds_x": flat(frames.delta_side_x), "ds_y": flat(frames.delta_side_y)})
         # first frame drawn on the server side too (correct before any JavaScript runs)
         a = self.amplitude.value
         for src, ghost, view in ((self.front, self.front_rest, "front"), (self.side, self.side_rest, "side")):
             x, y = frames.points(0, a, view)
             x0, y0 = frames.points(0, 0.0, view)
             bounds = np.cumsum([0] + segs)
-            src.data = {"xs": [x[i:j] for i, j in zip(bounds[:-1], bounds[1:])],
-                        "ys": [y[i:j] for i, j in zip(bounds[:-1], bounds[1:])], "color": colors}
-            ghost.data = {"xs": [x0[i:j] for i, j in zip(bounds[:-1], bounds[1:])],
-                          "ys": [y0[i:j] for i, j in zip(bounds[:-1], bounds[1:])]}
-        self.meta.data = {"psi": frames.psi_deg, "time": frames.time_s}  # triggers a browser redraw
+            update_source(src, {"xs": [x[i:j] for i, j in zip(bounds[:-1], bounds[1:])],
+                                "ys": [y[i:j] for i, j in zip(bounds[:-1], bounds[1:])], "color": colors})
+            update_source(ghost, {"xs": [x0[i:j] for i, j in zip(bounds[:-1], bounds[1:])],
+                                  "ys": [y0[i:j] for i, j in zip(bounds[:-1], bounds[1:])]})
+        self.meta.data = {"psi": frames.psi_deg, "time": frames.time_s}  # always sent: triggers the browser redraw
         self.title.text = (f"<b>Mode shape: {frames.title}</b> &nbsp; (blade 1 red, blade 2 blue, blade 3 green; "
                            "dashed: undeformed; decay not shown)")

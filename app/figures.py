@@ -9,6 +9,8 @@ from bokeh.events import Tap
 from bokeh.models import (BoxAnnotation, ColumnDataSource, HoverTool, Label, Range1d, Span, TapTool)
 from bokeh.plotting import figure
 
+from .bokeh_sync import update_source
+
 __all__ = ["TrackFigure", "SpectrumFigures"]
 
 
@@ -70,7 +72,7 @@ class TrackFigure:
     def update(self, data: dict):
         for key, s in self.sources.items():
             if key in data:
-                s.data = data[key]
+                update_source(s, data[key])
         m = data.get("marker")
         self.marker.location = float(m) if m is not None and m == m else None
         self.marker.visible = m is not None and m == m
@@ -113,7 +115,7 @@ class SpectrumFigures:
         self.amp.add_layout(self.note)
 
     def update(self, data: dict):
-        self.source.data = data["rows"]
+        update_source(self.source, data["rows"])
         self.amp.title.text = "Harmonic spectrum: " + data["title"]
         for f in (self.amp, self.phase):
             f.xaxis.axis_label = data["x_title"]

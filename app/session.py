@@ -32,6 +32,11 @@ def is_served() -> bool:
     return doc is not None and doc.session_context is not None
 
 
+#: least time between two progress messages a served page receives (s): each one costs every
+#: browser showing the page a re-render of its progress bar
+PAGE_PROGRESS_INTERVAL = 0.5
+
+
 def session_runner():
     """For a served session: a :class:`ProcessRunner` on the server's worker processes (a
     :class:`ThreadRunner` when they are disabled); otherwise a SyncRunner (tests, scripts)."""
@@ -39,7 +44,9 @@ def session_runner():
         return SyncRunner()
     deliver = deliver_to(pn.state.curdoc)
     scheduler = shared_scheduler()
-    return ProcessRunner(scheduler, deliver) if scheduler is not None else ThreadRunner(deliver)
+    if scheduler is not None:
+        return ProcessRunner(scheduler, deliver, progress_interval=PAGE_PROGRESS_INTERVAL)
+    return ThreadRunner(deliver, progress_interval=PAGE_PROGRESS_INTERVAL)
 
 
 def sweep_executor(runner):

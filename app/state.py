@@ -382,7 +382,7 @@ class AppState(param.Parameterized):
                         partial=self._partial_sweep_receiver(self._sweep_requests + 1))
 
     #: least time between two partial Campbell diagrams of a running sweep on the page, s
-    PARTIAL_SWEEP_INTERVAL = 0.5
+    PARTIAL_SWEEP_INTERVAL = 1.0
 
     def _partial_sweep_receiver(self, request: int):
         """``partial(diagram)`` for sweep request number ``request``: the diagram of the points so far

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import time
 
 import panel as pn
 import param
@@ -151,7 +152,11 @@ class Dashboard(pn.viewable.Viewer):
         self.approx_alert = pn.pane.Alert("", alert_type="warning", visible=False, name="approximation_note")
         self.anisotropy_alert = pn.pane.Alert("", alert_type="info", visible=False, name="anisotropy_note")
         self.sweep_note_alert = pn.pane.Alert("", alert_type="info", visible=False, name="sweep_note")
-        self.point_spinner = pn.indicators.LoadingSpinner(value=False, size=22)
+        # a static bar, not an animated spinner: a CSS animation costs every browser showing the
+        # page a style recalculation per frame while the point computes
+        self.point_progress = pn.indicators.Progress(value=0, max=100, width=160, bar_color="info", active=False,
+                                                     visible=False, name="point_progress")
+        self._busy_since = None
         self.details = pn.pane.Markdown("", name="details", styles={"font-size": "0.9em"})
         self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False)
         self.status = pn.pane.Markdown("", name="status", margin=(0, 10))
@@ -206,9 +211,36 @@ class Dashboard(pn.viewable.Viewer):
     def _sweep_status_changed(self):
         self._queue("sweep")
 
+    #: a point's progress is shown once it has computed this long (s); a faster point (the usual
+    #: case) reaches the browser as one update with its result
+    BUSY_DELAY = 0.4
+
     @param.depends("state.point_running", "state.point_progress", watch=True)
     def _busy_changed(self):
-        self._queue("busy")
+        if not self.state.point_running:
+            self._busy_since = None
+            self._queue("busy")
+            return
+        if self._busy_since is None:
+            self._busy_since = time.monotonic()
+            doc = self._doc
+            if doc is not None and doc.session_context is not None:
+                doc.add_timeout_callback(self._busy_check, int(1000 * self.BUSY_DELAY))
+                return
+        if self._show_busy():
+            self._queue("busy")
+
+    def _busy_check(self):
+        if self.state.point_running:
+            self._queue("busy")
+
+    def _show_busy(self) -> bool:
+        """Whether the page shows the running point's progress (at once without a served session)."""
+        if not self.state.point_running or self._busy_since is None:
+            return False
+        doc = self._doc
+        served = doc is not None and doc.session_context is not None
+        return not served or time.monotonic() - self._busy_since >= self.BUSY_DELAY - 0.01
 
     @param.depends("state.model", "state.upload", "state.upload_error", "state.sweep_axis",
                    watch=True)
@@ -239,7 +271,7 @@ class Dashboard(pn.viewable.Viewer):
         dirty, self._dirty = self._dirty, set()
         if "model" in dirty:
             self._refresh_model()
-        if "busy" in dirty and not dirty & {"point", "sweep", "sweep+tracks"}:  # spinner and status text only
+        if "busy" in dirty and not dirty & {"point", "sweep", "sweep+tracks"}:  # progress and status text only
             self._update_status()
         if "point" in dirty:
             self._refresh_point()  # includes tracks and spectrum
@@ -385,18 +417,19 @@ class Dashboard(pn.viewable.Viewer):
     def _update_status(self):
         s = self.state
         parts = []
-        if self.point_spinner.value != bool(s.point_running):  # value only: a visibility change re-lays out the page
-            self.point_spinner.value = bool(s.point_running)
+        busy = self._show_busy()
+        self.point_progress.value = int(round(100 * s.point_progress)) if busy else 0
+        self.point_progress.visible = busy
         if s.result is not None:
             parts.append(f"Operating point: {rad_s_to_rpm(s.result.rotor_speed):.2f} rpm "
                          f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "
                          f"{'isotropic' if s.result.isotropic else 'anisotropic'} rotor; "
                          f"computed in {1000 * s.point_seconds:.0f} ms.")
-        if s.point_running:
-            parts.append(f"Operating point computing: {100 * s.point_progress:.0f} % (steady state, "
+        if busy:
+            parts.append(f"Operating point computing (steady state, "
                          f"linearisation and {s.method}, then the isotropic reference)")
         if s.sweep_running:
-            parts.append(f"Campbell sweep running: {100 * s.sweep_progress:.0f} %")
+            parts.append("Campbell sweep running (the bar shows its progress).")
         elif s.campbell is not None:
             parts.append(f"Campbell sweep: {len(s.campbell.values)} points in {s.sweep_seconds:.2f} s.")
         self.status.object = "  \n".join(parts)
@@ -437,7 +470,7 @@ class Dashboard(pn.viewable.Viewer):
             sizing_mode="stretch_width")
         main = pn.Column(
             header, self.point_alert, self.sweep_alert, self.approx_alert, self.anisotropy_alert, self.sweep_note_alert,
-            pn.Row(self.progress, self.point_spinner, self.status),
+            pn.Row(self.progress, self.point_progress, self.status),
             pn.Row(campbell, pn.Column(table, sizing_mode="stretch_width"), sizing_mode="stretch_width"),
             pn.Row(pn.Column("### Harmonic spectrum of the selected mode", spectrum, sizing_mode="stretch_width"),
                    pn.Column("### Mode shape animation", animation), sizing_mode="stretch_width"),

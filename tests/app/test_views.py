@@ -58,10 +58,12 @@ def test_turbine_controls_relevance_and_schedule():
     assert "aero" not in d.model_controls["turbine-structure"].widgets
 
 
-def test_point_progress_in_the_status_text(flapwise):
+def test_point_progress_in_the_progress_bar_and_status_text(flapwise):
     s, d = flapwise
     s.point_running = True
     s._apply_point_progress(0.6)
-    assert "Operating point computing: 60 %" in d.status.object
+    assert d.point_progress.visible and d.point_progress.value == 60
+    assert "Operating point computing" in d.status.object
     s.point_running = False
+    assert not d.point_progress.visible
     assert "Operating point computing" not in d.status.object

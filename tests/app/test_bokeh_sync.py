@@ -1,0 +1,50 @@
+"""Only changed column data reaches the browser: one event per update, naming the changed columns."""
+import numpy as np
+from bokeh.document import Document
+from bokeh.document.events import ColumnDataChangedEvent
+from bokeh.models import ColumnDataSource
+
+from app.bokeh_sync import same_values, update_source
+
+
+def _source():
+    doc = Document()
+    src = ColumnDataSource({"x": np.array([1.0, np.nan]), "xs": [np.array([0.0, 1.0]), np.array([2.0])],
+                            "label": ["a", "b"]})
+    doc.add_root(src)
+    events = []
+    doc.on_change(lambda event: events.append(event))
+    return src, events
+
+
+def test_unchanged_data_sends_nothing():
+    src, events = _source()
+    sent = update_source(src, {"x": np.array([1.0, np.nan]), "xs": [np.array([0.0, 1.0]), np.array([2.0])],
+                               "label": ["a", "b"]})
+    assert not sent and events == []
+
+
+def test_only_the_changed_columns_are_sent():
+    src, events = _source()
+    assert update_source(src, {"x": np.array([1.0, 3.0]), "xs": [np.array([0.0, 1.0]), np.array([2.0])],
+                               "label": ["a", "b"]})
+    changed = [e for e in events if isinstance(e, ColumnDataChangedEvent)]
+    assert len(changed) == 1 and changed[0].cols == ["x"]
+    np.testing.assert_array_equal(src.data["x"], [1.0, 3.0])
+    assert src.data["label"] == ["a", "b"]
+
+
+def test_new_columns_or_all_changed_replace_the_data():
+    src, events = _source()
+    assert update_source(src, {"x": np.array([5.0]), "y": np.array([6.0])})
+    assert set(src.data) == {"x", "y"} and len(events) == 1
+
+
+def test_same_values():
+    assert same_values(np.array([np.nan, 1.0]), np.array([np.nan, 1.0]))
+    assert not same_values(np.array([1.0, 2.0]), np.array([1.0, 2.5]))
+    assert not same_values(np.array([1.0]), np.array([1.0], dtype=np.float32))
+    assert same_values([np.array([1.0]), np.array([2.0, 3.0])], [np.array([1.0]), np.array([2.0, 3.0])])
+    assert not same_values([np.array([1.0])], [np.array([1.0]), np.array([2.0])])
+    assert same_values(np.array(["a", "b"]), np.array(["a", "b"]))
+    assert not same_values([1.0, 2.0], np.array([1.0, 2.0]))  # a list replaced by an array is sent
