@@ -9,6 +9,7 @@ import param
 from panel.io.state import set_curdoc
 
 from engine.core.units import rad_s_to_rpm
+from engine.core.validation import InputError
 
 from . import plots, tables
 from .animation import mode_frames
@@ -295,6 +296,16 @@ class Dashboard(pn.viewable.Viewer):
                                                    s.damping_measure, s.show_reference, position=pos,
                                                    parameter=s.sweep_parameter))
 
+    def _drawing_proportions(self):
+        """The model's own drawing proportions (a turbine's rotor radius, shaft height, overhang),
+        or None: the generic picture."""
+        try:
+            model = self.state.engine_model()
+        except InputError:
+            return None
+        own = getattr(model, "drawing_proportions", None)
+        return own() if callable(own) else None
+
     def _refresh_spectrum(self, *events):
         s = self.state
         self.spectrum_figs.update(plots.spectrum_data(s.result, s.selected_index, s.spectrum_coordinates,
@@ -396,7 +407,8 @@ class Dashboard(pn.viewable.Viewer):
         self._refresh_spectrum()
         self._refresh_tracks()
         if s.result is not None and s.selected_index is not None:
-            self.animation.update(mode_frames(s.result, s.selected_index, s.point.system, s.entry.geometry))
+            self.animation.update(mode_frames(s.result, s.selected_index, s.point.system, s.entry.geometry,
+                                              proportions=self._drawing_proportions()))
         else:
             self.animation.update(None)
         self._update_status()

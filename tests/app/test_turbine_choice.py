@@ -73,3 +73,13 @@ def test_dashboard_sliders_of_the_iea15mw():
     assert iea.widgets["rpm"].end == 20.0 and nrel.widgets["rpm"].end == 30.0
     s.model = "turbine-iea15mw"
     assert d.controls_box.objects == [iea.layout]
+
+
+def test_dashboard_draws_the_turbine_in_its_proportions():
+    from app.state import AppState
+    from app.views import Dashboard
+    s = AppState(model="turbine-iea15mw", autorun=False)
+    d = Dashboard(s)
+    assert d._drawing_proportions() == TurbineModel(turbine="iea15mw").drawing_proportions()
+    s.model = "flapwise"
+    assert d._drawing_proportions() is None          # a model without proportions: the generic picture
