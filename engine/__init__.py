@@ -10,6 +10,8 @@ Public API (imported on first use, so ``python -m engine`` starts fast)::
 - :func:`engine.campbell_sweep` and :func:`engine.model_campbell` (:mod:`engine.sweep.campbell`):
   tracked sweeps through one loop (:func:`engine.sweep.runner.sweep`: serial, process pool or Dask,
   bounded work in flight) of picklable points (:class:`engine.ModelPoint`);
+- :func:`engine.stability_map` (:mod:`engine.sweep.stability_map`): tracked modes over a grid of
+  two model parameters (:class:`engine.MapAxis`), on the same loop;
 - results: ``result.spectrum(k)`` (harmonics with the whirl of every blade harmonic),
   ``mode.time_response(t, Omega)``, typed ``result.diagnostics``; a model's mode names are a
   :class:`engine.Labelling` (``analyze(..., labelling=model.labelling())``);
@@ -28,6 +30,8 @@ _LAZY = {
     "campbell_sweep": "engine.sweep.campbell",
     "model_campbell": "engine.sweep.campbell",
     "ModelPoint": "engine.sweep.points",
+    "stability_map": "engine.sweep.stability_map",
+    "MapAxis": "engine.sweep.stability_map",
     "Labelling": "engine.modal.labels",
     "PeriodicSystem": "engine.core.system",
     "Coordinate": "engine.core.system",

@@ -151,3 +151,15 @@ def test_a_flapwise_map_imports_neither_the_turbine_nor_the_gui_stack():
     for prefix in ("engine.models.turbine", "engine.models.openfast_lin", "engine.sysid", "panel", "holoviews",
                    "bokeh"):
         assert not [m for m in loaded if m == prefix or m.startswith(prefix + ".")], prefix
+
+
+@pytest.mark.cluster
+def test_map_on_a_dask_scheduler_equals_serial(capsys, flap_doc):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        code, out, err = run(capsys, *FLAP, "--dask-scheduler", cluster.scheduler_address)
+        assert code == 0, err
+        with distributed.Client(cluster.scheduler_address, timeout=10) as client:  # the user's cluster stays up
+            assert len(client.scheduler_info()["workers"]) == 2
+    assert json.loads(out) == flap_doc
