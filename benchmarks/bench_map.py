@@ -13,7 +13,7 @@ rotor speed 0.3..3 rad/s x stiffness factor of blade 1 0.85..1.15. The executors
   ``distributed.Client`` as the executor; once with Dask's default worker environment, once
   without its ``MALLOC_TRIM_THRESHOLD_=65536`` (Dask's nannies set it so that workers give freed
   memory back to the system; the turbine's analysis allocates and frees arrays of several MB per
-  point, which then cost page faults every time).
+  point, so this checks whether that costs time: in the runs of benchmarks/README.md it did not).
 
 Each executor is started and warmed first (one untimed map: worker start-up and the turbine's
 data are not timed), then ``--repeat`` rounds of serial, processes, Dask are run interleaved (a
