@@ -45,6 +45,17 @@ def _tip(widget, text: str):
                   sizing_mode="stretch_width")
 
 
+def show(widget, shown: bool):
+    """Show or hide ``widget`` in place (CSS visibility: the page layout stays as it is)."""
+    value = "visible" if shown else "hidden"
+    if widget.styles.get("visibility") != value:
+        widget.styles = {**widget.styles, "visibility": value}
+
+
+def shown(widget) -> bool:
+    return widget.visible and widget.styles.get("visibility") != "hidden"
+
+
 class ModelControls:
     """Widgets of one model's settings object, built from its params (app.settings): sliders for
     bounded numbers, number boxes for the physical constants (in a collapsed "Model constants"
@@ -156,11 +167,15 @@ class Dashboard(pn.viewable.Viewer):
         # a static bar, not an animated spinner: a CSS animation costs every browser showing the
         # page a style recalculation per frame while the point computes
         self.point_progress = pn.indicators.Progress(value=0, max=100, width=160, bar_color="info", active=False,
-                                                     visible=False, name="point_progress")
+                                                     styles={"visibility": "hidden"}, name="point_progress")
         self._busy_since = None
-        self.details = pn.pane.Markdown("", name="details", styles={"font-size": "0.9em"})
-        self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False)
-        self.status = pn.pane.Markdown("", name="status", margin=(0, 10))
+        # fixed heights, and bars hidden by style rather than removed from the layout: a change of
+        # their content then re-renders only themselves, not the whole page in every browser
+        self.details = pn.pane.Markdown("", name="details", styles={"font-size": "0.9em", "overflow-y": "auto"},
+                                        height=250, sizing_mode="stretch_width")
+        self.progress = pn.indicators.Progress(value=0, max=100, width=220, bar_color="primary", active=False,
+                                               styles={"visibility": "hidden"})
+        self.status = pn.pane.Markdown("", name="status", margin=(0, 10), height=64, sizing_mode="stretch_width")
         # ---- plots ------------------------------------------------------------------------------
         self.campbell_fig = TrackFigure("campbell", "Campbell diagram", "frequency (Hz)", height=380, rays=True)
         self.damping_fig = TrackFigure("damping", "Damping (unstable below the red line)", "damping ratio (%)",
@@ -421,7 +436,7 @@ class Dashboard(pn.viewable.Viewer):
         self.sweep_note_alert.object = s.sweep_note
         self.sweep_note_alert.visible = bool(s.sweep_note)
         self.progress.value = int(round(100 * s.sweep_progress))
-        self.progress.visible = s.sweep_running
+        show(self.progress, s.sweep_running)
         if events == (None,):
             self._refresh_tracks()
         self._update_status()
@@ -431,7 +446,7 @@ class Dashboard(pn.viewable.Viewer):
         parts = []
         busy = self._show_busy()
         self.point_progress.value = int(round(100 * s.point_progress)) if busy else 0
-        self.point_progress.visible = busy
+        show(self.point_progress, busy)
         if s.result is not None:
             parts.append(f"Operating point: {rad_s_to_rpm(s.result.rotor_speed):.2f} rpm "
                          f"({s.result.rotor_speed:.3f} rad/s), method {s.result.method}, "

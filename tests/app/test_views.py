@@ -4,7 +4,7 @@ import panel as pn
 import pytest
 
 from app.state import AppState
-from app.views import Dashboard
+from app.views import Dashboard, shown
 
 
 @pytest.fixture(scope="module")
@@ -62,8 +62,8 @@ def test_point_progress_in_the_progress_bar_and_status_text(flapwise):
     s, d = flapwise
     s.point_running = True
     s._apply_point_progress(0.6)
-    assert d.point_progress.visible and d.point_progress.value == 60
+    assert shown(d.point_progress) and d.point_progress.value == 60
     assert "Operating point computing" in d.status.object
     s.point_running = False
-    assert not d.point_progress.visible
+    assert not shown(d.point_progress)
     assert "Operating point computing" not in d.status.object
