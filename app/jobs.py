@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import sys
 import threading
 import time
 from collections import OrderedDict
@@ -94,36 +96,83 @@ class SweepOutcome:
     note: str = ""
 
 
-class _LRU:
-    """Thread-safe LRU cache shared by all sessions of the server (results are immutable)."""
+def approx_nbytes(obj, _seen=None, _depth=0) -> int:
+    """Approximate memory of a result (bytes): numpy arrays by their ``nbytes``, dataclasses,
+    dicts, lists and tuples by their parts, anything else by ``sys.getsizeof``. Shared objects count
+    once. Written by hand because ``sys.getsizeof`` ignores what an object refers to and pickling a
+    result to measure it would cost more than the lookup it saves."""
+    seen = set() if _seen is None else _seen
+    if id(obj) in seen or _depth > 12:
+        return 0
+    seen.add(id(obj))
+    if isinstance(obj, np.ndarray):
+        return int(obj.nbytes) if obj.base is None or id(obj.base) not in seen else 0
+    size = sys.getsizeof(obj)
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        parts = [getattr(obj, f.name, None) for f in dataclasses.fields(obj)]
+    elif isinstance(obj, dict):
+        parts = [*obj.keys(), *obj.values()]
+    elif isinstance(obj, (list, tuple)):
+        parts = obj
+    else:
+        return size
+    return size + sum(approx_nbytes(x, seen, _depth + 1) for x in parts)
 
-    def __init__(self, size: int):
+
+class _LRU:
+    """Thread-safe LRU cache shared by all sessions of the server (results are immutable), bounded
+    by entry count and by memory (:func:`approx_nbytes`); an entry larger than the whole memory
+    bound is not kept."""
+
+    def __init__(self, size: int, max_bytes: int):
         self.size = size
+        self.max_bytes = max_bytes
+        self.nbytes = 0
         self._data: OrderedDict = OrderedDict()
         self._lock = threading.Lock()
+
+    def __len__(self):
+        return len(self._data)
 
     def get(self, key):
         with self._lock:
             if key in self._data:
                 self._data.move_to_end(key)
-                return self._data[key]
+                return self._data[key][0]
         return None
 
     def put(self, key, value):
+        nbytes = approx_nbytes(value)
         with self._lock:
-            self._data[key] = value
-            self._data.move_to_end(key)
-            while len(self._data) > self.size:
-                self._data.popitem(last=False)
+            old = self._data.pop(key, None)
+            if old is not None:
+                self.nbytes -= old[1]
+            if nbytes > self.max_bytes:
+                return
+            self._data[key] = (value, nbytes)
+            self.nbytes += nbytes
+            while len(self._data) > self.size or self.nbytes > self.max_bytes:
+                _, (_, n) = self._data.popitem(last=False)
+                self.nbytes -= n
 
     def clear(self):
         with self._lock:
             self._data.clear()
+            self.nbytes = 0
 
 
-# a compacted Floquet point of the turbine (with its reference) is about 2 MB: at most ~130 MB here
-_POINT_CACHE = _LRU(64)
-_SWEEP_CACHE = _LRU(32)
+def _cache_megabytes() -> float:
+    """``ROTORMODES_CACHE_MB``: memory for cached results per process (default 160 MB, 60 % for
+    single points, 40 % for sweeps)."""
+    try:
+        return max(0.0, float(os.environ.get("ROTORMODES_CACHE_MB", "160")))
+    except ValueError:
+        return 160.0
+
+
+# a compacted Floquet point of the turbine with its reference is about 2-4 MB
+_POINT_CACHE = _LRU(64, int(0.6 * _cache_megabytes() * 2**20))
+_SWEEP_CACHE = _LRU(32, int(0.4 * _cache_megabytes() * 2**20))
 
 
 def clear_caches():

@@ -67,3 +67,20 @@ def test_point_progress_in_the_progress_bar_and_status_text(flapwise):
     s.point_running = False
     assert not shown(d.point_progress)
     assert "Operating point computing" not in d.status.object
+
+
+def test_a_discarded_session_leaves_nothing_behind():
+    """Nothing outside a session refers to its state or page (no class-level watchers, registries
+    or caches holding them): once discarded, both are garbage-collected, so the server's memory
+    does not grow with the number of sessions it has served."""
+    import gc
+    import weakref
+    refs = []
+    for k in range(3):
+        s = AppState(model="flapwise", settings={"rotor_speed_rpm": 5.0 + k})
+        d = Dashboard(s)
+        d.__panel__()
+        refs.append((weakref.ref(s), weakref.ref(d)))
+        del s, d
+    gc.collect()
+    assert all(a() is None and b() is None for a, b in refs)
