@@ -115,9 +115,12 @@ def _simulated_record(args):
     require(math.isfinite(scale), f"--excitation-scale must be a finite number, got {scale!r}")
     noise = check_nonnegative("--noise", args.noise)
     decay = check_positive("--decay-revs", 16.0 if args.decay_revs is None else args.decay_revs, "revolutions")
+    from engine.sysid.simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, check_record_size
+    check_record_size((EDGEWISE_PROTOCOL if name == "edgewise" else FLAPWISE_PROTOCOL).revolutions, decay,
+                      args.samples_per_rev, "--decay-revs", "--samples-per-rev")
     common = dict(decay_revolutions=decay, samples_per_revolution=args.samples_per_rev, noise=noise,
                   seed=args.seed)
-    from engine.sysid.simulate import EDGEWISE_PROTOCOL, FLAPWISE_PROTOCOL, simulate_edgewise, simulate_flapwise
+    from engine.sysid.simulate import simulate_edgewise, simulate_flapwise
     if name == "edgewise":
         for option, names in (("nonlinear_damping", ("g_t", "g_b")), ("nonlinear_stiffness", ("d_t", "d_b"))):
             pair = getattr(args, option)
@@ -183,13 +186,20 @@ def identify_json(result, windows=None) -> dict:
 def cmd_identify(args) -> dict:
     """Run ``identify`` for parsed arguments; returns the JSON document."""
     from engine.sysid.identify import IDENTIFICATION_METHODS, identify
+    from engine.sysid.pfa import check_rank
+    from engine.sysid.stabilisation import MAX_RANKS
     require((args.model is None) != (args.csv is None), "give a signal source: --model NAME or --csv FILE")
     require(args.method in IDENTIFICATION_METHODS,
             f"unknown method {args.method!r}; choose one of {', '.join(IDENTIFICATION_METHODS)}")
     require(args.rank is not None and args.rank >= 1, f"--rank must be an integer >= 1, got {args.rank!r}")
     if args.block_rows is not None:
         require(args.block_rows >= 1, f"--block-rows must be >= 1, got {args.block_rows}")
+    if args.stabilisation is not None:
+        require(2 <= args.stabilisation <= 2 * MAX_RANKS,
+                f"--stabilisation MAXRANK must be in [2, {2 * MAX_RANKS}], got {args.stabilisation}")
     record, source = _simulated_record(args) if args.model is not None else _csv_record(args)
+    if args.stabilisation is not None:  # before any identification: the record must support MAXRANK
+        check_rank(record, args.stabilisation, IDENTIFICATION_METHODS[args.method][1], args.block_rows)
     result = identify(record, args.method, args.rank, args.block_rows)
     windows = None
     if args.window is not None:
@@ -201,7 +211,6 @@ def cmd_identify(args) -> dict:
         raise InputError("--step needs --window")
     doc = {**source, "record_revolutions": record.duration_revolutions, **identify_json(result, windows)}
     if args.stabilisation is not None:
-        require(args.stabilisation >= 2, f"--stabilisation MAXRANK must be >= 2, got {args.stabilisation}")
         from engine.sysid.stabilisation import stabilisation_diagram
         stab = stabilisation_diagram(record, range(2, args.stabilisation + 1, 2), method=args.method,
                                      block_rows=args.block_rows)

@@ -66,5 +66,11 @@ def main(argv=None) -> int:
         return 1
     for text_note in NOTES:   # what the model leaves out of its input (a turbine deck's modules)
         _one_line(f"note: {text_note}")
-    print(text)
+    try:
+        print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader went away (``| head``): no traceback
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     return 0

@@ -88,6 +88,11 @@ def turbine_record(args, decay_revs=None):
     revs = DEFAULT_EXCITATION_REVS if args.excitation_revs is None else check_positive(
         "--excitation-revs", args.excitation_revs, "revolutions")
     decay = DEFAULT_DECAY_REVS if decay_revs is None else check_positive("--decay-revs", decay_revs, "revolutions")
+    from engine.sysid.simulate import check_record_size
+    from engine.sysid.turbine_excitation import check_excitation_frequency
+    spr = check_record_size(revs, decay, args.samples_per_rev, "--decay-revs", "--samples-per-rev")
+    if args.excitation_frequency is not None:
+        check_excitation_frequency(freq, model.rotor_speed, spr)
     exc = TurbineExcitation({force: DEFAULT_FORCE}, freq, revolutions=revs, scale=scale)
     sim = simulate_turbine(model, exc, decay_revolutions=decay, samples_per_revolution=args.samples_per_rev,
                            blade_coordinate=coordinate, noise=check_nonnegative("--noise", args.noise),

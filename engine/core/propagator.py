@@ -29,6 +29,7 @@ from functools import cached_property
 import numpy as np
 from scipy.sparse.linalg import expm_multiply
 
+from engine.core.limits import check_memory
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, require
 
@@ -166,9 +167,15 @@ class Propagator:
     order: int = DEFAULT_ORDER
 
     def __post_init__(self):
-        require(self.n_steps >= 2 and (self.n_steps & (self.n_steps - 1)) == 0,
+        require(isinstance(self.n_steps, (int, np.integer)) and self.n_steps >= 2
+                and (self.n_steps & (self.n_steps - 1)) == 0,
                 f"n_steps must be a power of two >= 2, got {self.n_steps!r}")
+        require(self.n_steps <= MAX_STEPS, f"n_steps must be <= {MAX_STEPS} (steps per period), got {self.n_steps}")
         require(self.order in (4, 6), f"Magnus order must be 4 or 6, got {self.order!r}")
+        n = self.system.n_states
+        # the batched Magnus exponents and step matrices: about a dozen (n_steps, N, N) arrays
+        check_memory(f"{self.n_steps} Magnus steps of a {n}-state system", 12.0 * self.n_steps * n * n * 8,
+                     "use fewer steps (n_steps)")
 
     @property
     def step_size(self) -> float:

@@ -30,12 +30,14 @@ from typing import Optional
 
 import numpy as np
 
+from engine.core.limits import MAX_TEXT_FILE_BYTES
 from engine.core.validation import InputError
+from engine.io.text_file import read_text
 
 __all__ = ["VariableTable", "LinFile", "read_lin_file", "parse_lin_text", "MAX_LIN_FILE_BYTES"]
 
 #: refuse files larger than this (a 1000-state file with inputs and outputs is ~30 MB)
-MAX_LIN_FILE_BYTES = 200 * 1024 * 1024
+MAX_LIN_FILE_BYTES = MAX_TEXT_FILE_BYTES
 
 _HEADER_KEYS = {
     "Simulation time": "simulation_time",
@@ -159,19 +161,7 @@ def read_lin_file(path, overflow_value: Optional[float] = None) -> LinFile:
         field is an error (its true value is unknown).
     """
     name = os.fspath(path)
-    try:
-        size = os.path.getsize(name)
-    except OSError as exc:
-        raise InputError(f"cannot read linearisation file {name!r}: {exc.strerror}") from None
-    if size > MAX_LIN_FILE_BYTES:
-        raise InputError(f"{name}: file is {size} bytes, more than the limit of {MAX_LIN_FILE_BYTES}")
-    try:
-        with open(name, "r", encoding="utf-8", errors="strict") as f:
-            text = f.read()
-    except UnicodeDecodeError:
-        raise InputError(f"{name}: not a text file (invalid UTF-8); expected an OpenFAST .lin file") from None
-    except OSError as exc:
-        raise InputError(f"cannot read linearisation file {name!r}: {exc.strerror}") from None
+    text = read_text(name, "linearisation file", MAX_LIN_FILE_BYTES)
     return parse_lin_text(text, name, overflow_value=overflow_value)
 
 
@@ -247,7 +237,7 @@ def _parse_table(reader: _Reader, title: str, n: int) -> tuple:
         raise reader.error(f"expected the column header of {title!r} (with 'Description'), got "
                            f"{columns.strip()[:60]!r}", reader.i - 1)
     reader.next(f"the separator line of {title!r}")
-    op = np.empty(n)
+    op = []  # grown row by row: the header's count is not trusted with an allocation
     rot, order, desc = [], [], []
     for k in range(n):
         line = reader.next(f"row {k + 1} of {n} of {title!r}")
@@ -267,7 +257,7 @@ def _parse_table(reader: _Reader, title: str, n: int) -> tuple:
         except ValueError:
             raise reader.error(f"operating point of row {k + 1} of {title!r} is not a number: {first!r}",
                                reader.i - 1) from None
-        op[k] = np.nan if v is _OVERFLOW else v
+        op.append(np.nan if v is _OVERFLOW else v)
         rot.append(m.group(3) == "T")
         rest = m.group(4)
         if has_order:
@@ -281,7 +271,7 @@ def _parse_table(reader: _Reader, title: str, n: int) -> tuple:
         else:
             order.append(None)
         desc.append(rest.strip())
-    return VariableTable(op, tuple(rot), tuple(order), tuple(desc)), has_order
+    return VariableTable(np.array(op, dtype=float), tuple(rot), tuple(order), tuple(desc)), has_order
 
 
 def _parse_matrix(reader: _Reader, name: str, rows: int, cols: int, overflow_value) -> np.ndarray:
@@ -297,13 +287,15 @@ def _parse_matrix(reader: _Reader, name: str, rows: int, cols: int, overflow_val
                 return values.reshape(rows, cols)
         except ValueError:
             pass
-    # slow path: find the offending line, handle Fortran forms
+    # slow path: find the offending line (before allocating), handle Fortran forms
+    for r, line in enumerate(block):
+        k = len(line.split())
+        if k != cols:
+            raise reader.error(f"row {r + 1} of matrix {name} has {k} values, expected {cols} "
+                               f"({name}: {rows} x {cols})", start + r)
     out = np.empty((rows, cols))
     for r, line in enumerate(block):
         toks = line.split()
-        if len(toks) != cols:
-            raise reader.error(f"row {r + 1} of matrix {name} has {len(toks)} values, expected {cols} "
-                               f"({name}: {rows} x {cols})", start + r)
         for c, t in enumerate(toks):
             try:
                 v = _to_float(t, overflow_value)

@@ -24,10 +24,21 @@ from engine.core.coleman import ColemanTransform, coleman_state_matrix
 from engine.modal.diagnostics import HillDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.fourier import fourier_coefficients, harmonic_coefficients
+from engine.core.limits import MAX_DENSE_EIGEN_SIZE, check_memory
 from engine.core.system import PeriodicSystem
 from engine.core.validation import require
 
-__all__ = ["hill_analysis", "hill_matrix", "sparse_hill_matrix"]
+__all__ = ["hill_analysis", "hill_matrix", "sparse_hill_matrix", "MAX_HARMONICS"]
+
+#: largest number of harmonics n accepted (the size of the expansion is also bounded by
+#: :data:`engine.core.limits.MAX_DENSE_EIGEN_SIZE` for the dense eigenvalue problem)
+MAX_HARMONICS = 1000
+
+
+def _largest_harmonics(n_states: int, step: int) -> int:
+    """The largest n whose dense hypermatrix (class r = 0 mod ``step``) fits MAX_DENSE_EIGEN_SIZE."""
+    blocks = MAX_DENSE_EIGEN_SIZE // max(n_states, 1)  # 2 m + 1 <= blocks
+    return max(0, (blocks - 1) // 2) * max(step, 1)
 
 
 def hill_matrix(coefficients: dict, n_harmonics: int, rotor_speed: float, step: int = 1) -> np.ndarray:
@@ -96,12 +107,16 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
     only r = 0 for a time-invariant expansion. The eigenvalues are those of the full
     hypermatrix's class that holds every basis copy (the other classes are shifted copies).
     """
-    require(isinstance(n_harmonics, (int, np.integer)) and n_harmonics >= 0,
+    require(isinstance(n_harmonics, (int, np.integer)) and not isinstance(n_harmonics, bool) and n_harmonics >= 0,
             f"n_harmonics must be an integer >= 0, got {n_harmonics!r}")
     om = system.rotor_speed
     n = system.n_states
     if om == 0:
         n_harmonics = 0
+    require(n_harmonics <= MAX_HARMONICS, f"n_harmonics must be <= {MAX_HARMONICS}, got {n_harmonics}")
+    # the azimuth samples of A (8 n grid points, N x N each) before anything else is allocated
+    check_memory(f"Hill's method with n_harmonics={n_harmonics}", 4.0 * max(64, 8 * n_harmonics) * n * n * 16,
+                 "use fewer harmonics")
     n_grid = max(64, 8 * n_harmonics)
     psi = 2 * np.pi * np.arange(n_grid) / n_grid
     tr = ColemanTransform(system)
@@ -111,6 +126,10 @@ def hill_analysis(system: PeriodicSystem, n_harmonics: int = 12, coleman: bool =
     step = (harmonic_step(coeffs) or n_harmonics + 1) if decouple else 1
     r_vals = harmonic_orders(n_harmonics, step)
     if shift is None:
+        require(r_vals.size * n <= MAX_DENSE_EIGEN_SIZE,
+                f"n_harmonics={n_harmonics} gives a Hill hypermatrix of size {r_vals.size * n} for this "
+                f"{n}-state system, more than the limit of {MAX_DENSE_EIGEN_SIZE} for a dense eigenvalue "
+                f"problem; use at most n_harmonics={_largest_harmonics(n, step)} (or a shift for a partial spectrum)")
         hm = hill_matrix(coeffs, n_harmonics, om, step)
         vl = None
         if first_order_mask(system).any():

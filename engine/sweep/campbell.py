@@ -22,12 +22,15 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
-from engine.core.validation import check_finite, require
+from engine.core.validation import InputError, check_finite, require
 from engine.sweep.points import ModelPoint, SystemPoint
 from engine.sweep.runner import SweepCancelled, sweep
 
-__all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "tracked_campbell", "track_modes", "ModeTracks",
-           "mac_matrix", "SweepCancelled"]
+__all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "budgeted_sweep", "MAX_SWEEP_SECONDS",
+           "tracked_campbell", "track_modes", "ModeTracks", "mac_matrix", "SweepCancelled"]
+
+#: largest estimated computing time of one sweep, s of one core (engine.methods.cost)
+MAX_SWEEP_SECONDS = 1800.0
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -184,7 +187,7 @@ def campbell_sweep(system_factory: Callable, values: Sequence[float], method: st
     """
     vals = _checked_values(values, parameter)
     point = SystemPoint(system_factory, method, dict(options), max_harmonic)
-    results = sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
+    results = budgeted_sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
     return tracked_campbell(results, method, parameter, vals, keep_results=keep_results)
 
 
@@ -199,8 +202,53 @@ def model_campbell(model, values: Sequence[float], axis: Optional[str] = None, m
     axis = axis or model.SWEEP_AXES[0].name
     vals = _checked_values(values, axis)
     point = ModelPoint(model, axis, method, dict(options), max_harmonic)
-    results = sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
+    results = budgeted_sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
     return tracked_campbell(results, method, axis, vals, keep_results=keep_results)
+
+
+def budgeted_sweep(point, values, executor=None, max_in_flight=None, progress=None, should_stop=None,
+                   max_seconds: Optional[float] = None) -> list:
+    """:func:`engine.sweep.runner.sweep` of modal analyses, refused after its first point when the
+    whole sweep is estimated (:func:`engine.methods.cost.estimated_seconds` of the first point
+    times the number of points) to take more than ``max_seconds`` (default
+    :data:`MAX_SWEEP_SECONDS`) of one core. The first point is computed here (serially), the
+    others by ``sweep``; progress counts all of them."""
+    from engine.methods.cost import estimated_seconds
+    values = list(values)
+    if not values:
+        return []
+    limit = MAX_SWEEP_SECONDS if max_seconds is None else float(max_seconds)
+    if should_stop is not None and should_stop():
+        raise SweepCancelled("sweep superseded")
+    first = point(values[0])
+    per_point = estimated_seconds(first)
+    total = per_point * len(values)
+    if total > limit:
+        raise InputError(f"the sweep of {len(values)} points is estimated at {_duration(total)} of computing "
+                         f"({_duration(per_point)} per point for {_size(first)}), more than the limit of "
+                         f"{_duration(limit)}: use fewer points, fewer harmonics or steps, or another method")
+    if progress is not None:
+        progress(1, len(values))
+    counted = None if progress is None else (lambda done, n: progress(done + 1, n + 1))
+    return [first] + sweep(point, values[1:], executor, max_in_flight, counted, should_stop)
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.3g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    return f"{seconds / 3600:.3g} h"
+
+
+def _size(result) -> str:
+    n = len(result.states)
+    diag = result.diagnostics
+    if result.method == "hill" and getattr(diag, "hypermatrix_size", 0):
+        return f"a Hill hypermatrix of size {diag.hypermatrix_size}"
+    if getattr(diag, "n_steps", None):
+        return f"{diag.n_steps} steps of a {n}-state system"
+    return f"a {n}-state system"
 
 
 def _checked_values(values, parameter: str) -> np.ndarray:

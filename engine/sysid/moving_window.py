@@ -28,7 +28,10 @@ from engine.sysid.signals import SignalRecord
 from engine.sysid._threads import single_threaded_blas
 
 __all__ = ["WindowEstimate", "ModeTrack", "MovingWindowResult", "moving_window_analysis",
-           "associate_modes"]
+           "associate_modes", "MAX_WINDOWS"]
+
+#: largest number of windows of one moving-window analysis (one identification each)
+MAX_WINDOWS = 5000
 
 
 @dataclass(frozen=True)
@@ -174,11 +177,14 @@ def moving_window_analysis(record: SignalRecord, window_revolutions: float, *, m
     check_range("frequency_tolerance", frequency_tolerance, 1e-6, 1.0)
     check_positive("damping_tolerance", damping_tolerance)
     spr = record.samples_per_revolution
-    n_win = int(round(win * spr))
-    n_step = max(1, int(round(step * spr)))
-    require(n_win <= record.n_samples,
+    require(win * spr <= record.n_samples + 0.5,  # in floats first: 1e308 revolutions must not overflow int
             f"window_revolutions {win:g} is longer than the record ({record.duration_revolutions:.4g} revolutions)")
+    n_win = int(round(win * spr))
+    n_step = max(1, int(round(min(step * spr, record.n_samples))))
     starts = range(0, record.n_samples - n_win + 1, n_step)
+    require(len(starts) <= MAX_WINDOWS,
+            f"step_revolutions {step:g} gives {len(starts)} windows over the record, more than the limit of "
+            f"{MAX_WINDOWS}; use a larger step")
     windows = []
     for i0 in starts:
         res = identify(record.slice(i0, i0 + n_win), method, rank, block_rows)

@@ -24,11 +24,12 @@ import scipy.linalg
 
 from engine.core.coleman import multiblade_inverse
 from engine.core.fourier import fourier_coefficients, harmonic_indices
+from engine.core.limits import check_memory
 from engine.core.validation import check_choice, require
 from engine.sysid.signals import SignalRecord
 
-__all__ = ["PFAResult", "HankelMatrices", "hankel_matrices", "partial_floquet_analysis", "oscillating_modes",
-           "default_block_rows", "SAMPLING"]
+__all__ = ["check_rank", "PFAResult", "HankelMatrices", "hankel_matrices", "partial_floquet_analysis",
+           "oscillating_modes", "default_block_rows", "SAMPLING"]
 
 #: ``time-invariant``: one Hankel column per sample; ``periodic``: one column per rotor period.
 SAMPLING = ("time-invariant", "periodic")
@@ -116,6 +117,39 @@ def default_block_rows(n_samples: int, n_signals: int, rank: int, sampling: str,
     return int(max(min(m, 64), -(-rank // n_signals)))
 
 
+def check_rank(record: SignalRecord, rank: int, sampling: str = "time-invariant",
+               block_rows: int | None = None) -> tuple:
+    """Validate that the record supports ``rank`` with ``sampling`` and ``block_rows`` (the Hankel
+    matrix H_0 needs at least ``rank`` rows and columns) and that H_0 and H_1 fit in memory, before
+    they are built. Returns ``(block_rows m, column step, columns of H_0)``."""
+    check_choice("sampling", sampling, SAMPLING)
+    require(isinstance(rank, (int, np.integer)) and rank >= 1, f"rank must be an integer >= 1, got {rank!r}")
+    n_h, n = record.values.shape
+    spr_float = record.samples_per_revolution
+    spr = int(round(spr_float))
+    if sampling == "periodic":
+        require(abs(spr_float - spr) <= 1e-6 * spr and spr >= 2,
+                f"periodic sampling needs an integer number of samples per revolution, got {spr_float:.6g}")
+    m = default_block_rows(n, n_h, rank, sampling, spr) if block_rows is None else int(block_rows)
+    require(m >= 1, f"block_rows must be >= 1, got {block_rows!r}")
+    if sampling == "periodic":
+        require(m >= spr, f"block_rows must cover one revolution ({spr} samples) for periodic sampling, got {m}")
+    step = spr if sampling == "periodic" else 1
+    n_cols = (n - m) // step  # columns of H_0
+    if sampling == "periodic":
+        need = f"{(m + rank * step) / spr:.3g} revolutions"
+    else:
+        need = f"{m + rank} samples"
+    require(n_cols >= rank and m * n_h >= rank,
+            f"rank {rank} too large for the record: H_0 is {m * n_h} x {max(n_cols, 0)} "
+            f"({n} samples of {n_h} signals, {m} samples per column, {sampling} sampling); "
+            f"use a lower rank or a record of at least {need}")
+    # H_0, H_1 and the SVD's left factor, each (m N_h) x columns
+    check_memory(f"the Hankel matrices ({m * n_h} x {n_cols})", 3.0 * m * n_h * n_cols * 8,
+                 "analyse a shorter record or fewer samples per revolution, or give fewer block_rows")
+    return m, step, n_cols
+
+
 def partial_floquet_analysis(record: SignalRecord, rank: int, sampling: str = "time-invariant",
                              block_rows: int | None = None) -> PFAResult:
     """Identify ``rank`` eigenvalues of the free response in ``record`` (METHODS.md).
@@ -143,29 +177,10 @@ def partial_floquet_analysis(record: SignalRecord, rank: int, sampling: str = "t
     InputError
         If the rank exceeds what the record supports or the sampling is not per-revolution integer.
     """
-    check_choice("sampling", sampling, SAMPLING)
-    require(isinstance(rank, (int, np.integer)) and rank >= 1, f"rank must be an integer >= 1, got {rank!r}")
     values = record.values
     n_h, n = values.shape
-    spr_float = record.samples_per_revolution
-    spr = int(round(spr_float))
-    if sampling == "periodic":
-        require(abs(spr_float - spr) <= 1e-6 * spr and spr >= 2,
-                f"periodic sampling needs an integer number of samples per revolution, got {spr_float:.6g}")
-    m = default_block_rows(n, n_h, rank, sampling, spr) if block_rows is None else int(block_rows)
-    require(m >= 1, f"block_rows must be >= 1, got {block_rows!r}")
-    if sampling == "periodic":
-        require(m >= spr, f"block_rows must cover one revolution ({spr} samples) for periodic sampling, got {m}")
-    step = spr if sampling == "periodic" else 1
-    n_cols = (n - m) // step  # columns of H_0
-    if sampling == "periodic":
-        need = f"{(m + rank * step) / spr:.3g} revolutions"
-    else:
-        need = f"{m + rank} samples"
-    require(n_cols >= rank and m * n_h >= rank,
-            f"rank {rank} too large for the record: H_0 is {m * n_h} x {max(n_cols, 0)} "
-            f"({n} samples of {n_h} signals, {m} samples per column, {sampling} sampling); "
-            f"use a lower rank or a record of at least {need}")
+    m, step, n_cols = check_rank(record, rank, sampling, block_rows)
+    spr = int(round(record.samples_per_revolution))
 
     hankel = hankel_matrices(values[:, : m + n_cols * step], m, step)
     h0, h1 = hankel.h0, hankel.h1

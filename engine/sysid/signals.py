@@ -19,6 +19,8 @@ __all__ = ["SignalRecord"]
 
 #: Relative tolerance on the sample spacing for a record to count as uniformly sampled.
 UNIFORM_SAMPLING_RTOL = 1e-6
+#: fewest samples per rotor revolution of a record (below, not even the 1P harmonic is resolved)
+MIN_SAMPLES_PER_REVOLUTION = 2
 
 
 @dataclass(frozen=True)
@@ -72,6 +74,11 @@ class SignalRecord:
         require(np.all(dt > 0), "time must be strictly increasing")
         require(np.ptp(dt) <= UNIFORM_SAMPLING_RTOL * 10 * np.mean(dt) + 1e-12 * abs(t[-1]),
                 f"time must be uniformly sampled (spacing varies from {dt.min():.6g} to {dt.max():.6g} s)")
+        spr = 2 * np.pi / self.rotor_speed / float((t[-1] - t[0]) / (t.size - 1))
+        require(spr >= MIN_SAMPLES_PER_REVOLUTION,
+                f"rotor_speed {self.rotor_speed:.6g} rad/s gives {spr:.3g} samples per revolution (at least "
+                f"{MIN_SAMPLES_PER_REVOLUTION} needed to resolve the rotor's harmonics): "
+                "is it the rotor speed in rad/s?")
         if self.blade_names is not None:
             b = tuple(self.blade_names)
             object.__setattr__(self, "blade_names", b)

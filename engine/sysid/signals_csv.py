@@ -18,6 +18,7 @@ from typing import Optional
 import numpy as np
 
 from engine.core.validation import InputError, check_choice, check_finite, check_positive, require
+from engine.io.text_file import read_text
 from engine.sysid.signals import SignalRecord
 
 __all__ = ["ColumnMapping", "read_signals_csv", "write_signals_csv", "SAMPLING_RTOL"]
@@ -80,10 +81,7 @@ class ColumnMapping:
 
 
 def _parse_table(path: Path):
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputError(f"cannot read CSV file {str(path)!r}: {exc.strerror or exc}") from None
+    text = read_text(path, "CSV file")
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     require(len(lines) >= 3, f"CSV file {str(path)!r} needs a header line and at least 2 rows of samples")
     delimiter = next((d for d in (",", ";", "\t") if d in lines[0]), None)

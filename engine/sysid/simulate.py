@@ -31,11 +31,36 @@ from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, check_choice, check_finite, check_nonnegative, check_positive, require
 from engine.sysid.signals import SignalRecord
 
-__all__ = ["Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
+__all__ = ["check_record_size", "MAX_SIMULATED_REVOLUTIONS", "MAX_SAMPLES_PER_REVOLUTION",
+           "MAX_SIMULATED_SAMPLES", "Excitation", "EDGEWISE_PROTOCOL", "FLAPWISE_PROTOCOL", "SimulationResult",
            "simulate_second_order", "simulate_edgewise", "simulate_flapwise", "simulate_model",
            "simulate_system"]
 
 INTEGRATORS = ("DOP853", "Radau", "RK45", "LSODA")
+
+#: bounds of a simulated record (checked before integrating: the work grows with the revolutions,
+#: the memory with the samples)
+MAX_SIMULATED_REVOLUTIONS = 1000.0
+MAX_SAMPLES_PER_REVOLUTION = 4096
+MAX_SIMULATED_SAMPLES = 2 ** 20
+
+
+def check_record_size(excitation_revolutions: float, decay_revolutions: float, samples_per_revolution,
+                      decay_name: str = "decay_revolutions", spr_name: str = "samples_per_revolution") -> int:
+    """Validate the length and sampling of a simulated record before anything is integrated;
+    returns the samples per revolution. InputError names the input and the limit."""
+    spr = samples_per_revolution
+    require(isinstance(spr, (int, np.integer)) and not isinstance(spr, bool) and 4 <= spr <= MAX_SAMPLES_PER_REVOLUTION,
+            f"{spr_name} must be an integer in [4, {MAX_SAMPLES_PER_REVOLUTION}], got {samples_per_revolution!r}")
+    decay = check_positive(decay_name, decay_revolutions, "revolutions")
+    revs = check_nonnegative("excitation revolutions", excitation_revolutions) + decay
+    require(revs <= MAX_SIMULATED_REVOLUTIONS,
+            f"{decay_name}: the simulation would cover {revs:g} revolutions (excitation and free decay), more "
+            f"than the limit of {MAX_SIMULATED_REVOLUTIONS:g}")
+    require(revs * spr <= MAX_SIMULATED_SAMPLES,
+            f"{spr_name}: {revs:g} revolutions at {spr} samples per revolution are {revs * spr:.4g} samples, "
+            f"more than the limit of {MAX_SIMULATED_SAMPLES}; use fewer samples per revolution or revolutions")
+    return int(spr)
 
 
 @dataclass(frozen=True)
@@ -153,6 +178,17 @@ class SimulationResult:
         return self.record.slice(i0, i1)
 
 
+def _integration_failed(sol, period: float) -> InputError:
+    """The error for an integration that stopped (``solve_ivp`` failed): with fixed tolerances
+    this is a response that grows without bound, i.e. the model's parameters (an unstable model)."""
+    revs = float(sol.t[-1]) / period if sol.t.size else 0.0
+    y = sol.y[:, -1] if sol.y.size else np.array([np.nan])
+    peak = float(np.max(np.abs(y))) if np.all(np.isfinite(y)) else float("inf")
+    return InputError(f"the simulated response diverges (integration stopped after {revs:.3g} revolutions, "
+                      f"largest state {peak:.3g}: {sol.message.rstrip('.')}); the model is unstable with these "
+                      "parameters (e.g. negative nonlinear damping); reduce the excitation or the nonlinear factors")
+
+
 def simulate_second_order(mck: Callable, n_dof: int, excitation: Excitation, *, time_per_psi: float,
                           decay_revolutions: float, samples_per_revolution: int,
                           cubic_damping: Optional[Sequence[float]] = None,
@@ -186,10 +222,7 @@ def simulate_second_order(mck: Callable, n_dof: int, excitation: Excitation, *, 
     tau : ndarray (N,), positions : ndarray (n, N), decay_start : int, nfev : int
     """
     check_choice("integrator", method, INTEGRATORS)
-    spr = int(check_positive("samples_per_revolution", samples_per_revolution))
-    require(spr == samples_per_revolution and spr >= 4,
-            f"samples_per_revolution must be an integer >= 4, got {samples_per_revolution!r}")
-    check_positive("decay_revolutions", decay_revolutions)
+    spr = check_record_size(excitation.revolutions, decay_revolutions, samples_per_revolution)
     require(len(excitation.amplitudes) == n_dof,
             f"excitation needs {n_dof} amplitudes (one per degree of freedom), got {len(excitation.amplitudes)}")
     c_nl = np.zeros(n_dof) if cubic_damping is None else np.asarray(cubic_damping, dtype=float)
@@ -231,10 +264,11 @@ def simulate_second_order(mck: Callable, n_dof: int, excitation: Excitation, *, 
         t_eval = np.clip(tau_samples[sel], tau_a, tau_b)
         if not last:
             t_eval = np.append(t_eval, tau_b)
-        sol = solve_ivp(rhs, (tau_a, tau_b), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                        args=(forced,))
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging response is reported below
+            sol = solve_ivp(rhs, (tau_a, tau_b), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                            args=(forced,))
         if not sol.success:
-            raise RuntimeError(f"time integration failed: {sol.message}")
+            raise _integration_failed(sol, 2 * np.pi * time_per_psi)
         nfev += sol.nfev
         out[:, sel] = sol.y[:n_dof] if last else sol.y[:n_dof, :-1]
         x0 = sol.y[:, -1]
@@ -403,9 +437,8 @@ def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = N
     om = check_positive("rotor_speed", system.rotor_speed, "rad/s")
     noise = check_nonnegative("noise", noise)
     check_choice("integrator", method, INTEGRATORS)
-    spr = int(samples_per_revolution)
-    require(spr == samples_per_revolution and spr >= 4,
-            f"samples_per_revolution must be an integer >= 4, got {samples_per_revolution!r}")
+    spr = check_record_size(excitation.revolutions if excitation is not None else 0.0, decay_revolutions,
+                            samples_per_revolution)
     n = system.n_states
     pos = system.position_indices
     coords = system.coordinates
@@ -452,9 +485,10 @@ def simulate_system(system: PeriodicSystem, excitation: Optional[Excitation] = N
         t_eval = np.clip(t_samples[sel], ta, tb)
         if not last:
             t_eval = np.append(t_eval, tb)
-        sol = solve_ivp(rhs, (ta, tb), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, args=(forced,))
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging response is reported below
+            sol = solve_ivp(rhs, (ta, tb), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, args=(forced,))
         if not sol.success:
-            raise RuntimeError(f"time integration failed: {sol.message}")
+            raise _integration_failed(sol, period)
         nfev += sol.nfev
         states[:, sel] = sol.y if last else sol.y[:, :-1]
         x0 = sol.y[:, -1]

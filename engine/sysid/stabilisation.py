@@ -8,6 +8,7 @@ size is fixed for the largest rank, so every rank sees the same H_0 (and the sam
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
@@ -15,11 +16,14 @@ import numpy as np
 
 from engine.core.validation import require
 from engine.sysid.identify import IDENTIFICATION_METHODS, identify
-from engine.sysid.pfa import default_block_rows
+from engine.sysid.pfa import check_rank, default_block_rows
 from engine.sysid.signals import SignalRecord
 from engine.sysid._threads import single_threaded_blas
 
-__all__ = ["StabilisationPoint", "StabilisationResult", "stabilisation_diagram"]
+__all__ = ["StabilisationPoint", "StabilisationResult", "stabilisation_diagram", "MAX_RANKS"]
+
+#: largest number of ranks of one stabilisation diagram
+MAX_RANKS = 200
 
 
 @dataclass(frozen=True)
@@ -105,7 +109,10 @@ def stabilisation_diagram(record: SignalRecord, ranks: Sequence[int] = tuple(ran
     """
     require(method in IDENTIFICATION_METHODS, f"unknown method {method!r}; choose one of "
                                               f"{', '.join(IDENTIFICATION_METHODS)}")
-    ranks = np.array(sorted(set(int(r) for r in ranks)), dtype=int)
+    # at most MAX_RANKS ranks are read (a range to 1e20 is refused without being listed)
+    given = list(itertools.islice(iter(ranks), MAX_RANKS + 1))
+    require(len(given) <= MAX_RANKS, f"ranks: at most {MAX_RANKS} ranks, got more")
+    ranks = np.array(sorted(set(int(r) for r in given)), dtype=int)
     require(ranks.size >= 1 and ranks[0] >= 1, f"ranks must be integers >= 1, got {list(ranks)}")
     # one block size (fixed by the largest rank) keeps the same H_0 for every rank; Coleman
     # post-processing keeps the number of signals
@@ -113,6 +120,9 @@ def stabilisation_diagram(record: SignalRecord, ranks: Sequence[int] = tuple(ran
         block_rows = default_block_rows(record.n_samples, record.n_signals, int(ranks[-1]),
                                          IDENTIFICATION_METHODS[method][1],
                                          int(round(record.samples_per_revolution)))
+    # the largest rank first: refused before any identification if the record cannot support it
+    # (Coleman post-processing keeps the samples and the number of signals)
+    check_rank(record, int(ranks[-1]), IDENTIFICATION_METHODS[method][1], block_rows)
     points = []
     previous = None
     sv = None

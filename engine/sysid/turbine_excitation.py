@@ -36,14 +36,14 @@ from typing import Optional
 import numpy as np
 
 from engine.sysid.signals import SignalRecord
-from engine.sysid.simulate import SimulationResult, simulate_system
+from engine.sysid.simulate import SimulationResult, check_record_size, simulate_system
 from engine.core.system import Coordinate, PeriodicSystem, State
 from engine.core.validation import check_finite, check_nonnegative, check_positive, require
 from engine.models.turbine.aero.geometry import rotor_frames
 from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
 
-__all__ = ["ForceInput", "force_input", "force_keys", "TurbineExcitation", "simulate_turbine",
-           "TOWER_TOP_KEYS"]
+__all__ = ["ForceInput", "force_input", "force_keys", "TurbineExcitation", "check_excitation_frequency",
+           "simulate_turbine", "TOWER_TOP_KEYS"]
 
 TOWER_TOP_KEYS = ("tower_top_fa", "tower_top_ss")
 _TIP_KEY = re.compile(r"^tip_(flap|edge)_(\d+)$")
@@ -228,6 +228,19 @@ class _FullStateSystem:
         return out
 
 
+def check_excitation_frequency(frequency_hz: float, rotor_speed: float, samples_per_revolution: int) -> float:
+    """The excitation frequency (Hz) must be resolved by the record: at most the Nyquist frequency
+    ``samples_per_revolution * Omega / (4 pi)`` of the sampling (rotor speed Omega in rad/s);
+    returns it. InputError otherwise (an unresolved excitation aliases, and the integrator would
+    follow its oscillation with ever smaller steps)."""
+    f = check_nonnegative("excitation frequency_hz", frequency_hz, "Hz")
+    om = check_positive("rotor_speed", rotor_speed, "rad/s")
+    nyquist = samples_per_revolution * om / (4 * np.pi)
+    require(f <= nyquist, f"excitation frequency {f:g} Hz is above the Nyquist frequency {nyquist:.4g} Hz of "
+                          f"{samples_per_revolution} samples per revolution at {om:.4g} rad/s")
+    return f
+
+
 def _all_positions(system: PeriodicSystem, function, n_states: int) -> PeriodicSystem:
     """The same dynamics with every state tagged as an inertial position, so that
     :func:`simulate_system` records the full state (needed to continue the integration)."""
@@ -278,11 +291,10 @@ def simulate_turbine(model, excitation: TurbineExcitation, *, decay_revolutions:
         ``record`` (all samples), ``decay_start`` (first free-decay sample), the function
         evaluations of both pieces; ``free_decay(revs)`` gives the record to identify.
     """
+    spr = check_record_size(excitation.revolutions, decay_revolutions, samples_per_revolution)
+    check_excitation_frequency(excitation.frequency_hz, model.rotor_speed, spr)
     system = system if system is not None else model.system()
     om = check_positive("rotor_speed", system.rotor_speed, "rad/s")
-    spr = int(samples_per_revolution)
-    require(spr == samples_per_revolution and spr >= 4,
-            f"samples_per_revolution must be an integer >= 4, got {samples_per_revolution!r}")
     n_exc = excitation.revolutions * spr
     require(abs(n_exc - round(n_exc)) < 1e-9,
             f"excitation revolutions * samples_per_revolution must be an integer (the switch-off falls on "

@@ -96,7 +96,8 @@ def test_csv_source(tmp_path, capsys):
     (["--csv", "x.csv", "--blades", "a", "b", "c"], "exactly one of azimuth column"),
     (["--model", "edgewise", "--window", "40", "--decay-revs", "1"], "longer than the record"),
     (["--model", "edgewise", "--nonlinear-damping", "0.1"], "expected 2 arguments"),
-    (["--model", "edgewise", "--decay-revs", "1", "--stabilisation", "1"], "--stabilisation MAXRANK must be >= 2"),
+    (["--model", "edgewise", "--decay-revs", "1", "--stabilisation", "1"],
+     "--stabilisation MAXRANK must be in [2, 400]"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, argv, message):
     code, out, err = run(capsys, *argv, "--json")

@@ -28,6 +28,9 @@ WIND_SPEED_TOLERANCE = 1e-3
 STANDSTILL_SPEED = 1e-3
 #: two files closer in azimuth than this (rad) are duplicates
 AZIMUTH_TOLERANCE = 1e-6
+#: largest |entry| of a state matrix A accepted, 1/s^2 in the stiffness blocks (real files have up
+#: to about 3e4; 1e12 1/s^2 is a natural frequency of 160 kHz)
+MAX_STATE_MATRIX_ENTRY = 1e12
 
 
 @dataclass(frozen=True)
@@ -130,6 +133,15 @@ def lin_set_from_files(files: Sequence[LinFile]) -> LinSet:
                 header = "Rotor Speed" if attr == "rotor_speed" else "Azimuth"
                 raise InputError(f"{f.path}: the header has no '{header}:' line; it is needed to combine "
                                  "linearisations")
+        a = f.A
+        if a is not None and a.size and not np.abs(a).max() <= MAX_STATE_MATRIX_ENTRY:
+            r, c = np.unravel_index(int(np.argmax(np.abs(a))), a.shape)
+            raise InputError(f"{f.path}: matrix A, row {r + 1}, column {c + 1}: {a[r, c]:.4g} is beyond any physical "
+                             f"rate (|A| entries up to {MAX_STATE_MATRIX_ENTRY:g}, natural frequencies up to about "
+                             f"{MAX_STATE_MATRIX_ENTRY ** 0.5 / (2 * math.pi):.3g} Hz); is the file corrupt?")
+        if f.rotor_speed < 0:
+            raise InputError(f"{f.path}: 'Rotor Speed:' is {f.rotor_speed:g} rad/s (negative: the rotor turns "
+                             "backwards); the analysis needs a rotor speed >= 0")
     for f in files[1:]:
         if f.n_states != ref.n_states:
             raise InputError(f"{f.path} has {f.n_states} continuous states but {ref.path} has {ref.n_states}; "

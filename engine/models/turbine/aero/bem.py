@@ -166,6 +166,21 @@ def rotor_polar_lookup(rotor: AeroRotor, section, alpha, separation: bool = True
     return cl, cd, cm, fst
 
 
+def _loss_factor(rotor: AeroRotor, phi, sec):
+    """Prandtl's tip and hub loss factor F (>= 1e-12) at inflow angle phi (rad) of sections ``sec``."""
+    B = rotor.n_blades
+    r = rotor.radius[sec]
+    abs_s = np.maximum(np.abs(np.sin(phi)), 1e-12)
+    F = np.ones_like(phi)
+    if rotor.tip_loss:
+        ftip = B / 2.0 * (rotor.tip_radius - r) / (r * abs_s)
+        F = F * 2.0 / np.pi * np.arccos(np.clip(np.exp(-ftip), 0.0, 1.0))
+    if rotor.hub_loss:
+        fhub = B / 2.0 * (r - rotor.hub_radius) / (rotor.hub_radius * abs_s)
+        F = F * 2.0 / np.pi * np.arccos(np.clip(np.exp(-fhub), 0.0, 1.0))
+    return np.maximum(F, 1e-12)
+
+
 def _induction(rotor: AeroRotor, phi, sec, vx, vy, theta):
     """Induction factors and residual of Ning (2014) for inflow angle phi (all arrays one shape)."""
     B = rotor.n_blades
@@ -178,15 +193,7 @@ def _induction(rotor: AeroRotor, phi, sec, vx, vy, theta):
     cd_t = cd if rotor.drag_in_tangential_induction else 0.0
     cn = cl * cphi + cd_a * sphi
     ct = cl * sphi - cd_t * cphi
-    abs_s = np.maximum(np.abs(sphi), 1e-12)
-    F = np.ones_like(phi)
-    if rotor.tip_loss:
-        ftip = B / 2.0 * (rotor.tip_radius - r) / (r * abs_s)
-        F = F * 2.0 / np.pi * np.arccos(np.clip(np.exp(-ftip), 0.0, 1.0))
-    if rotor.hub_loss:
-        fhub = B / 2.0 * (r - rotor.hub_radius) / (rotor.hub_radius * abs_s)
-        F = F * 2.0 / np.pi * np.arccos(np.clip(np.exp(-fhub), 0.0, 1.0))
-    F = np.maximum(F, 1e-12)
+    F = _loss_factor(rotor, phi, sec)
     sigma = B * chord / (2.0 * np.pi * r)
     k = sigma * cn / (4.0 * F * sphi * sphi)
     kp = sigma * ct / (4.0 * F * sphi * cphi)
@@ -299,8 +306,7 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
         ap.ravel()[sol] = ap_s
         converged.ravel()[sol] = True
     # loss factor and coefficients at the solution
-    _, _, _, F, _ = _induction(rotor, phi.ravel(), sec.ravel(), vx.ravel() + 1e-300,
-                               vy.ravel() + 1e-300, theta.ravel())
+    F = _loss_factor(rotor, phi.ravel(), sec.ravel())
     alpha = phi - theta
     cl, cd, cm, fst = rotor_polar_lookup(rotor, sec, alpha)
     w2 = (vx * (1.0 - a)) ** 2 + (vy * (1.0 + ap)) ** 2
