@@ -16,6 +16,7 @@ import param
 from . import sysid_plots as plots
 from .session import is_served, session_runner
 from .sysid_state import CASES, DECAY_REVOLUTIONS, METHODS, SysIdState
+from .text import plain
 
 __all__ = ["SysIdView", "render_figures", "FIGURES"]
 
@@ -190,7 +191,7 @@ class SysIdView(pn.viewable.Viewer):
 
     def _refresh_status(self, *events):
         s = self.state
-        self.error_alert.object = s.error + ("  \nThe results below are from the last successful run."
+        self.error_alert.object = plain(s.error) + ("  \nThe results below are from the last successful run."
                                              if s.error and s.study is not None else "")
         self.error_alert.visible = bool(s.error)
         self.stale_alert.visible = bool(s.stale and s.study is not None and not s.running)

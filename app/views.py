@@ -19,6 +19,7 @@ from .models import MODELS, axis_title
 from .notes import NOTES
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
+from .text import plain
 
 METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
                   "mbc-average": "MBC average (OpenFAST)"}
@@ -385,7 +386,7 @@ class Dashboard(pn.viewable.Viewer):
         self.sweep_widgets[0].name = f"Sweep from ({unit})"
         self.sweep_widgets[1].name = f"Sweep to ({unit})"
         self.hidden_modes_row.visible = bool(entry.hidden_labels)
-        self.upload_alert.object = s.upload_error
+        self.upload_alert.object = plain(s.upload_error)
         self.upload_alert.visible = bool(s.upload_error)
         up = s.upload
         titles = up.point_titles() if up is not None else []
@@ -396,16 +397,18 @@ class Dashboard(pn.viewable.Viewer):
 
     def _refresh_point(self, *events):
         s = self.state
-        self.point_alert.object = (s.point_error + ("  \nThe plots show the last valid result." if s.result else ""))
+        self.point_alert.object = (plain(s.point_error)
+                                   + ("  \nThe plots show the last valid result." if s.result else ""))
         self.point_alert.visible = bool(s.point_error)
         note = s.approximation_note
-        self.approx_alert.object = note
+        self.approx_alert.object = plain(note)
         self.approx_alert.visible = bool(note)
         aniso = s.anisotropy_note
-        self.anisotropy_alert.object = aniso
+        self.anisotropy_alert.object = plain(aniso)
         self.anisotropy_alert.visible = bool(aniso)
         details = s.details
-        self.details.object = ("#### Operating state\n" + "\n".join(f"- **{k}**: {v}" for k, v in details.items())
+        self.details.object = ("#### Operating state\n"
+                               + "\n".join(f"- **{plain(k)}**: {plain(v)}" for k, v in details.items())
                                if details else "")
         labels = s.mode_labels
         self.mode_select.options = labels
@@ -431,9 +434,9 @@ class Dashboard(pn.viewable.Viewer):
     def _refresh_sweep(self, *events):
         """Progress and errors of the sweep; also the track plots when called with ``None``."""
         s = self.state
-        self.sweep_alert.object = s.sweep_error
+        self.sweep_alert.object = plain(s.sweep_error)
         self.sweep_alert.visible = bool(s.sweep_error)
-        self.sweep_note_alert.object = s.sweep_note
+        self.sweep_note_alert.object = plain(s.sweep_note)
         self.sweep_note_alert.visible = bool(s.sweep_note)
         self.progress.value = int(round(100 * s.sweep_progress))
         show(self.progress, s.sweep_running)
