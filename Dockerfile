@@ -1,4 +1,4 @@
-# Rotor modes dashboard: `docker build -t rotormodes . && docker run -p 5006:5006 rotormodes`
+# Rotor modes dashboard: `docker build -t rotormodes . && docker run -p 127.0.0.1:5006:5006 rotormodes`
 # then open http://localhost:5006/main
 FROM python:3.11-slim
 
@@ -31,5 +31,7 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \
 
 # the same start command as the browser tests (which bind 127.0.0.1 and their own port and origin);
 # --setup computes the default page in the workers before the server accepts the first visitor
+# (inside the container the server listens on all its interfaces so that the published port reaches it;
+# which host addresses publish it is `docker run -p`'s choice: 127.0.0.1:5006:5006 for this machine only)
 CMD ["panel", "serve", "app/main.py", "--address", "0.0.0.0", "--port", "5006", \
      "--setup", "app/warmup.py", "--liveness", "--num-procs", "1"]
