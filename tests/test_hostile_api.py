@@ -153,3 +153,15 @@ def test_sweep_budget_from_the_first_point():
     seen = []
     out = budgeted_sweep(point, [0.5, 1.0, 1.5], progress=lambda d, n: seen.append((d, n)), max_seconds=4 * one)
     assert len(out) == 3 and seen == [(1, 3), (2, 3), (3, 3)]
+
+
+def test_unknown_method_options_are_named():
+    system = FlapwiseModel().system()
+    with pytest.raises(InputError, match=r"unknown option 'foo' for method 'floquet'; it takes n_steps, order"):
+        analyze(system, "floquet", foo=1)
+
+
+def test_compact_checks_its_argument():
+    result = analyze(FlapwiseModel().system(), "coleman")
+    with pytest.raises(InputError, match="max_harmonic must be an integer >= 0, got 'a'"):
+        result.compact("a")

@@ -5,6 +5,7 @@ scipy.integrate's ``solve_ivp(method=...)``.
 """
 from __future__ import annotations
 
+import inspect
 from dataclasses import replace
 
 from engine.methods.coleman import coleman_analysis
@@ -14,7 +15,7 @@ from engine.methods.implicit_floquet import implicit_floquet_analysis
 from engine.modal.labels import Labelling
 from engine.modal.results import ModalResult
 from engine.core.system import PeriodicSystem
-from engine.core.validation import check_choice
+from engine.core.validation import InputError, check_choice
 
 __all__ = ["analyze", "METHODS", "PERIODIC_METHODS"]
 
@@ -35,7 +36,13 @@ def analyze(system: PeriodicSystem, method: str = "floquet", labelling: Labellin
     ``labelling`` (a model's :class:`~engine.modal.labels.Labelling`, e.g. ``model.labelling()``)
     names the modes in the model's vocabulary; default: the dominant kinetic-energy component."""
     check_choice("method", method, METHODS)
-    result = METHODS[method](system, **options)
+    fn = METHODS[method]
+    accepted = [n for n in inspect.signature(fn).parameters if n != "system"]
+    unknown = sorted(set(options) - set(accepted))
+    if unknown:
+        raise InputError(f"unknown option{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))} for "
+                         f"method {method!r}; it takes {', '.join(accepted)}")
+    result = fn(system, **options)
     if labelling is None:
         return result
     return replace(result, modes=tuple(labelling.label(result.modes, system)))

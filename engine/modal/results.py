@@ -21,6 +21,7 @@ import numpy as np
 from engine.core.coleman import ColemanTransform, isotropy_check
 from engine.core.fourier import fourier_series
 from engine.core.system import PeriodicSystem
+from engine.core.validation import require
 from engine.modal.diagnostics import Diagnostics
 from engine.modal.labels import Labelling
 from engine.modal.spectrum import ModeSpectrum, mode_spectrum
@@ -229,6 +230,8 @@ class ModalResult(ModeListProperties):
         (``max_harmonic=0`` keeps the mean shape that mode tracking uses). A Floquet result of a
         large system at low rotor speed carries hundreds of harmonics per mode (30 MB for the
         70-state turbine at 2.4 rpm); caches and worker processes keep only what is shown."""
+        require(isinstance(max_harmonic, (int, np.integer)) and not isinstance(max_harmonic, bool)
+                and max_harmonic >= 0, f"max_harmonic must be an integer >= 0, got {max_harmonic!r}")
         modes = []
         for m in self.modes:
             keep = np.abs(m.harmonics) <= max(int(max_harmonic), abs(int(m.harmonic_index)))
