@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import importlib
+import os
 
 from engine.core.units import rad_s_to_rpm, rpm_to_rad_s
 from engine.core.validation import InputError, check_finite, check_nonnegative, require
@@ -284,7 +285,8 @@ class Executor:
         self.pool = None
 
     def __enter__(self):
-        require(self.workers >= 0, f"--workers must be >= 0, got {self.workers}")
+        limit = 4 * (os.cpu_count() or 1)  # more processes than that only compete for the cores
+        require(0 <= self.workers <= limit, f"--workers must be in [0, {limit}] (4 per CPU), got {self.workers}")
         if self.dask_scheduler:
             require(self.workers == 0, "give either --workers or --dask-scheduler")
             try:

@@ -73,6 +73,8 @@ CASES = [
      ["rank 400 too large for the record"]),
     ("excitation-frequency-1e308", "identify --model turbine --operating-point 11.4 --excitation-frequency 1e308",
      ["excitation frequency", "Nyquist"]),
+    ("workers-1e5", "campbell --model flapwise --method coleman --rotor-speeds 0.5:3:3 --workers 100000",
+     ["--workers", "4 per CPU"]),
     # wrong exit codes before: internal errors
     ("rotor-speed-1e300", "modes --model flapwise --method floquet --rotor-speed 1e300", ["rotor_speed", "[0, 50]"]),
     ("window-1e308", "identify --model edgewise --decay-revs 1 --window 1e308",
