@@ -7,6 +7,8 @@ changes: no round trip per frame.
 """
 from __future__ import annotations
 
+import html
+
 import numpy as np
 from bokeh.layouts import column, row
 from bokeh.models import ColumnDataSource, CustomJS, Div, Range1d, Slider, Toggle
@@ -141,5 +143,5 @@ class ModeAnimation:
             update_source(ghost, {"xs": [x0[i:j] for i, j in zip(bounds[:-1], bounds[1:])],
                                   "ys": [y0[i:j] for i, j in zip(bounds[:-1], bounds[1:])]})
         self.meta.data = {"psi": frames.psi_deg, "time": frames.time_s}  # always sent: triggers the browser redraw
-        self.title.text = (f"<b>Mode shape: {frames.title}</b> &nbsp; (blade 1 red, blade 2 blue, blade 3 green; "
-                           "dashed: undeformed; decay not shown)")
+        self.title.text = (f"<b>Mode shape: {html.escape(frames.title)}</b> &nbsp; (blade 1 red, blade 2 blue, "
+                           "blade 3 green; dashed: undeformed; decay not shown)")

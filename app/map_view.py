@@ -15,6 +15,7 @@ from panel.io.state import set_curdoc
 from .map_plots import heat_map, map_grid
 from .map_state import LEAST_DAMPED, MapState, _model_or_none, _page_values, axis_choices, track_names
 from .state import METHOD_TITLES
+from .text import plain
 
 __all__ = ["MapView"]
 
@@ -91,9 +92,10 @@ class MapView(pn.viewable.Viewer):
         self.range_widgets[1].name = f"to ({_unit(s.title(s.x_axis))})"
         self.range_widgets[3].name = f"from ({_unit(s.title(s.y_axis))})"
         self.range_widgets[4].name = f"to ({_unit(s.title(s.y_axis))})"
-        self.source.object = (f"**Model**: {a.entry.title}; **method**: {METHOD_TITLES.get(a.method, a.method)} "
+        method = METHOD_TITLES.get(a.method, a.method)
+        self.source.object = (f"**Model**: {plain(a.entry.title)}; **method**: {method} "
                               "(the settings of the Modal analysis tab).")
-        self.alert.object, self.alert.visible = s.error, bool(s.error)
+        self.alert.object, self.alert.visible = plain(s.error), bool(s.error)
         self.progress.value = int(round(100 * s.progress))
         self.progress.visible = self.progress.active = s.running
         self.cancel_button.disabled = not s.running
@@ -110,7 +112,7 @@ class MapView(pn.viewable.Viewer):
         if s.running:
             parts.append(f"Map computing: {100 * s.progress:.0f} %")
         if s.note:
-            parts.append(s.note)
+            parts.append(plain(s.note))
         self.status.object = "  \n".join(parts)
         if s.map is not None:
             self._draw(out)

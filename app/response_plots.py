@@ -30,7 +30,7 @@ def curve_data(result, index: int) -> dict:
                                                                                               HOVER_HARMONICS + 1)}}
     o = result.outputs[index]
     rms = np.asarray(o.rms, dtype=float)
-    floor = max(float(rms.max()) * 1e-12, 1e-300)  # a log axis cannot show 0
+    floor = max(float(np.nanmax(rms, initial=0.0)) * 1e-12, 1e-300)  # a log axis cannot show 0
     data = {"f": result.frequencies_hz, "rms": np.maximum(rms, floor), "output": [o.coordinate] * rms.size}
     for j in range(-HOVER_HARMONICS, HOVER_HARMONICS + 1):
         hit = np.flatnonzero(o.harmonics == j)

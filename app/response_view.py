@@ -16,6 +16,7 @@ from bokeh.plotting import figure
 from . import response_plots as rp
 from .plots import track_color
 from .response_state import MAX_OUTPUTS_SHOWN, ResponseState
+from .text import plain
 
 __all__ = ["ResponseView", "ResponseFigure"]
 
@@ -123,7 +124,7 @@ class ResponseView(pn.viewable.Viewer):
     def _refresh_status(self, *events):
         s = self.state
         last = "  \nThe plot shows the last result." if s.error and s.result is not None else ""
-        self.alert.object = s.error + last
+        self.alert.object = plain(s.error) + last
         self.alert.visible = bool(s.error)
         self.compute_button.loading = s.running
         self.stale_alert.visible = bool(s.stale and not s.running)

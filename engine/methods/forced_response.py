@@ -86,9 +86,9 @@ class ForcedResponse:
         return self.excitation_frequencies[:, None] + self.harmonics[None, :] * self.rotor_speed
 
     def rms(self) -> np.ndarray:
-        """RMS of the real response to a unit cosine input per state, shape (F, N):
-        x = Re(sum_j X_j e^{i(w + j Omega)t}) has mean square sum_j |X_j|^2 / 2."""
-        return np.sqrt(0.5 * np.sum(np.abs(self.amplitudes) ** 2, axis=1))
+        """RMS of the real response to a unit cosine input per state, shape (F, N)
+        (:func:`response_rms`)."""
+        return response_rms(self.amplitudes, self.excitation_frequencies, self.rotor_speed, self.harmonics)
 
     def state(self, name: str) -> np.ndarray:
         """Amplitudes (F, J) of one state."""
@@ -96,6 +96,42 @@ class ForcedResponse:
             return self.amplitudes[:, :, self.state_names.index(name)]
         except ValueError:
             raise InputError(f"unknown state {name!r}; choose one of {', '.join(self.state_names)}") from None
+
+
+def response_rms(coefficients: np.ndarray, excitation: np.ndarray, rotor_speed: float,
+                 harmonics: np.ndarray) -> np.ndarray:
+    """RMS over time of x(t) = Re sum_j Y_j e^{i nu_j t}, nu_j = w + j Omega (rad/s).
+
+    Terms at distinct |nu| are orthogonal, so the mean square is sum_j |Y_j|^2 / 2. Where two
+    response frequencies coincide (nu_j = -nu_k, i.e. 2w a multiple of Omega, and always for a
+    parked rotor) their terms add first: Z = sum_{nu_j = nu} Y_j + sum_{nu_j = -nu} conj(Y_j)
+    contributes |Z|^2 / 2, and a static term (nu_j = 0) contributes Re(sum Y_j)^2.
+
+    ``coefficients`` has shape (F, J, ...) (excitations, harmonics, any outputs); returns (F, ...).
+    """
+    y = np.asarray(coefficients)
+    w = np.asarray(excitation, dtype=float)
+    j = np.asarray(harmonics, dtype=float)
+    mean_square = 0.5 * np.sum(np.abs(y) ** 2, axis=1)
+    if rotor_speed > 0:
+        s = 2.0 * w / rotor_speed
+        rows = np.flatnonzero(np.abs(s - np.round(s)) <= 1e-9 * np.maximum(1.0, np.abs(s)))
+    else:
+        rows = np.arange(len(w))
+    for f in rows:  # only the excitations with coinciding response frequencies
+        nu = w[f] + j * rotor_speed
+        size = np.abs(nu)
+        tol = 1e-9 * max(float(size.max(initial=0.0)), float(rotor_speed), np.finfo(float).tiny)
+        order = np.argsort(size)
+        total = 0.0
+        for group in np.split(order, np.flatnonzero(np.diff(size[order]) > tol) + 1):
+            if size[group[0]] <= tol:
+                total = total + np.real(y[f, group].sum(axis=0)) ** 2
+            else:
+                z = sum(y[f, k] if nu[k] > 0 else np.conj(y[f, k]) for k in group)
+                total = total + 0.5 * np.abs(z) ** 2
+        mean_square[f] = total
+    return np.sqrt(mean_square)
 
 
 def force_input(system: PeriodicSystem, forces: Mapping[str, float]) -> Callable:

@@ -25,7 +25,7 @@ import numpy as np
 
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, require
-from engine.methods.forced_response import (HillExpansion, PoleResidues, force_input, hill_expansion,
+from engine.methods.forced_response import (HillExpansion, PoleResidues, force_input, hill_expansion, response_rms,
                                             output_specs, pole_residues)
 from engine.methods.response_peaks import Resonance, ResponsePeak, find_peaks, resonances
 
@@ -56,6 +56,9 @@ class OutputResponse:
     coordinate: str
     harmonics: np.ndarray
     coefficients: np.ndarray
+    #: excitation frequencies w (rad/s, (F,)) and Omega (rad/s): where response frequencies coincide
+    excitation: np.ndarray = None
+    rotor_speed: float = 0.0
 
     @property
     def amplitude(self) -> np.ndarray:
@@ -69,8 +72,11 @@ class OutputResponse:
 
     @property
     def rms(self) -> np.ndarray:
-        """RMS over time of the real response, sqrt(sum_j |Y_j|^2 / 2), (F,)."""
-        return np.sqrt(0.5 * (np.abs(self.coefficients) ** 2).sum(axis=1))
+        """RMS over time of the real response, (F,): sqrt(sum_j |Y_j|^2 / 2) where the response
+        frequencies |w + j Omega| are distinct, exact where they coincide (:func:`response_rms`)."""
+        if self.excitation is None:
+            return np.sqrt(0.5 * (np.abs(self.coefficients) ** 2).sum(axis=1))
+        return response_rms(self.coefficients, self.excitation, self.rotor_speed, self.harmonics)
 
 
 @dataclass(frozen=True)
@@ -237,7 +243,9 @@ def frequency_response(system: PeriodicSystem, inputs: InputSpec, outputs: Seque
     specs = output_specs(ex, outputs)
     pr: PoleResidues = pole_residues(ex, b, specs)
     y = pr.evaluate(2 * np.pi * f)  # (F, O, J)
-    outs = tuple(OutputResponse(coordinate=name, harmonics=pr.harmonics, coefficients=y[:, i, :])
+    w = 2 * np.pi * np.asarray(f, dtype=float)
+    outs = tuple(OutputResponse(coordinate=name, harmonics=pr.harmonics, coefficients=y[:, i, :], excitation=w,
+                                rotor_speed=float(system.rotor_speed))
                  for i, name in enumerate(outputs))
     if modes is None:
         from engine.methods.registry import analyze

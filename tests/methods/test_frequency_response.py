@@ -201,3 +201,34 @@ def test_peaks_of_single_resonances_lie_within_their_bandwidth():
     res = frequency_response(system, ["tilt"], ["tilt"], np.linspace(0.2, 2.3, 2101), modes=analyze(system, "floquet"))
     d = {p.text: p.detuning for p in res.peaks}
     assert d["0.415 Hz = 1st FW flap - 2P"] < 1 and d["0.86 Hz = 1st FW flap"] < 1 and d["1.59 Hz = 1st tilt"] < 1
+
+
+def test_rms_where_response_frequencies_coincide():
+    """At f = 0 the steady response is the static deflection (its RMS is |x_static|, not
+    |x_static|/sqrt 2), and at 2w = k Omega the terms at w + j Omega and -(w + k' Omega) add
+    before squaring: the RMS equals that of the sampled time signal."""
+    from engine.methods.forced_response import response_rms
+    omega, w = 1.4, 0.7  # 2 w = Omega: nu_0 = 0.7 and nu_-1 = -0.7 coincide
+    harmonics = np.array([-1, 0, 1])
+    y = np.array([[0.3 - 0.2j, 1.0 + 0.5j, 0.1j]])
+    t = np.linspace(0.0, 2 * np.pi / 0.7, 4001)[:-1]
+    x = np.real(sum(y[0, k] * np.exp(1j * (w + j * omega) * t) for k, j in enumerate(harmonics)))
+    np.testing.assert_allclose(response_rms(y, [w], omega, harmonics), [np.sqrt(np.mean(x ** 2))], rtol=1e-12)
+    # static input: x = Re(Y_0)
+    y0 = np.array([[0.0, 2.0 + 0.7j, 0.0]])
+    np.testing.assert_allclose(response_rms(y0, [0.0], omega, harmonics), [2.0], rtol=1e-12)
+    # distinct frequencies: the plain sum
+    np.testing.assert_allclose(response_rms(y, [0.3], omega, harmonics), np.sqrt(0.5 * np.sum(np.abs(y) ** 2)),
+                               rtol=1e-12)
+
+
+def test_static_response_of_the_flapwise_rotor_is_its_static_deflection():
+    from engine.methods.frequency_response import frequency_response
+    model = FlapwiseModel(rotor_speed=1.4)
+    r = frequency_response(model.system(), ["tilt"], ["tilt"], np.array([0.0, 1e-6]))
+    rms = r.outputs[0].rms
+    # the static deflection is Re(Y_0) at f = 0 (real there) and the RMS equals its magnitude
+    y0 = r.outputs[0].coefficients[0][list(r.outputs[0].harmonics).index(0)]
+    assert abs(y0.imag) < 1e-12 * abs(y0)
+    np.testing.assert_allclose(rms[0], abs(y0.real), rtol=1e-9)
+    np.testing.assert_allclose(rms[0], rms[1] * np.sqrt(2), rtol=1e-4)  # just above 0: the plain formula
