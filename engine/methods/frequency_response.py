@@ -204,7 +204,9 @@ def _input_vector(system: PeriodicSystem, inputs: InputSpec):
     return b, record
 
 
-def _check_frequencies(frequencies_hz) -> np.ndarray:
+def check_frequencies(frequencies_hz) -> np.ndarray:
+    """The excitation frequencies (Hz) as an array; InputError when empty, too many, negative or
+    not finite (checked before anything is built)."""
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     require(f.ndim == 1 and 1 <= f.size <= MAX_FREQUENCIES,
             f"frequencies: give 1 to {MAX_FREQUENCIES} excitation frequencies, got {f.size}")
@@ -236,7 +238,7 @@ def frequency_response(system: PeriodicSystem, inputs: InputSpec, outputs: Seque
     expansion : HillExpansion, optional
         A diagonalisation of the same system to reuse (e.g. for several inputs).
     """
-    f = _check_frequencies(frequencies_hz)
+    f = check_frequencies(frequencies_hz)
     outputs = check_outputs(system, outputs)
     b, record = _input_vector(system, inputs)
     ex = expansion if expansion is not None else hill_expansion(system, n_harmonics)

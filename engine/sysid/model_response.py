@@ -13,8 +13,8 @@ from typing import Optional, Sequence
 
 from engine.core.validation import InputError, require
 from engine.methods.forced_response import hill_expansion
-from engine.methods.frequency_response import (FrequencyResponse, check_outputs, frequency_response, input_names,
-                                               output_names)
+from engine.methods.frequency_response import (FrequencyResponse, check_frequencies, check_outputs, frequency_response,
+                                               input_names, output_names)
 
 __all__ = ["input_choices", "output_choices", "response_inputs", "model_frequency_response", "model_modes"]
 
@@ -72,6 +72,7 @@ def model_frequency_response(model, inputs: Sequence[str], outputs: Sequence[str
     """Frequency response of ``model`` (module docstring): names and bounds are checked before the
     expansion is diagonalised, the expansion before the modal analysis (``method``, its
     ``method_options``) that labels the peaks runs."""
+    check_frequencies(frequencies_hz)
     system = model.system()
     resolved = response_inputs(model, system, list(inputs))
     outputs = check_outputs(system, outputs)

@@ -47,3 +47,16 @@ def test_labels_come_from_the_models_own_analysis():
                                    np.linspace(0.2, 2.3, 2101))
     assert res.method == "floquet" and res.isotropic is False
     assert "0.415 Hz = 1st FW flap - 2P" in [p.text for p in res.peaks]
+
+
+def test_bad_frequencies_are_refused_before_the_system_is_built():
+    import pytest
+    from engine.core.validation import InputError
+    from engine.sysid.model_response import model_frequency_response
+
+    class Expensive:
+        def system(self):
+            raise AssertionError("built the system before checking the frequencies")
+
+    with pytest.raises(InputError, match="frequencies must be finite and >= 0 Hz"):
+        model_frequency_response(Expensive(), ["tilt"], ["tilt"], [-1.0, 2.0])
