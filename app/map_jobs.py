@@ -20,7 +20,8 @@ from engine.core.units import RAD_S_PER_RPM
 from engine.core.validation import require
 from engine.methods.registry import PERIODIC_METHODS
 from engine.models.parameters import ROTOR_SPEED
-from engine.sweep.runner import SweepCancelled, sweep
+from engine.sweep.campbell import budgeted_sweep
+from engine.sweep.runner import SweepCancelled
 from engine.sweep.stability_map import MapAxis, StabilityMap, map_plan, tracked_map
 
 from .jobs import _schedule_form, error_text
@@ -88,7 +89,7 @@ def compute_map(model, method: str, x: tuple, y: tuple, executor=None, max_in_fl
 
     report = (lambda done, total: progress(done / total)) if progress else None
     try:
-        sweep(plan.point, plan.values, executor, max_in_flight, report, should_stop, on_point)
+        budgeted_sweep(plan.point, plan.values, executor, max_in_flight, report, should_stop, on_point=on_point)
         result = tracked_map(results, method, plan.x, plan.y)
     except SweepCancelled:
         return MapOutcome(cancelled=True, seconds=time.perf_counter() - t0)

@@ -207,12 +207,12 @@ def model_campbell(model, values: Sequence[float], axis: Optional[str] = None, m
 
 
 def budgeted_sweep(point, values, executor=None, max_in_flight=None, progress=None, should_stop=None,
-                   max_seconds: Optional[float] = None) -> list:
+                   max_seconds: Optional[float] = None, on_point=None) -> list:
     """:func:`engine.sweep.runner.sweep` of modal analyses, refused after its first point when the
     whole sweep is estimated (:func:`engine.methods.cost.estimated_seconds` of the first point
     times the number of points) to take more than ``max_seconds`` (default
     :data:`MAX_SWEEP_SECONDS`) of one core. The first point is computed here (serially), the
-    others by ``sweep``; progress counts all of them."""
+    others by ``sweep``; progress counts all of them and ``on_point(index, result)`` sees all of them."""
     from engine.methods.cost import estimated_seconds
     values = list(values)
     if not values:
@@ -229,8 +229,11 @@ def budgeted_sweep(point, values, executor=None, max_in_flight=None, progress=No
                          f"{_duration(limit)}: use fewer points, fewer harmonics or steps, or another method")
     if progress is not None:
         progress(1, len(values))
+    if on_point is not None:
+        on_point(0, first)
     counted = None if progress is None else (lambda done, n: progress(done + 1, n + 1))
-    return [first] + sweep(point, values[1:], executor, max_in_flight, counted, should_stop)
+    shifted = None if on_point is None else (lambda index, result: on_point(index + 1, result))
+    return [first] + sweep(point, values[1:], executor, max_in_flight, counted, should_stop, shifted)
 
 
 def _duration(seconds: float) -> str:

@@ -39,9 +39,8 @@ from scipy.optimize import linear_sum_assignment
 
 from engine.core.validation import check_finite, require
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
-from engine.sweep.campbell import _tracking_vectors, mac_matrix, track_modes
+from engine.sweep.campbell import _tracking_vectors, budgeted_sweep, mac_matrix, track_modes
 from engine.sweep.points import ModelPoint
-from engine.sweep.runner import sweep
 
 __all__ = ["MapAxis", "MapPoint", "MapPlan", "MapTracks", "LeastDamped", "StabilityMap", "MAX_MAP_POINTS",
            "map_plan", "stability_map", "track_map", "tracked_map"]
@@ -354,5 +353,7 @@ def stability_map(model, x: MapAxis, y: MapAxis, method: str = "floquet", *, exe
         Passed to the method.
     """
     plan = map_plan(model, x, y, method, options, max_points, max_harmonic)
-    results = sweep(plan.point, plan.values, executor, max_in_flight, progress, should_stop, on_point)
+    # refused after its first point when the whole map would take more than the sweep budget
+    results = budgeted_sweep(plan.point, plan.values, executor, max_in_flight, progress, should_stop,
+                             on_point=on_point)
     return tracked_map(results, method, plan.x, plan.y, keep_results)

@@ -191,3 +191,19 @@ def test_bad_input():
         MapAxis("rotor_speed", [1.0, np.nan])
     with pytest.raises(InputError, match="needs at least one value"):
         MapAxis("rotor_speed", [])
+
+
+def test_a_map_beyond_the_time_budget_is_refused_after_its_first_point(monkeypatch):
+    """The map's points run through the budgeted sweep: with a one-millisecond budget the map is
+    refused (InputError naming the limit) after its first point, before any point is delivered."""
+    import engine.sweep.campbell as campbell_module
+    from engine.core.validation import InputError
+    from engine.models import FlapwiseModel
+    from engine.sweep.stability_map import MapAxis, stability_map
+    monkeypatch.setattr(campbell_module, "MAX_SWEEP_SECONDS", 1e-9)
+    done = []
+    with pytest.raises(InputError, match="estimated at .* more than the limit"):
+        stability_map(FlapwiseModel(), MapAxis("rotor_speed", np.linspace(0.5, 2.0, 4)),
+                      MapAxis("blade_stiffness_factors_1", np.linspace(0.9, 1.1, 3)), "floquet",
+                      on_point=lambda i, r: done.append(i))
+    assert done == []
