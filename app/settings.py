@@ -40,8 +40,8 @@ from engine.models.parameters import ROTOR_SPEED, Parameter, parameters_of
 
 __all__ = ["Control", "ModelSettings", "settings_class", "ordered_controls", "GROUPS", "SCHEDULED_SUFFIX"]
 
-#: whether ``text`` parameters with choices (the turbine) are page controls (the page's selector
-#: widget is not wired yet: until then the page keeps the model's default)
+#: whether ``text`` parameters with choices (the turbine) are page controls; off: the page offers
+#: each built-in turbine as a model of its own (its sweep axes and slider ranges follow it)
 SELECT_CONTROLS = False
 
 #: suffix of the "from the schedule" toggle of an optional parameter
