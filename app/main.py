@@ -20,7 +20,7 @@ from app.state import AppState  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
 # sliders change their setting when released (or per arrow key press), not at every drag step
-pn.extension("tabulator", "filedropper", notifications=False, sizing_mode="stretch_width", throttled=True)
+pn.extension("tabulator", notifications=False, sizing_mode="stretch_width", throttled=True)
 
 
 def sync_url(location, state: AppState):

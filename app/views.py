@@ -19,7 +19,7 @@ from .models import MODELS, axis_title
 from .notes import NOTES
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
-from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_FILES, MAX_UPLOAD_TOTAL_BYTES
+from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
 from .text import plain
 
 METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
@@ -146,14 +146,15 @@ class Dashboard(pn.viewable.Viewer):
             self.hidden_modes_row,
         ]
         # ---- OpenFAST upload (per session) ----------------------------------------------------------
-        # the size limits are checked in the browser, before a file is sent (sent in chunks)
-        self.file_input = pn.widgets.FileDropper(
-            multiple=True, name="Upload .lin files", max_files=MAX_UPLOAD_FILES,
-            max_file_size=f"{MAX_UPLOAD_FILE_BYTES // 2 ** 20}MB",
-            max_total_file_size=f"{MAX_UPLOAD_TOTAL_BYTES // 2 ** 20}MB", sizing_mode="stretch_width")
+        # a plain file input: Panel's chunked FileDropper checks sizes in the browser, but its
+        # extension made every page of a 10-session load benchmark 4x slower to update
+        # (benchmarks/bench_load.py); the sizes are checked in the server (app.model_openfast)
+        self.file_input = pn.widgets.FileInput(accept=".lin", multiple=True, name="Upload .lin files",
+                                               sizing_mode="stretch_width")
         self.file_box = _tip(self.file_input, "OpenFAST .lin files (all azimuths of one or more operating points), "
-                                              "parsed in memory for this session; the files in the box are the "
-                                              "upload (remove one with its x).")
+                                              f"parsed in memory for this session; at most "
+                                              f"{MAX_UPLOAD_FILE_BYTES // 2 ** 20} MB per file and "
+                                              f"{MAX_UPLOAD_TOTAL_BYTES // 2 ** 20} MB in all.")
         self.file_input.param.watch(self._on_upload, "value")
         self.upload_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="upload_error")
         self.upload_point_select = pn.widgets.Select(name="Uploaded operating point", options={}, visible=False,
@@ -347,9 +348,12 @@ class Dashboard(pn.viewable.Viewer):
             s.select_track(t)
 
     def _on_upload(self, event):
-        files = dict(event.new or {})  # name -> bytes (str for a text/* mime type)
-        if files:
-            self.state.set_upload([(n, v.encode() if isinstance(v, str) else v) for n, v in files.items()])
+        values = event.new if isinstance(event.new, list) else [event.new]
+        names = self.file_input.filename
+        names = names if isinstance(names, list) else [names]
+        if not values or values == [None]:
+            return
+        self.state.set_upload(list(zip(names, values)))
 
     def _on_upload_point(self, event):
         if event.new is not None and event.new != self.state.upload_point:

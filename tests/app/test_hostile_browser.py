@@ -68,15 +68,12 @@ def test_markup_in_file_names_and_contents_is_text(chromium, app_url):
         assert page.locator("img[src=x]").count() == 0 and page.locator("svg[onload]").count() == 0
 
 
-def test_an_oversized_file_is_refused_before_it_is_sent(chromium, app_url):
+def test_an_oversized_file_is_refused_with_a_message_and_the_session_keeps_working(chromium, app_url):
     from app.model_openfast import MAX_UPLOAD_FILE_BYTES
     big = b" " * (MAX_UPLOAD_FILE_BYTES + 1)
     with served_page(chromium, app_url + FLAP, "oversized_upload") as (page, errors):
         upload(page, [("big.1.lin", big)])
-        note = page.get_by_text("File is too large")
-        wait_until(page, lambda: note.count() > 0 and note.first.is_visible(), 20)
-        assert page.get_by_text("Maximum file size is 10 MB").count() >= 1
-        # nothing reached the server (no parse error), and the session keeps working: a good upload
-        assert page.get_by_text("Invalid input").count() == 0
+        note = page.get_by_text(f"{MAX_UPLOAD_FILE_BYTES} bytes")
+        wait_until(page, lambda: note.count() > 0 and note.first.is_visible(), 60)
         upload(page, [("Standstill.1.lin", LIN.read_bytes())])
         wait_until(page, lambda: "1st tower SS" in modes(page), 60)
