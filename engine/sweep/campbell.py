@@ -99,8 +99,33 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05) 
     return ModeTracks(tracks=tracks, mac=macs)
 
 
+class TrackedExponents:
+    """Frequency and damping of tracked exponents ``self.eigenvalues`` (per track and point, nan
+    where a track has no mode): shared by Campbell diagrams and stability maps."""
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """omega / (2 pi) per track and point, Hz."""
+        return self.eigenvalues.imag / (2 * np.pi)
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """Real part of the exponent per track and point, 1/s (negative: damped)."""
+        return self.eigenvalues.real
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """-sigma / |lambda| per track and point."""
+        return damping_ratio(self.eigenvalues)
+
+    @property
+    def log_decrement(self) -> np.ndarray:
+        """-2 pi sigma / |omega| per track and point."""
+        return log_decrement(self.eigenvalues)
+
+
 @dataclass(frozen=True)
-class CampbellResult:
+class CampbellResult(TrackedExponents):
     """Tracked modal results over a sweep.
 
     Attributes
@@ -138,25 +163,6 @@ class CampbellResult:
     mode_index: np.ndarray
     results: tuple = field(default=(), repr=False)
 
-    @property
-    def frequency_hz(self) -> np.ndarray:
-        """omega / (2 pi) per track and point, Hz (nan where a track has no mode)."""
-        return self.eigenvalues.imag / (2 * np.pi)
-
-    @property
-    def sigma(self) -> np.ndarray:
-        """Real part of the exponent per track and point, 1/s (negative: damped)."""
-        return self.eigenvalues.real
-
-    @property
-    def damping_ratio(self) -> np.ndarray:
-        """-sigma / |lambda| per track and point (nan where a track has no mode)."""
-        return damping_ratio(self.eigenvalues)
-
-    @property
-    def log_decrement(self) -> np.ndarray:
-        """-2 pi sigma / |omega| per track and point (nan where a track has no mode)."""
-        return log_decrement(self.eigenvalues)
 
 
 def campbell_sweep(system_factory: Callable, values: Sequence[float], method: str = "floquet", *,

@@ -38,8 +38,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from engine.core.validation import check_finite, require
-from engine.modal.results import ModalResult, damping_ratio, log_decrement
-from engine.sweep.campbell import _tracking_vectors, budgeted_sweep, mac_matrix, track_modes
+from engine.modal.results import ModalResult
+from engine.sweep.campbell import TrackedExponents, _tracking_vectors, budgeted_sweep, mac_matrix, track_modes
 from engine.sweep.points import ModelPoint
 
 __all__ = ["MapAxis", "MapPoint", "MapPlan", "MapTracks", "LeastDamped", "StabilityMap", "MAX_MAP_POINTS",
@@ -221,7 +221,7 @@ class LeastDamped:
 
 
 @dataclass(frozen=True)
-class StabilityMap:
+class StabilityMap(TrackedExponents):
     """Tracked modes over a grid of two parameters (module docstring).
 
     Attributes
@@ -261,26 +261,6 @@ class StabilityMap:
     def shape(self) -> tuple:
         """``(ny, nx)``."""
         return self.rotor_speeds.shape
-
-    @property
-    def frequency_hz(self) -> np.ndarray:
-        """omega / (2 pi) per track and point, Hz."""
-        return self.eigenvalues.imag / (2 * np.pi)
-
-    @property
-    def sigma(self) -> np.ndarray:
-        """Real part of the exponent per track and point, 1/s (negative: damped)."""
-        return self.eigenvalues.real
-
-    @property
-    def damping_ratio(self) -> np.ndarray:
-        """-sigma / |lambda| per track and point."""
-        return damping_ratio(self.eigenvalues)
-
-    @property
-    def log_decrement(self) -> np.ndarray:
-        """-2 pi sigma / |omega| per track and point."""
-        return log_decrement(self.eigenvalues)
 
     @property
     def least_damped(self) -> LeastDamped:
