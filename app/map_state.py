@@ -25,7 +25,7 @@ from .map_jobs import MAP_MAX_POINTS, WIND_SPEED, MapCancel, MapJob, MapOutcome
 from .runners import ProcessRunner
 from .settings import SCHEDULED_SUFFIX
 
-__all__ = ["MapState", "LEAST_DAMPED", "axis_choices", "settings_update"]
+__all__ = ["MapState", "LEAST_DAMPED", "axis_choices", "settings_update", "model_or_none", "page_values", "track_names"]
 
 #: the "mode" choice showing the least-damped mode at every point
 LEAST_DAMPED = "least damped (minimum over modes)"
@@ -112,7 +112,7 @@ class MapState(param.Parameterized):
         """Offer the current model's axes (default: its first sweep axis along x, its first
         anisotropy parameter along y)."""
         cls = self._model_class()
-        model = _model_or_none(self.app_state)
+        model = model_or_none(self.app_state)
         choices = axis_choices(cls, self.app_state.entry.fixed, model) if cls is not None else {}
         names = list(choices.values())
         self._titles = {v: k for k, v in choices.items()}
@@ -235,10 +235,10 @@ class MapState(param.Parameterized):
 
     def x_values(self) -> np.ndarray:
         """Grid values along x in page units (rpm for the rotor speed)."""
-        return _page_values(self.map.x)
+        return page_values(self.map.x)
 
     def y_values(self) -> np.ndarray:
-        return _page_values(self.map.y)
+        return page_values(self.map.y)
 
     def set_operating_point(self, x: float, y: float) -> Optional[tuple]:
         """Move the page's operating point to the map's grid point nearest to ``(x, y)`` (page
@@ -258,7 +258,7 @@ class MapState(param.Parameterized):
         return px, py
 
 
-def _model_or_none(app_state):
+def model_or_none(app_state):
     """The engine model of the page's settings, or None when they are invalid."""
     try:
         return app_state.engine_model()
@@ -275,5 +275,5 @@ def track_names(labels) -> list:
     return out
 
 
-def _page_values(axis) -> np.ndarray:
+def page_values(axis) -> np.ndarray:
     return rad_s_to_rpm(axis.values) if axis.name == ROTOR_SPEED else axis.values

@@ -13,7 +13,7 @@ import panel as pn
 from panel.io.state import set_curdoc
 
 from .map_plots import heat_map, map_grid
-from .map_state import LEAST_DAMPED, MapState, _model_or_none, _page_values, axis_choices, track_names
+from .map_state import LEAST_DAMPED, MapState, model_or_none, page_values, axis_choices, track_names
 from .state import METHOD_TITLES
 from .text import plain
 
@@ -82,7 +82,7 @@ class MapView(pn.viewable.Viewer):
         self._dirty = False
         s, a = self.state, self.app_state
         cls = a.entry.model_class
-        options = axis_choices(cls, a.entry.fixed, _model_or_none(a)) if cls is not None else {}
+        options = axis_choices(cls, a.entry.fixed, model_or_none(a)) if cls is not None else {}
         if self.x_select.options != options:
             s.model_changed()
             self.x_select.options = options
@@ -124,7 +124,7 @@ class MapView(pn.viewable.Viewer):
         m = out.map
         names = track_names(m.labels)
         track = names.index(s.mode) if s.mode in names else None
-        x, y = s.x_values(), _page_values(out.y if out.y is not None else m.y)
+        x, y = s.x_values(), page_values(out.y if out.y is not None else m.y)
         title = ("Damping of the least-damped mode" if track is None else f"Damping of {s.mode}") + \
                 f" ({m.shape[0] * m.shape[1]} of {len(x) * len(y)} points)"
         overlay = heat_map(map_grid(m, track, x, y, s.title(m.x.name), s.title(m.y.name), title))

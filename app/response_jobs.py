@@ -7,8 +7,6 @@ import time
 from dataclasses import dataclass
 from typing import Optional
 
-import numpy as np
-
 from .jobs import error_text
 
 __all__ = ["ResponseJob", "ResponseOutcome", "DEFAULTS", "defaults_for"]
@@ -60,19 +58,17 @@ class ResponseJob:
         return ResponseOutcome(error=f"Computation failed: {message}")
 
     def __call__(self, should_stop=None, progress=None) -> ResponseOutcome:
-        from engine.core.validation import require
+        from engine.methods.frequency_response import frequency_grid
         from engine.sysid.model_response import input_choices, model_frequency_response, output_choices
         t0 = time.perf_counter()
         choices: tuple = ((), ())
         try:
             system = self.model.system()
             choices = (tuple(input_choices(self.model, system)), tuple(output_choices(self.model, system)))
-            require(0 <= self.f_min < self.f_max, f"frequency range: need 0 <= from < to, got "
-                                                  f"{self.f_min:g} to {self.f_max:g} Hz")
+            frequencies = frequency_grid(self.f_min, self.f_max, self.n_points)
             if progress:
                 progress(0.1)
-            result = model_frequency_response(self.model, list(self.inputs), list(self.outputs),
-                                              np.linspace(self.f_min, self.f_max, int(self.n_points)),
+            result = model_frequency_response(self.model, list(self.inputs), list(self.outputs), frequencies,
                                               n_harmonics=self.n_harmonics)
         except Exception as exc:
             return ResponseOutcome(inputs=choices[0], outputs=choices[1], error=error_text(exc),

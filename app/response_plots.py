@@ -10,7 +10,7 @@ import pandas as pd
 from .plots import track_color
 
 __all__ = ["HOVER_HARMONICS", "MARKER_MIN_WEIGHT", "curve_data", "marker_data", "peak_data", "peak_table",
-           "harmonic_column"]
+           "harmonic_column", "OFF_RESONANCE", "OTHER_CANDIDATE"]
 
 #: harmonics |j| <= this are listed in the hover of the RMS curve
 HOVER_HARMONICS = 3
@@ -59,17 +59,27 @@ def peak_data(result) -> dict:
             "output": [p.coordinate for p in ps], "color": [track_color(names.index(p.coordinate)) for p in ps]}
 
 
+#: the peak table's column of the distance from the attributed resonance
+OFF_RESONANCE = "off resonance (half-bandwidths)"
+#: the peak table's column of the next candidate resonance
+OTHER_CANDIDATE = "other candidate (half-bandwidths off)"
+
+
 def peak_table(result: Optional[object]) -> pd.DataFrame:
-    cols = ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution", "off resonance (bandwidths)"]
+    """One row per attributed peak: the output, frequency, RMS, mode, harmonic, the attribution,
+    its distance from the resonance in half-bandwidths and the next candidate resonance."""
+    cols = ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution", OFF_RESONANCE, OTHER_CANDIDATE]
     if result is None:  # typed like a filled table (the page's table keeps its column formats)
         return pd.DataFrame({"output": pd.Series([], dtype=object), "peak (Hz)": pd.Series([], dtype=float),
                              "RMS": pd.Series([], dtype=object), "mode": pd.Series([], dtype=object),
                              "harmonic n": pd.Series([], dtype=int), "attribution": pd.Series([], dtype=object),
-                             "off resonance (bandwidths)": pd.Series([], dtype=float)})
+                             OFF_RESONANCE: pd.Series([], dtype=float), OTHER_CANDIDATE: pd.Series([], dtype=object)})
     return pd.DataFrame({"output": [p.coordinate for p in result.peaks],
                          "peak (Hz)": [round(p.frequency_hz, 4) for p in result.peaks],
                          "RMS": [f"{p.rms:.3e}" for p in result.peaks],
                          "mode": [p.label for p in result.peaks],
                          "harmonic n": [p.harmonic for p in result.peaks],
                          "attribution": [p.text for p in result.peaks],
-                         "off resonance (bandwidths)": [round(p.detuning, 2) for p in result.peaks]}, columns=cols)
+                         OFF_RESONANCE: [round(p.detuning_half_bandwidths, 2) for p in result.peaks],
+                         OTHER_CANDIDATE: [p.alternatives[0].text if p.alternatives else "" for p in result.peaks]},
+                        columns=cols)

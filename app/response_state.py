@@ -7,6 +7,8 @@ from __future__ import annotations
 import param
 
 from engine.core.validation import InputError
+from engine.methods.forced_response import MAX_HARMONICS, check_harmonics
+from engine.methods.frequency_response import MAX_FREQUENCIES, frequency_grid
 
 from .jobs import error_text
 from .response_jobs import ResponseJob, ResponseOutcome, defaults_for
@@ -31,8 +33,12 @@ class ResponseState(param.Parameterized):
                          doc="Lowest excitation frequency, Hz.")
     f_max = param.Number(default=2.3, bounds=(0.01, 50.0), step=0.05, label="To (Hz)",
                          doc="Highest excitation frequency, Hz.")
-    n_points = param.Integer(default=1500, bounds=(50, 5000), label="Frequencies",
+    n_points = param.Integer(default=1500, bounds=(1, MAX_FREQUENCIES), label="Frequencies",
                              doc="Number of excitation frequencies (one eigen-decomposition serves them all).")
+    n_harmonics = param.Integer(default=None, allow_None=True, bounds=(0, MAX_HARMONICS), label="Harmonics",
+                                doc="Truncation of the harmonic expansion: response harmonics |j| <= N (empty: "
+                                    "automatic, the largest N <= 12 that keeps the Hill matrix small). More "
+                                    "harmonics resolve side bands further from the excitation.")
 
     result = param.Parameter(default=None, precedence=-1, doc="FrequencyResponse of the last run.")
     error = param.String(default="", precedence=-1)
@@ -93,10 +99,11 @@ class ResponseState(param.Parameterized):
             self._reset_for_model()
             if not self.output_coordinates:
                 raise InputError("choose at least one output")
-            if not self.f_min < self.f_max:
-                raise InputError(f"the frequency range needs From < To, got {self.f_min:g} to {self.f_max:g} Hz")
+            frequency_grid(self.f_min, self.f_max, self.n_points)  # the engine's checks, before the job is sent
+            check_harmonics(self.n_harmonics)
             outputs = tuple(self.output_coordinates[:MAX_OUTPUTS_SHOWN])
-            job = ResponseJob(model, (self.input,), outputs, float(self.f_min), float(self.f_max), int(self.n_points))
+            job = ResponseJob(model, (self.input,), outputs, float(self.f_min), float(self.f_max), int(self.n_points),
+                              self.n_harmonics)
         except InputError as exc:
             self.error = error_text(exc)
             return

@@ -32,8 +32,10 @@ an **anisotropic** rotor, at **side bands** f_k ± nΩ/2π (red dotted lines, e.
 An isotropic rotor driven on a tower or nacelle coordinate shows only the modal peaks (its
 multi-blade equations are time-invariant); a force on one blade is seen by the tower at f ± Ω/2π
 (the blade rotates), so its peaks appear shifted by one rotor speed. Each peak in the table is
-attributed to the mode and harmonic whose resonance produces it; "off resonance" is its distance from
-that resonance in half-power bandwidths (well above 1: a maximum shaped by several modes).
+attributed to the mode and harmonic whose resonance produces it, each resonance to one peak;
+"off resonance" is its distance from that resonance in half-bandwidths (the half-width of the
+resonance at half power; well above 1: a maximum shaped by several modes). Where there are more
+maxima than resonances, a peak names both candidates with their distances ("≈ ... or ...").
 """
 
 
@@ -98,6 +100,9 @@ class ResponseView(pn.viewable.Viewer):
         self.range_inputs = [pn.widgets.FloatInput.from_param(s.param.f_min, description=s.param.f_min.doc),
                              pn.widgets.FloatInput.from_param(s.param.f_max, description=s.param.f_max.doc),
                              pn.widgets.IntInput.from_param(s.param.n_points, description=s.param.n_points.doc)]
+        self.harmonics_input = pn.widgets.IntInput.from_param(
+            s.param.n_harmonics, description=s.param.n_harmonics.doc, placeholder="automatic", name="Harmonics N",
+            css_classes=["response-harmonics"])
         self.compute_button = pn.widgets.Button(name="Compute response", button_type="primary",
                                                 description="Frequency response of the model and operating point "
                                                             "set in the Modal analysis tab.")
@@ -140,7 +145,8 @@ class ResponseView(pn.viewable.Viewer):
 
     def __panel__(self):
         controls = pn.Column("### Input and outputs", self.input_select, self.output_select,
-                             "### Excitation frequencies", *self.range_inputs, self.compute_button,
+                             "### Excitation frequencies", *self.range_inputs, self.harmonics_input,
+                             self.compute_button,
                              pn.pane.Markdown("The model and operating point are those of the **Modal analysis** tab.",
                                               styles={"font-size": "0.85em"}),
                              width=340, name="response_controls")

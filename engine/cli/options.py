@@ -30,7 +30,7 @@ from engine.core.validation import InputError, check_finite, check_nonnegative, 
 
 __all__ = ["note", "NOTES", "CliParser", "MODELS", "MODEL_EXTRAS", "model_class", "model_extras", "preparse",
            "add_source_selection", "add_model_options", "add_method_options", "model_from_args", "given_values",
-           "analysis_options", "parse_range", "Executor", "ROTOR_SPEED_DESTS"]
+           "analysis_options", "parse_range", "range_parts", "Executor", "ROTOR_SPEED_DESTS"]
 
 #: ``--model NAME`` -> ``"module:Class"`` (or the class itself), imported only when chosen; a model
 #: added here (or by a test fixture) gets its options, sweeps and help from its declarations
@@ -259,9 +259,8 @@ def analysis_options(args) -> dict:
     return opts
 
 
-def parse_range(text: str, name: str):
-    """``START:STOP:COUNT`` -> array of COUNT values (validated)."""
-    import numpy as np
+def range_parts(text: str, name: str) -> tuple:
+    """``START:STOP:COUNT`` -> ``(start, stop, count)``, parsed (numbers and an integer) but not bounded."""
     parts = str(text).split(":")
     require(len(parts) == 3, f"{name} must be START:STOP:COUNT, got {text!r}")
     start = check_finite(f"{name} START", parts[0])
@@ -270,6 +269,13 @@ def parse_range(text: str, name: str):
         count = int(parts[2])
     except ValueError:
         raise InputError(f"{name} COUNT must be an integer, got {parts[2]!r}") from None
+    return start, stop, count
+
+
+def parse_range(text: str, name: str):
+    """``START:STOP:COUNT`` -> array of COUNT values (validated)."""
+    import numpy as np
+    start, stop, count = range_parts(text, name)
     require(1 <= count <= 10000, f"{name} COUNT must be in [1, 10000], got {count}")
     require(stop >= start, f"{name} STOP must be >= START, got {text!r}")
     return np.linspace(start, stop, count)

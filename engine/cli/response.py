@@ -53,7 +53,13 @@ def response_json(result) -> dict:
     peaks = [{"coordinate": p.coordinate, "frequency_hz": p.frequency_hz, "rms": p.rms, "label": p.label,
               "mode": p.mode_index, "harmonic": p.harmonic, "sign": p.resonance.sign,
               "resonance_frequency_hz": p.resonance.frequency_hz, "expression": p.resonance.expression,
-              "detuning": p.detuning, "text": p.text} for p in result.peaks]
+              "detuning_half_bandwidths": p.detuning_half_bandwidths, "text": p.text, "unique": p.unique,
+              "alternatives": [{"label": a.resonance.label, "mode": a.resonance.mode_index,
+                                "harmonic": a.resonance.harmonic, "sign": a.resonance.sign,
+                                "resonance_frequency_hz": a.resonance.frequency_hz,
+                                "expression": a.resonance.expression,
+                                "detuning_half_bandwidths": a.detuning_half_bandwidths} for a in p.alternatives]}
+             for p in result.peaks]
     doc = {"model": result.model, "method": result.method, "rotor_speed": result.rotor_speed,
            "isotropic": result.isotropic, "inputs": list(result.inputs),
            "n_harmonics": result.n_harmonics, "hypermatrix_size": result.hypermatrix_size,
@@ -70,12 +76,10 @@ def run(argv) -> dict:
     require(args.source != "lin", "response needs --model (OpenFAST .lin files carry no input matrix here)")
     name = model_name(args)
     check_method(args)
-    frequencies = options.parse_range(args.frequencies, "--frequencies")
-    require(frequencies.min() >= 0, f"--frequencies must be >= 0 Hz, got {args.frequencies!r}")
-    n_harmonics = args.harmonics
-    if n_harmonics is not None:
-        from engine.methods.forced_response import MAX_HARMONICS
-        require(0 <= n_harmonics <= MAX_HARMONICS, f"--harmonics must be in [0, {MAX_HARMONICS}], got {n_harmonics}")
+    from engine.methods.frequency_response import frequency_grid
+    frequencies = frequency_grid(*options.range_parts(args.frequencies, "--frequencies"))
+    from engine.methods.forced_response import check_harmonics
+    n_harmonics = check_harmonics(args.harmonics)
     if args.method != "hill":
         args.harmonics = None  # the expansion's, not the modal method's
     opts = options.analysis_options(args)

@@ -44,7 +44,7 @@ from engine.core.validation import InputError, check_finite, require
 from engine.methods.hill import harmonic_orders, harmonic_step, hill_matrix
 
 __all__ = ["ForcedResponse", "forced_response", "force_input", "HillExpansion", "hill_expansion",
-           "PoleResidues", "pole_residues", "OutputSpec", "output_specs", "MAX_HARMONICS",
+           "PoleResidues", "pole_residues", "OutputSpec", "output_specs", "MAX_HARMONICS", "check_harmonics",
            "MAX_HYPERMATRIX_SIZE", "DEFAULT_HYPERMATRIX_SIZE", "expansion_size"]
 
 #: largest harmonic truncation n accepted
@@ -239,6 +239,16 @@ def _default_harmonics(n_states: int, step: int) -> int:
     return 1
 
 
+def check_harmonics(n_harmonics: Optional[int]) -> Optional[int]:
+    """The truncation ``n_harmonics`` (None: the default), checked: an integer in [0,
+    :data:`MAX_HARMONICS`] (the bound of the CLI's ``--harmonics`` and of the dashboard's control)."""
+    if n_harmonics is not None:
+        require(isinstance(n_harmonics, (int, np.integer)) and not isinstance(n_harmonics, (bool, np.bool_))
+                and 0 <= n_harmonics <= MAX_HARMONICS,
+                f"harmonics must be an integer in [0, {MAX_HARMONICS}], got {n_harmonics!r}")
+    return n_harmonics
+
+
 def hill_expansion(system: PeriodicSystem, n_harmonics: Optional[int] = None,
                    coleman: bool = True) -> HillExpansion:
     """Diagonalise the class-0 hypermatrix of ``system`` (module docstring).
@@ -253,9 +263,7 @@ def hill_expansion(system: PeriodicSystem, n_harmonics: Optional[int] = None,
         Expand the multi-blade system (default; physical coordinates when the system's blade
         coordinates do not form complete multi-blade groups).
     """
-    if n_harmonics is not None:
-        require(isinstance(n_harmonics, (int, np.integer)) and 0 <= n_harmonics <= MAX_HARMONICS,
-                f"harmonics must be an integer in [0, {MAX_HARMONICS}], got {n_harmonics!r}")
+    check_harmonics(n_harmonics)
     om = float(system.rotor_speed)
     n = system.n_states
     tr = ColemanTransform(system) if coleman else None

@@ -27,13 +27,14 @@ from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, require
 from engine.methods.forced_response import (HillExpansion, PoleResidues, force_input, hill_expansion, response_rms,
                                             output_specs, pole_residues)
-from engine.methods.response_peaks import Resonance, ResponsePeak, find_peaks, resonances
+from engine.methods.response_peaks import Attribution, Resonance, ResponsePeak, find_peaks, resonances
 
 __all__ = ["OutputResponse", "FrequencyResponse", "frequency_response", "input_names", "output_names", "check_outputs",
-           "MAX_FREQUENCIES", "MAX_OUTPUTS", "CONDITION_WARNING"]
+           "check_frequencies", "frequency_grid", "MAX_FREQUENCIES", "MAX_OUTPUTS", "CONDITION_WARNING"]
 
-#: most excitation frequencies of one response
-MAX_FREQUENCIES = 20000
+#: most excitation frequencies of one response (the CLI's ``--frequencies`` COUNT, the dashboard's
+#: "Frequencies")
+MAX_FREQUENCIES = 10000
 #: most outputs of one response
 MAX_OUTPUTS = 64
 #: eigenvector condition number above which a result carries a warning
@@ -204,15 +205,36 @@ def _input_vector(system: PeriodicSystem, inputs: InputSpec):
     return b, record
 
 
+def _check_count(count: int) -> None:
+    require(1 <= count <= MAX_FREQUENCIES,
+            f"frequencies: give 1 to {MAX_FREQUENCIES} excitation frequencies, got {count}")
+
+
 def check_frequencies(frequencies_hz) -> np.ndarray:
     """The excitation frequencies (Hz) as an array; InputError when empty, too many, negative or
     not finite (checked before anything is built)."""
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
-    require(f.ndim == 1 and 1 <= f.size <= MAX_FREQUENCIES,
-            f"frequencies: give 1 to {MAX_FREQUENCIES} excitation frequencies, got {f.size}")
+    require(f.ndim == 1, f"frequencies must be a list of values, got an array of shape {f.shape}")
+    _check_count(f.size)
     require(bool(np.isfinite(f).all()) and bool((f >= 0).all()),
             "frequencies must be finite and >= 0 Hz")
     return f
+
+
+def frequency_grid(start_hz, stop_hz, count) -> np.ndarray:
+    """``count`` evenly spaced excitation frequencies from ``start_hz`` to ``stop_hz`` (Hz): the
+    range of the CLI's ``--frequencies START:STOP:COUNT`` and of the dashboard's From/To/Frequencies,
+    checked here for both (count in [1, :data:`MAX_FREQUENCIES`], finite, >= 0 Hz, start < stop
+    unless a single frequency), before anything is built."""
+    if isinstance(count, (bool, np.bool_)) or not isinstance(count, (int, np.integer)):
+        raise InputError(f"frequencies: the count must be an integer, got {count!r}")
+    _check_count(int(count))
+    lo, hi = float(start_hz), float(stop_hz)
+    require(np.isfinite(lo) and np.isfinite(hi) and lo >= 0 and hi >= 0,
+            f"frequencies must be finite and >= 0 Hz, got {lo:g} to {hi:g} Hz")
+    require(lo < hi or (lo == hi and count == 1),
+            f"frequencies: the range needs from < to (from = to for a single frequency), got {lo:g} to {hi:g} Hz")
+    return np.linspace(lo, hi, int(count))
 
 
 def frequency_response(system: PeriodicSystem, inputs: InputSpec, outputs: Sequence[str], frequencies_hz, *,
@@ -270,4 +292,4 @@ def frequency_response(system: PeriodicSystem, inputs: InputSpec, outputs: Seque
                              condition=ex.condition, message=message)
 
 
-__all__ += ["Resonance", "ResponsePeak"]
+__all__ += ["Resonance", "ResponsePeak", "Attribution"]

@@ -11,8 +11,13 @@ itself, n != 0 a side band (only an anisotropic rotor, or a rotating-frame input
 them). A pole is matched to the mode of a :class:`~engine.modal.results.ModalResult` (for its label)
 by the exponent; a pole that matches no reported mode (a non-oscillating or unreported one) is
 named by its frequency. A peak (a local maximum of an output's RMS over excitation frequency) is
-attributed to the pole in resonance there: among the poles whose term matters at the peak, the one
-nearest to it in units of its bandwidth.
+attributed to a pole in resonance there: its candidates are the poles whose term matters at the
+peak, each at a distance ``|w - Im p| / |Re p|`` in half-bandwidths (``|Re p|`` is the half-width
+of the resonance at half power). Each output's peaks are attributed one-to-one (an optimal
+assignment, :func:`scipy.optimize.linear_sum_assignment`, of least total distance), so two close
+peaks share a label only when no distinct candidate remains (more maxima than resonances there);
+such a peak names both its candidates with their distances, and every peak keeps its other
+candidates (:attr:`ResponsePeak.alternatives`).
 """
 from __future__ import annotations
 
@@ -21,10 +26,13 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["Resonance", "ResponsePeak", "resonances", "find_peaks", "MIN_RELATIVE_HEIGHT"]
+__all__ = ["Resonance", "Attribution", "ResponsePeak", "resonances", "find_peaks", "MIN_RELATIVE_HEIGHT",
+           "MAX_ALTERNATIVES"]
 
 #: resonances and peaks below this fraction of the largest are not reported (round-off level terms)
 MIN_RELATIVE_HEIGHT = 1e-8
+#: other candidate attributions kept per peak
+MAX_ALTERNATIVES = 2
 
 
 @dataclass(frozen=True)
@@ -73,6 +81,23 @@ class Resonance:
 
 
 @dataclass(frozen=True)
+class Attribution:
+    """A candidate resonance of a peak and its distance ``|w - Im p| / |Re p|`` from the peak in
+    half-bandwidths of the resonance (``|Re p|``, rad/s: the half-width at half power)."""
+
+    resonance: Resonance
+    detuning_half_bandwidths: float
+
+    @property
+    def label(self) -> str:
+        return self.resonance.label
+
+    @property
+    def text(self) -> str:
+        return f"{self.resonance.expression} ({self.detuning_half_bandwidths:.3g} half-bandwidths off)"
+
+
+@dataclass(frozen=True)
 class ResponsePeak:
     """A local maximum of one output's RMS over excitation frequency, attributed to a resonance.
 
@@ -85,13 +110,19 @@ class ResponsePeak:
     rms : float
         RMS response there.
     resonance : Resonance
-        The pole dominating the output at the maximum.
+        The pole attributed to the maximum (one-to-one among the output's peaks, module docstring).
     text : str
         "0.41 Hz = 1st FW - 2P".
-    detuning : float
-        |peak - resonance frequency| in half-power bandwidths |Re p| of the resonance: below about 1
-        the peak is that resonance; larger, it is a maximum shaped by several (e.g. a broad peak
-        split by a lightly damped mode nearby), attributed to the nearest.
+    detuning_half_bandwidths : float
+        |peak - resonance frequency| in half-bandwidths |Re p| of the resonance (half-width at half
+        power): below about 1 the peak is that resonance; larger, it is a maximum shaped by several
+        (e.g. a broad peak split by a lightly damped mode nearby).
+    alternatives : tuple of Attribution
+        The other candidate resonances of the peak, nearest first (at most :data:`MAX_ALTERNATIVES`).
+    unique : bool
+        No nearer peak of the output has the same resonance. A peak that shares its resonance
+        (more maxima than resonances there, e.g. a shoulder beside a lightly damped mode) reads
+        "0.397 Hz ≈ 1st FW - 2P (8.7 half-bandwidths off) or 1st BW (30.8 half-bandwidths off)".
     """
 
     coordinate: str
@@ -99,7 +130,9 @@ class ResponsePeak:
     rms: float
     resonance: Resonance
     text: str
-    detuning: float = 0.0
+    detuning_half_bandwidths: float = 0.0
+    alternatives: tuple = ()
+    unique: bool = True
 
     @property
     def label(self) -> str:
@@ -168,25 +201,40 @@ def resonances(poles, modes, f_min_hz: float = -np.inf, f_max_hz: float = np.inf
 
 #: poles whose term at a peak is below this fraction of the largest term do not compete for it
 _MIN_SHARE = 1e-3
+#: assignment cost of a pole that is no candidate of a peak
+_NOT_A_CANDIDATE = 1e12
 
 
-def _resonance_at(poles, w: float, output: int, by_pole: dict):
-    """The resonance in resonance at w: among the poles whose term matters there (at least
-    :data:`_MIN_SHARE` of the largest), the one nearest to w in units of its half-power bandwidth
-    |Re p| (a small resonance on the skirt of a large one is still its own peak)."""
+def _candidates(poles, w: float, output: int, by_pole: dict) -> dict:
+    """Pole -> distance from w in half-bandwidths |Re p|, of the poles whose term matters at w
+    (at least :data:`_MIN_SHARE` of the largest; a small resonance on the skirt of a large one is
+    still its own peak)."""
     contrib = poles.contributions(w, output)
-    candidates = [q for q in np.flatnonzero(contrib >= _MIN_SHARE * contrib.max()) if q in by_pole]
-    if not candidates:
-        return None, np.inf
-    p = poles.poles[candidates]
+    qs = [int(q) for q in np.flatnonzero(contrib >= _MIN_SHARE * contrib.max()) if int(q) in by_pole]
+    if not qs:
+        return {}
+    p = poles.poles[qs]
     detuning = np.abs(p.imag - w) / np.maximum(np.abs(p.real), 1e-12 * (np.abs(p) + 1e-300))
-    best = int(np.argmin(detuning))
-    return by_pole[int(candidates[best])], float(detuning[best])
+    return dict(zip(qs, (float(d) for d in detuning)))
+
+
+def _assign(candidates: list) -> list:
+    """One pole per peak (``candidates[i]``: pole -> distance): the one-to-one assignment of least
+    total distance; a peak left without a distinct candidate takes its nearest."""
+    from scipy.optimize import linear_sum_assignment
+    pole_list = sorted({q for c in candidates for q in c})
+    cost = np.array([[c.get(q, _NOT_A_CANDIDATE) for q in pole_list] for c in candidates])
+    chosen = [min(c, key=c.get) for c in candidates]
+    rows, cols = linear_sum_assignment(cost)
+    for i, k in zip(rows, cols):
+        if cost[i, k] < _NOT_A_CANDIDATE:
+            chosen[i] = pole_list[k]
+    return chosen
 
 
 def find_peaks(poles, rms: np.ndarray, frequencies_hz: np.ndarray, output: int, resonance_list) -> tuple:
-    """Local maxima of ``rms`` (F,) of output ``output`` over ``frequencies_hz``, each attributed to
-    the resonance in resonance there (:func:`_resonance_at`)."""
+    """Local maxima of ``rms`` (F,) of output ``output`` over ``frequencies_hz``, attributed
+    one-to-one to the resonances in resonance there (module docstring)."""
     rms = np.asarray(rms, dtype=float)
     if rms.size < 3 or not np.isfinite(rms).all() or rms.max() <= 0:
         return ()
@@ -194,12 +242,27 @@ def find_peaks(poles, rms: np.ndarray, frequencies_hz: np.ndarray, output: int, 
     idx, _ = scipy.signal.find_peaks(rms, height=MIN_RELATIVE_HEIGHT * float(rms.max()))
     by_pole = {r.pole: r for r in resonance_list}
     name = poles.output_names[output]
+    found = [(int(i), c) for i in idx if (c := _candidates(poles, 2 * np.pi * float(frequencies_hz[i]), output,
+                                                             by_pole))]
+    if not found:
+        return ()
+    chosen = _assign([c for _, c in found])
+    nearest = {}  # pole -> index of its nearest peak among those it is attributed to
+    for n, ((_, cand), q) in enumerate(zip(found, chosen)):
+        if q not in nearest or cand[q] < found[nearest[q]][1][q]:
+            nearest[q] = n
     out = []
-    for i in idx:
+    for n, ((i, cand), q) in enumerate(zip(found, chosen)):
         f = float(frequencies_hz[i])
-        res, detuning = _resonance_at(poles, 2 * np.pi * f, output, by_pole)
-        if res is None:
-            continue
-        out.append(ResponsePeak(coordinate=name, frequency_hz=f, rms=float(rms[i]), resonance=res,
-                                text=f"{f:.3g} Hz = {res.expression}", detuning=detuning))
+        res = by_pole[q]
+        others = tuple(Attribution(by_pole[r], d) for d, r in sorted((d, r) for r, d in cand.items() if r != q))
+        unique = nearest[q] == n
+        if unique:
+            text = f"{f:.3g} Hz = {res.expression}"
+        else:  # more maxima than resonances here: both candidates with their distances
+            text = " or ".join([f"{f:.3g} Hz ≈ {Attribution(res, cand[q]).text}"]
+                               + [a.text for a in others[:1]])
+        out.append(ResponsePeak(coordinate=name, frequency_hz=f, rms=float(rms[i]), resonance=res, text=text,
+                                detuning_half_bandwidths=cand[q], alternatives=others[:MAX_ALTERNATIVES],
+                                unique=unique))
     return tuple(out)

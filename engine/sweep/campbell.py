@@ -27,7 +27,7 @@ from engine.sweep.points import ModelPoint, SystemPoint
 from engine.sweep.runner import SweepCancelled, sweep
 
 __all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "budgeted_sweep", "MAX_SWEEP_SECONDS",
-           "tracked_campbell", "track_modes", "ModeTracks", "mac_matrix", "SweepCancelled"]
+           "tracked_campbell", "track_modes", "ModeTracks", "mac_matrix", "tracking_vectors", "SweepCancelled"]
 
 #: largest estimated computing time of one sweep, s of one core (engine.methods.cost)
 MAX_SWEEP_SECONDS = 1800.0
@@ -40,8 +40,9 @@ def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return num / np.maximum(den, 1e-300)
 
 
-def _tracking_vectors(result: ModalResult) -> np.ndarray:
-    """Mean multi-blade position shapes of every mode, (n_modes, n_positions)."""
+def tracking_vectors(result: ModalResult) -> np.ndarray:
+    """Mean multi-blade position shapes of every mode, (n_modes, n_positions): the vectors whose
+    MAC the mode tracking compares (Campbell sweeps and stability maps)."""
     idx = result.position_indices
     if not len(result.modes):
         return np.zeros((0, len(idx)), dtype=complex)
@@ -69,7 +70,7 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05) 
     prev_vec = None
     prev_freq = None
     for s, res in enumerate(results):
-        vec = _tracking_vectors(res)
+        vec = tracking_vectors(res)
         freq = res.frequencies_hz
         if s == 0 or len(prev_vec) == 0:
             start = len(tracks)

@@ -39,7 +39,7 @@ from scipy.optimize import linear_sum_assignment
 
 from engine.core.validation import check_finite, require
 from engine.modal.results import ModalResult
-from engine.sweep.campbell import TrackedExponents, _tracking_vectors, budgeted_sweep, mac_matrix, track_modes
+from engine.sweep.campbell import TrackedExponents, tracking_vectors, budgeted_sweep, mac_matrix, track_modes
 from engine.sweep.points import ModelPoint
 
 __all__ = ["MapAxis", "MapPoint", "MapPlan", "MapTracks", "LeastDamped", "StabilityMap", "MAX_MAP_POINTS",
@@ -146,7 +146,7 @@ def track_map(grid: Sequence[Sequence[ModalResult]], frequency_weight: float = 0
     ny = len(grid)
     nx = len(grid[0]) if ny else 0
     require(all(len(row) == nx for row in grid), "every row of a map needs the same number of points")
-    vecs = [[_tracking_vectors(r) for r in row] for row in grid]
+    vecs = [[tracking_vectors(r) for r in row] for row in grid]
     freqs = [[np.asarray(r.frequencies_hz, dtype=float) for r in row] for row in grid]
     tracks, macs, latest = [], [], []  # latest[t][ix]: (shape, frequency) of track t's latest mode in column ix
     for j, row in enumerate(grid):

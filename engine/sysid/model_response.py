@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Optional, Sequence
 
 from engine.core.validation import InputError, require
-from engine.methods.forced_response import hill_expansion
+from engine.methods.forced_response import check_harmonics, hill_expansion
 from engine.methods.frequency_response import (FrequencyResponse, check_frequencies, check_outputs, frequency_response,
                                                input_names, output_names)
 
@@ -73,6 +73,7 @@ def model_frequency_response(model, inputs: Sequence[str], outputs: Sequence[str
     expansion is diagonalised, the expansion before the modal analysis (``method``, its
     ``method_options``) that labels the peaks runs."""
     check_frequencies(frequencies_hz)
+    check_harmonics(n_harmonics)
     system = model.system()
     resolved = response_inputs(model, system, list(inputs))
     outputs = check_outputs(system, outputs)

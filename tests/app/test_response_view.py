@@ -48,7 +48,7 @@ def test_model_switch_resets_the_choices_and_errors_are_shown():
     assert (s.input, s.output_coordinates, s.f_min, s.f_max) == ("tower", ["tower"], 0.05, 1.0)
     s.f_min, s.f_max = 1.0, 0.5
     s.request()
-    assert "From < To" in s.error and s.result is None
+    assert "the range needs from < to" in s.error and s.result is None
     s.f_min, s.f_max = 0.05, 1.0
     s.input = "mast"
     s.request()
@@ -66,7 +66,8 @@ def test_job_is_picklable_and_reports_failures():
     assert pickle.loads(pickle.dumps(out)).result.outputs[0].coordinate == "yaw"
     assert "Computation failed: boom" in job.failed("boom").error
     assert list(peak_table(None).columns) == ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution",
-                                        "off resonance (bandwidths)"]
+                                              "off resonance (half-bandwidths)",
+                                              "other candidate (half-bandwidths off)"]
 
 
 def test_a_new_operating_point_marks_the_result_stale():

@@ -196,10 +196,10 @@ def test_a_nearly_defective_expansion_carries_a_warning(monkeypatch):
     assert "nearly defective (eigenvector condition" in res.message
 
 
-def test_peaks_of_single_resonances_lie_within_their_bandwidth():
+def test_peaks_of_single_resonances_lie_within_their_half_bandwidth():
     system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
     res = frequency_response(system, ["tilt"], ["tilt"], np.linspace(0.2, 2.3, 2101), modes=analyze(system, "floquet"))
-    d = {p.text: p.detuning for p in res.peaks}
+    d = {p.text: p.detuning_half_bandwidths for p in res.peaks}
     assert d["0.415 Hz = 1st FW flap - 2P"] < 1 and d["0.86 Hz = 1st FW flap"] < 1 and d["1.59 Hz = 1st tilt"] < 1
 
 
@@ -232,3 +232,41 @@ def test_static_response_of_the_flapwise_rotor_is_its_static_deflection():
     assert abs(y0.imag) < 1e-12 * abs(y0)
     np.testing.assert_allclose(rms[0], abs(y0.real), rtol=1e-9)
     np.testing.assert_allclose(rms[0], rms[1] * np.sqrt(2), rtol=1e-4)  # just above 0: the plain formula
+
+
+def test_close_peaks_are_attributed_one_to_one_or_name_both_candidates():
+    """Tilt moment to theta_1 of the anisotropic rotor: two maxima near the 2P side band of the
+    first forward whirl (0.397 and 0.416 Hz). The one at the resonance is it; the other, a
+    shoulder with no resonance of its own, names its two candidates with their distances in
+    half-bandwidths, so no two peaks of an output read alike."""
+    system = FlapwiseModel(blade_stiffness_factors=ANISO).system(OMEGA)
+    modes = analyze(system, "floquet")
+    res = frequency_response(system, ["tilt"], ["theta_1"], np.linspace(0.05, 3, 3000), modes=modes)
+    texts = [p.text for p in res.peaks]
+    assert len(set(texts)) == len(texts)
+    near = [p for p in res.peaks if 0.39 < p.frequency_hz < 0.42]
+    assert [p.unique for p in near] == [False, True]
+    assert near[1].text == "0.416 Hz = 1st FW flap - 2P" and near[1].detuning_half_bandwidths < 1
+    shoulder = near[0]
+    assert shoulder.resonance is near[1].resonance and shoulder.detuning_half_bandwidths > 5
+    assert shoulder.alternatives[0].label == "1st BW flap"
+    assert shoulder.text == (f"0.397 Hz ≈ 1st FW flap - 2P ({shoulder.detuning_half_bandwidths:.3g} half-bandwidths "
+                             f"off) or 1st BW flap ({shoulder.alternatives[0].detuning_half_bandwidths:.3g} "
+                             f"half-bandwidths off)")
+    # a resonance is attributed to at most one unique peak of an output
+    poles = [p.resonance.pole for p in res.peaks if p.unique]
+    assert len(set(poles)) == len(poles)
+    # the distance is in half-bandwidths |Re p| of the resonance
+    p = near[1]
+    pole = complex(-p.resonance.damping_ratio, np.sqrt(1 - p.resonance.damping_ratio ** 2))
+    w_res = 2 * np.pi * p.resonance.frequency_hz
+    half = abs(pole.real) / pole.imag * w_res
+    assert p.detuning_half_bandwidths == pytest.approx(abs(2 * np.pi * p.frequency_hz - w_res) / half, rel=1e-6)
+
+
+def test_one_to_one_assignment_moves_a_peak_to_its_own_resonance():
+    """Two peaks whose nearest candidate is the same pole get distinct poles when the second
+    pole is a candidate of one of them (least total distance)."""
+    from engine.methods.response_peaks import _assign
+    assert _assign([{1: 0.5, 2: 3.0}, {1: 0.2, 2: 9.0}]) == [2, 1]
+    assert _assign([{1: 0.5}, {1: 4.0}]) == [1, 1]   # no distinct candidate: both the nearest
