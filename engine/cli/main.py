@@ -25,6 +25,7 @@ COMMANDS = {
     "identify": ("engine.cli.identify", "identify modes from a simulated or measured free decay"),
     "map": ("engine.cli.map", "stability map: tracked modes over a grid of two model parameters"),
     "response": ("engine.cli.response", "frequency response to a harmonic input, peaks attributed to modes"),
+    "lessons": ("engine.cli.lessons", "teaching scenarios: settings, published values, computed comparison"),
 }
 
 _USAGE = ("usage: python -m engine {" + ",".join(COMMANDS) + "} ... --json\n\n"
