@@ -4,8 +4,8 @@
   ``--wind-speed WS`` with ``--rpm``/``--pitch`` left out, which also take the schedule's values);
 - the operating point must be given (``--wind-speed`` or ``--operating-point``) unless it means
   nothing: structure only (``--no-aero``) at a given rotor speed, or when a sweep sets it;
-- ``--turbine nrel5mw|iea15mw|path/to/Main.fst [--schedule ops.csv]`` (generated from the model's
-  declarations) chooses the turbine; what the model leaves out of a deck (the support structure
+- ``--turbine nrel5mw|iea15mw|path/to/Main.fst|path/to/deck.zip [--schedule ops.csv]`` (generated
+  from the model's declarations) chooses the turbine; what the model leaves out of a deck (the support structure
   below the clamped tower base, ServoDyn's controller) is printed as ``note: ...`` lines on
   standard error;
 - the analysis is the model's own (:meth:`TurbineModel.modes`: its own Magnus step count for the

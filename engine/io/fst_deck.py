@@ -62,14 +62,15 @@ class FstDeck:
 
 def resolve_deck_path(f: OpenFastFile, key: str, what: str) -> Path:
     """The file named by field ``key`` of ``f``, relative to ``f``'s folder (an absolute path is
-    taken as given; Windows separators are accepted). A missing file raises InputError naming
+    taken as given, except inside a zipped deck, where it names no file; Windows separators are
+    accepted). A missing file raises InputError naming
     ``f``, the line and the field; when the relative path does not exist but a file of the same
     name lies next to ``f``, that one is used (decks copied flat into one folder)."""
     name, line = f.raw(key)
     if name.strip().lower() in _NONE:
         raise f.error(line, key, f"names no {what} file ({name!r})")
     rel = Path(name.replace("\\", "/"))
-    candidate = rel if rel.is_absolute() else f.path.parent / rel
+    candidate = f.path.parent / rel  # an absolute ``rel`` replaces the folder (not in an archive)
     if candidate.is_file():
         return candidate
     flat = f.path.parent / rel.name

@@ -25,6 +25,7 @@ from typing import Optional
 import numpy as np
 
 from engine.core.validation import InputError
+from engine.io.archive_path import as_input_path
 
 __all__ = ["OpenFastFile", "read_openfast_file", "read_text_capped", "MessageFormat", "NAME_COLON_FORMAT",
            "PATH_COMMA_FORMAT", "MAX_INPUT_FILE_BYTES"]
@@ -266,8 +267,9 @@ class OpenFastFile:
 
 def read_text_capped(path, max_bytes: int = MAX_INPUT_FILE_BYTES, what: str = "input file") -> str:
     """Text of ``path`` (UTF-8, undecodable bytes replaced), at most ``max_bytes`` read: a larger
-    file, a missing or unreadable one raises :class:`InputError` naming the file."""
-    p = Path(path)
+    file, a missing or unreadable one raises :class:`InputError` naming the file. ``path``: a file's
+    path or a path into a zipped deck (:class:`engine.io.archive_path.ArchivePath`)."""
+    p = as_input_path(path)
     try:
         with p.open("rb") as fh:
             data = fh.read(max_bytes + 1)
@@ -281,8 +283,9 @@ def read_text_capped(path, max_bytes: int = MAX_INPUT_FILE_BYTES, what: str = "i
 def read_openfast_file(path, messages: MessageFormat = NAME_COLON_FORMAT,
                        max_bytes: int = MAX_INPUT_FILE_BYTES) -> OpenFastFile:
     """Read an OpenFAST input file (at most ``max_bytes``); a missing, unreadable or too large
-    file raises :class:`InputError`."""
-    p = Path(path)
+    file raises :class:`InputError`. ``path``: a file's path or a path into a zipped deck
+    (:class:`engine.io.archive_path.ArchivePath`)."""
+    p = as_input_path(path)
     try:
         with p.open("rb") as fh:
             data = fh.read(max_bytes + 1)

@@ -18,6 +18,13 @@ A deck given by path is read from its main ``.fst`` file (:func:`engine.io.fst_d
 following its relative paths. Without a schedule CSV (columns ``wind_speed_m_s,
 rotor_speed_rpm, pitch_deg``) the model needs rpm and pitch set by hand.
 
+A zipped deck (``path/to/deck.zip``, or its bytes: :func:`load_deck_zip`, e.g. an upload) is read
+in memory (:func:`engine.io.deck_zip.read_deck_zip`: the archive's one ``.fst`` file, and its one
+``.csv`` file as the schedule if it has one). Loaded from bytes, the turbine is named by the
+archive's key ``zip:<16 hex digits of its SHA-256>``: ``turbine_deck("zip:...")`` finds it while
+the process holds the archive (a model of it carries the archive when pickled, so a worker process
+gets it with the job).
+
 Everything that differs between turbines and that an interface shows (slider ranges, default
 sweeps, the animation's proportions) is a property of :class:`TurbineDeck`. Decks are loaded once
 per process and kept (:func:`turbine_deck` is cached; a path deck is reloaded when its main file
@@ -34,12 +41,16 @@ from typing import Optional
 from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError, require
 from engine.io import PACKAGE_DATA
+from engine.io.archive_path import archive_by_key, is_archive_key
+from engine.io.deck_zip import ZipDeck, archive_deck, read_deck_zip, read_deck_zip_file
 from engine.io.fst_deck import read_fst
 from engine.models.turbine.aero.inputs import load_aerodyn
+from engine.models.turbine.aero.rotor import load_aero_rotor
 from engine.models.turbine.definition import TurbineDefinition, load_turbine
 from engine.models.turbine.schedule import OperatingSchedule, load_operating_schedule
 
-__all__ = ["TurbineDeck", "BUILT_IN_TURBINES", "DEFAULT_TURBINE", "turbine_deck", "MAX_PATH_LENGTH"]
+__all__ = ["TurbineDeck", "BUILT_IN_TURBINES", "DEFAULT_TURBINE", "turbine_deck", "load_deck_zip",
+           "MAX_PATH_LENGTH"]
 
 DEFAULT_TURBINE = "nrel5mw"
 MAX_PATH_LENGTH = 4096
@@ -90,6 +101,8 @@ class TurbineDeck:
         Steady operating schedule; None: rpm and pitch must be set.
     notes : tuple of str
         What the model leaves out of the deck (shown by the interfaces).
+    archive : DeckArchive or None
+        The zip archive the deck was read from (None: files of the machine).
     """
 
     name: str
@@ -100,6 +113,7 @@ class TurbineDeck:
     schedule: Optional[OperatingSchedule]
     notes: tuple = ()
     rotor_speed_sweep_default: tuple = ()
+    archive: Optional[object] = None
 
     @property
     def has_aerodynamics(self) -> bool:
@@ -195,11 +209,51 @@ def _from_path(path: Path, schedule: Optional[str]) -> TurbineDeck:
                        notes=fst.notes + definition.notes + _aero_notes(fst.aerodyn))
 
 
+def _from_zip(zd: ZipDeck, name: str, schedule: Optional[str]) -> TurbineDeck:
+    """A zipped deck: its definition, its schedule (``schedule``, else the archive's CSV, else
+    none), and its aerodynamic files read once now so that a bad airfoil file is reported when
+    the deck is loaded, not at the first operating point."""
+    fst = zd.fst
+    definition = load_turbine(fst.elastodyn)
+    source = schedule or zd.schedule
+    sched = load_operating_schedule(source) if source else None
+    notes = fst.notes + definition.notes + _aero_notes(fst.aerodyn)
+    if sched is None:
+        notes += ("the archive holds no operating schedule (.csv): set the rotor speed and the pitch",)
+    if fst.aerodyn is not None:
+        load_aero_rotor(fst.aerodyn, fst.inflow, turbine=definition)
+    return TurbineDeck(name=name, title=f"{Path(zd.archive.name).name}: {fst.path.name}", definition=definition,
+                       aerodyn_file=fst.aerodyn, inflow_file=fst.inflow, schedule=sched, notes=notes,
+                       archive=zd.archive)
+
+
 @functools.lru_cache(maxsize=8)
 def _cached(name: str, schedule: Optional[str], stamp: tuple) -> TurbineDeck:
     if name in BUILT_IN_TURBINES:
         return _built_in(name, schedule)
+    if is_archive_key(name):
+        archive = archive_by_key(name)
+        if archive is None:
+            raise InputError(f"turbine {name!r}: this zipped deck is no longer loaded; load (upload) it again")
+        return _from_zip(archive_deck(archive), name, schedule)
+    if Path(name).suffix.lower() == ".zip":
+        return _from_zip(read_deck_zip_file(name), name, schedule)
     return _from_path(Path(name), schedule)
+
+
+def load_deck_zip(data: bytes, name: str = "deck.zip") -> TurbineDeck:
+    """The turbine of a zipped OpenFAST deck given as bytes (an upload), read in memory
+    (:func:`engine.io.deck_zip.read_deck_zip`: limits, member names), named by its archive's key
+    ``zip:<hex>`` (:func:`turbine_deck` of that name returns it while the process holds it).
+
+    Raises
+    ------
+    InputError
+        A limit exceeded, not a deck, a missing or malformed file (naming the member, line and
+        field).
+    """
+    zd = read_deck_zip(data, name)
+    return turbine_deck(zd.archive.key)
 
 
 def _stamp(path: Optional[str]) -> tuple:
@@ -214,9 +268,10 @@ def _stamp(path: Optional[str]) -> tuple:
 
 
 def turbine_deck(turbine: str = DEFAULT_TURBINE, schedule: Optional[str] = None) -> TurbineDeck:
-    """The turbine ``turbine``: a built-in name (:data:`BUILT_IN_TURBINES`) or the path of an
-    OpenFAST main file (``.fst``); ``schedule``: path of an operating-schedule CSV (a built-in
-    turbine has its own). Cached per process.
+    """The turbine ``turbine``: a built-in name (:data:`BUILT_IN_TURBINES`), the path of an
+    OpenFAST main file (``.fst``) or of a zipped deck (``.zip``), or the key of a zipped deck
+    loaded from bytes (:func:`load_deck_zip`); ``schedule``: path of an operating-schedule CSV (a
+    built-in turbine and a zipped deck with a ``.csv`` file have their own). Cached per process.
 
     Raises
     ------
@@ -230,11 +285,14 @@ def turbine_deck(turbine: str = DEFAULT_TURBINE, schedule: Optional[str] = None)
     require(len(turbine) <= MAX_PATH_LENGTH and len(schedule or "") <= MAX_PATH_LENGTH,
             "turbine and schedule paths must be at most 4096 characters")
     schedule = schedule or None
-    if turbine not in BUILT_IN_TURBINES:
+    if is_archive_key(turbine):
+        archive = archive_by_key(turbine)
+        stamp = (archive.digest if archive is not None else "",) + _stamp(schedule)
+    elif turbine not in BUILT_IN_TURBINES:
         p = Path(turbine)
-        if p.suffix.lower() != ".fst":
-            raise InputError(f"unknown turbine {turbine!r}: give a built-in name ({', '.join(BUILT_IN_TURBINES)}) "
-                             f"or the path of an OpenFAST main file (.fst)")
+        if p.suffix.lower() not in (".fst", ".zip"):
+            raise InputError(f"unknown turbine {turbine!r}: give a built-in name ({', '.join(BUILT_IN_TURBINES)}), "
+                             f"the path of an OpenFAST main file (.fst) or of a zipped deck (.zip)")
         if not p.is_file():
             raise InputError(f"turbine deck {turbine!r}: file not found")
         stamp = _stamp(turbine) + _stamp(schedule)

@@ -17,6 +17,7 @@ from engine.io import PACKAGE_DATA
 import numpy as np
 
 from engine.core.validation import InputError, require
+from engine.io.archive_path import as_input_path
 from engine.io.openfast_deck import OpenFastFile, read_openfast_file
 
 __all__ = ["BladeStructure", "TowerStructure", "TurbineDefinition", "load_turbine", "DATA_DIR",
@@ -225,7 +226,7 @@ class TurbineDefinition:
 # --------------------------------------------------------------------------------------------------
 def _resolve(base: Path, name: str, ed: OpenFastFile, field_name: str) -> Path:
     rel = Path(name.replace("\\", "/"))
-    p = rel if rel.is_absolute() else base / rel
+    p = base / rel  # an absolute ``rel`` replaces the folder (not in an archive)
     if p.is_file():
         return p
     alt = base / rel.name
@@ -283,7 +284,7 @@ def load_turbine(elastodyn_file=None) -> TurbineDefinition:
     InputError
         Missing file, missing field or malformed value (the message names file, line and field).
     """
-    path = Path(elastodyn_file) if elastodyn_file is not None else DEFAULT_ELASTODYN
+    path = as_input_path(elastodyn_file) if elastodyn_file is not None else DEFAULT_ELASTODYN
     ed = read_openfast_file(path)
     nb = ed.integer("NumBl", low=1)
     require(nb == 3, f"{path.name}, line {ed.find('NumBl') + 1}: field NumBl: only 3-bladed rotors are "

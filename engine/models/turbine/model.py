@@ -37,6 +37,7 @@ from engine.modal.openfast_labels import openfast_labeler
 from engine.core.system import PeriodicSystem
 from engine.core.units import rpm_to_rad_s
 from engine.core.validation import check_range, require
+from engine.io.archive_path import is_archive_key
 from engine.models.parameters import ROTOR_SPEED, ModelBase, SweepAxis, parameter
 from engine.models.turbine.aero import integrate_rotor_loads, load_aero_rotor
 from engine.models.turbine.aeroelastic import AeroConditions, AeroelasticModel
@@ -82,8 +83,9 @@ def default_schedule():
 
 
 _TURBINE_DOC = ("Turbine: " + ", ".join(f"{k} ({v.title})" for k, v in BUILT_IN_TURBINES.items())
-                + ", or the path of an OpenFAST main file (.fst) whose ElastoDyn, AeroDyn 15 and "
-                  "InflowWind files are read (tower clamped at its base height).")
+                + ", the path of an OpenFAST main file (.fst) whose ElastoDyn, AeroDyn 15 and "
+                  "InflowWind files are read (tower clamped at its base height), or of a zipped deck (.zip: "
+                  "its one .fst file, and its one .csv file as the operating schedule).")
 
 
 # ==================================================================================================
@@ -227,9 +229,18 @@ class TurbineModel(ModelBase):
 
     def __getstate__(self):
         """Pickled state: the declared fields only. The cached turbine data, structure and steady
-        state stay behind (a worker process loads the turbine once, from its own cache)."""
+        state stay behind (a worker process loads the turbine once, from its own cache); a zipped
+        deck loaded from bytes (``turbine="zip:..."``) travels with its archive, which a worker
+        unpacks once per archive (:mod:`engine.io.archive_path`)."""
         names = {f.name for f in dataclasses.fields(self)}
-        return {k: v for k, v in self.__dict__.items() if k in names}
+        state = {k: v for k, v in self.__dict__.items() if k in names}
+        if is_archive_key(self.turbine):
+            state["_archive"] = self.deck.archive
+        return state
+
+    def __setstate__(self, state):
+        # the archive stays referenced by the model, so the process holds it until the deck is loaded
+        self.__dict__.update(state)
 
     @cached_property
     def deck(self) -> TurbineDeck:

@@ -9,12 +9,12 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from engine.core.units import rpm_to_rad_s
 from engine.core.validation import InputError, check_finite
+from engine.io.archive_path import as_input_path
 from engine.io.openfast_deck import read_text_capped
 from engine.models.turbine.definition import DATA_DIR
 
@@ -86,7 +86,7 @@ def load_operating_schedule(path=None) -> OperatingSchedule:
 
     Malformed files raise :class:`InputError` naming file, line and column.
     """
-    p = Path(path) if path is not None else DEFAULT_SCHEDULE
+    p = as_input_path(path) if path is not None else DEFAULT_SCHEDULE
     text = read_text_capped(p, MAX_SCHEDULE_BYTES, what="operating schedule")
     rows = list(csv.reader(text.splitlines()))
     if not rows or tuple(c.strip() for c in rows[0]) != _COLUMNS:
