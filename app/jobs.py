@@ -34,23 +34,17 @@ from engine.core.units import RAD_S_PER_RPM
 from engine.core.validation import InputError, require
 from engine.methods.registry import PERIODIC_METHODS
 from engine.modal.results import ModalResult
-from engine.models.parameters import ROTOR_SPEED, parameters_of
+from engine.models.parameters import ROTOR_SPEED
 from engine.sweep.campbell import CampbellResult, SweepCancelled
 from engine.sweep.points import ModelPoint
 
 from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
+from .outcomes import error_text, failed_outcome
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, run_sweep
 
 __all__ = ["PointOutcome", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
            "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_key",
            "model_sweep_plan", "steady_details", "clear_caches", "error_text"]
-
-
-def error_text(exc: BaseException) -> str:
-    """The message the page shows for an exception (bad input or a failed computation)."""
-    if isinstance(exc, InputError):
-        return f"Invalid input: {exc}"
-    return f"Computation failed ({type(exc).__name__}): {exc}"
 
 
 @dataclass(frozen=True)
@@ -273,13 +267,6 @@ def compute_upload_point(upload, index: int, method: str) -> PointOutcome:
 
 
 # --------------------------------------------------------------------------------------------------
-def _schedule_form(model):
-    """``model`` with every optional parameter unset (from the operating schedule): the form a
-    sweep along a non-rotor-speed axis (wind speed along the schedule) varies."""
-    unset = {p.name: None for p in parameters_of(model) if p.kind == "optional_float"}
-    return dataclasses.replace(model, **unset) if unset else model
-
-
 def model_sweep_plan(model, axis: str, lo: float, hi: float, n: int, method: str) -> SweepPlan:
     """Sweep of engine ``model`` along ``axis`` from ``lo`` to ``hi`` (rpm for ``rotor_speed``,
     else the parameter's unit) in ``n`` points; every point is built first, so a value the model
@@ -305,7 +292,7 @@ def model_sweep_plan(model, axis: str, lo: float, hi: float, n: int, method: str
         base = model
     else:
         values = np.linspace(float(lo), float(hi), int(n))
-        base = _schedule_form(model)
+        base = model.schedule_form()
     point = ModelPoint(base.at(axis, float(values[0])), axis, method, max_harmonic=SWEEP_HARMONIC)
     for v in values:  # every point valid (else the engine's message, before the sweep)
         point.model_at(float(v))
@@ -362,10 +349,8 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
             if ref.error:
                 raise RuntimeError(f"isotropic reference: {ref.error}")
             reference = ref.campbell
-    except SweepCancelled:
-        return SweepOutcome(cancelled=True, seconds=time.perf_counter() - t0)
     except Exception as exc:
-        return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+        return failed_outcome(SweepOutcome, exc, t0)
     out = SweepOutcome(campbell=campbell, reference=reference, seconds=time.perf_counter() - t0)
     _SWEEP_CACHE.put(key, out)
     return out
@@ -388,10 +373,8 @@ def compute_upload_sweep(upload, method: str, progress: Optional[Callable] = Non
                 return SweepOutcome(note=SINGLE_SET_NOTE, seconds=time.perf_counter() - t0)
             raise
         campbell = run_sweep(plan, method, executor, max_in_flight, _progress_parts(progress, 1)(0), should_stop)
-    except SweepCancelled:
-        return SweepOutcome(cancelled=True, seconds=time.perf_counter() - t0)
     except Exception as exc:
-        return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
+        return failed_outcome(SweepOutcome, exc, t0)
     out = SweepOutcome(campbell=campbell, seconds=time.perf_counter() - t0)
     _SWEEP_CACHE.put(key, out)
     return out

@@ -16,12 +16,13 @@ from typing import Optional
 import numpy as np
 import param
 
-from engine.core.units import rad_s_to_rpm
+from engine.core.units import convert
 from engine.core.validation import InputError
 from engine.models.parameters import ROTOR_SPEED, parameters_of
+from engine.sweep.stability_map import check_axes, check_map_size
 
-from .jobs import error_text
-from .map_jobs import MAP_MAX_POINTS, WIND_SPEED, MapCancel, MapJob, MapOutcome
+from .map_jobs import MAP_MAX_POINTS, PAGE_ROTOR_SPEED_UNIT, WIND_SPEED, MapCancel, MapJob, MapOutcome
+from .outcomes import error_text
 from .runners import ProcessRunner
 from .settings import SCHEDULED_SUFFIX
 
@@ -38,24 +39,18 @@ def axis_choices(model_class, fixed=(), model=None) -> dict:
     effect in ``model`` (the engine's :meth:`relevant`, e.g. the wind speed of the structure only)
     and the model constants, unless fewer than two axes remain; rotor speed once, in rpm)."""
     params = {p.name: p for p in parameters_of(model_class)}
-    groups = {n: p.group for n, p in params.items()}
     speed = model_class.rotor_speed_parameter()
 
-    def usable_parameter(n):
-        return (n not in fixed and (speed is None or n != speed.name)
-                and (model is None or model.relevant(params[n])))
+    def usable(a):
+        if a.name == ROTOR_SPEED:
+            return True
+        return (a.parameter not in fixed and (speed is None or a.parameter != speed.name)
+                and (model is None or model.relevant(params[a.parameter])))
 
-    usable = [a for a in model_class.map_axes()
-              if a.name == ROTOR_SPEED or usable_parameter(a.name if a.name in groups else a.name.rpartition("_")[0])]
-    plain = [a for a in usable if a.name == ROTOR_SPEED or groups.get(
-        a.name if a.name in groups else a.name.rpartition("_")[0]) in _GROUPS]
-    out = {}
-    for a in (plain if len(plain) >= 2 else usable):
-        unit = "rpm" if a.name == ROTOR_SPEED else a.unit
-        title = (a.title or a.name.replace("_", " "))
-        title = title[:1].upper() + title[1:]
-        out[f"{title} ({unit})" if unit and unit != "-" else title] = a.name
-    return out
+    usable_axes = [a for a in model_class.map_axes() if usable(a)]
+    plain = [a for a in usable_axes if a.name == ROTOR_SPEED or params[a.parameter].group in _GROUPS]
+    return {a.caption(PAGE_ROTOR_SPEED_UNIT if a.name == ROTOR_SPEED else None): a.name
+            for a in (plain if len(plain) >= 2 else usable_axes)}
 
 
 def settings_update(settings, axis: str, value: float) -> dict:
@@ -122,7 +117,7 @@ class MapState(param.Parameterized):
             return
         groups = {p.name: p.group for p in parameters_of(cls)}
         first = next((a.name for a in self.app_state.entry.sweep_axes if a.name in names), names[0])
-        aniso = [n for n in names if groups.get(n, groups.get(n.rpartition("_")[0])) == "anisotropy" and n != first]
+        aniso = [n for n in names if groups.get(cls.map_axis(n).parameter) == "anisotropy" and n != first]
         with param.parameterized.discard_events(self):
             self.x_axis, self.y_axis = first, (aniso or [n for n in names if n != first])[0]
         self._default_range("x")
@@ -141,7 +136,8 @@ class MapState(param.Parameterized):
         if sweep is not None:
             lo, hi, _ = sweep.default
         else:
-            p = next(p for p in parameters_of(cls) if p.name in (axis, axis.rpartition("_")[0]))
+            parameter = cls.map_axis(axis).parameter
+            p = next(p for p in parameters_of(cls) if p.name == parameter)
             settings = self.app_state.current
             value = float(getattr(settings, axis, p.default if not isinstance(p.default, tuple) else p.default[0]))
             step = p.step or max(abs(value), 1.0) / 100
@@ -157,11 +153,8 @@ class MapState(param.Parameterized):
         model = self.app_state.engine_model()
         if model is None:
             raise InputError("a stability map needs a model with parameters (not uploaded files)")
-        if self.x_axis == self.y_axis:
-            raise InputError("choose two different axes")
-        if self.x_points * self.y_points > MAP_MAX_POINTS:
-            raise InputError(f"a map of the page has at most {MAP_MAX_POINTS} points, got "
-                             f"{self.x_points} x {self.y_points} = {self.x_points * self.y_points}")
+        check_axes(model, self.x_axis, self.y_axis)   # the engine's checks, before the job is sent
+        check_map_size(self.x_points, self.y_points, MAP_MAX_POINTS)
         runner = self.app_state.runner
         executor = runner.executor("map") if isinstance(runner, ProcessRunner) else None
         return MapJob(model, self.app_state.method, (self.x_axis, self.x_min, self.x_max, self.x_points),
@@ -276,4 +269,5 @@ def track_names(labels) -> list:
 
 
 def page_values(axis) -> np.ndarray:
-    return rad_s_to_rpm(axis.values) if axis.name == ROTOR_SPEED else axis.values
+    """The grid values of an engine map axis in page units (the rotor speed in rpm)."""
+    return convert(axis.values, axis.unit, PAGE_ROTOR_SPEED_UNIT) if axis.name == ROTOR_SPEED else axis.values

@@ -7,7 +7,7 @@ import time
 from dataclasses import dataclass
 from typing import Optional
 
-from .jobs import error_text
+from .outcomes import error_text
 
 __all__ = ["ResponseJob", "ResponseOutcome", "DEFAULTS", "defaults_for"]
 

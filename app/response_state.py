@@ -10,7 +10,7 @@ from engine.core.validation import InputError
 from engine.methods.forced_response import MAX_HARMONICS, check_harmonics
 from engine.methods.frequency_response import MAX_FREQUENCIES, frequency_grid
 
-from .jobs import error_text
+from .outcomes import error_text
 from .response_jobs import ResponseJob, ResponseOutcome, defaults_for
 
 __all__ = ["ResponseState", "MAX_OUTPUTS_SHOWN"]

@@ -19,21 +19,16 @@ index into ``modes``, ``label``, ``damping_ratio``, ``frequency_hz``).
 from __future__ import annotations
 
 from engine.cli import options
-from engine.cli.analysis import check_method, check_rotor_speed, model_name, parse
-from engine.core.validation import require
+from engine.cli.analysis import check_method, model_name, parse
+from engine.core.validation import InputError, require
+from engine.models.parameters import ROTOR_SPEED
 
 __all__ = ["run", "map_json", "axis_choices"]
-
-ROTOR_SPEED = "rotor_speed"
-
-
-def _cli_name(axis: str) -> str:
-    return axis.replace("_", "-").lower()
 
 
 def axis_choices(cls) -> dict:
     """CLI axis name -> :class:`~engine.models.parameters.SweepAxis` of model class ``cls``."""
-    return {_cli_name(ax.name): ax for ax in cls.map_axes()}
+    return {ax.option: ax for ax in cls.map_axes()}
 
 
 def _options(p, name):
@@ -45,25 +40,22 @@ def _options(p, name):
     p.add_argument("--dask-scheduler", help="address of a Dask scheduler (e.g. tcp://host:8786) to run the map on")
 
 
-def _axis(text, flag: str, name: str, choices: dict):
-    """``(SweepAxis, values)`` of ``--x``/``--y``."""
+def _split(text, flag: str, cls) -> tuple:
+    """``(axis name, RANGE)`` of ``--x``/``--y`` ``AXIS=START:STOP:COUNT``."""
     require(text is not None, f"give the map axes with --x AXIS=START:STOP:COUNT and --y AXIS=START:STOP:COUNT "
-                              f"(AXIS one of {', '.join(choices)})")
+                              f"(AXIS one of {', '.join(axis_choices(cls))})")
     axis, sep, rng = str(text).partition("=")
     require(sep == "=", f"{flag} must be AXIS=START:STOP:COUNT, got {text!r}")
-    axis = axis.strip().lower()
-    require(axis in choices, f"{flag}: unknown axis {axis!r} for model {name!r}; choose one of {', '.join(choices)}")
-    return choices[axis], options.parse_range(rng, f"{flag} {axis}")
+    try:
+        return cls.map_axis(axis).name, rng
+    except InputError as exc:
+        raise InputError(f"{flag}: {exc}") from None
 
 
-def _parameter_of(cls, axis: str) -> str:
-    """The declared parameter an axis sets (``rotor_speed`` -> the rotor-speed parameter,
-    ``blade_stiffness_factors_1`` -> ``blade_stiffness_factors``)."""
-    from engine.models.parameters import parameters_of
-    if axis == ROTOR_SPEED:
-        return cls.rotor_speed_parameter().name
-    names = {p.name for p in parameters_of(cls)}
-    return axis if axis in names else axis.rpartition("_")[0]
+def _axis(cls, name: str, rng: str, flag: str):
+    """The engine's :class:`~engine.sweep.stability_map.MapAxis` of ``--x``/``--y`` (its checks)."""
+    from engine.sweep.stability_map import map_axis
+    return map_axis(cls, name, *options.range_parts(rng, f"{flag} {cls.map_axis(name).option}"))
 
 
 def _check_not_given(cls, args, params: list) -> None:
@@ -88,22 +80,17 @@ def run(argv) -> dict:
     check_method(args)
     opts = options.analysis_options(args)
     cls = options.model_class(name)
-    choices = axis_choices(cls)
-    (x_ax, x_vals), (y_ax, y_vals) = (_axis(args.x, "--x", name, choices), _axis(args.y, "--y", name, choices))
-    px, py = _parameter_of(cls, x_ax.name), _parameter_of(cls, y_ax.name)
-    require(x_ax.name != y_ax.name, f"--x and --y must be different axes, got {_cli_name(x_ax.name)!r} twice")
-    speed = cls.rotor_speed_parameter()
-    require(not (px == py and speed is not None and px == speed.name), "--x and --y both set the rotor speed")
-    _check_not_given(cls, args, [px, py])
-    swept = "wind_speed" if "wind_speed" in (px, py) else px
+    (x_name, x_rng), (y_name, y_rng) = _split(args.x, "--x", cls), _split(args.y, "--y", cls)
+    from engine.sweep.stability_map import check_axes, stability_map
+    x_ax, y_ax = check_axes(cls, x_name, y_name)
+    x, y = _axis(cls, x_name, x_rng, "--x"), _axis(cls, y_name, y_rng, "--y")
+    _check_not_given(cls, args, [x_ax.parameter, y_ax.parameter])
+    swept = "wind_speed" if "wind_speed" in (x_ax.parameter, y_ax.parameter) else x_ax.parameter
     template = options.model_from_args(name, args, swept=swept)
-    from engine.sweep.stability_map import MapAxis, map_plan, stability_map
-    x = MapAxis(x_ax.name, x_vals, x_ax.unit, x_ax.title)
-    y = MapAxis(y_ax.name, y_vals, y_ax.unit, y_ax.title)
-    plan = map_plan(template, x, y, args.method, opts)  # grid bounded, every point validated
+    from engine.sweep.stability_map import map_plan
+    plan = map_plan(template, x, y, args.method, opts)  # grid bounded, every point validated, rotor turning
     ny, nx = plan.shape
     models = [[plan.model_at(i, j) for i in range(nx)] for j in range(ny)]
-    check_rotor_speed(args.method, min(float(m.rotor_speed) for row in models for m in row))
     with options.Executor(args.workers, args.dask_scheduler) as executor:
         result = stability_map(template, x, y, args.method, executor=executor, **opts)
     return map_json(result, _operating(cls, models))
@@ -121,7 +108,7 @@ def _operating(cls, models) -> dict:
 
 
 def _axis_json(ax) -> dict:
-    return {"name": _cli_name(ax.name), "parameter": ax.name, "unit": ax.unit, "values": ax.values}
+    return {"name": ax.option, "parameter": ax.name, "unit": ax.unit, "values": ax.values}
 
 
 def map_json(result, operating: dict | None = None) -> dict:

@@ -30,7 +30,7 @@ from engine.methods.forced_response import (HillExpansion, PoleResidues, force_i
 from engine.methods.response_peaks import Attribution, Resonance, ResponsePeak, find_peaks, resonances
 
 __all__ = ["OutputResponse", "FrequencyResponse", "frequency_response", "input_names", "output_names", "check_outputs",
-           "check_frequencies", "frequency_grid", "MAX_FREQUENCIES", "MAX_OUTPUTS", "CONDITION_WARNING"]
+           "check_inputs", "check_frequencies", "frequency_grid", "MAX_FREQUENCIES", "MAX_OUTPUTS", "CONDITION_WARNING"]
 
 #: most excitation frequencies of one response (the CLI's ``--frequencies`` COUNT, the dashboard's
 #: "Frequencies")
@@ -163,6 +163,19 @@ def output_names(system: PeriodicSystem) -> list:
     return names
 
 
+def check_inputs(names: Sequence[str], valid: Sequence[str]) -> list:
+    """The input names, checked: at least one, each one of ``valid`` (InputError listing them). The
+    one check of input names: here for the coordinates of a system, in
+    :func:`engine.sysid.model_response.response_inputs` for a model's coordinates and point forces."""
+    require(not isinstance(names, str), "inputs must be a list of names or a mapping name -> amplitude")
+    names = list(names)
+    require(len(names) > 0, "give at least one input")
+    for name in names:
+        if name not in valid:
+            raise InputError(f"unknown input coordinate {name!r}; choose one of {', '.join(valid)}")
+    return names
+
+
 def check_outputs(system: PeriodicSystem, outputs: Sequence[str]) -> list:
     """The output names, checked (count, known names: InputError listing the valid ones)."""
     outputs = list(outputs)
@@ -182,19 +195,18 @@ def _input_vector(system: PeriodicSystem, inputs: InputSpec):
     """One b(psi) for all inputs (summed) and the {name: amplitude} record."""
     if isinstance(inputs, Mapping):
         items = list(inputs.items())
+        require(len(items) > 0, "give at least one input")
+        named = [name for name, value in items if not callable(value)]
+        if named:
+            check_inputs(named, input_names(system))
     else:
-        require(not isinstance(inputs, str), "inputs must be a list of names or a mapping name -> amplitude")
-        items = [(name, 1.0) for name in inputs]
-    require(len(items) > 0, "give at least one input")
-    valid = input_names(system)
+        items = [(name, 1.0) for name in check_inputs(inputs, input_names(system))]
     forces, vectors, record = {}, [], {}
     for name, value in items:
         if callable(value):
             vectors.append(value)
             record[name] = 1.0
             continue
-        if name not in valid:
-            raise InputError(f"unknown input coordinate {name!r}; choose one of {', '.join(valid)}")
         forces[name] = forces.get(name, 0.0) + float(value)
         record[name] = forces[name]
     parts = ([force_input(system, forces)] if forces else []) + vectors

@@ -41,6 +41,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Optional
 
+from engine.core.naming import option_name
 from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError, check_finite, require
 
@@ -110,7 +111,7 @@ class Parameter:
     @property
     def flag(self) -> str:
         """Command-line flag, ``--shear-exponent``."""
-        return "--" + self.name.replace("_", "-").lower()
+        return "--" + option_name(self.name)
 
     @property
     def title(self) -> str:
@@ -207,13 +208,32 @@ class SweepAxis:
     """A quantity a Campbell sweep (or a stability map) can vary.
 
     ``name`` is ``rotor_speed`` (rad/s internally, shown in ``unit``) or the name of a model
-    parameter; ``default`` is the (start, stop, count) the interfaces offer, in ``unit``.
+    parameter, or ``<parameter>_<j>`` for blade ``j``'s entry of a per-blade parameter; ``default``
+    is the (start, stop, count) the interfaces offer, in ``unit``. ``parameter`` is the declared
+    parameter the axis sets (the rotor-speed parameter for ``rotor_speed``, ``blade_stiffness_factors``
+    for ``blade_stiffness_factors_1``) and ``blade`` the blade number of a per-blade entry (else None);
+    :meth:`ModelBase.map_axes` fills both.
     """
 
     name: str
     unit: str
     default: tuple
     title: str = ""
+    parameter: str = ""
+    blade: Optional[int] = None
+
+    @property
+    def option(self) -> str:
+        """The CLI's name of the axis (``rotor-speed``, ``blade-stiffness-factors-1``)."""
+        return option_name(self.name)
+
+    def caption(self, unit: Optional[str] = None) -> str:
+        """The axis in words with its unit (``unit``, default its own): ``"Rotor speed (rpm)"``,
+        ``"Blade stiffness factor, blade 1"`` (no unit for a dimensionless one)."""
+        title = self.title or self.name.replace("_", " ")
+        title = title[:1].upper() + title[1:]
+        unit = self.unit if unit is None else unit
+        return f"{title} ({unit})" if unit and unit != "-" else title
 
 
 def _blade_component(params: dict, axis: str, n_blades: int):
@@ -314,15 +334,34 @@ class ModelBase:
         every float parameter in its unit, and each blade's entry of a per-blade parameter
         (``blade_stiffness_factors_1`` ...). Booleans and integers (configuration) are not axes."""
         axes = []
-        if cls.rotor_speed_parameter() is not None:
-            axes.append(SweepAxis(ROTOR_SPEED, "rad/s", (), "rotor speed"))
+        speed = cls.rotor_speed_parameter()
+        if speed is not None:
+            axes.append(SweepAxis(ROTOR_SPEED, "rad/s", (), "rotor speed", parameter=speed.name))
         for p in parameters_of(cls):
             if p.name == ROTOR_SPEED:
                 continue  # the axis above
             label = p.label or p.name.replace("_", " ")
             if p.kind in ("float", "optional_float"):
-                axes.append(SweepAxis(p.name, p.unit, (), label))
+                axes.append(SweepAxis(p.name, p.unit, (), label, parameter=p.name))
             elif p.kind == "per_blade":
-                axes.extend(SweepAxis(f"{p.name}_{j}", p.unit, (), f"{label}, blade {j}")
+                axes.extend(SweepAxis(f"{p.name}_{j}", p.unit, (), f"{label}, blade {j}", parameter=p.name, blade=j)
                             for j in range(1, cls.N_BLADES + 1))
         return tuple(axes)
+
+    @classmethod
+    def map_axis(cls, name: str) -> SweepAxis:
+        """The axis of :meth:`map_axes` called ``name`` (or its CLI form, ``blade-stiffness-factors-1``);
+        InputError listing the axes (CLI names) when the model has none of that name."""
+        key = option_name(str(name).strip()).replace("-", "_")
+        axes = cls.map_axes()
+        axis = next((a for a in axes if a.name == key), None)
+        if axis is None:
+            raise InputError(f"unknown axis {str(name).strip()!r} for model {cls.NAME!r}; "
+                             f"choose one of {', '.join(a.option for a in axes)}")
+        return axis
+
+    def schedule_form(self):
+        """This model with every optional parameter unset (the turbine's rpm and pitch: from the
+        operating schedule): the form a sweep or map along the wind speed varies."""
+        unset = {p.name: None for p in parameters_of(self) if p.kind == "optional_float"}
+        return dataclasses.replace(self, **unset) if unset else self

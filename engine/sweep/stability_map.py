@@ -24,6 +24,11 @@ multi-blade position shapes (:func:`engine.sweep.campbell.mac_matrix`):
    ``link_mac`` 0.5); a link whose mean MAC is below ``link_mac``, or that shares no column,
    is never made.
 
+The axes and their checks are defined here once for the CLI's ``map`` and the dashboard's map
+(:func:`map_axis`: name, range and unit, a rotor speed also in rpm; :func:`check_axes`: two
+different quantities; :func:`check_map_size`; :func:`map_plan`: every point's model valid, a
+turning rotor for the periodic methods).
+
 Grids are indexed ``[iy, ix]`` (rows along ``y``, as an image). The least-damped mode at a
 point is the one of smallest damping ratio among all modes there (every mode of a point lies on
 exactly one track).
@@ -37,13 +42,15 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from engine.core.validation import check_finite, require
+from engine.core.naming import option_name
+from engine.core.units import convert
+from engine.core.validation import InputError, check_finite, require
 from engine.modal.results import ModalResult
-from engine.sweep.campbell import TrackedExponents, tracking_vectors, budgeted_sweep, mac_matrix, track_modes
+from engine.sweep.campbell import TrackedExponents, budgeted_sweep, mac_matrix, track_modes, tracking_vectors
 from engine.sweep.points import ModelPoint
 
 __all__ = ["MapAxis", "MapPoint", "MapPlan", "MapTracks", "LeastDamped", "StabilityMap", "MAX_MAP_POINTS",
-           "map_plan", "stability_map", "track_map", "tracked_map"]
+           "map_axis", "check_axes", "check_map_size", "map_plan", "stability_map", "track_map", "tracked_map"]
 
 #: largest number of grid points (x count times y count) of one map
 MAX_MAP_POINTS = 1000
@@ -66,6 +73,11 @@ class MapAxis:
                         dtype=float)
         require(vals.size >= 1, f"map axis {self.name!r} needs at least one value")
         object.__setattr__(self, "values", vals)
+
+    @property
+    def option(self) -> str:
+        """The CLI's name of the axis (:func:`~engine.core.naming.option_name`)."""
+        return option_name(self.name)
 
 
 @dataclass(frozen=True)
@@ -112,19 +124,74 @@ class MapPlan:
         return self.point.model_at((self.x.values[ix], self.y.values[iy]))
 
 
+def _model_class(model):
+    return model if isinstance(model, type) else type(model)
+
+
+def map_axis(model, name: str, start: float, stop: float, count: int, unit: Optional[str] = None) -> MapAxis:
+    """The axis ``name`` of ``model`` (class or instance; :meth:`~engine.models.parameters.ModelBase.map_axis`,
+    the CLI form ``blade-stiffness-factors-1`` accepted) with ``count`` evenly spaced values from
+    ``start`` to ``stop`` given in ``unit`` (default the axis' own; the rotor speed also in rpm),
+    expressed in the axis' unit (rad/s for the rotor speed). InputError naming the axis for a bad
+    count (1 to :data:`MAX_MAP_POINTS`), range (from < to; from = to for one value) or unit."""
+    axis = _model_class(model).map_axis(name)
+    unit = axis.unit if unit is None else unit
+    if isinstance(count, (bool, np.bool_)) or not isinstance(count, (int, np.integer)):
+        raise InputError(f"map axis {axis.option}: the count must be an integer, got {count!r}")
+    require(1 <= count <= MAX_MAP_POINTS, f"map axis {axis.option}: give 1 to {MAX_MAP_POINTS} values, got {count}")
+    lo = check_finite(f"map axis {axis.option} from", start)
+    hi = check_finite(f"map axis {axis.option} to", stop)
+    shown = f" {unit}" if unit and unit != "-" else ""
+    require(lo < hi or (lo == hi and count == 1),
+            f"map axis {axis.option}: the range needs from < to (from = to for a single value), "
+            f"got {lo:g} to {hi:g}{shown}")
+    try:
+        values = convert(np.linspace(lo, hi, int(count)), unit, axis.unit)
+    except ValueError:
+        raise InputError(f"map axis {axis.option} is in {axis.unit}, not {unit}") from None
+    return MapAxis(axis.name, values, axis.unit, axis.title)
+
+
+def check_axes(model, x: str, y: str) -> tuple:
+    """The :class:`~engine.models.parameters.SweepAxis` of map axes ``x`` and ``y`` of ``model``:
+    InputError when they are the same axis or set the same parameter (the turbine's ``rpm`` and
+    ``rotor_speed``); different blades of one per-blade parameter are different axes."""
+    cls = _model_class(model)
+    ax, ay = cls.map_axis(x), cls.map_axis(y)
+    require(ax.name != ay.name, f"the map axes must differ, got {ax.option!r} twice")
+    if ax.parameter == ay.parameter and ax.blade == ay.blade:
+        speed = cls.rotor_speed_parameter()
+        what = "the rotor speed" if speed is not None and ax.parameter == speed.name else ax.parameter.replace("_", " ")
+        raise InputError(f"the map axes {ax.option!r} and {ay.option!r} both set {what}")
+    return ax, ay
+
+
+def check_map_size(nx: int, ny: int, max_points: int = MAX_MAP_POINTS) -> None:
+    """InputError when a map of ``nx`` by ``ny`` points has more than ``max_points``."""
+    n = int(nx) * int(ny)
+    require(n <= max_points, f"a map has at most {max_points} points (x count times y count), "
+                             f"got {nx} x {ny} = {n}")
+
+
 def map_plan(model, x: MapAxis, y: MapAxis, method: str = "floquet", options: Optional[dict] = None,
              max_points: int = MAX_MAP_POINTS, max_harmonic: Optional[int] = 0) -> MapPlan:
     """The :class:`MapPlan` of a map of ``model`` over ``x`` and ``y``; every grid point's model is
     built first, so a value the model refuses raises its InputError before anything is computed.
-    InputError when the axes are the same or the grid has more than ``max_points`` points."""
-    require(x.name != y.name, f"the map axes must differ, got {x.name!r} twice")
-    n = x.values.size * y.values.size
-    require(n <= max_points, f"a map has at most {max_points} points (x count times y count), "
-                             f"got {x.values.size} x {y.values.size} = {n}")
+    InputError when the axes are the same (:func:`check_axes`), the grid has more than
+    ``max_points`` points, or a periodic method meets a point without rotor speed."""
+    from engine.methods.registry import PERIODIC_METHODS
+    require(x.name != y.name, f"the map axes must differ, got {x.option!r} twice")
+    names = {a.name for a in _model_class(model).map_axes()} if hasattr(_model_class(model), "map_axes") else set()
+    if {x.name, y.name} <= names:
+        check_axes(model, x.name, y.name)  # else the model's ``at`` names what it refuses
+    check_map_size(x.values.size, y.values.size, max_points)
     point = MapPoint(model, x.name, y.name, method, dict(options or {}), max_harmonic)
     values = tuple((float(xv), float(yv)) for yv in y.values for xv in x.values)
-    for v in values:
-        point.model_at(v)
+    models = [point.model_at(v) for v in values]
+    if method in PERIODIC_METHODS and models and hasattr(models[0], "rotor_speed"):
+        slowest = min(float(m.rotor_speed) for m in models)
+        require(slowest > 0, f"method {method!r} needs a turning rotor (a rotor period): every map point needs a "
+                             f"rotor speed > 0 rad/s, got {slowest:g}")
     return MapPlan(point, values, x, y)
 
 
@@ -311,7 +378,7 @@ def stability_map(model, x: MapAxis, y: MapAxis, method: str = "floquet", *, exe
                   max_in_flight: Optional[int] = None, progress: Optional[Callable] = None,
                   should_stop: Optional[Callable] = None, on_point: Optional[Callable] = None,
                   max_points: int = MAX_MAP_POINTS, max_harmonic: Optional[int] = 0,
-                  keep_results: bool = False, **options) -> StabilityMap:
+                  keep_results: bool = False, partial: Optional[Callable] = None, **options) -> StabilityMap:
     """Stability map of ``model`` over ``x`` and ``y`` (module docstring).
 
     Parameters
@@ -329,11 +396,30 @@ def stability_map(model, x: MapAxis, y: MapAxis, method: str = "floquet", *, exe
         Keep only ``|j| <= max_harmonic`` of the spectra (in the worker).
     keep_results : bool
         Keep the per-point results in the map.
+    partial : callable, optional
+        ``partial(rows)`` after every completed row but the last, ``rows()`` the map of the rows so
+        far (tracked only when called: a page filling in row by row).
     options
         Passed to the method.
     """
     plan = map_plan(model, x, y, method, options, max_points, max_harmonic)
+    nx = plan.x.values.size
+    done = []
+
+    def collect(index, result):
+        done.append(result)
+        if on_point is not None:
+            on_point(index, result)
+        rows = len(done) // nx
+        if partial is not None and len(done) % nx == 0 and len(done) < len(plan.values):
+            so_far = list(done)
+            partial(lambda: tracked_map(so_far, method, plan.x, _first_rows(plan.y, rows)))
+
     # refused after its first point when the whole map would take more than the sweep budget
     results = budgeted_sweep(plan.point, plan.values, executor, max_in_flight, progress, should_stop,
-                             on_point=on_point)
+                             on_point=collect)
     return tracked_map(results, method, plan.x, plan.y, keep_results)
+
+
+def _first_rows(axis: MapAxis, rows: int) -> MapAxis:
+    return MapAxis(axis.name, axis.values[:rows], axis.unit, axis.title)

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from typing import Optional, Sequence
 
-from engine.core.validation import InputError, require
+from engine.core.validation import require
 from engine.methods.forced_response import check_harmonics, hill_expansion
-from engine.methods.frequency_response import (FrequencyResponse, check_frequencies, check_outputs, frequency_response,
-                                               input_names, output_names)
+from engine.methods.frequency_response import (FrequencyResponse, check_frequencies, check_inputs, check_outputs,
+                                               frequency_response, input_names, output_names)
 
 __all__ = ["input_choices", "output_choices", "response_inputs", "model_frequency_response", "model_modes"]
 
@@ -42,17 +42,14 @@ def response_inputs(model, system, names: Sequence[str]) -> dict:
     vector (a unit point force); unknown names raise InputError listing the valid ones."""
     coords = input_names(system)
     points = _point_forces(model, system)
-    require(len(names) > 0, "give at least one input")
     inputs: dict = {}
-    for name in names:
+    for name in check_inputs(names, list(points) + coords):
         if name in coords:
             inputs[name] = inputs.get(name, 0.0) + 1.0
-        elif name in points:
+        else:
             require(name not in inputs, f"input {name} given twice")
             from engine.sysid.turbine_excitation import force_input
             inputs[name] = force_input(model, {name: 1.0}, system)
-        else:
-            raise InputError(f"unknown input coordinate {name!r}; choose one of {', '.join(list(points) + coords)}")
     return inputs
 
 

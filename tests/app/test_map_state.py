@@ -130,10 +130,10 @@ def test_bad_settings_give_a_message(flap):
     app, state = flap
     state.y_axis = "rotor_speed"
     state.compute()
-    assert state.error == "Invalid input: choose two different axes" and not state.running
+    assert state.error == "Invalid input: the map axes must differ, got 'rotor-speed' twice" and not state.running
     state.param.update(y_axis="blade_stiffness_factors_1", x_points=40, y_points=25)
     state.compute()
-    assert state.error == "Invalid input: a map of the page has at most 400 points, got 40 x 25 = 1000"
+    assert state.error == "Invalid input: a map has at most 400 points (x count times y count), got 40 x 25 = 1000"
     state.param.update(x_points=4, y_points=3, y_min=-1.0)
     state.compute()
     assert "blade_stiffness_factors[1] must be > 0" in state.error and state.map is None

@@ -96,9 +96,12 @@ AXES = "rotor-speed, blade-stiffness-factors-1, blade-stiffness-factors-2, blade
     (["--x", "rotor-speed=0.5:2:4"], "error: give the map axes with --x AXIS=START:STOP:COUNT and --y"),
     (["--x", "rotor-speed", "--y", "rotor-speed=1:2:2"], "error: --x must be AXIS=START:STOP:COUNT, got 'rotor-speed'"),
     (["--x", "rotor-speed=1:2", "--y", "c-b=1:2:2"], "error: --x rotor-speed must be START:STOP:COUNT"),
-    (["--x", "rotor-speed=1:2:0", "--y", "c-b=1:2:2"], "error: --x rotor-speed COUNT must be in [1, 10000], got 0"),
-    (["--x", "rotor-speed=1:2:3", "--y", "rotor-speed=1:2:2"], "error: --x and --y must be different axes"),
-    (["--x", "rotor-speed=0:2:3", "--y", "c-b=1:2:2"], "error: --rotor-speed must be > 0 rad/s for method 'floquet'"),
+    (["--x", "rotor-speed=1:2:0", "--y", "c-b=1:2:2"], "error: map axis rotor-speed: give 1 to 1000 values, got 0"),
+    (["--x", "rotor-speed=1:2:3", "--y", "rotor-speed=1:2:2"],
+     "error: the map axes must differ, got 'rotor-speed' twice"),
+    (["--x", "rotor-speed=0:2:3", "--y", "c-b=1:2:2"],
+     "error: method 'floquet' needs a turning rotor (a rotor period): every map point needs a "
+     "rotor speed > 0 rad/s, got 0"),
     (["--x", "rotor-speed=1:2:3", "--y", "c-b=1:2:2", "--rpm", "10"],
      "error: the map sets the rotor speed; do not give --rotor-speed/--rpm"),
     (["--x", "rotor-speed=1:2:3", "--y", "blade-stiffness-factors-3=1:200:2"],
@@ -113,7 +116,8 @@ def test_bad_input_one_line_exit_2(capsys, argv, message):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--x", "rpm=5:10:3", "--y", "rotor-speed=0.5:1:3"], "error: --x and --y both set the rotor speed"),
+    (["--x", "rpm=5:10:3", "--y", "rotor-speed=0.5:1:3"],
+     "error: the map axes 'rpm' and 'rotor-speed' both set the rotor speed"),
     (["--x", "wind-speed=5:10:3", "--y", "shear-exponent=0:0.5:2", "--wind-speed", "8"],
      "error: the map sets wind speed; do not give --wind-speed"),
     (["--x", "shear-exponent=0:0.5:2", "--y", "yaw-error=0:10:2"], "error: --model turbine needs --wind-speed WS"),
