@@ -11,7 +11,7 @@ Use in the aeroelastic model::
     bem = steady_bem(rotor, wind_speed, rpm, pitch_deg, shear_exponent=a, yaw_error_deg=g,
                      azimuths=psi_grid)             # steady induction at the azimuths needed
     induced = frozen_induced_velocity(rotor, bem)   # (P, n, 3), frozen for the linearisation
-    # for each blade section k at radius rotor.radius[k] (strip width rotor.width[k]):
+    # for each blade section k at radius rotor.radius[k] (quadrature weight rotor.width[k]):
     #   wind = free_wind(z_section, wind_speed, a, rotor.reference_height, yaw)  (inertial)
     #   velocity = section inertial velocity (rotation + elastic motion)
     #   chord_axis, span_axis = deformed section orientation (twist + pitch + elastic rotation)

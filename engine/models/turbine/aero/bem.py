@@ -33,7 +33,8 @@ Loads per unit length: N' = q c c_n (normal to the cone), T' = q c c_t (driving)
 :math:`W^2 = (V_x(1-a))^2 + (V_y(1+a'))^2`. Rotor thrust along the shaft, torque and power:
 :math:`T = B\\,\\overline{\\sum_k N'_k \\cos p\\, \\Delta r_k}`,
 :math:`Q = B\\,\\overline{\\sum_k T'_k r_k \\cos p\\, \\Delta r_k}`, P = Q Omega, the bar being the
-mean over the sampled azimuths.
+mean over the sampled azimuths and Delta r_k the trapezoidal weights of the nodal loads
+(:mod:`engine.models.turbine.aero.rotor`: AeroDyn v15 integrates its nodal loads node to node).
 
 Not modelled: the skewed-wake correction of yawed/tilted inflow (AeroDyn's Pitt/Peters
 ``SkewMod = 2``); each section is solved as an annulus of its local V_x, V_y (as in CCBlade).

@@ -1,12 +1,23 @@
-"""Aerodynamic rotor: blade sections (radius, strip width, chord, twist, polar) and rotor geometry.
+"""Aerodynamic rotor: blade sections (radius, quadrature weight, chord, twist, polar), geometry.
 
-The AeroDyn v15 blade nodes of the NREL 5-MW file are the element centres of the original AeroDyn
-v13 model plus a root node (BlSpn = 0) and a tip node (r = TipRad). The aerodynamic *sections* used
-here are the interior nodes, each the centre of its strip (strip edges b_0 = HubRad,
-b_{k+1} = 2 r_k - b_k, which closes at TipRad for this file and reproduces the v13 ``DRNodes``;
-strips bounded by the midpoints between nodes otherwise); the widths tile [HubRad, TipRad]. The
-root and tip nodes carry no load (Prandtl's loss factor is zero there).
-Loads per unit length at the sections are integrated with these widths (midpoint rule).
+AeroDyn v15 is node based: the blade file lists nodes (BlSpn from the blade root, the first node at
+the root, r = HubRad, the last at the tip, r = TipRad), the section loads are computed at the nodes
+and carried between them on a line mesh with linear shape functions, so the rotor loads are the
+node-to-node (trapezoidal) integral of the nodal loads per unit length. The aerodynamic *sections*
+used here are the interior nodes; the root and tip nodes carry no load (Prandtl's hub and tip loss
+factors are zero there, so the load per unit length falls linearly to zero over the first and last
+intervals). The quadrature weight of interior node k is therefore the trapezoidal weight
+
+.. math:: w_k = \\tfrac12 (r_{k+1} - r_{k-1}), \\qquad r_0 = \\mathrm{HubRad},\\; r_{n+1} = \\mathrm{TipRad},
+
+and :math:`\\int f\\,dr = \\sum_k f_k w_k` for every load f that vanishes at the root and tip.
+The weights sum to :math:`\\tfrac12 (r_n + r_{n+1} - r_0 - r_1)`, less than the blade length: the
+half intervals next to the root and tip nodes carry half the load of a strip that ends there.
+
+(AeroDyn v13 was element based: a constant load over each element ``DRNodes`` around its centre.
+The NREL 5-MW's v15 nodes are the v13 element centres plus the root and tip nodes, and the v13
+strip rule on them over-predicts the rotor loads, most at the tip: by 1.4 % in thrust and 1.2 % in
+torque at 16 m/s, 12.1 rpm, 11.89 deg pitch.)
 """
 from __future__ import annotations
 
@@ -45,7 +56,8 @@ class AeroRotor:
     radius : ndarray, shape (n,)
         Section positions along the blade axis from the rotor apex, m.
     width : ndarray, shape (n,)
-        Strip widths along the blade axis, m (sum = tip_radius - hub_radius).
+        Quadrature weights along the blade axis, m: the trapezoidal weights of the nodal loads
+        (see the module docstring; they sum to less than tip_radius - hub_radius).
     chord : ndarray, shape (n,)
         m.
     twist : ndarray, shape (n,)
@@ -121,9 +133,9 @@ def _resolve_airfoil(settings: AeroDynSettings, name: str, k: int, airfoil_dir: 
 
 
 def sections_from_blade(blade: AeroBladeFile, hub_radius: float, tip_radius: float):
-    """Interior nodes and strip widths of the blade (see the module docstring).
+    """Interior nodes and their trapezoidal quadrature weights (see the module docstring).
 
-    Returns ``(index of interior nodes, radius, width)``.
+    Returns ``(index of interior nodes, radius, weight)``.
     """
     r = hub_radius + blade.span
     tol = 1e-3
@@ -132,16 +144,12 @@ def sections_from_blade(blade: AeroBladeFile, hub_radius: float, tip_radius: flo
         raise InputError(f"{blade.path}: need at least two blade nodes strictly between the hub "
                          f"radius {hub_radius:g} m and the tip radius {tip_radius:g} m")
     ri = r[interior]
-    # element-centred strips (AeroDyn v13 layout): b_0 = HubRad, b_{k+1} = 2 r_k - b_k
-    edges = np.empty(ri.size + 1)
-    edges[0] = hub_radius
-    for k, rk in enumerate(ri):
-        edges[k + 1] = 2.0 * rk - edges[k]
-    if not (abs(edges[-1] - tip_radius) < 1e-3 * tip_radius and np.all(np.diff(edges) > 0)):
-        # nodes are not element centres: strips bounded by the midpoints between nodes
-        edges = np.concatenate([[hub_radius], 0.5 * (ri[1:] + ri[:-1]), [tip_radius]])
-    edges[-1] = tip_radius
-    return interior, ri, np.diff(edges)
+    if not np.all(np.diff(ri) > 0):
+        k = int(np.argmax(np.diff(ri) <= 0)) + 1
+        raise InputError(f"{blade.path}, field BlSpn: blade nodes must increase along the span, "
+                         f"got {ri[k - 1] - hub_radius:g} m then {ri[k] - hub_radius:g} m")
+    ends = np.concatenate([[hub_radius], ri, [tip_radius]])
+    return interior, ri, 0.5 * (ends[2:] - ends[:-2])
 
 
 def load_aero_rotor(aerodyn_file=None, inflow_file=None, turbine=None, airfoil_dir=None,

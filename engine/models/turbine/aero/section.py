@@ -264,7 +264,7 @@ class RotorLoads:
 
 
 def integrate_rotor_loads(rotor: AeroRotor, force, position, apex, shaft) -> RotorLoads:
-    r"""Sum of the section loads over all blades with the strip widths (midpoint rule).
+    r"""Sum of the section loads over all blades with the nodal quadrature weights (trapezoidal rule).
 
     .. math:: T = \sum \mathbf f_k \cdot \mathbf n\, \Delta r_k, \qquad
         Q = \sum ((\mathbf x_k - \mathbf x_{apex}) \times \mathbf f_k) \cdot \mathbf n\, \Delta r_k

@@ -98,5 +98,7 @@ def test_rotor_missing_airfoil_and_bad_airfoil_id(tmp_path):
     with pytest.raises(InputError, match=r"field blade table row 18 column BlAFID: must be in 1\.\.8"):
         load_aero_rotor(tmp_path / "AeroDyn.dat")
     rot = load_aero_rotor()
-    assert rot.n_sections == 17 and rot.width.sum() == pytest.approx(61.5)
-    np.testing.assert_allclose(rot.width[[0, 3, 16]], [2.7333, 4.1, 2.7333], atol=2e-4)
+    # trapezoidal weights of the interior nodes (AeroDyn v15's node-to-node integration; the v13
+    # element strips, 2.7333, 4.1, 2.7333 m summing to 61.5 m, were the weights before)
+    assert rot.n_sections == 17 and rot.width.sum() == pytest.approx(0.5 * (61.6333 + 63 - 1.5 - 2.8667))
+    np.testing.assert_allclose(rot.width[[0, 3, 5, 16]], [2.05, 3.7583, 4.1, 2.05], atol=2e-4)

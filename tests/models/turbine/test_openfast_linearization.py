@@ -1,0 +1,56 @@
+"""NREL 5-MW linearised modes at 8 m/s and 9 rpm against OpenFAST's own linearisation of the same
+turbine (5MW_Land_Lin_Rotating, three azimuths, averaged multi-blade coordinates; ElastoDyn blade
+flap 1 and 2 and edge 1 with the generator azimuth, no tower), per rotor mode: natural frequency
+|lambda| / 2 pi and damping ratio.
+
+The model has a flexible tower and drivetrain as well, so the agreement is not exact: worst
+3.1 % in frequency (2nd flap BW) and 7.9 % in damping (1st flap S) with the node-to-node
+integration of the section loads; 3.3 % and 9.3 % (1st edge FW) with the former strip rule.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from engine.models.openfast_lin.lin_set import load_lin_set
+from engine.models.openfast_lin.mbc import mbc_average
+from engine.models.turbine.model import TurbineModel
+
+DATA = Path(__file__).resolve().parents[3] / "engine" / "data" / "openfast-lin" / "5MW_Land_Lin_Rotating"
+#: OpenFAST's modes in ascending frequency, named as the model names them
+NAMES = ["1st flap BW", "1st flap S", "1st flap FW", "1st edge BW", "1st edge FW",
+         "2nd flap BW", "2nd flap S", "2nd flap FW"]
+#: model, node-to-node integration: (natural frequency Hz, damping ratio); the strip rule gave
+#: 0.5842/0.6403, 0.7285/0.5076, 0.8379/0.4509, 0.9548/0.0175, 1.2586/0.0136, 1.7763/0.1643,
+#: 1.9893/0.1486, 2.0733/0.1410
+MODEL = {"1st flap BW": (0.5798, 0.6157), "1st flap S": (0.7271, 0.4840), "1st flap FW": (0.8378, 0.4306),
+         "1st edge BW": (0.9546, 0.0168), "1st edge FW": (1.2584, 0.0130), "2nd flap BW": (1.7808, 0.1534),
+         "2nd flap S": (1.9943, 0.1388), "2nd flap FW": (2.0783, 0.1318)}
+
+
+@pytest.fixture(scope="module")
+def openfast():
+    r = mbc_average(load_lin_set([DATA / f"Main.{i}.lin" for i in (1, 12, 24)]))
+    order = np.argsort(r.natural_frequencies_hz)[:len(NAMES)]
+    return {n: (r.natural_frequencies_hz[k], r.damping_ratios[k]) for n, k in zip(NAMES, order)}
+
+
+@pytest.fixture(scope="module")
+def model():
+    res = TurbineModel(wind_speed=8.0, rpm=9.0, pitch=0.0).modes()
+    return {m.label: (abs(m.eigenvalue) / (2 * np.pi), m.damping_ratio) for m in res.modes if m.label in NAMES}
+
+
+def test_model_values(model):
+    for name, (f, zeta) in MODEL.items():
+        assert model[name][0] == pytest.approx(f, abs=2e-4), name
+        assert model[name][1] == pytest.approx(zeta, abs=2e-4), name
+
+
+def test_rotor_modes_agree_with_openfast_linearisation(model, openfast):
+    assert openfast["1st flap BW"][1] > 0.6 and openfast["1st edge BW"][1] < 0.02   # the mapping
+    for name in NAMES:
+        f, zeta = model[name]
+        f_of, zeta_of = openfast[name]
+        assert f == pytest.approx(f_of, rel=0.035), name
+        assert zeta == pytest.approx(zeta_of, rel=0.10), name
