@@ -1,10 +1,11 @@
 """The stability map as a HoloViews heat map (pure functions of an engine map; no panel).
 
-:func:`map_grid` picks the damping grid shown (one track, or the least-damped mode at every
-point: the engine's :attr:`StabilityMap.least_damped`), in percent, with the grid values in page
-units; :func:`heat_map` draws it: an ``hv.Image`` coloured by the damping ratio (red: low), its
-contour lines (``hv.operation.contours``) and one hover point per grid point (axis values,
-damping ratio, frequency, mode label). Rows not yet computed (a map filling in) are blank.
+:func:`map_grid` picks the grids shown (one track, or the least-damped mode at every point: the
+engine's :attr:`StabilityMap.least_damped`): damping ratio in percent and frequency in Hz, with the
+grid values in page units; :func:`heat_map` draws it: an ``hv.Image`` coloured by the chosen
+quantity (:data:`COLOURS`: the damping ratio, red low, or the frequency), its contour lines
+(``hv.operation.contours``) and one hover point per grid point (axis values, damping ratio,
+frequency, mode label). Rows not yet computed (a map filling in) are blank.
 """
 from __future__ import annotations
 
@@ -13,12 +14,18 @@ from dataclasses import dataclass
 import holoviews as hv
 import numpy as np
 
-__all__ = ["MapGrid", "map_grid", "heat_map", "ZETA", "FREQUENCY", "MODE"]
+from .map_state import DAMPING_COLOUR, FREQUENCY_COLOUR
+
+__all__ = ["MapGrid", "map_grid", "heat_map", "ZETA", "FREQUENCY", "MODE", "COLOURS", "DAMPING_COLOUR",
+           "FREQUENCY_COLOUR"]
 
 #: value dimensions (names of the hover points' data columns)
 ZETA = hv.Dimension("zeta_pct", label="damping ratio (%)")
 FREQUENCY = hv.Dimension("frequency_hz", label="frequency (Hz)")
 MODE = hv.Dimension("mode", label="mode")
+
+#: what the colour shows -> (value dimension, colour map)
+COLOURS = {DAMPING_COLOUR: (ZETA, "RdYlGn"), FREQUENCY_COLOUR: (FREQUENCY, "viridis")}
 
 
 @dataclass(frozen=True)
@@ -60,24 +67,27 @@ def _bounds(v: np.ndarray):
     return v[0] - step / 2, v[-1] + step / 2
 
 
-def heat_map(g: MapGrid, levels: int = 6) -> hv.Overlay:
-    """Image + contour lines + hover points of ``g`` (module docstring)."""
+def heat_map(g: MapGrid, levels: int = 6, colour: str = DAMPING_COLOUR) -> hv.Overlay:
+    """Image + contour lines + hover points of ``g`` (module docstring), coloured by ``colour``
+    (a key of :data:`COLOURS`)."""
+    vdim, cmap = COLOURS[colour]
+    values = g.zeta_pct if vdim is ZETA else g.frequency_hz
     x0, x1 = _bounds(g.x)
     y0, y1 = _bounds(g.y)
     xd, yd = hv.Dimension("x", label=g.x_title), hv.Dimension("y", label=g.y_title)
     # hv.Image rows run from the top: flip so y grows upwards
-    image = hv.Image(np.flipud(g.zeta_pct), bounds=(x0, y0, x1, y1), kdims=[xd, yd], vdims=[ZETA])
-    finite = np.isfinite(g.zeta_pct)
-    span = np.nanmax(g.zeta_pct) - np.nanmin(g.zeta_pct) if finite.any() else 0.0
-    image = image.opts(cmap="RdYlGn", colorbar=True, clim=(np.nanmin(g.zeta_pct), np.nanmax(g.zeta_pct))
+    image = hv.Image(np.flipud(values), bounds=(x0, y0, x1, y1), kdims=[xd, yd], vdims=[vdim])
+    finite = np.isfinite(values)
+    span = np.nanmax(values) - np.nanmin(values) if finite.any() else 0.0
+    image = image.opts(cmap=cmap, colorbar=True, clim=(np.nanmin(values), np.nanmax(values))
                        if span > 0 else (None, None), tools=["tap"], title=g.title, responsive=True,
                        min_height=420, clipping_colors={"NaN": "#eeeeee"})
     layers = [image]
     if finite.sum() >= 4 and span > 0 and finite.all(axis=1).sum() >= 2:
         full_rows = finite.all(axis=1)
-        sub = hv.Image(np.flipud(g.zeta_pct[full_rows]),
+        sub = hv.Image(np.flipud(values[full_rows]),
                        bounds=(x0, *_bounds(g.y[full_rows])[:1], x1, _bounds(g.y[full_rows])[1]),
-                       kdims=[xd, yd], vdims=[ZETA])
+                       kdims=[xd, yd], vdims=[vdim])
         layers.append(hv.operation.contours(sub, levels=levels, filled=False).opts(
             color="black", line_width=1, alpha=0.6, cmap=["black"], colorbar=False, show_legend=False))
     xs, ys = np.meshgrid(g.x, g.y)

@@ -26,10 +26,14 @@ from .outcomes import error_text
 from .runners import ProcessRunner
 from .settings import SCHEDULED_SUFFIX
 
-__all__ = ["MapState", "LEAST_DAMPED", "axis_choices", "settings_update", "model_or_none", "page_values", "track_names"]
+__all__ = ["MapState", "LEAST_DAMPED", "DAMPING_COLOUR", "FREQUENCY_COLOUR", "axis_choices", "settings_update",
+           "model_or_none", "page_values", "track_names"]
 
 #: the "mode" choice showing the least-damped mode at every point
 LEAST_DAMPED = "least damped (minimum over modes)"
+#: what the colour of the map shows (the engine's map has both grids)
+DAMPING_COLOUR = "damping ratio"
+FREQUENCY_COLOUR = "frequency"
 _GROUPS = ("operating", "anisotropy", "model")
 
 
@@ -79,7 +83,10 @@ class MapState(param.Parameterized):
     y_max = param.Number(default=0.5, label="y to", doc="Highest value along y.")
     y_points = param.Integer(default=4, bounds=(2, 25), label="y points", doc="Grid points along y.")
     mode = param.Selector(default=LEAST_DAMPED, objects=[LEAST_DAMPED], label="Mode shown",
-                          doc="Damping of one tracked mode, or of the least-damped mode at every point.")
+                          doc="One tracked mode, or the least-damped mode at every point.")
+    colour = param.Selector(default=DAMPING_COLOUR, objects=[DAMPING_COLOUR, FREQUENCY_COLOUR], label="Colour",
+                            doc="What the colour and the contour lines show: the damping ratio (%) or the "
+                                "frequency (Hz) of the mode shown.")
 
     outcome = param.Parameter(default=None, precedence=-1, doc="MapOutcome (complete or partial).")
     running = param.Boolean(default=False, precedence=-1)

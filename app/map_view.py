@@ -13,7 +13,7 @@ import panel as pn
 from panel.io.state import set_curdoc
 
 from .map_plots import heat_map, map_grid
-from .map_state import LEAST_DAMPED, MapState, model_or_none, page_values, axis_choices, track_names
+from .map_state import DAMPING_COLOUR, LEAST_DAMPED, MapState, model_or_none, page_values, axis_choices, track_names
 from .state import METHOD_TITLES
 from .text import plain
 
@@ -24,8 +24,9 @@ Each grid point is a full modal analysis of the model of the Modal analysis tab 
 method) with the two map quantities set; a wind-speed axis follows the operating schedule (rotor
 speed and pitch from the schedule). Modes are tracked over the map by mode-shape similarity (MAC):
 along the horizontal axis in every row, then from row to row. The colour is the damping ratio
-(red: least damped), the black lines are its contours; hover for the values, click a grid point
-to make it the operating point of the Modal analysis tab.
+(red: least damped) or the frequency of the mode shown (choose with Colour), the black lines are
+its contours; hover for both values, click a grid point to make it the operating point of the
+Modal analysis tab.
 """
 
 
@@ -52,6 +53,8 @@ class MapView(pn.viewable.Viewer):
         self.mode_select = pn.widgets.Select(name="Mode shown", options=[LEAST_DAMPED], value=LEAST_DAMPED, width=300,
                                              description=s.param.mode.doc)
         self.mode_select.param.watch(self._on_mode, "value")
+        self.colour_select = pn.widgets.RadioButtonGroup.from_param(
+            s.param.colour, name="Colour", button_type="default", description=s.param.colour.doc)
         self.compute_button = pn.widgets.Button(name="Compute map", button_type="primary", width=140)
         self.cancel_button = pn.widgets.Button(name="Cancel", button_type="default", width=100, disabled=True)
         self.compute_button.on_click(lambda e: s.compute())
@@ -62,7 +65,7 @@ class MapView(pn.viewable.Viewer):
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, name="map_error")
         self.point_note = pn.pane.Markdown("", name="map_point")
         self.plot = pn.pane.HoloViews(None, sizing_mode="stretch_width", min_height=440, name="map_plot")
-        s.param.watch(lambda *e: self._queue(), ["outcome", "running", "progress", "error", "note", "mode"])
+        s.param.watch(lambda *e: self._queue(), ["outcome", "running", "progress", "error", "note", "mode", "colour"])
         app_state.param.watch(lambda *e: self._queue(), ["model", "method", "show_hidden_modes"])
         self._refresh()
 
@@ -125,9 +128,10 @@ class MapView(pn.viewable.Viewer):
         names = track_names(m.labels)
         track = names.index(s.mode) if s.mode in names else None
         x, y = s.x_values(), page_values(out.y if out.y is not None else m.y)
-        title = ("Damping of the least-damped mode" if track is None else f"Damping of {s.mode}") + \
+        quantity = "Damping" if s.colour == DAMPING_COLOUR else "Frequency"
+        title = (f"{quantity} of the least-damped mode" if track is None else f"{quantity} of {s.mode}") + \
                 f" ({m.shape[0] * m.shape[1]} of {len(x) * len(y)} points)"
-        overlay = heat_map(map_grid(m, track, x, y, s.title(m.x.name), s.title(m.y.name), title))
+        overlay = heat_map(map_grid(m, track, x, y, s.title(m.x.name), s.title(m.y.name), title), colour=s.colour)
         tap = hv.streams.Tap(source=overlay.get(0), x=None, y=None)
         tap.add_subscriber(self._on_tap)
         self.plot.object = overlay
@@ -150,6 +154,7 @@ class MapView(pn.viewable.Viewer):
             "### Stability map", self.source,
             self.x_select, pn.Row(*w[:3]), self.y_select, pn.Row(*w[3:]),
             pn.Row(self.compute_button, self.cancel_button), self.progress, self.status, self.mode_select,
+            self.colour_select,
             pn.pane.Markdown(_NOTE, styles={"font-size": "0.85em"}), width=340, name="map_controls")
         main = pn.Column(self.alert, self.plot, self.point_note, sizing_mode="stretch_width")
         return pn.Row(controls, main, sizing_mode="stretch_width")

@@ -26,8 +26,8 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["Resonance", "Attribution", "ResponsePeak", "resonances", "find_peaks", "MIN_RELATIVE_HEIGHT",
-           "MAX_ALTERNATIVES"]
+__all__ = ["Resonance", "Attribution", "ResponsePeak", "resonances", "find_peaks", "assign_one_to_one",
+           "MIN_RELATIVE_HEIGHT", "MAX_ALTERNATIVES"]
 
 #: resonances and peaks below this fraction of the largest are not reported (round-off level terms)
 MIN_RELATIVE_HEIGHT = 1e-8
@@ -218,7 +218,7 @@ def _candidates(poles, w: float, output: int, by_pole: dict) -> dict:
     return dict(zip(qs, (float(d) for d in detuning)))
 
 
-def _assign(candidates: list) -> list:
+def assign_one_to_one(candidates: list) -> list:
     """One pole per peak (``candidates[i]``: pole -> distance): the one-to-one assignment of least
     total distance; a peak left without a distinct candidate takes its nearest."""
     from scipy.optimize import linear_sum_assignment
@@ -246,7 +246,7 @@ def find_peaks(poles, rms: np.ndarray, frequencies_hz: np.ndarray, output: int, 
                                                              by_pole))]
     if not found:
         return ()
-    chosen = _assign([c for _, c in found])
+    chosen = assign_one_to_one([c for _, c in found])
     nearest = {}  # pole -> index of its nearest peak among those it is attributed to
     for n, ((_, cand), q) in enumerate(zip(found, chosen)):
         if q not in nearest or cand[q] < found[nearest[q]][1][q]:

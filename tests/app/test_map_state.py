@@ -178,3 +178,34 @@ def test_view_without_a_server(flap):
     s.y_points = 20
     view.compute_button.clicks += 1
     assert view.alert.visible and "at most 400 points" in view.alert.object
+
+
+def test_colour_shows_the_damping_or_the_frequency(flap):
+    """The colour (and the contours and title) follow the choice; the image shows the engine's
+    damping ratio in percent or its frequency in Hz of the mode shown."""
+    from app.map_state import FREQUENCY_COLOUR
+    from app.map_view import MapView
+    app, _ = flap
+    view = MapView(app)
+    s = view.state
+    s.param.update(x_min=6.0, x_max=24.0, x_points=3, y_min=0.9, y_max=1.1, y_points=2)
+    view.compute_button.clicks += 1
+    assert list(view.colour_select.options) == ["damping ratio", "frequency"] and s.colour == "damping ratio"
+    view.mode_select.value = "1st FW flap"
+    t = s.map.labels.index("1st FW flap")
+    image = view.plot.object.get(0)
+    np.testing.assert_array_equal(image.dimension_values(2, flat=False), 100 * s.map.damping_ratio[t])
+    assert image.vdims[0].name == "zeta_pct" and view.plot.object.opts["title"].startswith("Damping of 1st FW flap")
+    view.colour_select.value = FREQUENCY_COLOUR
+    assert s.colour == FREQUENCY_COLOUR
+    image = view.plot.object.get(0)
+    np.testing.assert_array_equal(image.dimension_values(2, flat=False), s.map.frequency_hz[t])
+    assert image.vdims[0].name == "frequency_hz"
+    assert view.plot.object.opts["title"].startswith("Frequency of 1st FW flap")
+    fig = hv.render(view.plot.object)
+    bokeh_image = next(r.data_source.data for r in fig.renderers if "image" in r.data_source.data)
+    np.testing.assert_array_equal(bokeh_image["image"][0], s.map.frequency_hz[t])
+    # the least-damped mode's frequency
+    view.mode_select.value = LEAST_DAMPED
+    np.testing.assert_array_equal(view.plot.object.get(0).dimension_values(2, flat=False),
+                                  s.map.least_damped.frequency_hz)

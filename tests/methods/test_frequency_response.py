@@ -267,6 +267,6 @@ def test_close_peaks_are_attributed_one_to_one_or_name_both_candidates():
 def test_one_to_one_assignment_moves_a_peak_to_its_own_resonance():
     """Two peaks whose nearest candidate is the same pole get distinct poles when the second
     pole is a candidate of one of them (least total distance)."""
-    from engine.methods.response_peaks import _assign
-    assert _assign([{1: 0.5, 2: 3.0}, {1: 0.2, 2: 9.0}]) == [2, 1]
-    assert _assign([{1: 0.5}, {1: 4.0}]) == [1, 1]   # no distinct candidate: both the nearest
+    from engine.methods.response_peaks import assign_one_to_one
+    assert assign_one_to_one([{1: 0.5, 2: 3.0}, {1: 0.2, 2: 9.0}]) == [2, 1]
+    assert assign_one_to_one([{1: 0.5}, {1: 4.0}]) == [1, 1]   # no distinct candidate: both the nearest
