@@ -18,6 +18,7 @@ import param
 
 from engine.core.units import convert
 from engine.core.validation import InputError
+from engine.modal.labels import label_family
 from engine.models.parameters import ROTOR_SPEED, parameters_of
 from engine.sweep.stability_map import check_axes, check_map_size
 
@@ -231,7 +232,8 @@ class MapState(param.Parameterized):
         if m is None:
             return [LEAST_DAMPED]
         hidden = () if self.app_state.show_hidden_modes else self.app_state.entry.hidden_labels
-        return [LEAST_DAMPED] + [name for t, name in enumerate(track_names(m.labels)) if m.labels[t] not in hidden]
+        return [LEAST_DAMPED] + [name for t, name in enumerate(track_names(m.labels))
+                                 if label_family(m.labels[t]) not in hidden]
 
     def x_values(self) -> np.ndarray:
         """Grid values along x in page units (rpm for the rotor speed)."""

@@ -20,6 +20,7 @@ import numpy as np
 from engine.methods.registry import analyze
 from engine.sweep.campbell import CampbellResult, tracked_campbell
 from engine.sweep.runner import sweep
+from engine.modal.labels import label_family
 from engine.modal.results import ModalResult
 
 __all__ = ["SweepPlan", "analyze_model", "run_sweep", "hide_modes", "hide_tracks",
@@ -33,17 +34,18 @@ SWEEP_HARMONIC = 0
 
 
 def hide_modes(result: Optional[ModalResult], labels: Sequence[str]) -> Optional[ModalResult]:
-    """``result`` without the modes labelled one of ``labels``."""
+    """``result`` without the modes labelled one of ``labels`` (their family: ``aero lag with ...``
+    is an ``aero lag`` mode, :func:`engine.modal.labels.label_family`)."""
     if result is None or not labels:
         return result
-    return dataclasses.replace(result, modes=tuple(m for m in result.modes if m.label not in labels))
+    return dataclasses.replace(result, modes=tuple(m for m in result.modes if label_family(m.label) not in labels))
 
 
 def hide_tracks(campbell: Optional[CampbellResult], labels: Sequence[str]) -> Optional[CampbellResult]:
-    """``campbell`` without the tracks labelled one of ``labels``."""
+    """``campbell`` without the tracks labelled one of ``labels`` (or of their family)."""
     if campbell is None or not labels:
         return campbell
-    keep = [t for t, lab in enumerate(campbell.labels) if lab not in labels]
+    keep = [t for t, lab in enumerate(campbell.labels) if label_family(lab) not in labels]
     if len(keep) == len(campbell.labels):
         return campbell
     return dataclasses.replace(campbell, labels=[campbell.labels[t] for t in keep],

@@ -1,16 +1,66 @@
-"""Mode labels: the dominant component of a mode and its ordinal, in the model's vocabulary.
+"""Mode labels: the component a mode is named for and its ordinal, in the model's vocabulary.
 
 How a model names its modes is a :class:`Labelling` the model provides (``model.labelling()``) and
 :func:`engine.methods.registry.analyze` applies (``labelling=``); the periodic system itself holds
-no labelling configuration. Without one, modes are named by their largest kinetic-energy share
-(generalised masses from the system's M, when it has one) as ``1st BW flap``, ``2nd yaw``, ...
+no labelling configuration. Without one, modes are named ``1st BW flap``, ``2nd yaw``, ...
+
+Components. A blade-local coordinate q (the same on every blade) contributes, when the rotor
+turns, its symmetric, backward- and forward-whirling amplitudes ``q:S``, ``q:BW``, ``q:FW``
+(:attr:`engine.modal.results.Mode.amplitudes`); an inertial coordinate (tower, nacelle,
+drivetrain) its magnitude ``tilt``. At standstill whirl has no meaning (nothing turns): the two
+cyclic modes of a blade coordinate are standing patterns fixed in space, named as the field does
+from the multi-blade coordinates of the mode's mean shape (a_0 collective, a_1 cosine-cyclic, b_1
+sine-cyclic; blade azimuth zero vertical in every model of the engine): ``q:collective``; for an
+out-of-plane (flap) coordinate ``q:tilt`` (a_1: the blades up and down flap against each other,
+a moment about the horizontal axis) and ``q:yaw`` (b_1: the horizontal blades, a moment about the
+vertical axis); for an in-plane (edge) coordinate ``q:horizontal`` (a_1: the vertical blades move
+sideways, the rotor centre horizontally) and ``q:vertical`` (b_1); otherwise ``q:cosine-cyclic``
+and ``q:sine-cyclic``.
+
+Which component names a mode. Every component's kinetic-energy share ``m |A|^2`` (``B m |A|^2``
+for a blade component, ``m`` the generalised mass of the coordinate) normalised over the mode
+(:attr:`Mode.label_shares`). Modes are matched one-to-one to components by the assignment that
+maximises the product of the shares (scipy's ``linear_sum_assignment`` on ``-log share``), so
+two modes dominated by the same coordinate (e.g. the drivetrain and a collective edge mode) are
+named for the two coordinates they are most made of, instead of "drivetrain" twice. Where the
+greedy choice (each mode its largest share) is already one-to-one the assignment is that choice.
+A mode left without a component of at least :data:`MIN_SHARE` keeps its largest one and an
+ordinal count (``2nd yaw``). A label still shared by several modes (e.g. two aerodynamic lag modes
+of a classifier) gets the next component the modes are made of: ``aero lag with 1st tower SS``.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, replace
 from typing import Callable, Optional
 
-__all__ = ["Labelling", "label_modes", "default_label", "dominant_component", "ordinal"]
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+__all__ = ["Labelling", "label_modes", "default_label", "dominant_component", "ordinal", "MIN_SHARE",
+           "standstill_words", "standstill_groups", "label_shares", "component_label", "coordinate_label",
+           "label_family",
+           "track_labels", "TRACK_LABEL_SHARE"]
+
+#: smallest fraction of a track's points carrying a label for the one-to-one track naming
+TRACK_LABEL_SHARE = 0.25
+#: smallest kinetic-energy share (of 1) of a component that names a mode in the one-to-one assignment
+MIN_SHARE = 0.05
+
+_OUT_OF_PLANE = ("flap", "out_of_plane", "oop")
+_IN_PLANE = ("edge", "lag", "lead_lag", "in_plane", "ip")
+
+
+def standstill_words(local: str) -> tuple:
+    """Names of the cosine- and sine-cyclic patterns of blade coordinate ``local`` at standstill:
+    ``("tilt", "yaw")`` for a flap coordinate, ``("horizontal", "vertical")`` for an edge
+    coordinate, ``("cosine-cyclic", "sine-cyclic")`` otherwise (see the module docstring)."""
+    stem = local.rstrip("0123456789").lower()
+    if stem.startswith(_OUT_OF_PLANE):
+        return "tilt", "yaw"
+    if stem.startswith(_IN_PLANE):
+        return "horizontal", "vertical"
+    return "cosine-cyclic", "sine-cyclic"
 
 
 @dataclass(frozen=True)
@@ -21,23 +71,43 @@ class Labelling:
         ``(component, count) -> label`` in the model's own vocabulary, e.g. ``("flap1:BW", 1) ->
         "1st flap BW"``; default :func:`default_label`.
     weights : dict, optional
-        Generalised mass per local coordinate name (kg, kg m^2, ...): the dominant component is
-        the one with the largest kinetic-energy share ``m |amplitude|^2`` (``B m`` for a blade
-        component), independent of the coordinates' units. Default: the system's own
+        Generalised mass per local coordinate name (kg, kg m^2, ...): the components' shares are
+        kinetic-energy shares ``m |amplitude|^2`` (``B m`` for a blade component), independent of
+        the coordinates' units. Default: the system's own
         (:meth:`engine.core.system.PeriodicSystem.kinetic_weights`, from M when it has one).
     classifier : callable, optional
         ``Mode -> label or None``: a fixed label for modes outside the usual vocabulary (e.g.
-        ``"aero lag"`` for dynamic-stall state modes), left out of the others' ordinals.
+        ``"aero lag"`` for dynamic-stall state modes), left out of the others' assignment.
+    standstill : bool, optional
+        Name the cyclic blade modes as standing patterns (tilt/yaw, vertical/horizontal) instead
+        of by whirl; default: when the system's rotor speed is 0.
     """
 
     labeler: Optional[Callable] = None
     weights: Optional[dict] = None
     classifier: Optional[Callable] = None
+    standstill: Optional[bool] = None
 
     def label(self, modes, system) -> list:
         """``modes`` (sorted by frequency) labelled for ``system`` (a PeriodicSystem)."""
         weights = self.weights if self.weights is not None else system.kinetic_weights()
-        return label_modes(modes, self.labeler, weights, self.classifier, system.n_blades)
+        still = (system.rotor_speed == 0) if self.standstill is None else self.standstill
+        groups = standstill_groups(system) if still else None
+        return label_modes(modes, self.labeler, weights, self.classifier, system.n_blades, groups)
+
+
+def standstill_groups(system) -> Optional[dict]:
+    """Blade-local position coordinate -> state indices of its multi-blade components (a_0, a_1,
+    b_1, ...) in a mode's multi-blade spectrum; None for fewer than three blades (no cyclic pair)."""
+    if system.n_blades < 3:
+        return None
+    from engine.core.coleman import ColemanTransform
+    groups = {}
+    for idx in ColemanTransform(system).blade_groups:
+        s = system.states[int(idx[0])]
+        if s.is_position:
+            groups[s.coordinate.local] = np.asarray(idx)
+    return groups
 
 
 def ordinal(n: int) -> str:
@@ -48,7 +118,7 @@ def ordinal(n: int) -> str:
 
 def dominant_component(amplitudes: dict) -> str:
     """Key of the largest amplitude (``flap:BW``, ``tilt``...). Where backward and forward whirl
-    are equal (a standing, non-whirling blade motion, e.g. at standstill) it is ``flap:BW/FW``."""
+    are equal (a standing, non-whirling blade motion) it is ``flap:BW/FW``."""
     if not amplitudes:
         return ""
     key = max(amplitudes, key=amplitudes.get)
@@ -60,37 +130,171 @@ def dominant_component(amplitudes: dict) -> str:
     return key
 
 
+_WHIRL = ("S", "BW", "FW", "BW/FW", "alt")
+
+
 def default_label(component: str, count: int) -> str:
-    """``flap:BW`` -> ``1st BW flap``; ``tilt`` -> ``1st tilt``."""
+    """``flap:BW`` -> ``1st BW flap``; ``tilt`` -> ``1st tilt``; at standstill ``flap:tilt`` ->
+    ``1st flap tilt``, ``flap:collective`` -> ``1st flap collective``."""
     if ":" in component:
-        q, whirl = component.split(":", 1)
-        return f"{ordinal(count)} {whirl} {q}"
+        q, word = component.split(":", 1)
+        return f"{ordinal(count)} {word} {q}" if word in _WHIRL else f"{ordinal(count)} {q} {word}"
     return f"{ordinal(count)} {component}"
 
 
-def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: int = 3) -> list:
-    """Label modes (sorted by frequency) by their dominant component, counting repeats in order of
-    frequency: the second mode dominated by yaw becomes "2nd yaw".
+# coordinate names in words (OpenFAST's coordinate names, engine.models.openfast_lin.states)
+_INERTIAL = {
+    "drivetrain": "drivetrain", "gen_azimuth": "generator azimuth", "yaw": "nacelle yaw",
+    "teeter": "teeter", "rotor_furl": "rotor furl", "tail_furl": "tail furl",
+    "platform_surge": "platform surge", "platform_sway": "platform sway", "platform_heave": "platform heave",
+    "platform_roll": "platform roll", "platform_pitch": "platform pitch", "platform_yaw": "platform yaw",
+}
+_NUMBERED = [(re.compile(r"^flap(\d+)$"), "flap"), (re.compile(r"^edge(\d+)$"), "edge"),
+             (re.compile(r"^tower_fa(\d+)$"), "tower FA"), (re.compile(r"^tower_ss(\d+)$"), "tower SS")]
+
+
+def coordinate_label(name: str) -> str:
+    """``flap1`` -> ``1st flap``, ``tower_ss2`` -> ``2nd tower SS``, ``drivetrain`` -> ``drivetrain``;
+    unknown names are returned with underscores as spaces."""
+    for pat, word in _NUMBERED:
+        m = pat.match(name)
+        if m:
+            return f"{ordinal(int(m.group(1)))} {word}"
+    return _INERTIAL.get(name, name.replace("_", " "))
+
+
+def component_label(component: str) -> str:
+    """A component in words for tables and hover: ``flap1:BW`` -> ``1st flap BW``, ``tower_fa1``
+    -> ``1st tower FA``, ``flap:tilt`` -> ``flap tilt``, ``yaw`` -> ``nacelle yaw``."""
+    if ":" in component:
+        q, word = component.split(":", 1)
+        return f"{coordinate_label(q)} {word}"
+    return coordinate_label(component)
+
+
+def _standstill_amplitudes(mode, groups: dict, amplitudes: dict) -> dict:
+    """Collective and cyclic amplitudes |a_0|, |a_1| / sqrt 2, |b_1| / sqrt 2 of every blade
+    coordinate (the 1/sqrt 2 gives a cyclic pattern the kinetic energy of the whirl amplitudes it
+    replaces: sum over three blades of (a_1 cos psi_j)^2 = 3/2 a_1^2), inertial ones unchanged."""
+    z0 = mode.mean_shape(multiblade=True)
+    out = {k: v for k, v in amplitudes.items() if ":" not in k}
+    for q, idx in groups.items():
+        cos_word, sin_word = standstill_words(q)
+        out[f"{q}:collective"] = float(abs(z0[idx[0]]))
+        out[f"{q}:{cos_word}"] = float(abs(z0[idx[1]]) / np.sqrt(2))
+        out[f"{q}:{sin_word}"] = float(abs(z0[idx[2]]) / np.sqrt(2))
+    return out
+
+
+def label_shares(mode, weights: Optional[dict] = None, n_blades: int = 3, groups: Optional[dict] = None) -> dict:
+    """Kinetic-energy share (summing to 1) of every component of ``mode`` (see the module
+    docstring); the amplitudes' squares when no ``weights``; standstill components with ``groups``
+    (:func:`standstill_groups`)."""
+    amps = _standstill_amplitudes(mode, groups, mode.amplitudes) if groups else mode.amplitudes
+    energy = {k: (weights.get(k.split(":", 1)[0], 1.0) if weights else 1.0) * (n_blades if ":" in k else 1.0) * v * v
+              for k, v in amps.items()}
+    total = sum(energy.values())
+    return {k: (float(e / total) if total > 0 else 0.0) for k, e in energy.items()}
+
+
+def label_family(label: str) -> str:
+    """The label without the disambiguation :func:`label_modes` adds to a label several modes
+    share: ``aero lag with 1st tower SS`` -> ``aero lag`` (to hide or select a class of modes)."""
+    return label.split(" with ", 1)[0].split(", ", 1)[0]
+
+
+def _assign(shares: list) -> list:
+    """Component of every mode: the one-to-one assignment maximising the product of the shares;
+    a mode without an assigned share of at least MIN_SHARE keeps its largest."""
+    comps = sorted(set().union(*shares)) if shares else []
+    out = [max(s, key=s.get) if s else "" for s in shares]
+    if not comps:
+        return out
+    s = np.array([[sh.get(c, 0.0) for c in comps] for sh in shares])
+    rows, cols = linear_sum_assignment(-np.log(np.maximum(s, 1e-300)))
+    for r, c in zip(rows, cols):
+        if s[r, c] >= MIN_SHARE:
+            out[r] = comps[c]
+    return out
+
+
+def _make_unique(labels: list, shares: list, components: list) -> list:
+    """Labels shared by several modes get `` with <next component>``: in order of frequency, each
+    mode's largest share among its components other than the one it is named for and those the
+    group's lower modes took already; ``, lower`` / ``, upper`` (or ``, 2nd of 3``) in order of
+    frequency where nothing tells them apart."""
+    out = list(labels)
+    for label in sorted({x for x in labels if labels.count(x) > 1}):
+        members = [i for i, x in enumerate(labels) if x == label]
+        taken = set()
+        for i in members:
+            ranked = sorted((c for c in shares[i] if c != components[i] and c not in taken and shares[i][c] > 0),
+                            key=lambda c: -shares[i][c])
+            if ranked:
+                taken.add(ranked[0])
+                out[i] = f"{label} with {component_label(ranked[0])}"
+    for label in sorted({x for x in out if out.count(x) > 1}):
+        members = [i for i, x in enumerate(out) if x == label]
+        for n, i in enumerate(members, start=1):
+            where = ("lower", "upper")[n - 1] if len(members) == 2 else f"{ordinal(n)} of {len(members)}"
+            out[i] = f"{label}, {where}"
+    return out
+
+
+def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: int = 3,
+                standstill: Optional[dict] = None) -> list:
+    """Label modes (sorted by frequency) by the component each is matched to (module docstring),
+    counting a component named several times in order of frequency ("2nd yaw").
 
     ``labeler(component, count)`` may override the wording (a model's own vocabulary).
-    ``weights`` (local name -> generalised mass) makes the dominant component the one with the
-    largest kinetic-energy share ``m A^2`` (``B m A^2`` for a blade component), independent of the
-    coordinates' units. ``classifier(mode)`` may return a fixed label for non-structural modes,
-    which are then left out of the counts.
+    ``weights`` (local name -> generalised mass) makes the shares kinetic-energy shares.
+    ``classifier(mode)`` may return a fixed label for non-structural modes, which are then left
+    out of the assignment. ``standstill`` (:func:`standstill_groups` of the system) names the
+    cyclic blade modes as standing patterns. The shares are kept in ``Mode.label_shares``.
+    Never two modes one label.
     """
     labeler = labeler or default_label
+    modes = list(modes)
+    shares = [label_shares(m, weights, n_blades, standstill) for m in modes]
+    fixed = [classifier(m) if classifier is not None else None for m in modes]
+    free = [i for i, f in enumerate(fixed) if not f]
+    components = [max(s, key=s.get) if s else "" for s in shares]
+    for i, c in zip(free, _assign([shares[i] for i in free])):
+        components[i] = c
     counts = {}
-    out = []
-    for m in modes:
-        fixed = classifier(m) if classifier is not None else None
-        if fixed:
-            out.append(replace(m, label=fixed))
+    labels = []
+    for i in range(len(modes)):
+        if fixed[i]:
+            labels.append(fixed[i])
             continue
-        amps = m.amplitudes
-        if weights:
-            amps = {k: weights.get(k.split(":", 1)[0], 1.0) * (n_blades if ":" in k else 1.0) * v * v
-                    for k, v in amps.items()}
-        comp = dominant_component(amps)
-        counts[comp] = counts.get(comp, 0) + 1
-        out.append(replace(m, label=labeler(comp, counts[comp])))
+        counts[components[i]] = counts.get(components[i], 0) + 1
+        labels.append(labeler(components[i], counts[components[i]]))
+    named_for = [c if not fixed[i] else "" for i, c in enumerate(components)]
+    labels = _make_unique(labels, shares, named_for)
+    return [replace(m, label=lab, label_shares=sh) for m, lab, sh in zip(modes, labels, shares)]
+
+
+def track_labels(names: list) -> list:
+    """One label per tracked mode (Campbell track, stability-map track) from the labels its points
+    carry (``names[t]``: list of str): the one-to-one assignment of tracks to labels maximising
+    the number of points that agree (scipy's ``linear_sum_assignment``), where the label is on at
+    least :data:`TRACK_LABEL_SHARE` of the track's points; else the track's most frequent label.
+    Where every track has a different most frequent label that is the choice. A label still
+    shared by several tracks gets ``, lower`` / ``, upper`` (``, 2nd of 3``) in track order."""
+    from collections import Counter
+    counts = [Counter(n for n in ns if n) for ns in names]
+    out = [c.most_common(1)[0][0] if c else "" for c in counts]
+    labs = sorted(set().union(*counts)) if counts else []
+    if labs:
+        c = np.array([[cnt.get(lab, 0) for lab in labs] for cnt in counts], dtype=float)
+        rows, cols = linear_sum_assignment(-c)
+        for r, k in zip(rows, cols):
+            total = sum(counts[r].values())
+            if total and c[r, k] >= TRACK_LABEL_SHARE * total:
+                out[r] = labs[k]
+    for label in sorted({x for x in out if x and out.count(x) > 1}):
+        members = [i for i, x in enumerate(out) if x == label]
+        for n, i in enumerate(members, start=1):
+            where = ("lower", "upper")[n - 1] if len(members) == 2 else f"{ordinal(n)} of {len(members)}"
+            out[i] = f"{label}, {where}"
     return out

@@ -119,6 +119,12 @@ class Mode(ExponentProperties):
         from the j = 0 multi-blade components, scaled so the largest is 1.
     label : str
         Automatic label, e.g. ``"1st BW flap"``.
+    label_shares : dict
+        Kinetic-energy share (summing to 1) of each component the label was chosen from
+        (:func:`engine.modal.labels.label_shares`: ``q:S``/``q:BW``/``q:FW`` when the rotor
+        turns, ``q:collective`` and the cyclic patterns ``q:tilt``/``q:yaw`` (flap) or
+        ``q:horizontal``/``q:vertical`` (edge) at standstill; inertial ``tilt``); empty before
+        labelling.
     first_order_share : float
         Share of the mode's participation factors (|l_i r_i| normalised to sum 1; independent of
         the states' units) in the genuinely first-order states (e.g. dynamic-stall states): near 1
@@ -134,6 +140,7 @@ class Mode(ExponentProperties):
     amplitudes: dict
     label: str = ""
     first_order_share: float = 0.0
+    label_shares: dict = field(default_factory=dict)
 
     @property
     def principal_frequency_hz(self) -> float:

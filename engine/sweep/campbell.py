@@ -14,13 +14,13 @@ Sweeps run through :func:`engine.sweep.runner.sweep` (serial, a ``ProcessPoolExe
 """
 from __future__ import annotations
 
-from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from engine.modal.labels import track_labels
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
 from engine.core.validation import InputError, check_finite, require
 from engine.sweep.points import ModelPoint, SystemPoint
@@ -271,7 +271,8 @@ def tracked_campbell(results: Sequence[ModalResult], method: str, parameter: str
                      keep_results: bool = True, *, model: Optional[str] = None,
                      label_fallback: Optional[Sequence[bool]] = None) -> CampbellResult:
     """Track the modes of per-point results (:func:`track_modes`) into a :class:`CampbellResult`;
-    each track is labelled with its most frequent label. ``keep_results=False`` drops the
+    each track is labelled with its most frequent label, one label per track
+    (:func:`engine.modal.labels.track_labels`). ``keep_results=False`` drops the
     per-point results (shapes, spectra) to keep the result small. ``model`` names the model
     (default: the first result's); ``label_fallback[p]`` true: point ``p``'s labels count only for
     a track that has no label at the other points (a parked rotor has no whirl names)."""
@@ -280,15 +281,15 @@ def tracked_campbell(results: Sequence[ModalResult], method: str, parameter: str
     n_t, n_p = len(tracks), len(results)
     fallback = list(label_fallback) if label_fallback is not None else [False] * n_p
     eig = np.full((n_t, n_p), np.nan + 1j * np.nan)
-    labels = []
+    per_track = []
     for t, tr in enumerate(tracks):
         names, spare = [], []
         for s, k in enumerate(tr):
             if k >= 0:
                 eig[t, s] = results[s].modes[k].eigenvalue
                 (spare if fallback[s] else names).append(results[s].modes[k].label)
-        names = names or spare
-        labels.append(Counter(names).most_common(1)[0][0] if names else "")
+        per_track.append(names or spare)
+    labels = track_labels(per_track)
     if model is None:
         model = results[0].model if n_p else ""
     return CampbellResult(method=method, model=model, parameter=parameter,

@@ -35,7 +35,6 @@ exactly one track).
 """
 from __future__ import annotations
 
-from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
@@ -45,6 +44,7 @@ from scipy.optimize import linear_sum_assignment
 from engine.core.naming import option_name
 from engine.core.units import convert
 from engine.core.validation import InputError, check_finite, require
+from engine.modal.labels import track_labels
 from engine.modal.results import ModalResult
 from engine.sweep.campbell import TrackedExponents, budgeted_sweep, mac_matrix, track_modes, tracking_vectors
 from engine.sweep.points import ModelPoint
@@ -350,14 +350,15 @@ class StabilityMap(TrackedExponents):
 def tracked_map(results: Sequence[ModalResult], method: str, x: MapAxis, y: MapAxis,
                 keep_results: bool = False, *, model: Optional[str] = None) -> StabilityMap:
     """The :class:`StabilityMap` of per-point ``results`` in sweep order (row-major, ``y`` outer);
-    each track is labelled with its most frequent (non-empty) label."""
+    each track is labelled with its most frequent (non-empty) label, one label per track
+    (:func:`engine.modal.labels.track_labels`)."""
     ny, nx = y.values.size, x.values.size
     require(len(results) == nx * ny, f"a {nx} x {ny} map needs {nx * ny} results, got {len(results)}")
     grid = [tuple(results[j * nx:(j + 1) * nx]) for j in range(ny)]
     tracking = track_map(grid)
     n_t = tracking.tracks.shape[0]
     eig = np.full((n_t, ny, nx), np.nan + 1j * np.nan)
-    labels = []
+    per_track = []
     for t in range(n_t):
         names = []
         for j, i in zip(*np.nonzero(tracking.tracks[t] >= 0)):
@@ -365,7 +366,8 @@ def tracked_map(results: Sequence[ModalResult], method: str, x: MapAxis, y: MapA
             eig[t, j, i] = mode.eigenvalue
             if mode.label:
                 names.append(mode.label)
-        labels.append(Counter(names).most_common(1)[0][0] if names else "")
+        per_track.append(names)
+    labels = track_labels(per_track)
     if model is None:
         model = results[0].model if results else ""
     return StabilityMap(method=method, model=model, x=x, y=y, labels=labels, eigenvalues=eig,

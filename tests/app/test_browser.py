@@ -195,7 +195,7 @@ def test_turbine_default_page_and_wind_speed(chromium, app_url):
     with open_page(chromium, app_url, "turbine_default") as (page, errors):
         modes = table_modes(page)
         assert "1st tower FA" in modes and "1st tower SS" in modes and "1st flap BW" in modes
-        assert "aero lag" not in modes  # hidden by default
+        assert not any(m.startswith("aero lag") for m in modes)  # hidden by default
         assert page.get_by_text("aerodynamic thrust").is_visible()
         # the Campbell diagram is along the operating schedule (wind speed axis), marker at 11.4 m/s
         assert page.evaluate(JS_MARKER) == pytest.approx(11.4)

@@ -55,8 +55,8 @@ def test_iea15mw_entry_of_the_model_menu():
     assert s.point_error == "" and s.sweep_error == ""
     ref = TurbineModel(turbine="iea15mw", wind_speed=10.0, gravity=False, tilt=False,
                        dynamic_stall=False).modes("coleman")
-    shown = [mo.frequency_hz for mo in ref.modes if mo.label != "aero lag"]
-    np.testing.assert_allclose(sorted(mo.frequency_hz for mo in s.result.modes if mo.label != "aero lag"),
+    shown = [mo.frequency_hz for mo in ref.modes if not mo.label.startswith("aero lag")]
+    np.testing.assert_allclose(sorted(mo.frequency_hz for mo in s.result.modes if not mo.label.startswith("aero lag")),
                                sorted(shown), rtol=1e-12)
     assert "1st tower FA" in s.mode_labels
 

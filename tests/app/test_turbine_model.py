@@ -42,11 +42,13 @@ def test_turbine_labels_and_hidden_aero_lag(turbine):
     labels = s.mode_labels
     for lab in ("1st tower FA", "1st tower SS", "1st flap BW", "1st edge FW", "drivetrain"):
         assert lab in labels
-    assert "aero lag" not in labels
-    assert any(m.label == "aero lag" for m in s.point.result.modes)  # hidden, not dropped
+    assert not any(lab.startswith("aero lag") for lab in labels)
+    lag = [m.label for m in s.point.result.modes if m.label.startswith("aero lag")]  # hidden, not dropped
+    assert lag and len(set(lag)) == len(lag)  # each named by the structure it moves most
     n_visible = len(labels)
     s.show_hidden_modes = True
-    assert "aero lag" in s.mode_labels and len(s.mode_labels) > n_visible
+    assert set(lag) <= set(s.mode_labels) and len(s.mode_labels) > n_visible
+    assert len(set(s.mode_labels)) == len(s.mode_labels)
     s.show_hidden_modes = False
     assert len(s.mode_labels) == n_visible
     # physics: flap modes highly damped by the aerodynamics, edge and tower SS lightly

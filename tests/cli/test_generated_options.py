@@ -100,7 +100,7 @@ def test_constants_are_options_standstill_hand_result(capsys):
     code, out, err = run(capsys, "modes", "--model", "flapwise", "--method", "coleman", "--rotor-speed", "0",
                          "--c-b", "0", "--j-b", "2e6", "--json")
     assert code == 0, err
-    s = next(m for m in json.loads(out)["modes"] if m["label"] == "1st S flap")
+    s = next(m for m in json.loads(out)["modes"] if m["label"] == "1st flap collective")
     assert s["frequency_hz"] == pytest.approx(np.sqrt(8e7 / 2e6) / (2 * np.pi), rel=1e-12)
 
 

@@ -9,7 +9,7 @@ import pytest
 from engine.cli.main import main
 from engine.models import FlapwiseModel
 from engine.models.openfast_lin import lin_campbell, lin_modes, load_lin_set, mbc_average_modes, periodic_system
-from engine.modal.openfast_labels import coordinate_label, openfast_labeler, standstill_labeler
+from engine.modal.openfast_labels import coordinate_label, openfast_labeler
 from engine.io.lin_writer import write_system_lin_files
 from engine.core.validation import InputError
 
@@ -29,8 +29,12 @@ def test_labels_from_coordinate_names():
     assert coordinate_label("tower_ss2") == "2nd tower SS"
     assert coordinate_label("flap2") == "2nd flap" and coordinate_label("edge1") == "1st edge"
     assert openfast_labeler("flap1:BW", 1) == "1st flap BW"
-    assert openfast_labeler("drivetrain", 2) == "drivetrain (2)"
-    assert standstill_labeler("edge1:FW", 1) == "1st edge cyclic"
+    # the coordinate carries the ordinal: a second drivetrain mode is named by the labelling's
+    # assignment (engine.modal.labels), never "drivetrain (2)"
+    assert openfast_labeler("drivetrain", 2) == "drivetrain"
+    # standstill: standing cyclic patterns instead of whirl
+    assert openfast_labeler("edge1:vertical", 1) == "1st edge vertical"
+    assert openfast_labeler("flap1:tilt", 1) == "1st flap tilt"
 
 
 def test_mbc_average_modes_on_rotating_set():

@@ -63,7 +63,7 @@ def test_standstill_symmetric_mode_hand_derived():
     J_b theta'' + c_b theta' + G_b theta = 0, lambda = -c_b/(2 J_b) + i sqrt(G_b/J_b - (c_b/2J_b)^2)."""
     model = FlapwiseModel()
     res = analyze(model.system(0.0), "coleman")
-    sym = [m for m in res.modes if m.label == "1st S flap"]
+    sym = [m for m in res.modes if m.label == "1st flap collective"]
     assert len(sym) == 1
     sigma = -model.c_b / (2 * model.J_b)
     omega = np.sqrt(model.G_b / model.J_b - sigma ** 2)

@@ -37,12 +37,12 @@ def test_standstill_symmetric_frequency_by_hand_undamped_and_damped():
     undamped = FlapwiseModel(c_b=0, c_x=0, c_z=0)
     for method in ("coleman", "hill"):
         res = analyze(undamped.system(0.0), method)
-        sym = [m for m in res.modes if m.label == "1st S flap"]
+        sym = [m for m in res.modes if m.label == "1st flap collective"]
         assert len(sym) == 1
         assert sym[0].frequency_hz == pytest.approx(f_hand, rel=1e-13)
         assert abs(sym[0].sigma) < 1e-13
         res_d = analyze(FlapwiseModel().system(0.0), method)
-        lam = [m.eigenvalue for m in res_d.modes if m.label == "1st S flap"][0]
+        lam = [m.eigenvalue for m in res_d.modes if m.label == "1st flap collective"][0]
         assert abs(lam - symmetric_exponent(0.0)) < 1e-12 * abs(lam)
 
 

@@ -174,10 +174,14 @@ def test_tracked_campbell_labels_from_rotating_points_first():
               for r in results[:2]]
     mixed = [*parked, results[2]]
     rotating = sorted(m.label for m in results[2].modes)
-    assert sorted(tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4]).labels) == ["parked"] * 5
+    # without the fallback the majority label names one track; the others, one label per track
+    # (engine.modal.labels.track_labels), keep the label of their rotating point
+    plain = tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4]).labels
+    assert plain.count("parked") == 1 and len(set(plain)) == 5 and set(plain) - {"parked"} < set(rotating)
     c = tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4], model="openfast",
                          label_fallback=[True, True, False])
     assert sorted(c.labels) == rotating and c.model == "openfast"
     assert tracked_campbell(mixed, "coleman", "rotor_speed", [1.0, 1.2, 1.4]).model == results[0].model
     only_parked = tracked_campbell(parked, "coleman", "rotor_speed", [1.0, 1.2], label_fallback=[True, True])
-    assert only_parked.labels == ["parked"] * 5 and only_parked.eigenvalues.shape == (5, 2)
+    assert only_parked.labels == ["parked, 1st of 5", "parked, 2nd of 5", "parked, 3rd of 5", "parked, 4th of 5",
+                                  "parked, 5th of 5"] and only_parked.eigenvalues.shape == (5, 2)

@@ -24,7 +24,7 @@ from engine.modal.diagnostics import Diagnostics
 from engine.modal.labels import Labelling
 from engine.modal.results import ModalResult, make_result
 from engine.core.system import PeriodicSystem
-from engine.modal.openfast_labels import openfast_labeler, standstill_labeler
+from engine.modal.openfast_labels import openfast_labeler
 from engine.models.openfast_lin.lin_set import LinSet
 from engine.models.openfast_lin.mbc import MBCResult, mbc3_transform_matrix, mbc_average
 from engine.models.openfast_lin.periodic import periodic_system
@@ -71,9 +71,9 @@ def _averaged_system(linset: LinSet, mbc: MBCResult) -> PeriodicSystem:
 
 
 def lin_labelling(linset: LinSet) -> Labelling:
-    """Mode labels of a linearisation set: OpenFAST's vocabulary (``1st flap BW``), without whirl
-    names at standstill (no rotation, no whirl)."""
-    return Labelling(labeler=standstill_labeler if linset.is_standstill else openfast_labeler)
+    """Mode labels of a linearisation set: OpenFAST's vocabulary (``1st flap BW``); at standstill
+    (no rotation, no whirl) the standing patterns ``1st flap tilt``, ``1st edge vertical``, ..."""
+    return Labelling(labeler=openfast_labeler, standstill=linset.is_standstill)
 
 
 def mbc_average_modes(linset: LinSet) -> ModalResult:

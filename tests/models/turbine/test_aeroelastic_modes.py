@@ -8,13 +8,14 @@ import pytest
 from engine.methods.registry import analyze
 from engine.cli.main import main
 from engine.core.coleman import isotropy_check
+from engine.modal.labels import label_family
 from engine.models.turbine.model import AERO_LAG_LABEL, TurbineModel
 
 N_STEPS = 256
 
 
 def _structural(result):
-    return [m for m in result.modes if m.label != AERO_LAG_LABEL]
+    return [m for m in result.modes if label_family(m.label) != AERO_LAG_LABEL]
 
 
 @pytest.fixture(scope="module")
@@ -75,14 +76,14 @@ def test_aero_lag_modes_by_participation_factors(iso_results):
     """Lag modes are owned by the Oye states, structural modes by the structure, cleanly."""
     col, flo = iso_results
     for res in (col, flo):
-        lag = [m for m in res.modes if m.label == AERO_LAG_LABEL]
+        lag = [m for m in res.modes if label_family(m.label) == AERO_LAG_LABEL]
         assert lag
         assert min(m.first_order_share for m in lag) > 0.99
         assert max(m.first_order_share for m in _structural(res)) < 0.01
         assert min(m.damping_ratio for m in lag) > 0.5
         # no structural label is pushed to a repeat count by lag modes
         assert not any("(" in m.label for m in _structural(res) if "flap" in m.label and "1st" in m.label)
-    lag = [m for m in col.modes if m.label == AERO_LAG_LABEL]
+    lag = [m for m in col.modes if label_family(m.label) == AERO_LAG_LABEL]
     # the cyclic lag modes appear at 1P in multi-blade coordinates
     assert sum(abs(m.frequency_hz - col.rotor_speed / (2 * np.pi)) < 1e-3 for m in lag) >= 12
 

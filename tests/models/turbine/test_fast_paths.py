@@ -12,6 +12,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from engine.core.propagator import step_count
+from engine.modal.labels import label_family
 from engine.models.turbine.aeroelastic import AeroelasticModel
 from engine.models.turbine.model import TurbineModel, floquet_step_count
 from engine.models.turbine.steady_state import CyclicTrapezoidSolver, isotropic_steady_state, periodic_steady_state
@@ -19,13 +20,13 @@ from engine.models.turbine.steady_state import CyclicTrapezoidSolver, isotropic_
 
 def _structural(result):
     """Eigenvalues of the modes the page shows (not the aero lag modes), by frequency."""
-    return np.array([m.eigenvalue for m in result.modes if m.label != "aero lag"])
+    return np.array([m.eigenvalue for m in result.modes if label_family(m.label) != "aero lag"])
 
 
 def _labels(result):
     """Labels of the structural modes (how many heavily damped aero lag modes come out oscillating
     differs between methods and step counts; they are not shown)."""
-    return [m.label for m in result.modes if m.label != "aero lag"]
+    return [m.label for m in result.modes if label_family(m.label) != "aero lag"]
 
 
 def _rel(a, b):
@@ -116,7 +117,7 @@ def test_isotropic_turbine_closed_form_floquet_equals_integration(shear):
     assert _labels(closed) == _labels(integrated)
     assert _rel(_structural(closed), _structural(integrated)) < 1e-8
     both = [(a, b) for a in closed.modes for b in integrated.modes
-            if a.label != "aero lag" and a.label == b.label]
+            if label_family(a.label) != "aero lag" and a.label == b.label]
     assert len(both) == len(_labels(closed))
     for a, b in both:
         assert a.harmonic_index == b.harmonic_index
