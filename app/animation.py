@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AnimationFrames", "AnimationLoop", "mode_frames", "coordinate_kind", "loop_revolutions"]
+__all__ = ["AnimationFrames", "AnimationLoop", "mode_frames", "coordinate_kind", "loop_revolutions", "loop_note"]
 
 TOWER_POINTS = 8
 BLADE_POINTS = 8
@@ -45,7 +45,8 @@ def coordinate_kind(local: str, geometry: dict) -> str:
 class AnimationFrames:
     """Frames of one mode. Arrays of shape (F, P): undeformed and deflection coordinates of the P
     drawn points in the front (y, z) and side (x, z) views; ``segments`` are the point counts of
-    the drawn lines (tower, nacelle, blade 1..B); ``psi_deg`` and ``time_s`` per frame."""
+    the drawn lines (tower, nacelle, blade 1..B); ``psi_deg`` and ``time_s`` per frame; ``title``
+    names the mode, ``note`` says in words how the loop is drawn (:func:`loop_note`)."""
 
     rest_front_x: np.ndarray
     rest_front_y: np.ndarray
@@ -59,6 +60,7 @@ class AnimationFrames:
     psi_deg: np.ndarray
     time_s: np.ndarray
     title: str = ""
+    note: str = ""
 
     @property
     def n_frames(self) -> int:
@@ -104,6 +106,20 @@ def loop_revolutions(omega: float, rotor_speed: float, max_revolutions: int = 4)
     return AnimationLoop(best, m * rotor_speed / best)
 
 
+def loop_note(mode_hz: float, drawn_hz: float, revolutions: int) -> str:
+    """Plain words for a seamless loop (:func:`loop_revolutions`) drawn at ``drawn_hz`` instead of
+    the mode's ``mode_hz``: the loop of ``revolutions`` rotor turns has to hold a whole number of
+    mode cycles to repeat without a jump; "" when no change was needed."""
+    change = drawn_hz / mode_hz - 1 if mode_hz > 0 else 0.0
+    if abs(change) <= 1e-9:
+        return ""
+    turns = "1 rotor revolution" if revolutions == 1 else f"{revolutions} rotor revolutions"
+    return (f"The animation runs the mode at {drawn_hz:.3f} Hz instead of {mode_hz:.3f} Hz "
+            f"({abs(100 * change):.1f} % {'slower' if change < 0 else 'faster'}) so that {turns} hold a whole "
+            "number of its cycles and the loop repeats without a jump; the rotor speed and the mode shape "
+            "are exact.")
+
+
 def mode_frames(result, index: int, system, geometry: dict | None = None, n_frames: int = 240,
                 revolutions: float | None = None, rotor_radius: float = 0.6,
                 proportions: dict | None = None) -> AnimationFrames:
@@ -128,9 +144,7 @@ def mode_frames(result, index: int, system, geometry: dict | None = None, n_fram
         if revolutions is None:
             loop = loop_revolutions(max(mode.eigenvalue.imag, 1e-9), om)
             revolutions, omega = loop.revolutions, loop.frequency
-            change = omega / max(mode.eigenvalue.imag, 1e-12) - 1
-            if abs(change) > 1e-9:
-                note = f" (loop: drawn at {omega / (2 * np.pi):.3f} Hz, {100 * change:+.1f} %)"
+            note = loop_note(mode.eigenvalue.imag / (2 * np.pi), omega / (2 * np.pi), revolutions)
         t_end = revolutions * 2 * np.pi / om
     else:
         t_end = 4 * 2 * np.pi / max(mode.eigenvalue.imag, 1e-6)
@@ -193,4 +207,4 @@ def mode_frames(result, index: int, system, geometry: dict | None = None, n_fram
         rest_front_x=rest[..., 1], rest_front_y=rest[..., 2], delta_front_x=delta[..., 1], delta_front_y=delta[..., 2],
         rest_side_x=rest[..., 0], rest_side_y=rest[..., 2], delta_side_x=delta[..., 0], delta_side_y=delta[..., 2],
         segments=segments, psi_deg=np.degrees(psi) % 360.0, time_s=times,
-        title=f"{mode.label}: {mode.frequency_hz:.3f} Hz{note}")
+        title=f"{mode.label}: {mode.frequency_hz:.3f} Hz", note=note)

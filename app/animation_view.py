@@ -143,5 +143,6 @@ class ModeAnimation:
             update_source(ghost, {"xs": [x0[i:j] for i, j in zip(bounds[:-1], bounds[1:])],
                                   "ys": [y0[i:j] for i, j in zip(bounds[:-1], bounds[1:])]})
         self.meta.data = {"psi": frames.psi_deg, "time": frames.time_s}  # always sent: triggers the browser redraw
+        note = f"<br><small>{html.escape(frames.note)}</small>" if frames.note else ""
         self.title.text = (f"<b>Mode shape: {html.escape(frames.title)}</b> &nbsp; (blade 1 red, blade 2 blue, "
-                           "blade 3 green; dashed: undeformed; decay not shown)")
+                           f"blade 3 green; dashed: undeformed; decay not shown){note}")

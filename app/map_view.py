@@ -15,7 +15,7 @@ from panel.io.state import set_curdoc
 from .map_plots import heat_map, map_grid
 from .map_state import DAMPING_COLOUR, LEAST_DAMPED, MapState, model_or_none, page_values, axis_choices, track_names
 from .state import METHOD_TITLES
-from .text import plain
+from .text import plain, with_unit
 
 __all__ = ["MapView"]
 
@@ -91,10 +91,10 @@ class MapView(pn.viewable.Viewer):
             self.x_select.options = options
             self.y_select.options = options
         self.x_select.value, self.y_select.value = s.x_axis, s.y_axis
-        self.range_widgets[0].name = f"from ({_unit(s.title(s.x_axis))})"
-        self.range_widgets[1].name = f"to ({_unit(s.title(s.x_axis))})"
-        self.range_widgets[3].name = f"from ({_unit(s.title(s.y_axis))})"
-        self.range_widgets[4].name = f"to ({_unit(s.title(s.y_axis))})"
+        self.range_widgets[0].name = with_unit("from", _unit(s.title(s.x_axis)))
+        self.range_widgets[1].name = with_unit("to", _unit(s.title(s.x_axis)))
+        self.range_widgets[3].name = with_unit("from", _unit(s.title(s.y_axis)))
+        self.range_widgets[4].name = with_unit("to", _unit(s.title(s.y_axis)))
         method = METHOD_TITLES.get(a.method, a.method)
         self.source.object = (f"**Model**: {plain(a.entry.title)}; **method**: {method} "
                               "(the settings of the Modal analysis tab).")

@@ -34,8 +34,13 @@ blades vibrate at ω + Ω) or **forward** (FW, with the rotation; blades at |ω 
 blades move in phase. The table classifies each harmonic j of each blade coordinate as S, BW or FW."""),
     "table": ("Reading the mode table", """
 Frequency f in Hz, damping ratio ζ in %, logarithmic decrement δ, and the dominant components of
-the mode shape (normalised amplitudes: ``flap:BW`` is the backward-whirl part of the blade flap
-motion, ``tilt`` the nacelle tilt; for the turbine, shares of the kinetic energy). With an
+the mode shape as shares of its kinetic energy ("1st flap BW 92 %": the backward-whirl part of the
+first blade flap shape; "tilt": the nacelle tilt). Each mode is named for the component it is made
+of, one name per mode. At standstill nothing turns, so there is no backward or forward whirl: the
+two cyclic modes of a blade shape are standing patterns, named as in the literature: **tilt** and
+**yaw** for flap (the blades up and down, or left and right, flap against each other), **vertical**
+and **horizontal** for edge (the rotor centre moves up and down, or sideways); all blades in phase
+is **collective**. With an
 anisotropic rotor the columns Δf and Δζ give each mode's change of frequency (Hz) and damping ratio
 (percentage points) against the isotropic reference. The CSV download has the full column names.
 Click a row to select the mode."""),

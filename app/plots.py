@@ -45,7 +45,7 @@ def damping_values(eigenvalues: np.ndarray, measure: str) -> np.ndarray:
 
 
 def damping_title(measure: str) -> str:
-    return "log decrement (-)" if measure == "log decrement" else "damping ratio (%)"
+    return "log decrement" if measure == "log decrement" else "damping ratio (%)"
 
 
 def sweep_x(campbell: CampbellResult) -> np.ndarray:
@@ -226,7 +226,7 @@ def spectrum_data(result: Optional[ModalResult], index: Optional[int], coordinat
             cols["x"].append(freq if axis == "response frequency" else float(j))
             cols["amplitude"].append(float(a))
             cols["phase"].append(float(np.degrees(coord.phase[r])))
-            cols["coordinate"].append(coord.name)
+            cols["coordinate"].append(coord.label or coord.name)
             cols["color"].append(COORDINATE_COLORS[c % len(COORDINATE_COLORS)])
             cols["j"].append(int(j))
             cols["response_hz"].append(freq)

@@ -200,7 +200,7 @@ class SysIdState(param.Parameterized):
     case = param.Selector(default="linear", objects=list(CASES), label="Model case",
                           doc="Edgewise model (MODELS.md section 2): linear, or with the cubic damping "
                               "(g_t, g_b) or stiffness (d_t, d_b) factors of the cases of interest.")
-    excitation_scale = param.Number(default=1.0, bounds=(0.05, 4.0), step=0.05, label="Excitation scale (-)",
+    excitation_scale = param.Number(default=1.0, bounds=(0.05, 4.0), step=0.05, label="Excitation scale",
                                     doc="Factor on the protocol's force amplitudes f0 = [4, -1, 3, 100] "
                                         "(3P for 16 revolutions, then free decay). Larger amplitudes make the "
                                         "nonlinear terms matter more.")
@@ -212,7 +212,7 @@ class SysIdState(param.Parameterized):
                             doc="pfa-cpp: Coleman post-processing, then PFA (one Hankel column per sample); "
                                 "pfa: periodic PFA (one column per revolution, needs a longer record); "
                                 "pfa-lti: raw blade signals treated as time-invariant (naive).")
-    rank = param.Integer(default=8, bounds=(1, 40), label="Rank r (-)",
+    rank = param.Integer(default=8, bounds=(1, 40), label="Rank r",
                          doc="Singular values kept in the partial Floquet analysis: 2 per oscillating mode "
                              "(8 for the four modes of the edgewise model).")
     record_revolutions = param.Number(default=DECAY_REVOLUTIONS, bounds=(0.1, DECAY_REVOLUTIONS), step=0.1,

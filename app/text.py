@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["plain"]
+__all__ = ["plain", "with_unit"]
 
 _HTML = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;"}
 # every ASCII punctuation character may be backslash-escaped in CommonMark
@@ -27,3 +27,10 @@ def plain(text) -> str:
     as Markdown hard line breaks."""
     lines = str(text).splitlines() or [""]
     return "  \n".join(_SPECIAL.sub(_escape, line) for line in lines)
+
+
+def with_unit(text: str, unit) -> str:
+    """``text (unit)``; just ``text`` for a dimensionless quantity (unit ``-``, ``1`` or none), so
+    no "(-)" reaches the page."""
+    u = str(unit or "").strip()
+    return f"{text} ({u})" if u and u not in ("-", "1") else text

@@ -20,7 +20,7 @@ from .notes import NOTES
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
-from .text import plain
+from .text import plain, with_unit
 
 METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
                   "mbc-average": "MBC average (OpenFAST)"}
@@ -390,8 +390,8 @@ class Dashboard(pn.viewable.Viewer):
         self.sweep_axis_select.options = {AXIS_BUTTONS[a]: a for a in entry.axis_names}
         self.sweep_box.visible = not entry.needs_source
         unit = axis_title(s.sweep_axis)[1]
-        self.sweep_widgets[0].name = f"Sweep from ({unit})"
-        self.sweep_widgets[1].name = f"Sweep to ({unit})"
+        self.sweep_widgets[0].name = with_unit("Sweep from", unit)
+        self.sweep_widgets[1].name = with_unit("Sweep to", unit)
         self.hidden_modes_row.visible = bool(entry.hidden_labels)
         self.upload_alert.object = plain(s.upload_error)
         self.upload_alert.visible = bool(s.upload_error)

@@ -39,7 +39,7 @@ from scipy.optimize import linear_sum_assignment
 
 __all__ = ["Labelling", "label_modes", "default_label", "dominant_component", "ordinal", "MIN_SHARE",
            "standstill_words", "standstill_groups", "label_shares", "component_label", "coordinate_label",
-           "label_family",
+           "state_label", "label_family",
            "track_labels", "TRACK_LABEL_SHARE"]
 
 #: smallest fraction of a track's points carrying a label for the one-to-one track naming
@@ -170,6 +170,29 @@ def component_label(component: str) -> str:
         q, word = component.split(":", 1)
         return f"{coordinate_label(q)} {word}"
     return coordinate_label(component)
+
+
+def state_label(name: str, local: str = "", blade: Optional[int] = None, n_blades: int = 3) -> str:
+    """A position coordinate in words: a multi-blade state ``flap1:a0`` -> ``1st flap collective``,
+    ``flap1:a1`` -> ``1st flap cosine-cyclic``, ``flap1:b1`` -> ``1st flap sine-cyclic`` (``a_B/2``
+    of an even rotor: ``differential``); a blade state (``local``, ``blade``) -> ``1st flap, blade
+    2``; an inertial one -> ``1st tower FA``, ``nacelle yaw``."""
+    if blade is not None:
+        return f"{coordinate_label(local or name)}, blade {blade}"
+    if ":" in name:
+        q, comp = name.split(":", 1)
+        comp = comp.removesuffix("_dot")
+        n = int(comp[1:]) if comp[1:].isdigit() else -1
+        if comp == "a0":
+            word = "collective"
+        elif n_blades % 2 == 0 and comp == f"a{n_blades // 2}":
+            word = "differential"
+        elif n >= 1:
+            word = ("cosine" if comp[0] == "a" else "sine") + "-cyclic" + (f" {n}" if n > 1 else "")
+        else:
+            word = comp
+        return f"{coordinate_label(q)} {word}"
+    return coordinate_label(local or name)
 
 
 def _standstill_amplitudes(mode, groups: dict, amplitudes: dict) -> dict:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.core.validation import InputError
+from engine.modal.labels import state_label
 from engine.modal.whirl import blade_harmonic_whirl
 
 __all__ = ["WHIRL_THRESHOLD", "CoordinateSpectrum", "ModeSpectrum", "mode_spectrum"]
@@ -35,13 +36,15 @@ class CoordinateSpectrum:
     """Spectrum of one position coordinate over the harmonics of a :class:`ModeSpectrum`.
 
     ``coefficients`` are the complex U_j (the mode's normalisation), ``amplitude`` = |U_j| / max|U|
-    (max over the whole mode spectrum), ``phase`` = arg U_j in rad."""
+    (max over the whole mode spectrum), ``phase`` = arg U_j in rad; ``label`` the coordinate in
+    words (:func:`engine.modal.labels.state_label`: ``1st flap collective``, ``1st flap, blade 2``)."""
 
     name: str
     multiblade: bool
     coefficients: np.ndarray
     amplitude: np.ndarray
     phase: np.ndarray
+    label: str = ""
 
 
 @dataclass(frozen=True)
@@ -99,9 +102,15 @@ def mode_spectrum(result, mode_index: int, max_harmonic: int = 12) -> ModeSpectr
     phys = mode.physical_spectrum[sel]
     mb = mode.multiblade_spectrum[sel]
 
-    def coordinate(name, values, multiblade):
+    def coordinate(i, values, multiblade):
+        c = result.states[i].coordinate
+        name = result.multiblade_names[i] if multiblade else result.state_names[i]
+        label = (state_label(name, n_blades=n_blades) if multiblade and c.is_blade
+                 else state_label(name, c.local, c.blade, n_blades))
         return CoordinateSpectrum(name=name, multiblade=multiblade, coefficients=values,
-                                  amplitude=np.abs(values) / top, phase=np.angle(values))
+                                  amplitude=np.abs(values) / top, phase=np.angle(values), label=label)
+
+    n_blades = max([s.coordinate.blade or 0 for s in result.states] + [1])
 
     whirl = {}
     for local, idx in result.blade_groups().items():
@@ -114,6 +123,6 @@ def mode_spectrum(result, mode_index: int, max_harmonic: int = 12) -> ModeSpectr
         mode_index=int(mode_index), label=mode.label, frequency_hz=mode.frequency_hz,
         rotor_speed=float(result.rotor_speed), harmonics=mode.harmonics[sel].astype(int),
         response_frequency_hz=mode.response_frequencies_hz(result.rotor_speed)[sel],
-        physical=tuple(coordinate(result.state_names[i], phys[:, i], False) for i in pos),
-        multiblade=tuple(coordinate(result.multiblade_names[i], mb[:, i], True) for i in pos),
+        physical=tuple(coordinate(i, phys[:, i], False) for i in pos),
+        multiblade=tuple(coordinate(i, mb[:, i], True) for i in pos),
         whirl=whirl)

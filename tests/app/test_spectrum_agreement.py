@@ -9,6 +9,7 @@ import pytest
 from app import plots, tables
 from engine.cli.main import main
 from engine.methods.registry import analyze
+from engine.modal.labels import component_label
 from engine.models import EdgewiseModel, FlapwiseModel
 
 CASES = {
@@ -38,17 +39,26 @@ def test_cli_and_dashboard_show_the_same_spectrum(case, capsys):
         doc = json.loads(out)
         sp = result.spectrum(k, MAX_HARMONIC)
         # whirl letters: CLI == dashboard table == engine
+        # (the table shows the harmonics with a letter, its columns name the coordinates in words)
         wt = tables.whirl_table(result, system, k, MAX_HARMONIC)
-        assert doc["harmonics"] == wt["j"].tolist() == sp.harmonics.tolist()
-        np.testing.assert_allclose(doc["response_frequency_hz"], wt["response frequency (Hz)"], rtol=1e-12)
-        assert set(doc.get("whirl", {})) == {c[:-len(" whirl")] for c in wt.columns if c.endswith(" whirl")}
+        assert doc["harmonics"] == sp.harmonics.tolist()
+        keep = [r for r in range(len(doc["harmonics"])) if any(v[r] for v in doc.get("whirl", {}).values())]
+        assert wt["j"].tolist() == [doc["harmonics"][r] for r in keep]
+        np.testing.assert_allclose([doc["response_frequency_hz"][r] for r in keep], wt["response frequency (Hz)"],
+                                   rtol=1e-12)
+        assert ({f"{component_label(q)} whirl" for q in doc.get("whirl", {})}
+                == {c for c in wt.columns if c.endswith(" whirl")})
         for local, letters in doc.get("whirl", {}).items():
-            assert letters == wt[f"{local} whirl"].tolist() == list(sp.whirl[local])
+            assert letters == list(sp.whirl[local])
+            assert wt[f"{component_label(local)} whirl"].tolist() == [letters[r] for r in keep]
             negative_letters += sum(1 for s, f in zip(letters, doc["response_frequency_hz"]) if s and f < 0)
         # amplitudes: CLI == dashboard spectrum plot rows (both coordinate sets) == engine
         for frame in ("physical", "multi-blade"):
             rows = plots.spectrum_data(result, k, frame, "harmonic j", MAX_HARMONIC, floor=0.0)["rows"]
-            for name, j, amp in zip(rows["coordinate"], rows["j"], rows["amplitude"]):
+            names = {c.label: c.name for c in sp.coordinates(multiblade=frame == "multi-blade")}
+            assert len(names) == len(sp.coordinates())  # one word-name per coordinate
+            for label, j, amp in zip(rows["coordinate"], rows["j"], rows["amplitude"]):
+                name = names[label]
                 r = doc["harmonics"].index(j)
                 assert amp == pytest.approx(doc["coordinates"][name]["amplitude"][r], rel=1e-12, abs=1e-15)
     if speed == 3.0:
@@ -77,17 +87,23 @@ def test_cli_json_and_the_dashboard_page_agree(settings, capsys):
         doc = json.loads(capsys.readouterr()[0])
         assert code == 0 and doc["label"] == mode.label
         table = page.whirl_table.value
-        assert table["j"].tolist() == doc["harmonics"]
+        keep = [r for r in range(len(doc["harmonics"])) if any(v[r] for v in doc["whirl"].values())]
+        assert table["j"].tolist() == [doc["harmonics"][r] for r in keep]
         for local, letters in doc["whirl"].items():
-            assert table[f"{local} whirl"].tolist() == letters
+            assert table[f"{component_label(local)} whirl"].tolist() == [letters[r] for r in keep]
         rows = page.spectrum_figs.source.data
-        assert rows["coordinate"] and set(rows["coordinate"]) <= set(doc["coordinates"]), mode.label
-        for name, j, amp in zip(rows["coordinate"], rows["j"], rows["amplitude"]):
+        sp = state.result.spectrum(k, MAX_HARMONIC)
+        names = {c.label: c.name for c in sp.coordinates(multiblade=state.spectrum_coordinates == "multi-blade")}
+        assert rows["coordinate"] and set(rows["coordinate"]) <= set(names), mode.label
+        assert not any(":" in c or "_" in c for c in rows["coordinate"])  # words, not internal names
+        for label, j, amp in zip(rows["coordinate"], rows["j"], rows["amplitude"]):
+            name = names[label]
             r = doc["harmonics"].index(j)
             assert amp == pytest.approx(doc["coordinates"][name]["amplitude"][r], rel=1e-9)
         if not settings and mode.label == "1st BW flap":
             r = doc["harmonics"].index(-1)
             assert doc["response_frequency_hz"][r] == pytest.approx(-0.159, abs=5e-4)
-            assert table["flap whirl"].iloc[r] == doc["whirl"]["flap"][r] == "FW"
+            row = table["j"].tolist().index(-1)
+            assert table["flap whirl"].iloc[row] == doc["whirl"]["flap"][r] == "FW"
             checked_negative = True
     assert checked_negative or settings

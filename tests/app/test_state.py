@@ -166,9 +166,9 @@ def test_whirl_table_of_isotropic_bw_mode(state):
     assert row["flap whirl"] == "BW"
     # isotropic rotor: the blades carry only j = +-1 (BW part at +1, its FW part at -1); no collective
     # (j = 0) and no higher harmonics
-    assert wt[wt["j"] == 0].iloc[0]["flap whirl"] == ""
-    assert wt[wt["j"] == -1].iloc[0]["flap whirl"] in ("", "FW")
-    assert set(wt[np.abs(wt["j"]) >= 2]["flap whirl"]) == {""}
+    # (j = 0) and no higher harmonics: the table lists only the harmonics with motion
+    assert set(wt["j"]) <= {-1, 1} and 1 in set(wt["j"])
+    assert set(wt[wt["j"] == -1]["flap whirl"]) <= {"FW"}
 
 
 def test_campbell_csv_roundtrip(state):

@@ -78,7 +78,7 @@ def test_standstill_frequencies_against_published(deck):
     # the coupled standstill rotor: the same families of modes
     freq = {mo.label: mo.frequency_hz for mo in m.modes("coleman").modes}
     assert freq["1st tower FA"] == pytest.approx(fa1, rel=0.02)
-    assert freq["1st flap S"] == pytest.approx(flap1, rel=0.04)
+    assert freq["1st flap collective"] == pytest.approx(flap1, rel=0.04)
 
 
 def test_deck_by_path_needs_rpm_and_pitch_without_a_schedule(tmp_path):
