@@ -39,7 +39,7 @@ from engine.sweep.campbell import CampbellResult, SweepCancelled
 from engine.sweep.points import ModelPoint
 
 from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
-from .outcomes import error_text, failed_outcome
+from .outcomes import PooledJob, error_text, failed_outcome
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, run_sweep
 
 __all__ = ["PointOutcome", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
@@ -431,9 +431,11 @@ class UploadPointJob(_CachedPointJob):
 
 
 @dataclass(frozen=True)
-class SweepJob:
-    """:func:`compute_sweep` of an engine model; ``executor`` (a process pool for the points, or
-    None: serially in the job's own process) and ``max_in_flight`` bound its use of the pool."""
+class SweepJob(PooledJob):
+    """:func:`compute_sweep` of an engine model; the :class:`~app.outcomes.PooledJob` fields
+    (keywords): ``executor`` (a process pool for the points, or None: serially in the job's own
+    process) and ``max_in_flight`` bound its use of the pool, ``partial(diagram)`` as points arrive
+    (``diagram()``: the tracked points so far)."""
 
     model: object
     method: str
@@ -441,11 +443,6 @@ class SweepJob:
     lo: float
     hi: float
     n_points: int
-    executor: object = field(default=None, compare=False)
-    max_in_flight: int = 2
-    #: ``partial(diagram)`` as points arrive (``diagram()``: the tracked points so far), called where
-    #: the sweep is coordinated (the server)
-    partial: object = field(default=None, compare=False)
 
     def __call__(self, should_stop=None, progress=None) -> SweepOutcome:
         return compute_sweep(self.model, self.method, self.axis, self.lo, self.hi, self.n_points, progress=progress,

@@ -12,13 +12,13 @@ cancelled map in :attr:`MapOutcome.cancelled` (:mod:`app.outcomes`).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Optional
 
 from engine.models.parameters import ROTOR_SPEED
 from engine.sweep.stability_map import MapAxis, StabilityMap, check_axes, map_axis, stability_map
 
-from .outcomes import Supersede, failed_outcome
+from .outcomes import PooledJob, Supersede, failed_outcome
 
 __all__ = ["MapOutcome", "MapJob", "MapCancel", "compute_map", "page_axis", "MAP_MAX_POINTS", "WIND_SPEED",
            "PAGE_ROTOR_SPEED_UNIT"]
@@ -80,17 +80,14 @@ def compute_map(model, method: str, x: tuple, y: tuple, executor=None, max_in_fl
 
 
 @dataclass(frozen=True)
-class MapJob:
-    """:func:`compute_map` as a runner job (picklable; ``executor`` and ``partial`` stay where the
-    map is coordinated)."""
+class MapJob(PooledJob):
+    """:func:`compute_map` as a runner job (picklable; ``executor`` and ``partial``, the
+    :class:`~app.outcomes.PooledJob` fields, stay where the map is coordinated)."""
 
     model: object
     method: str
     x: tuple
     y: tuple
-    executor: object = field(default=None, compare=False)
-    max_in_flight: int = 2
-    partial: object = field(default=None, compare=False)
 
     def __call__(self, should_stop=None, progress=None) -> MapOutcome:
         return compute_map(self.model, self.method, self.x, self.y, self.executor, self.max_in_flight,

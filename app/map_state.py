@@ -166,8 +166,8 @@ class MapState(param.Parameterized):
         runner = self.app_state.runner
         executor = runner.executor("map") if isinstance(runner, ProcessRunner) else None
         return MapJob(model, self.app_state.method, (self.x_axis, self.x_min, self.x_max, self.x_points),
-                      (self.y_axis, self.y_min, self.y_max, self.y_points), executor,
-                      self.app_state.sweep_in_flight, partial=self._partial_receiver(self._requests + 1))
+                      (self.y_axis, self.y_min, self.y_max, self.y_points), executor=executor,
+                      max_in_flight=self.app_state.sweep_in_flight, partial=self._partial_receiver(self._requests + 1))
 
     def compute(self):
         """Compute the map of the current settings (a running one is superseded)."""

@@ -1,5 +1,6 @@
 """What the dashboard's jobs share (no panel): the message of a failure, the outcome of a job that
-raised (cancelled or failed, timed), and the job that supersedes a running one.
+raised (cancelled or failed, timed), the runner fields of a job whose points run on the session's
+pool (:class:`PooledJob`), and the job that supersedes a running one.
 
 A job (:mod:`app.jobs`, :mod:`app.map_jobs`, :mod:`app.response_jobs`) never raises: its outcome
 dataclass carries ``error`` (the text the page shows), ``cancelled`` (superseded: the runner's
@@ -9,12 +10,12 @@ dataclass carries ``error`` (the text the page shows), ``cancelled`` (superseded
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from engine.core.validation import InputError
 from engine.sweep.runner import SweepCancelled
 
-__all__ = ["error_text", "failed_outcome", "Supersede"]
+__all__ = ["error_text", "failed_outcome", "PooledJob", "Supersede"]
 
 
 def error_text(exc: BaseException) -> str:
@@ -32,6 +33,20 @@ def failed_outcome(outcome: type, exc: BaseException, t0: float):
     if isinstance(exc, SweepCancelled):
         return outcome(cancelled=True, seconds=seconds)
     return outcome(error=error_text(exc), seconds=seconds)
+
+
+@dataclass(frozen=True)
+class PooledJob:
+    """The runner fields (keywords) of a job whose points run on the session's pool (a Campbell
+    sweep, a stability map): ``executor`` (the pool's executor for the points, or None: serially in
+    the job's own process), ``max_in_flight`` (points submitted at a time) and ``partial``
+    (``partial(result)`` with a callable returning the result so far, called where the job is
+    coordinated: the server). ``executor`` and ``partial`` are not part of what the job computes
+    (equal jobs compare equal whatever they run on)."""
+
+    executor: object = field(default=None, compare=False, kw_only=True)
+    max_in_flight: int = field(default=2, kw_only=True)
+    partial: object = field(default=None, compare=False, kw_only=True)
 
 
 @dataclass(frozen=True)

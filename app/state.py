@@ -378,7 +378,7 @@ class AppState(param.Parameterized):
         if entry.needs_source:
             return UploadSweepJob(self.upload, self.method, self.sweep_executor, self.sweep_in_flight)
         return SweepJob(self.engine_model(), self.method, axis, float(self.sweep_min), float(self.sweep_max),
-                        int(self.sweep_points), self.sweep_executor, self.sweep_in_flight,
+                        int(self.sweep_points), executor=self.sweep_executor, max_in_flight=self.sweep_in_flight,
                         partial=self._partial_sweep_receiver(self._sweep_requests + 1))
 
     #: least time between two partial Campbell diagrams of a running sweep on the page, s
