@@ -8,6 +8,7 @@ import pytest
 from engine.models.turbine.aero.inputs import (load_aero_blade, load_aerodyn, load_airfoil,
                                         load_inflow_wind)
 from engine.core.validation import InputError
+from engine.models.turbine.aero.rotor import sections_from_blade
 
 DATA = Path(__file__).resolve().parents[4] / "engine" / "data" / "nrel5mw"
 BLADE = DATA / "NRELOffshrBsline5MW_AeroDyn_blade.dat"
@@ -102,3 +103,17 @@ def test_rotor_missing_airfoil_and_bad_airfoil_id(tmp_path):
     # element strips, 2.7333, 4.1, 2.7333 m summing to 61.5 m, were the weights before)
     assert rot.n_sections == 17 and rot.width.sum() == pytest.approx(0.5 * (61.6333 + 63 - 1.5 - 2.8667))
     np.testing.assert_allclose(rot.width[[0, 3, 5, 16]], [2.05, 3.7583, 4.1, 2.05], atol=2e-4)
+
+
+def test_quadrature_weights_of_the_blade_nodes(tmp_path):
+    """Trapezoidal weights of the interior nodes (zero load at the root and tip nodes); nodes that
+    do not increase along the span are refused with the file, line and field."""
+    b = load_aero_blade(BLADE)
+    nodes, radius, weight = sections_from_blade(b, 1.5, 63.0)
+    ends = np.concatenate([[1.5], radius, [63.0]])
+    f = np.sin(np.pi * (ends - 1.5) / 61.5)        # any load vanishing at root and tip
+    assert np.sum(f[1:-1] * weight) == pytest.approx(np.trapezoid(f, ends), rel=1e-12)
+    assert nodes[0] == 1 and nodes[-1] == 17 and weight[0] == pytest.approx(0.5 * (5.6 - 1.5))
+    bad = _corrupt(tmp_path, BLADE, "1.0250000E+01 -1.0909141E-01", "6.0000000E+00 -1.0909141E-01")
+    with pytest.raises(InputError, match=r"line 11, field blade table row 5 column BlSpn: must increase"):
+        load_aero_blade(bad)
