@@ -52,6 +52,14 @@ def app_url():
         proc.wait(timeout=10)
 
 
+@pytest.fixture
+def browser_page(chromium):
+    """``with browser_page(url, "name", ready=...) as (page, errors):`` the served dashboard in a new
+    browser context (:func:`browser_helpers.open_page`: screenshot, closed context, no page errors)."""
+    from browser_helpers import open_page
+    return lambda url, name, **kw: open_page(chromium, url, name, **kw)
+
+
 @pytest.fixture(scope="session")
 def chromium():
     if not os.path.exists(CHROMIUM):

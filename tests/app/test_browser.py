@@ -4,16 +4,15 @@ model, via the URL); the default aeroelastic turbine (wind speed, shear and its 
 reference); OpenFAST .lin upload. Screenshots go to tests/artifacts/ (git-ignored)."""
 import re
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 
-from browser_helpers import wait_until
+from browser_helpers import open_page as shared_open_page
+from browser_helpers import ARTIFACTS, wait_until
 
 pytestmark = pytest.mark.browser
 
-ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 LIN_DIR = Path(__file__).resolve().parents[2] / "engine" / "data" / "openfast-lin" / "ws00_ws03"
 FLAP = "?model=flapwise&rotor_speed_rpm=12"  # the reference model of the first tests
 
@@ -32,22 +31,14 @@ JS_FRONT = ("() => { const m = (" + JS_MODEL + ")('mode_front'); "
 JS_LABEL = "() => { const m = (" + JS_MODEL + ")('mode_frame_label'); return m ? m.text : null; }"
 
 
-@contextmanager
+def modal_page_ready(page) -> bool:
+    """The Modal analysis tab has drawn its Campbell marker and its mode table."""
+    return page.evaluate(JS_MARKER) is not None and first_frequency(page) is not None
+
+
 def open_page(chromium, url, name, ready=None):
-    context = chromium.new_context(viewport={"width": 1600, "height": 1300})
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.goto(url)
-    if ready is None:
-        ready = lambda pg: pg.evaluate(JS_MARKER) is not None and first_frequency(pg) is not None  # noqa: E731
-    wait_until(page, lambda: ready(page), 60)
-    try:
-        yield page, errors
-    finally:
-        page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
-        context.close()
-    assert errors == [], errors
+    """:func:`browser_helpers.open_page`, ready by default when the Modal analysis tab is drawn."""
+    return shared_open_page(chromium, url, name, ready=ready or modal_page_ready)
 
 
 def first_frequency(page):

@@ -1,16 +1,14 @@
 """Hostile uploads in the served dashboard (headless Chromium): markup in a file's name or content
 is shown as text and never runs; a file above the size limit is refused in the browser, before it
 is sent, with a visible message, and the session keeps working."""
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 
-from browser_helpers import wait_until
+from browser_helpers import open_page, wait_until
 
 pytestmark = pytest.mark.browser
 
-ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 LIN = Path(__file__).resolve().parents[2] / "engine" / "data" / "openfast-lin" / "Standstill.1.lin"
 FLAP = "?model=flapwise&rotor_speed_rpm=12"
 NAME = '<img src=x onerror="window.__xss=1">.1.lin'
@@ -18,21 +16,10 @@ CONTENT_PAYLOAD = "<svg/onload=window.__xss=2>"
 MARKDOWN_PAYLOAD = "[**click**](javascript:window.__xss=3)"
 
 
-@contextmanager
 def served_page(chromium, url, name):
-    ARTIFACTS.mkdir(exist_ok=True)
-    context = chromium.new_context(viewport={"width": 1600, "height": 1300})
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.goto(url)
-    wait_until(page, lambda: page.locator(".tabulator-cell[tabulator-field='mode']").count() > 0, 60)
-    try:
-        yield page, errors
-    finally:
-        page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
-        context.close()
-    assert errors == [], errors
+    """:func:`browser_helpers.open_page`, ready when the mode table has rows."""
+    return open_page(chromium, url, name,
+                     ready=lambda page: page.locator(".tabulator-cell[tabulator-field='mode']").count() > 0)
 
 
 def modes(page):

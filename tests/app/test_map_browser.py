@@ -1,9 +1,9 @@
 """The Stability map tab in headless Chromium (Playwright, TESTING.md): compute a small map of the
 flapwise model, read the damping values from the page's heat map and compare them with the
-engine's map; a click on the map sets the page's operating point (the shared link shows it).
+engine's map; a click on the map sets the page's operating point (the shared link shows it); the
+colour choice shows the frequency instead.
 Screenshot to tests/artifacts/."""
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +15,6 @@ from engine.sweep.stability_map import MapAxis, stability_map
 
 pytestmark = pytest.mark.browser
 
-ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 
 # the hover points of the heat map: a data source with a zeta_pct column (old figures stay in the document)
 JS_MAP = """() => {
@@ -28,16 +27,19 @@ JS_MAP = """() => {
       best = {x: Array.from(data['x']), y: Array.from(data['y']), z: z, mode: Array.from(data['mode'])};
   }
   return best; }"""
+# every image of the document, flattened (row 0: the lowest y)
+JS_IMAGES = """() => {
+  const out = [];
+  for (const d of Bokeh.documents) for (const m of d.all_models) {
+    const data = m.data;
+    if (data && data['image'] && data['image'].length) out.push(Array.from(data['image'][0]));
+  }
+  return out; }"""
 
 
-def test_map_tab_fills_in_and_sets_the_operating_point(chromium, app_url):
-    ARTIFACTS.mkdir(exist_ok=True)
-    context = chromium.new_context(viewport={"width": 1600, "height": 1100})
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    try:
-        page.goto(app_url + "?model=flapwise&blade_stiffness_factors_2=0.95&blade_stiffness_factors_3=0.95")
+def test_map_tab_fills_in_and_sets_the_operating_point(browser_page, app_url):
+    url = app_url + "?model=flapwise&blade_stiffness_factors_2=0.95&blade_stiffness_factors_3=0.95"
+    with browser_page(url, "map_tab", viewport={"width": 1600, "height": 1100}) as (page, errors):
         page.get_by_text("Stability map", exact=True).click()
         button = page.get_by_role("button", name="Compute map")
         button.wait_for(timeout=30000)
@@ -70,9 +72,10 @@ def test_map_tab_fills_in_and_sets_the_operating_point(chromium, app_url):
         # the operating point is a grid point: its value is one of the map's
         assert min(abs(factors - url_value("blade_stiffness_factors_1"))) < 1e-12
         assert min(abs(speeds_rpm - url_value("rotor_speed_rpm"))) < 1e-9
+        # the colour choice: the heat map shows the least-damped mode's frequency (Hz)
+        page.get_by_role("button", name="frequency", exact=True).click()
+        frequency = least.frequency_hz.ravel()
+        wait_until(page, lambda: any(len(im) == frequency.size and np.allclose(im, frequency, rtol=1e-9, atol=0)
+                                     for im in page.evaluate(JS_IMAGES)), 20)
         page.mouse.move(5, 400)
         page.wait_for_timeout(300)
-    finally:
-        page.screenshot(path=str(ARTIFACTS / "map_tab.png"), full_page=True)
-        context.close()
-    assert errors == [], errors

@@ -2,7 +2,6 @@
 Run, see the progress, the singular-value plot and the result table appear; screenshot to
 tests/artifacts/. Uses the served app and the browser of tests/conftest.py."""
 import time
-from pathlib import Path
 
 import pytest
 
@@ -10,7 +9,6 @@ from browser_helpers import wait_until
 
 pytestmark = pytest.mark.browser
 
-ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 
 # a figure by name among all models (HoloViews/Panel replace figures; old ones stay in the document)
 JS_SINGULAR_VALUES = """() => {
@@ -29,14 +27,8 @@ def identified_frequencies(page):
     return [float(c.inner_text()) for c in cells.all()]
 
 
-def test_identification_tab_runs_and_shows_results(chromium, app_url):
-    ARTIFACTS.mkdir(exist_ok=True)
-    context = chromium.new_context(viewport={"width": 1600, "height": 1300})
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    try:
-        page.goto(app_url)
+def test_identification_tab_runs_and_shows_results(browser_page, app_url):
+    with browser_page(app_url, "sysid_tab") as (page, errors):
         page.get_by_text("System identification", exact=True).click()
         run = page.get_by_role("button", name="Run identification")
         run.wait_for(timeout=30000)
@@ -55,7 +47,3 @@ def test_identification_tab_runs_and_shows_results(chromium, app_url):
         print(f"\nRun to singular values and mode table in the browser: {elapsed:.2f} s")
         page.mouse.move(5, 400)  # no button tooltip over the plots in the screenshot
         page.wait_for_timeout(500)
-    finally:
-        page.screenshot(path=str(ARTIFACTS / "sysid_tab.png"), full_page=True)
-        context.close()
-    assert errors == [], errors
