@@ -134,6 +134,13 @@ class MapState(param.Parameterized):
     def title(self, axis: str) -> str:
         return self._titles.get(axis, axis)
 
+    def unit(self, axis: Optional[str]) -> str:
+        """The page unit of map axis ``axis`` (the engine's axis unit; rpm for the rotor speed)."""
+        cls = self._model_class()
+        if axis is None or cls is None:
+            return ""
+        return PAGE_ROTOR_SPEED_UNIT if axis == ROTOR_SPEED else cls.map_axis(axis).unit
+
     def _default_range(self, which: str):
         """A range around the current setting (rotor speed and wind speed: the sweep's default)."""
         axis = getattr(self, f"{which}_axis")

@@ -91,10 +91,10 @@ class MapView(pn.viewable.Viewer):
             self.x_select.options = options
             self.y_select.options = options
         self.x_select.value, self.y_select.value = s.x_axis, s.y_axis
-        self.range_widgets[0].name = with_unit("from", _unit(s.title(s.x_axis)))
-        self.range_widgets[1].name = with_unit("to", _unit(s.title(s.x_axis)))
-        self.range_widgets[3].name = with_unit("from", _unit(s.title(s.y_axis)))
-        self.range_widgets[4].name = with_unit("to", _unit(s.title(s.y_axis)))
+        self.range_widgets[0].name = with_unit("from", s.unit(s.x_axis))
+        self.range_widgets[1].name = with_unit("to", s.unit(s.x_axis))
+        self.range_widgets[3].name = with_unit("from", s.unit(s.y_axis))
+        self.range_widgets[4].name = with_unit("to", s.unit(s.y_axis))
         method = METHOD_TITLES.get(a.method, a.method)
         self.source.object = (f"**Model**: {plain(a.entry.title)}; **method**: {method} "
                               "(the settings of the Modal analysis tab).")
@@ -158,8 +158,4 @@ class MapView(pn.viewable.Viewer):
             pn.pane.Markdown(_NOTE, styles={"font-size": "0.85em"}), width=340, name="map_controls")
         main = pn.Column(self.alert, self.plot, self.point_note, sizing_mode="stretch_width")
         return pn.Row(controls, main, sizing_mode="stretch_width")
-
-
-def _unit(title: str) -> str:
-    return title[title.rfind("(") + 1:-1] if title.endswith(")") else "-"
 

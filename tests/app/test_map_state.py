@@ -209,3 +209,15 @@ def test_colour_shows_the_damping_or_the_frequency(flap):
     view.mode_select.value = LEAST_DAMPED
     np.testing.assert_array_equal(view.plot.object.get(0).dimension_values(2, flat=False),
                                   s.map.least_damped.frequency_hz)
+
+
+def test_range_labels_carry_the_engine_axis_unit(flap):
+    """The range inputs name the unit of the engine's axis (rpm on the page for the rotor speed;
+    a dimensionless stiffness factor has none)."""
+    from app.map_view import MapView
+    app, _ = flap
+    view = MapView(app)
+    s = view.state
+    assert (s.unit("rotor_speed"), s.unit("blade_stiffness_factors_1")) == ("rpm", "-")
+    assert [w.name for w in view.range_widgets[:2]] == ["from (rpm)", "to (rpm)"]
+    assert [w.name for w in view.range_widgets[3:5]] == ["from", "to"]
