@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from timing import best_of
-from engine.models.turbine.aero.bem import _induction, steady_bem
+from engine.models.turbine.aero.bem import induction, steady_bem
 from engine.models.turbine.aero.rotor import load_aero_rotor
 from engine.models.turbine.aero.section import rigid_section_inputs
 from engine.models.turbine.schedule import load_operating_schedule
@@ -30,9 +30,9 @@ def scalar_bem_power(rotor, ws, rpm, pitch_deg):
         args = (np.array([k]), np.array([vx]), np.array([vy]), np.array([th]))
 
         def res(x):
-            return float(_induction(rotor, np.array([x]), *args)[0][0])
+            return float(induction(rotor, np.array([x]), *args)[0][0])
         phi = brentq(res, 1e-6, np.pi / 2, xtol=1e-12)
-        _, a, ap, _, alpha = _induction(rotor, np.array([phi]), *args)
+        _, a, ap, _, alpha = induction(rotor, np.array([phi]), *args)
         cl, cd = rotor.polars[rotor.airfoil_index[k]].static(alpha)[:2]
         w2 = (vx * (1 - a)) ** 2 + (vy * (1 + ap)) ** 2
         ft = 0.5 * rotor.air_density * w2 * rotor.chord[k] * (cl * np.sin(phi) - cd * np.cos(phi))

@@ -57,7 +57,7 @@ from engine.models.turbine.aero.geometry import rotor_frames
 from engine.models.turbine.aero.inflow import free_wind
 from engine.models.turbine.aero.rotor import AeroRotor
 
-__all__ = ["BEMResult", "steady_bem", "rotor_polar_lookup"]
+__all__ = ["BEMResult", "steady_bem", "rotor_polar_lookup", "induction"]
 
 _EPS = 1e-6
 
@@ -182,7 +182,7 @@ def _loss_factor(rotor: AeroRotor, phi, sec):
     return np.maximum(F, 1e-12)
 
 
-def _induction(rotor: AeroRotor, phi, sec, vx, vy, theta):
+def induction(rotor: AeroRotor, phi, sec, vx, vy, theta):
     """Induction factors and residual of Ning (2014) for inflow angle phi (all arrays one shape)."""
     B = rotor.n_blades
     r = rotor.radius[sec]
@@ -278,7 +278,7 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
         args = (sec.ravel()[idx], vx.ravel()[idx], vy.ravel()[idx], theta.ravel()[idx])
 
         def residual(x, s, vxs, vys, ths):
-            return _induction(rotor, x, s.astype(int), vxs, vys, ths)[0]
+            return induction(rotor, x, s.astype(int), vxs, vys, ths)[0]
 
         solved = np.zeros(idx.size, dtype=bool)
         root = np.zeros(idx.size)
@@ -302,7 +302,7 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
         flat_phi = phi.ravel()
         flat_phi[sol] = root[solved]
         phi = flat_phi.reshape(P, n)
-        _, a_s, ap_s, _, _ = _induction(rotor, root[solved], *(x[solved] for x in args))
+        _, a_s, ap_s, _, _ = induction(rotor, root[solved], *(x[solved] for x in args))
         a.ravel()[sol] = a_s
         ap.ravel()[sol] = ap_s
         converged.ravel()[sol] = True
