@@ -24,3 +24,16 @@ def test_rotor_speed_conversions():
 def test_finite_or_none():
     assert finite_or_none(np.float64(2.5)) == 2.5 and isinstance(finite_or_none(np.float64(2.5)), float)
     assert finite_or_none(float("nan")) is None and finite_or_none(-np.inf) is None
+
+
+def test_convert_between_rotor_speed_units():
+    import numpy as np
+    import pytest
+
+    from engine.core.units import RAD_S_PER_RPM, convert
+    np.testing.assert_allclose(convert(np.array([6.0, 12.0]), "rpm", "rad/s"), np.array([6.0, 12.0]) * RAD_S_PER_RPM,
+                               rtol=1e-15)
+    assert convert(1.0, "rad/s", "rpm") == pytest.approx(1 / RAD_S_PER_RPM, rel=1e-15)
+    assert convert(3.0, "m/s", "m/s") == 3.0
+    with pytest.raises(ValueError, match="cannot convert 'm/s' to 'rpm'"):
+        convert(3.0, "m/s", "rpm")

@@ -33,3 +33,27 @@ def test_one_blade_component_as_an_axis():
         m.at("blade_stiffness_factors_0", 1.0)
     with pytest.raises(InputError, match="has no parameter 'stiffness_2'"):
         m.at("stiffness_2", 1.0)
+
+
+def test_an_axis_knows_its_parameter_blade_and_names():
+    turbine = TurbineModel
+    speed = turbine.map_axis("rotor-speed")
+    assert (speed.name, speed.parameter, speed.blade, speed.option) == ("rotor_speed", "rpm", None, "rotor-speed")
+    assert speed.caption() == "Rotor speed (rad/s)" and speed.caption("rpm") == "Rotor speed (rpm)"
+    pitch = turbine.map_axis("pitch_offsets_3")
+    assert (pitch.parameter, pitch.blade, pitch.option) == ("pitch_offsets", 3, "pitch-offsets-3")
+    assert pitch.caption().endswith("blade 3 (deg)")
+    factor = FlapwiseModel.map_axis("Blade-Stiffness-Factors-1")
+    assert factor.caption() == factor.title[:1].upper() + factor.title[1:]   # dimensionless: no unit
+    for a in turbine.map_axes():
+        assert turbine.map_axis(a.option) == a == turbine.map_axis(a.name)
+        assert a.blade is None or a.name == f"{a.parameter}_{a.blade}"
+    with pytest.raises(InputError, match=r"unknown axis 'gravity' for model 'turbine'; choose one of rotor-speed, "):
+        turbine.map_axis("gravity")
+
+
+def test_schedule_form_unsets_the_optional_parameters():
+    m = TurbineModel(wind_speed=11.0, rpm=10.0, pitch=2.0, shear_exponent=0.2)
+    s = m.schedule_form()
+    assert (s.rpm, s.pitch, s.wind_speed, s.shear_exponent) == (None, None, 11.0, 0.2)
+    assert FlapwiseModel().schedule_form() == FlapwiseModel()   # nothing optional
