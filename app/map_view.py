@@ -154,7 +154,7 @@ class MapView(pn.viewable.Viewer):
             "### Stability map", self.source,
             self.x_select, pn.Row(*w[:3]), self.y_select, pn.Row(*w[3:]),
             pn.Row(self.compute_button, self.cancel_button), self.progress, self.status, self.mode_select,
-            self.colour_select,
+            pn.pane.Markdown("Colour", margin=(0, 10, -10, 10)), self.colour_select,
             pn.pane.Markdown(_NOTE, styles={"font-size": "0.85em"}), width=340, name="map_controls")
         main = pn.Column(self.alert, self.plot, self.point_note, sizing_mode="stretch_width")
         return pn.Row(controls, main, sizing_mode="stretch_width")
