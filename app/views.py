@@ -14,9 +14,11 @@ from engine.core.validation import InputError
 from . import plots, tables
 from .animation import mode_frames
 from .animation_view import ModeAnimation
+from .export import add_export_tools_to
 from .figures import SpectrumFigures, TrackFigure
 from .models import MODELS, axis_title
 from .notes import NOTES
+from .report import report_download
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
@@ -203,9 +205,13 @@ class Dashboard(pn.viewable.Viewer):
                                                       label="Download mode table (CSV)", button_type="default")
         self.campbell_download = pn.widgets.FileDownload(callback=self._campbell_csv, filename="campbell.csv",
                                                          label="Download Campbell data (CSV)", button_type="default")
+        self.report_download = report_download(s)
         # ---- animation --------------------------------------------------------------------------
         self.animation = ModeAnimation()
         self.animation_pane = pn.pane.Bokeh(self.animation.layout, name="animation")
+        # every figure's toolbar saves it as PNG and as SVG (app.export)
+        add_export_tools_to(self.campbell_fig.fig, self.damping_fig.fig, self.spectrum_figs.amp,
+                            self.spectrum_figs.phase, self.animation.layout)
         # ---- wiring -----------------------------------------------------------------------------
         # The refreshes are declared below with param.depends on the state's parameters. Bokeh
         # models may only change while the document is locked: widget callbacks run unlocked, so
@@ -488,7 +494,8 @@ class Dashboard(pn.viewable.Viewer):
             pn.pane.Bokeh(self.damping_fig.fig, sizing_mode="stretch_width", name="damping"),
             pn.Row(self.campbell_download),
             NOTES.card("campbell"), NOTES.card("damping"), sizing_mode="stretch_width")
-        table = pn.Column("### Modes at the operating point", self.mode_table, pn.Row(self.table_download),
+        table = pn.Column("### Modes at the operating point", self.mode_table,
+                          pn.Row(self.table_download, self.report_download),
                           self.details, NOTES.card("table"), sizing_mode="stretch_width")
         spectrum = pn.Column(
             pn.Row(pn.widgets.RadioButtonGroup.from_param(s.param.spectrum_coordinates,
