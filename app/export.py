@@ -10,10 +10,11 @@ browser driver.
 from __future__ import annotations
 
 import base64
+import re
 
 from bokeh.models import CustomAction, CustomJS, Plot, SaveTool
 
-__all__ = ["SVG_ACTION", "add_export_tools", "add_export_tools_to", "figure_filename"]
+__all__ = ["SVG_ACTION", "add_export_tools", "add_export_tools_to", "figure_filename", "install_holoviews_export"]
 
 #: description (tooltip, accessible name) of the SVG action in every figure's toolbar
 SVG_ACTION = "Save as SVG"
@@ -40,8 +41,11 @@ view.export("svg").to_blob().then((blob) => {
 
 def figure_filename(plot: Plot, default: str = "figure") -> str:
     """File name (without extension) of a figure: its model name without ``_figure``
-    (``campbell_figure`` -> ``campbell``), else ``default``."""
+    (``campbell_figure`` -> ``campbell``), else its title in lower case with ``_`` for anything
+    but letters and digits, else ``default``."""
     name = (plot.name or "").removesuffix("_figure")
+    if not name and plot.title is not None and getattr(plot.title, "text", ""):
+        name = re.sub(r"[^A-Za-z0-9]+", "_", plot.title.text).strip("_").lower()[:60]
     return name or default
 
 
@@ -73,3 +77,20 @@ def add_export_tools_to(*roots) -> list:
     for p in plots:
         add_export_tools(p)
     return plots
+
+
+_HV_ELEMENTS = ("Curve", "Scatter", "Points", "Image", "Overlay", "Spikes", "HLine", "VLine", "HLines", "VSpan",
+                "Contours", "Area", "Bars", "Histogram")
+
+
+def _holoviews_hook(plot, element):
+    add_export_tools(plot.state)
+
+
+def install_holoviews_export() -> None:
+    """Every HoloViews figure drawn with Bokeh (the stability map, the identification plots) gets
+    the same PNG/SVG tools, by a default ``hooks`` option of the bokeh backend's elements."""
+    import holoviews as hv
+    hv.renderer("bokeh")  # loads the backend and its option tree (no notebook output)
+    options = [getattr(hv.opts, n)(hooks=[_holoviews_hook]) for n in _HV_ELEMENTS if hasattr(hv.opts, n)]
+    hv.opts.defaults(*options, backend="bokeh")

@@ -58,8 +58,9 @@ def _value(v) -> str:
     return str(v)
 
 
-def _settings(state) -> list:
-    """(title, value) of the model's settings shown on the page, then the page's own."""
+def _settings(state, choices: dict) -> list:
+    """(title, value) of the model's settings shown on the page, then the page's own (a method or
+    axis shown by its title in ``choices``, as on the page's buttons)."""
     out = [("Model", state.entry.title)]
     cur = state.current
     if cur is not None:
@@ -73,10 +74,9 @@ def _settings(state) -> list:
         titles = upload.point_titles()
         if 0 <= state.upload_point < len(titles):
             out.append(("Operating point", titles[state.upload_point]))
-    from .views import AXIS_BUTTONS, METHOD_BUTTONS
     unit = axis_title(state.sweep_axis)[1]
-    out += [(state.param.method.label, METHOD_BUTTONS.get(state.method, state.method)),
-            (state.param.sweep_axis.label, AXIS_BUTTONS.get(state.sweep_axis, state.sweep_axis)),
+    out += [(state.param.method.label, choices.get(state.method, state.method)),
+            (state.param.sweep_axis.label, choices.get(state.sweep_axis, state.sweep_axis)),
             (with_unit(state.param.sweep_min.label, unit), _value(state.sweep_min)),
             (with_unit(state.param.sweep_max.label, unit), _value(state.sweep_max))]
     for name in ("sweep_points", "damping_measure", "show_reference"):
@@ -88,8 +88,9 @@ def _settings(state) -> list:
     return out
 
 
-def report_content(state, now: _dt.datetime | None = None) -> ReportContent:
-    """The report's text and tables from the page state (an :class:`app.state.AppState`)."""
+def report_content(state, now: _dt.datetime | None = None, choices: dict | None = None) -> ReportContent:
+    """The report's text and tables from the page state (an :class:`app.state.AppState`);
+    ``choices``: page titles of the method and sweep-axis values (``{"floquet": "Floquet"}``)."""
     now = now or _dt.datetime.now(_dt.timezone.utc)
     notes = [n for n in (state.point_error, state.sweep_error, state.approximation_note, state.anisotropy_note,
                          state.sweep_note) if n]
@@ -98,7 +99,7 @@ def report_content(state, now: _dt.datetime | None = None) -> ReportContent:
     return ReportContent(
         title=f"Modal analysis: {state.entry.title}",
         generated=now.strftime("%Y-%m-%d %H:%M UTC"),
-        settings=_settings(state), notes=[str(n) for n in notes],
+        settings=_settings(state, choices or {}), notes=[str(n) for n in notes],
         details=[(str(k), str(v)) for k, v in state.details.items()],
         mode_table=tables.mode_table(r, state.reference, state.reference_matches()),
         selected=r.modes[idx].label if r is not None and idx is not None else "",
@@ -187,10 +188,11 @@ def report_html(content: ReportContent, figures: list | None = None) -> str:
     return "\n".join(parts)
 
 
-def report_download(state, **params) -> pn.widgets.FileDownload:
-    """The page's "Download report (HTML)" button: builds the report of ``state`` when clicked."""
+def report_download(state, choices: dict | None = None, **params) -> pn.widgets.FileDownload:
+    """The page's "Download report (HTML)" button: builds the report of ``state`` when clicked
+    (``choices`` as for :func:`report_content`)."""
     def callback():
-        return io.StringIO(report_html(report_content(state), report_figures(state)))
+        return io.StringIO(report_html(report_content(state, choices=choices), report_figures(state)))
     params.setdefault("label", "Download report (HTML)")
     params.setdefault("button_type", "default")
     return pn.widgets.FileDownload(callback=callback, filename=REPORT_FILENAME, **params)

@@ -14,6 +14,7 @@ from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.plotting import figure
 
 from . import response_plots as rp
+from .export import add_export_tools
 from .plots import track_color
 from .response_state import MAX_OUTPUTS_SHOWN, ResponseState
 from .text import plain
@@ -51,6 +52,7 @@ class ResponseFigure:
         self.fig = figure(title="Steady RMS response per unit force", height=430, sizing_mode="stretch_width",
                           y_axis_type="log", tools="pan,wheel_zoom,box_zoom,reset,save", name="response_rms",
                           x_axis_label="excitation frequency (Hz)", y_axis_label="RMS response per unit force")
+        add_export_tools(self.fig)  # PNG and SVG from the toolbar (app.export)
         cols = rp.curve_data(None, 0)
         self.curves = [ColumnDataSource(_empty(cols), name=f"response_curve_{i}") for i in range(MAX_OUTPUTS_SHOWN)]
         self.markers = ColumnDataSource({"x": [], "y0": [], "y1": [], "text": [], "color": [], "dash": [],

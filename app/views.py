@@ -14,7 +14,7 @@ from engine.core.validation import InputError
 from . import plots, tables
 from .animation import mode_frames
 from .animation_view import ModeAnimation
-from .export import add_export_tools_to
+from .export import add_export_tools_to, install_holoviews_export
 from .figures import SpectrumFigures, TrackFigure
 from .models import MODELS, axis_title
 from .notes import NOTES
@@ -23,6 +23,9 @@ from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
 from .text import plain, with_unit
+
+# the HoloViews figures of the other tabs (stability map, identification) get the PNG/SVG tools too
+install_holoviews_export()
 
 METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", "hill": "Hill", "coleman": "Coleman",
                   "mbc-average": "MBC average (OpenFAST)"}
@@ -205,7 +208,7 @@ class Dashboard(pn.viewable.Viewer):
                                                       label="Download mode table (CSV)", button_type="default")
         self.campbell_download = pn.widgets.FileDownload(callback=self._campbell_csv, filename="campbell.csv",
                                                          label="Download Campbell data (CSV)", button_type="default")
-        self.report_download = report_download(s)
+        self.report_download = report_download(s, choices={**METHOD_BUTTONS, **AXIS_BUTTONS})
         # ---- animation --------------------------------------------------------------------------
         self.animation = ModeAnimation()
         self.animation_pane = pn.pane.Bokeh(self.animation.layout, name="animation")

@@ -20,7 +20,8 @@ def state():
 
 
 def test_report_has_settings_tables_and_figures(state):
-    content = report_content(state)
+    from app.views import AXIS_BUTTONS, METHOD_BUTTONS
+    content = report_content(state, choices={**METHOD_BUTTONS, **AXIS_BUTTONS})
     page = report_html(content, report_figures(state))
     assert page.startswith("<!DOCTYPE html>") and page.rstrip().endswith("</html>")
     settings = dict(content.settings)
@@ -85,3 +86,23 @@ def test_every_dashboard_figure_exports_png_and_svg(state):
         assert sum(isinstance(t, CustomAction) and t.description == SVG_ACTION for t in f.tools) == 1
     names = {figure_filename(f) for f in figs}
     assert {"campbell", "damping", "spectrum_amplitude", "spectrum_phase"} <= names
+
+
+def test_holoviews_and_response_figures_export_png_and_svg():
+    import holoviews as hv
+    from bokeh.models import Plot
+
+    from app.export import install_holoviews_export
+    from app.response_view import ResponseFigure
+    install_holoviews_export()
+    layout = hv.Layout([(hv.Curve([1, 2, 3]) * hv.Scatter([1, 2])).opts(title="Stability map: damping ratio"),
+                        hv.Curve([2, 3]).opts(title="blade 1")])
+    plots = [p for p in hv.render(layout, backend="bokeh").references() if isinstance(p, Plot)]
+    assert len(plots) == 2
+    for p in plots:
+        assert sum(isinstance(t, CustomAction) and t.description == SVG_ACTION for t in p.tools) == 1
+        assert any(isinstance(t, SaveTool) for t in p.tools)
+    assert {figure_filename(p) for p in plots} == {"stability_map_damping_ratio", "blade_1"}
+    rms = ResponseFigure().fig
+    assert sum(isinstance(t, CustomAction) and t.description == SVG_ACTION for t in rms.tools) == 1
+    assert [t.filename for t in rms.tools if isinstance(t, SaveTool)] == ["response_rms"]
