@@ -15,6 +15,8 @@ import holoviews.plotting.bokeh  # noqa: F401  (registers the Bokeh backend the 
 import numpy as np
 import pandas as pd
 
+from engine.modal.labels import state_label
+
 __all__ = ["signals_plot", "singular_values_plot", "stabilisation_plot", "damping_time_plot",
            "damping_amplitude_plot", "frequency_time_plot", "mode_table", "track_references", "MODE_COLORS",
            "TABLE_COLUMNS"]
@@ -73,18 +75,22 @@ def signals_plot(study, max_signals: int = 4) -> hv.Layout:
     t_off = float(rec.time[sim.decay_start])
     t0, t1 = float(fit.time[0]), float(fit.time[-1])
     panels = []
+    blades = list(rec.blade_names or ())
     for i, name in enumerate(rec.names[:max_signals]):
-        unit = "rad" if name in (rec.blade_names or ()) else "u_t/H"
-        measured = hv.Curve((rec.time, rec.values[i]), "time (s)", (name, f"{name} ({unit})"),
+        unit = "rad" if name in blades else "u_t/H"
+        # the signal in words: "edge, blade 1", "tower" (engine.modal.labels.state_label)
+        words = (state_label(name, rec.blade_coordinate, blades.index(name) + 1) if name in blades
+                 else state_label(name))
+        measured = hv.Curve((rec.time, rec.values[i]), "time (s)", (name, f"{words} ({unit})"),
                             label="recorded").opts(color="#555555", line_width=1, tools=["hover"])
-        recon = hv.Curve((fit.time, fit.signal(name)), "time (s)", (name, f"{name} ({unit})"),
+        recon = hv.Curve((fit.time, fit.signal(name)), "time (s)", (name, f"{words} ({unit})"),
                          label="reconstruction").opts(color="#d62728", line_dash="dashed", line_width=1.5,
                                                       tools=["hover"])
         band = hv.VSpan(t0, t1).opts(color="#2ca02c", alpha=0.08)
         off = hv.VLine(t_off).opts(color="black", line_dash="dotted", line_width=1)
         panels.append((band * off * measured * recon).opts(
-            title=f"{name}: recorded and reconstructed", height=220, **_WIDTH, legend_position="top_left",
-            show_legend=(i == 0), xlabel="time (s)", ylabel=f"{name} ({unit})"))
+            title=f"{words}: recorded and reconstructed", height=220, **_WIDTH, legend_position="top_left",
+            show_legend=(i == 0), xlabel="time (s)", ylabel=f"{words} ({unit})"))
     return hv.Layout(panels).cols(2).opts(shared_axes=True)
 
 
