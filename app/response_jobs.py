@@ -4,7 +4,7 @@ jobs (``job(should_stop, progress) -> ResponseOutcome``); the physics is the eng
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 from .outcomes import error_text
@@ -30,12 +30,14 @@ def defaults_for(model) -> tuple:
 
 @dataclass(frozen=True)
 class ResponseOutcome:
-    """The engine's FrequencyResponse (or None) with the input and output names of the model, the
+    """The engine's FrequencyResponse (or None) with the input and output names of the model and
+    their words (``words``: name -> ``flap, blade 1``, engine.modal.labels.coordinate_words), the
     rotor speed in rpm, an error text and the seconds it took."""
 
     result: Optional[object] = None
     inputs: tuple = ()
     outputs: tuple = ()
+    words: dict = field(default_factory=dict)
     error: str = ""
     seconds: float = 0.0
 
@@ -59,19 +61,22 @@ class ResponseJob:
 
     def __call__(self, should_stop=None, progress=None) -> ResponseOutcome:
         from engine.methods.frequency_response import frequency_grid
+        from engine.modal.labels import coordinate_words
         from engine.sysid.model_response import input_choices, model_frequency_response, output_choices
         t0 = time.perf_counter()
         choices: tuple = ((), ())
+        words: dict = {}
         try:
             system = self.model.system()
             choices = (tuple(input_choices(self.model, system)), tuple(output_choices(self.model, system)))
+            words = coordinate_words(system)
             frequencies = frequency_grid(self.f_min, self.f_max, self.n_points)
             if progress:
                 progress(0.1)
             result = model_frequency_response(self.model, list(self.inputs), list(self.outputs), frequencies,
                                               n_harmonics=self.n_harmonics)
         except Exception as exc:
-            return ResponseOutcome(inputs=choices[0], outputs=choices[1], error=error_text(exc),
+            return ResponseOutcome(inputs=choices[0], outputs=choices[1], words=words, error=error_text(exc),
                                    seconds=time.perf_counter() - t0)
-        return ResponseOutcome(result=result, inputs=choices[0], outputs=choices[1],
+        return ResponseOutcome(result=result, inputs=choices[0], outputs=choices[1], words=words,
                                seconds=time.perf_counter() - t0)

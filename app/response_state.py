@@ -9,6 +9,7 @@ import param
 from engine.core.validation import InputError
 from engine.methods.forced_response import MAX_HARMONICS, check_harmonics
 from engine.methods.frequency_response import MAX_FREQUENCIES, frequency_grid
+from engine.modal.labels import coordinate_label
 
 from .outcomes import error_text
 from .response_jobs import ResponseJob, ResponseOutcome, defaults_for
@@ -117,10 +118,11 @@ class ResponseState(param.Parameterized):
 
     def _apply(self, outcome: ResponseOutcome):
         with param.parameterized.batch_call_watchers(self):
+            # the choices are shown in words ("flap, blade 1"), the values stay the engine's names
             if outcome.inputs:
-                self.param.input.objects = list(outcome.inputs)
+                self.param.input.objects = _named(outcome.inputs, outcome.words)
             if outcome.outputs:
-                self.param.output_coordinates.objects = list(outcome.outputs)
+                self.param.output_coordinates.objects = _named(outcome.outputs, outcome.words)
             self.running = False
             self.seconds = outcome.seconds
             self.error = outcome.error
@@ -130,3 +132,12 @@ class ResponseState(param.Parameterized):
                 self.stale = False
                 self.result = outcome.result
             self.runs += 1
+
+
+def _named(names, words: dict):
+    """Selector objects ``{words: name}`` (a name without words in ``words`` in the coordinate
+    vocabulary, e.g. ``tower_top_fa`` -> ``tower top fa``; the names themselves if words repeat)."""
+    shown = [words.get(n) or coordinate_label(n) for n in names]
+    if len(set(shown)) != len(shown):
+        return list(names)
+    return dict(zip(shown, names))

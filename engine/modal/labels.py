@@ -39,7 +39,7 @@ from scipy.optimize import linear_sum_assignment
 
 __all__ = ["Labelling", "label_modes", "default_label", "dominant_component", "ordinal", "MIN_SHARE",
            "standstill_words", "standstill_groups", "label_shares", "component_label", "coordinate_label",
-           "state_label", "label_family",
+           "state_label", "coordinate_words", "label_family",
            "track_labels", "TRACK_LABEL_SHARE"]
 
 #: smallest fraction of a track's points carrying a label for the one-to-one track naming
@@ -193,6 +193,29 @@ def state_label(name: str, local: str = "", blade: Optional[int] = None, n_blade
             word = comp
         return f"{coordinate_label(q)} {word}"
     return coordinate_label(local or name)
+
+
+def coordinate_words(system) -> dict:
+    """Every state of ``system`` (a PeriodicSystem) and, for three or more blades, every
+    multi-blade state, name -> words (:func:`state_label`; a velocity state adds ``rate``):
+    ``theta_1`` -> ``flap, blade 1``, ``flap:a1`` -> ``flap cosine-cyclic``, ``tilt_dot`` ->
+    ``tilt rate``. First-order states (no position or velocity) keep their names."""
+    b = system.n_blades
+    names = system.state_names
+    mb = None
+    if b >= 3:
+        from engine.core.coleman import ColemanTransform
+        mb = ColemanTransform(system).state_names
+    out = {}
+    for i, s in enumerate(system.states):
+        if s.order not in (0, 1):
+            continue
+        c = s.coordinate
+        rate = " rate" if s.order == 1 else ""
+        out[names[i]] = state_label(c.name, c.local, c.blade, b) + rate
+        if mb is not None and c.is_blade:
+            out[mb[i]] = state_label(mb[i], n_blades=b) + rate
+    return out
 
 
 def _standstill_amplitudes(mode, groups: dict, amplitudes: dict) -> dict:

@@ -87,3 +87,16 @@ def test_animation_title_and_note():
     w = loop_revolutions(m.eigenvalue.imag, s.result.rotor_speed)
     if abs(w.frequency / m.eigenvalue.imag - 1) > 1e-9:
         assert fr.note.startswith(f"The animation runs the mode at {w.frequency / (2 * np.pi):.3f} Hz")
+
+
+def test_frequency_response_choices_in_words():
+    """The input and output choices show words; their values stay the engine's names."""
+    from app.response_view import ResponseView
+    from app.state import AppState
+    view = ResponseView(AppState(model="flapwise", autorun=False))
+    s = view.state
+    assert s.param.input.names["flap, blade 1"] == "theta_1"
+    assert s.param.output_coordinates.names["flap cosine-cyclic"] == "flap:a1"
+    assert "theta_1" in s.param.input.objects  # values unchanged
+    labels = list(view.input_select.options) + list(view.output_select.options)
+    assert labels and not any(INTERNAL.search(x) for x in labels), labels
