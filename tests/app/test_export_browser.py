@@ -29,7 +29,9 @@ def _open(chromium, url):
 def test_figure_saved_as_png_and_svg(chromium, app_url, tmp_path):
     context, page, errors = _open(chromium, app_url + FLAP)
     try:
-        wait_until(page, lambda: page.locator("[title='Save as SVG']").count() >= 4, 30)
+        # the Campbell diagram's toolbar (the first figure; short figures keep the action in the
+        # toolbar's overflow menu)
+        wait_until(page, lambda: page.locator("[title='Save as SVG']").count() >= 1, 30)
         with page.expect_download() as info:
             page.locator("[title='Save as PNG']").first.click(force=True)
         png = info.value
@@ -88,5 +90,27 @@ def test_report_downloaded_and_read_offline(chromium, app_url, tmp_path):
         offline.close()
         assert offline_errors == [], offline_errors
     finally:
+        context.close()
+    assert errors == [], errors
+
+
+def test_standstill_page_names_in_words(chromium, app_url):
+    """Parked flapwise rotor (Coleman): the field's names in the table, components in words, the
+    whirl table says why there is no whirl."""
+    context = chromium.new_context(viewport={"width": 1600, "height": 1300})
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    try:
+        page.goto(app_url + "?model=flapwise&rotor_speed_rpm=0&method=coleman")
+        wait_until(page, lambda: len(_table_modes(page)) == 5, 60)
+        assert _table_modes(page) == ["1st flap yaw", "1st flap tilt", "1st flap collective", "1st yaw", "1st tilt"]
+        comps = [c.inner_text() for c in
+                 page.locator(".tabulator-cell[tabulator-field='dominant components']").all()]
+        assert comps and all("%" in c and ":" not in c and "_" not in c for c in comps), comps
+        wait_until(page, lambda: page.get_by_text("At standstill nothing turns").count() > 0, 20)
+        assert "BW" not in " ".join(_table_modes(page)) and "(2)" not in " ".join(comps)
+    finally:
+        page.screenshot(path=str(ARTIFACTS / "standstill_names.png"), full_page=True)
         context.close()
     assert errors == [], errors
