@@ -14,7 +14,7 @@ import panel as pn
 if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a script
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from app.pool import pool_workers  # noqa: E402
+from app.pool import sweep_in_flight  # noqa: E402
 from app.session import is_served, session_runner, sweep_executor  # noqa: E402
 from app.state import AppState  # noqa: E402
 from app.views import Dashboard  # noqa: E402
@@ -48,9 +48,9 @@ def sync_url(location, state: AppState):
 def create_app():
     served = is_served()
     runner = session_runner()
-    # served: sweep points in the worker processes, one more in flight than there are workers
+    # served: sweep points in the worker processes, one more in flight than there are processes for them
     state = AppState(runner=runner, autorun=False, sweep_executor=sweep_executor(runner),
-                     sweep_in_flight=pool_workers() + 1)
+                     sweep_in_flight=sweep_in_flight())
     if served and pn.state.location is not None:
         sync_url(pn.state.location, state)
         pn.state.on_session_destroyed(lambda ctx: state.shutdown())

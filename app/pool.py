@@ -3,7 +3,9 @@ all sessions (no panel).
 
 ``ROTORMODES_WORKERS`` sets the number of worker processes (default: the number of CPUs minus
 one, at least one; ``0`` runs the computations in the sessions' threads instead, in the server
-process). The older name ``ROTORMODES_SWEEP_WORKERS`` is still read. ``ROTORMODES_CANCEL_GRACE``
+process). ``ROTORMODES_BACKGROUND_WORKERS`` sets the number of idle-priority processes that run
+the sweep points (default: the number of CPUs; ``0``: the workers run sweep points too, after the
+single points). The older name ``ROTORMODES_SWEEP_WORKERS`` is still read. ``ROTORMODES_CANCEL_GRACE``
 is how long (s) a worker may keep running a superseded task before it is terminated and replaced
 (default 3, above a turbine point's time: measured in benchmarks/bench_scheduler.py, replacing a
 worker costs more than letting a short superseded point finish; ``inf``: never terminate, only
@@ -18,7 +20,8 @@ import threading
 
 from .scheduler import Scheduler
 
-__all__ = ["pool_workers", "shared_scheduler", "shared_sweep_pool", "shutdown_scheduler"]
+__all__ = ["pool_background_workers", "pool_workers", "shared_scheduler", "shared_sweep_pool", "shutdown_scheduler",
+           "sweep_in_flight"]
 
 _SCHEDULER: Scheduler | None = None
 _SCRIPT_EXECUTOR = None
@@ -37,6 +40,16 @@ def pool_workers() -> int:
     return max(1, (os.cpu_count() or 2) - 1)
 
 
+def pool_background_workers() -> int:
+    """Idle-priority workers for sweep points: one per CPU by default (they only use spare CPU)."""
+    return max(0, int(_env("ROTORMODES_BACKGROUND_WORKERS", str(os.cpu_count() or 2))))
+
+
+def sweep_in_flight() -> int:
+    """Sweep points one session keeps in flight: one more than the processes that run them."""
+    return (pool_background_workers() or pool_workers()) + 1
+
+
 def shared_scheduler() -> Scheduler | None:
     """The server's scheduler (started on first use), or None when worker processes are disabled."""
     global _SCHEDULER
@@ -46,7 +59,8 @@ def shared_scheduler() -> Scheduler | None:
     with _LOCK:
         if _SCHEDULER is None:
             _SCHEDULER = Scheduler(n, max_queued=int(_env("ROTORMODES_MAX_QUEUED", "8")),
-                                   cancel_grace=float(_env("ROTORMODES_CANCEL_GRACE", "3")))
+                                   cancel_grace=float(_env("ROTORMODES_CANCEL_GRACE", "3")),
+                                   background_workers=pool_background_workers())
             atexit.register(shutdown_scheduler)
         return _SCHEDULER
 

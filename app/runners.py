@@ -143,13 +143,17 @@ class ProcessRunner:
 
     A newer submission of a kind cancels the session's queued and running work of that kind
     (queued tasks never start; a running one's result is dropped and its worker stopped or
-    replaced, see the scheduler), including the points of a superseded sweep.
+    replaced, see the scheduler), including the points of a superseded sweep. ``debounce``: kind ->
+    seconds a job of that kind waits in the queue before it may start, so the steps of one slider
+    movement (key presses, drag steps) cost one computation, not one each.
     """
 
     COORDINATING = frozenset({"sweep", "map"})
 
-    def __init__(self, scheduler, deliver: Callable, progress_interval: float = 0.1):
+    def __init__(self, scheduler, deliver: Callable, progress_interval: float = 0.1, debounce: dict | None = None):
         self.scheduler = scheduler
+        #: kind -> seconds a job waits before it starts (a newer one of the same kind replaces it)
+        self.debounce = dict(debounce or {})
         self.sid = scheduler.open_session()
         self.deliver = deliver
         self.progress_interval = progress_interval
@@ -200,7 +204,7 @@ class ProcessRunner:
         if not joined:
             try:
                 future = self.scheduler.submit(self.sid, kind, gen, job, with_context=True, priority=POINT,
-                                               on_progress=progress)
+                                               on_progress=progress, delay=self.debounce.get(kind, 0.0))
             except NotPicklable as exc:
                 log.warning("a %r job (%s) cannot be sent to a worker process (%s); it runs in a server thread",
                             kind, type(job).__name__, exc)

@@ -5,7 +5,15 @@ process, so it neither holds the GIL of the sessions' event loops nor delays ano
 Bokeh updates. The scheduler keeps per-session queues and hands an idle worker the next task
 round-robin over the sessions, single points (and other interactive jobs) before sweep points: a
 session's long sweep or slow Hill analysis delays another session's slider step by at most the
-time of the one task a worker is running. Each session may have at most
+time of the one task a worker is running.
+
+Background workers: with ``background_workers`` > 0 the sweep points (Campbell diagrams, stability
+maps) run only in extra worker processes at the operating system's idle priority (``SCHED_IDLE``,
+else nice 19), and the interactive workers take only single points. On a machine whose cores are
+busy (a classroom of sessions, or the browsers of a small machine) the sweeps then use only the
+CPU that nothing else wants, instead of taking it from the slider steps of every session: a
+point never waits for a sweep point, neither in a queue nor for a core. On an idle machine the
+background workers run at full speed, one point per core. Each session may have at most
 :attr:`Scheduler.max_queued` sweep points queued; further submissions wait (back pressure on the
 sweep, which only waits for its points).
 
@@ -41,6 +49,8 @@ from concurrent.futures import Future
 from dataclasses import dataclass, field
 from multiprocessing.connection import wait as wait_for
 
+from .timing import timing_log
+
 __all__ = ["POINT", "SWEEP", "NotPicklable", "Scheduler", "WorkerError"]
 
 log = logging.getLogger("rotormodes.scheduler")
@@ -69,9 +79,28 @@ def _warm_up():
         pass
 
 
-def _worker_main(conn, stop_flag, warm_up):
+def lower_priority():
+    """Run this process at the idle scheduling priority: ``SCHED_IDLE`` on Linux (it runs only
+    when no normal process wants the core), elsewhere the lowest nice value. Returns the policy
+    set (``"idle"`` or ``"nice"``), or ``""`` when neither was possible."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+        return "idle"
+    except (AttributeError, OSError):
+        pass
+    try:
+        os.nice(19)
+        return "nice"
+    except (AttributeError, OSError):
+        return ""
+
+
+def _worker_main(conn, stop_flag, warm_up, background=False):
     """Loop of a worker process: receive ``(task_id, with_context, payload)``, run it, answer
-    ``("done"|"error", task_id, ...)``; ``("progress", task_id, fraction)`` while it runs."""
+    ``("done"|"error", task_id, ...)``; ``("progress", task_id, fraction)`` while it runs.
+    ``background``: at the idle priority (:func:`lower_priority`), before warming up."""
+    if background:
+        lower_priority()
     if warm_up:
         warm_up()
     conn.send(("ready", os.getpid()))
@@ -119,15 +148,18 @@ class _Task:
     worker: _Worker | None = None
     submitted: float = field(default_factory=time.monotonic)
     started: float = math.nan
+    not_before: float = 0.0  # monotonic time before which it is not started (a debounce)
 
 
 class _Worker:
-    def __init__(self, ctx, index: int, warm_up):
+    def __init__(self, ctx, index: int, warm_up, background: bool = False):
         self.index = index
+        self.background = background
         self.conn, child = ctx.Pipe()
         self.stop_flag = ctx.RawValue("q", -1)
-        self.process = ctx.Process(target=_worker_main, args=(child, self.stop_flag, warm_up), daemon=True,
-                                   name=f"rotormodes-worker-{index}")
+        name = f"rotormodes-{'background' if background else 'worker'}-{index}"
+        self.process = ctx.Process(target=_worker_main, args=(child, self.stop_flag, warm_up, background),
+                                   daemon=True, name=name)
         self.process.start()
         child.close()
         self.pid = self.process.pid
@@ -153,17 +185,22 @@ class _Session:
 
 
 class Scheduler:
-    """A pool of ``workers`` processes shared by the sessions (see the module docstring).
+    """A pool of ``workers`` processes shared by the sessions (see the module docstring), plus
+    ``background_workers`` idle-priority processes for the sweep points (0: the ``workers`` run
+    sweep points too, after every session's single points).
 
     ``cancel_grace``: seconds a worker may keep running a cancelled task before it is terminated
     and replaced (``math.inf``: never terminate, only drop the result; ``0``: terminate at once).
     """
 
     def __init__(self, workers: int, max_queued: int = 8, cancel_grace: float = 3.0,
-                 warm_up: Callable | None = _warm_up, start_method: str = "spawn"):
+                 warm_up: Callable | None = _warm_up, start_method: str = "spawn", background_workers: int = 0):
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers}")
+        if background_workers < 0:
+            raise ValueError(f"background_workers must be >= 0, got {background_workers}")
         self.n_workers = int(workers)
+        self.n_background = int(background_workers)
         self.max_queued = max(1, int(max_queued))
         self.cancel_grace = float(cancel_grace)
         self._warm_up = warm_up
@@ -180,7 +217,8 @@ class Scheduler:
         self.stats = {"completed": 0, "dropped": 0, "terminated": 0, "crashed": 0, "started": 0}
         self._wake_r, self._wake_w = os.pipe()
         os.set_blocking(self._wake_w, False)
-        self._workers = [self._spawn(i) for i in range(self.n_workers)]
+        self._workers = [self._spawn(i, background=i >= self.n_workers)
+                         for i in range(self.n_workers + self.n_background)]
         self._thread = threading.Thread(target=self._loop, name="rotormodes-scheduler", daemon=True)
         self._thread.start()
 
@@ -211,9 +249,10 @@ class Scheduler:
         with self._lock:
             return len(self._sessions)
 
-    def worker_pids(self) -> list:
+    def worker_pids(self, background: bool | None = None) -> list:
+        """Process ids of the workers (``background``: only those of that class)."""
         with self._lock:
-            return [w.pid for w in self._workers]
+            return [w.pid for w in self._workers if background is None or w.background == background]
 
     def queued(self, sid: int) -> int:
         with self._lock:
@@ -223,11 +262,13 @@ class Scheduler:
     # ---- tasks -------------------------------------------------------------------------------
     def submit(self, sid: int, kind: str, generation: int, fn: Callable, args: tuple = (), *,
                priority: int = POINT, with_context: bool = False, on_progress: Callable | None = None,
-               block: bool = False) -> Future:
+               block: bool = False, delay: float = 0.0) -> Future:
         """Queue ``fn(*args)`` (or ``fn(should_stop, progress)`` with ``with_context``) for session
         ``sid``; the Future gets its return value, or :class:`WorkerError`. Raises
         :class:`NotPicklable`. ``block``: wait while the session has ``max_queued`` tasks of this
-        priority queued (sweep points); otherwise such a submission replaces the oldest one of them."""
+        priority queued (sweep points); otherwise such a submission replaces the oldest one of them.
+        ``delay``: seconds before the task may start, so that a newer submission of the same kind
+        within that time (the next key press on a slider) cancels it before it costs anything."""
         try:
             payload = pickle.dumps((fn, tuple(args)), protocol=pickle.HIGHEST_PROTOCOL)
         except Exception as exc:
@@ -250,7 +291,8 @@ class Scheduler:
                     future.cancel()
                     return future
                 queue = session.queues[priority]
-            task = _Task(next(self._ids), sid, kind, generation, priority, payload, with_context, future, on_progress)
+            task = _Task(next(self._ids), sid, kind, generation, priority, payload, with_context, future, on_progress,
+                         not_before=time.monotonic() + max(0.0, float(delay)) if delay else 0.0)
             queue.append(task)
             self._tasks[task.id] = task
         future.add_done_callback(lambda f, task=task: self._on_future_done(task, f))
@@ -314,14 +356,21 @@ class Scheduler:
         except (BlockingIOError, OSError):
             pass
 
-    def _spawn(self, index: int) -> _Worker:
-        return _Worker(self._ctx, index, self._warm_up)
+    def _spawn(self, index: int, background: bool = False) -> _Worker:
+        return _Worker(self._ctx, index, self._warm_up, background)
 
-    def _next_task_locked(self) -> _Task | None:
-        for priority in (POINT, SWEEP):
+    def _priorities(self, worker: _Worker) -> tuple:
+        """The task classes ``worker`` takes, in order."""
+        if worker.background:
+            return (SWEEP,)
+        return (POINT,) if self.n_background else (POINT, SWEEP)
+
+    def _next_task_locked(self, priorities: tuple = (POINT, SWEEP)) -> _Task | None:
+        now = time.monotonic()
+        for priority in priorities:
             for sid in list(self._order):
                 queue = self._sessions[sid].queues[priority]
-                if queue:
+                if queue and queue[0].not_before <= now:
                     self._order.remove(sid)
                     self._order.append(sid)  # this session goes to the back of the round
                     self._space.notify_all()
@@ -332,9 +381,9 @@ class Scheduler:
         for worker in self._workers:
             if not worker.idle:
                 continue
-            task = self._next_task_locked()
+            task = self._next_task_locked(self._priorities(worker))
             if task is None:
-                return
+                continue
             task.worker = worker
             task.started = time.monotonic()
             worker.task = task
@@ -351,7 +400,7 @@ class Scheduler:
             worker.conn.close()
         except OSError:
             pass
-        self._workers[index] = self._spawn(worker.index)
+        self._workers[index] = self._spawn(worker.index, worker.background)
         log.info("worker %d (pid %s) %s; replaced by pid %s", worker.index, worker.pid, reason,
                  self._workers[index].pid)
 
@@ -379,6 +428,7 @@ class Scheduler:
             self._dispatch_locked()
             deadlines = [w.terminate_at for w in self._workers
                          if w.cancelled_task is not None and math.isfinite(w.terminate_at)]
+            deadlines += [t.not_before for t in self._tasks.values() if t.worker is None and t.not_before > now]
             timeout = max(0.0, min(deadlines) - now) if deadlines else None
             waitables = {w.conn: w for w in self._workers}
             sentinels = {w.process.sentinel: w for w in self._workers}
@@ -424,6 +474,9 @@ class Scheduler:
                 continue
             # done or error
             if worker.cancelled_task is not None and worker.cancelled_task.id == task_id:
+                if timing_log.isEnabledFor(logging.INFO):
+                    timing_log.info("task kind=%s session=%s dropped run=%.3f", worker.cancelled_task.kind,
+                                    worker.cancelled_task.session, time.monotonic() - worker.cancelled_task.started)
                 worker.cancelled_task = None
                 worker.terminate_at = math.inf
                 self.stats["dropped"] += 1
@@ -433,6 +486,11 @@ class Scheduler:
             worker.task = None
             self._tasks.pop(task.id, None)
             self.stats["completed"] += 1
+            if timing_log.isEnabledFor(logging.INFO):
+                now = time.monotonic()
+                timing_log.info("task kind=%s session=%s priority=%s wait=%.3f run=%.3f worker=%s", task.kind,
+                                task.session, task.priority, task.started - task.submitted, now - task.started,
+                                "background" if worker.background else "interactive")
             if what == "done":
                 finished.append((_set_result, (task.future, message[2])))
             else:

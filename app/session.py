@@ -2,11 +2,15 @@
 which runner a session uses."""
 from __future__ import annotations
 
+import logging
+import time
+
 import panel as pn
 from panel.io.state import set_curdoc
 
 from .pool import shared_scheduler
 from .runners import ProcessRunner, SyncRunner, ThreadRunner
+from .timing import timing_log
 
 __all__ = ["deliver_to", "is_served", "session_runner", "sweep_executor"]
 
@@ -18,6 +22,8 @@ def deliver_to(doc):
         if doc is None or doc.session_context is None:
             callback()
             return
+        if timing_log.isEnabledFor(logging.INFO):
+            callback = _timed(callback)
         try:
             with set_curdoc(doc):
                 pn.state.execute(callback, schedule=True)
@@ -25,6 +31,17 @@ def deliver_to(doc):
             pass
 
     return deliver
+
+
+def _timed(callback):
+    queued = time.monotonic()
+
+    def run():
+        start = time.monotonic()
+        callback()
+        timing_log.info("deliver wait=%.3f run=%.3f", start - queued, time.monotonic() - start)
+
+    return run
 
 
 def is_served() -> bool:
@@ -36,6 +53,10 @@ def is_served() -> bool:
 #: browser showing the page a re-render of its progress bar
 PAGE_PROGRESS_INTERVAL = 0.5
 
+#: seconds a point waits before it starts: the next step of the same slider movement within this
+#: time (an arrow key held or pressed again, a drag step) replaces it before it costs anything
+POINT_DEBOUNCE = 0.12
+
 
 def session_runner():
     """For a served session: a :class:`ProcessRunner` on the server's worker processes (a
@@ -45,7 +66,8 @@ def session_runner():
     deliver = deliver_to(pn.state.curdoc)
     scheduler = shared_scheduler()
     if scheduler is not None:
-        return ProcessRunner(scheduler, deliver, progress_interval=PAGE_PROGRESS_INTERVAL)
+        return ProcessRunner(scheduler, deliver, progress_interval=PAGE_PROGRESS_INTERVAL,
+                             debounce={"point": POINT_DEBOUNCE, "response": POINT_DEBOUNCE})
     return ThreadRunner(deliver, progress_interval=PAGE_PROGRESS_INTERVAL)
 
 

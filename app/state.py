@@ -15,6 +15,7 @@ link that names it).
 """
 from __future__ import annotations
 
+import logging
 import math
 import time
 from typing import Optional
@@ -33,6 +34,7 @@ from .jobs import (PointJob, PointOutcome, SweepJob, SweepOutcome, UploadPointJo
 from .models import DEFAULT_MODEL, MODELS, AppModel, axis_title
 from .runners import SyncRunner, ThreadRunner
 from .sweep import hide_modes, hide_tracks
+from .timing import timing_log
 
 __all__ = ["AppState", "PointJob", "PointOutcome", "SweepOutcome", "SyncRunner", "ThreadRunner", "compute_point",
            "compute_sweep", "METHOD_TITLES", "EXACT_METHOD", "clear_caches"]
@@ -128,6 +130,7 @@ class AppState(param.Parameterized):
         self.sweep_in_flight = sweep_in_flight
         self._adjusting = False
         self._last_point = None
+        self._point_requested = time.monotonic()
         self._last_sweep = None
         self._sweep_requests = 0
         self._memo = {}
@@ -367,6 +370,7 @@ class AppState(param.Parameterized):
         if key == self._last_point and not force:
             return
         self._last_point = key
+        self._point_requested = time.monotonic()
         with param.parameterized.batch_call_watchers(self):
             self.point_progress = 0.0
             self.point_running = True
@@ -453,6 +457,13 @@ class AppState(param.Parameterized):
         return True
 
     def _apply_point(self, outcome: PointOutcome):
+        start = time.monotonic()
+        self._apply_point_result(outcome)
+        if timing_log.isEnabledFor(logging.INFO):
+            timing_log.info("point requested->applied=%.3f apply=%.3f", start - self._point_requested,
+                            time.monotonic() - start)
+
+    def _apply_point_result(self, outcome: PointOutcome):
         prev = self.result
         labels_before = self.selected_mode
         prev_freq = None

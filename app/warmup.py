@@ -29,7 +29,7 @@ def precompute_default_page(timeout: float = 120.0) -> dict:
     if _DONE.is_set():
         return {}
     import app.views  # noqa: F401  (panel, holoviews and the plots: imported once for all sessions)
-    from app.pool import pool_workers, shared_scheduler
+    from app.pool import shared_scheduler, sweep_in_flight
     from app.runners import ProcessRunner
     from app.state import AppState
 
@@ -40,7 +40,7 @@ def precompute_default_page(timeout: float = 120.0) -> dict:
         return {}
     runner = ProcessRunner(scheduler, deliver=lambda callback: callback())
     state = AppState(runner=runner, autorun=False, sweep_executor=runner.executor("sweep"),
-                     sweep_in_flight=pool_workers() + 1)
+                     sweep_in_flight=sweep_in_flight())
     state.request_point()
     state.request_sweep()
     seconds = {}

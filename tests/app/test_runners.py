@@ -89,7 +89,7 @@ def test_another_sessions_point_waits_for_at_most_one_sweep_point(scheduler, tmp
     delivered = []
     b.submit("point", Sleep(0.05, "b-point"), delivered.append)
     wait_for(lambda: delivered)
-    results = [f.result(30) for f in sweep]
+    results = [f.result(120) for f in sweep]
     b_start = delivered[0][2]
     started_before = [r for r in results if r[2] < b_start]
     # B's point started as soon as the worker finished the sweep point it was running
@@ -217,3 +217,73 @@ def test_equal_jobs_of_two_sessions_are_computed_once(scheduler):
     assert got_b[1][0] == "x" and got_a[1] == "a-newest"
     a.shutdown()
     b.shutdown()
+
+
+def _process_priority(pid: int) -> tuple:
+    """(scheduling policy, nice value) of process ``pid``."""
+    return os.sched_getscheduler(pid), os.getpriority(os.PRIO_PROCESS, pid)
+
+
+def test_background_workers_run_only_sweep_points_at_idle_priority():
+    s = Scheduler(1, warm_up=None, background_workers=2)
+    try:
+        interactive, background = s.worker_pids(background=False), s.worker_pids(background=True)
+        assert len(interactive) == 1 and len(background) == 2 and not set(interactive) & set(background)
+        sid = s.open_session()
+        points = [s.submit(sid, "point", 0, os.getpid) for _ in range(4)]
+        sweep = [s.submit(sid, "sweep", 0, os.getpid, priority=SWEEP) for _ in range(6)]
+        assert {f.result(120) for f in points} == set(interactive)  # points never in a background worker
+        assert {f.result(120) for f in sweep} <= set(background)  # sweep points only there
+        for pid in background:  # the idle policy, or failing that the lowest nice value
+            policy, nice = _process_priority(pid)
+            assert policy == os.SCHED_IDLE or nice == 19
+        assert _process_priority(interactive[0]) == (os.SCHED_OTHER, os.getpriority(os.PRIO_PROCESS, 0))
+    finally:
+        s.shutdown()
+
+
+def test_without_background_workers_the_workers_run_sweep_points_after_single_points():
+    s = Scheduler(1, warm_up=None)
+    try:
+        sid = s.open_session()
+        sweep = s.submit(sid, "sweep", 0, os.getpid, priority=SWEEP)
+        assert sweep.result(30) == s.worker_pids()[0]
+        assert s.worker_pids(background=True) == []
+    finally:
+        s.shutdown()
+
+
+def test_a_replaced_background_worker_keeps_its_class():
+    s = Scheduler(1, warm_up=None, background_workers=1, cancel_grace=0.0)
+    try:
+        sid = s.open_session()
+        old = s.worker_pids(background=True)
+        s.submit(sid, "sweep", 1, time.sleep, (30,), priority=SWEEP)
+        wait_for(lambda: s.stats["started"] == 1)
+        s.cancel(sid, "sweep", 2)  # terminated at once (no grace) and replaced
+        wait_for(lambda: s.worker_pids(background=True) != old)
+        new = s.worker_pids(background=True)[0]
+        assert s.submit(sid, "sweep", 2, os.getpid, priority=SWEEP).result(30) == new
+        policy, nice = _process_priority(new)
+        assert policy == os.SCHED_IDLE or nice == 19
+    finally:
+        s.shutdown()
+
+
+def test_a_debounced_point_replaced_within_its_delay_never_starts(tmp_path):
+    s = Scheduler(1, warm_up=None)
+    try:
+        delivered = []
+        runner = ProcessRunner(s, deliver=lambda cb: cb(), debounce={"point": 0.5})
+        first, second = tmp_path / "first", tmp_path / "second"
+        runner.submit("point", Value("first", marker=str(first)), delivered.append)
+        runner.submit("point", Value("second", marker=str(second)), delivered.append)  # the next key press
+        runner.submit("point", Value("last"), delivered.append)
+        wait_for(lambda: delivered)
+        assert delivered == ["last"] and not first.exists() and not second.exists()
+        assert s.stats["started"] == 1
+        runner.submit("sweep-less", Value("other kind"), delivered.append)  # other kinds start at once
+        wait_for(lambda: len(delivered) == 2)
+        assert delivered[1] == "other kind"
+    finally:
+        s.shutdown()
