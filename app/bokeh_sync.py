@@ -4,12 +4,30 @@ Assigning ``source.data = new`` serialises every column and makes the browser re
 renderer of the source, even when the values are the same as before (a Campbell diagram whose
 tracks did not change when only the operating point moved). :func:`update_source` compares the
 new columns with the ones the source holds and sends only the changed ones, in one message.
+
+Ragged columns (a multi-line's ``xs``/``ys``: one array per line) go as plain lists: Bokeh sends
+every array of a list as a binary buffer of its own, a websocket frame pair each that the browser
+handles one by one (a Campbell diagram of 20 tracks and its reference: some 80 frames per
+update), while a short list of numbers is one JSON value of the message.
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["same_values", "update_source"]
+__all__ = ["same_values", "update_source", "wire_column"]
+
+#: ragged columns up to this many numbers go as JSON lists (above: one binary buffer per item)
+RAGGED_AS_LISTS = 50_000
+
+
+def wire_column(value):
+    """The form a column is sent in: a list or tuple of numeric arrays becomes a list of lists
+    (see the module docstring); anything else is returned as it is."""
+    if isinstance(value, (list, tuple)) and value and all(isinstance(v, np.ndarray) and v.dtype.kind in "fiu"
+                                                          for v in value):
+        if sum(v.size for v in value) <= RAGGED_AS_LISTS:
+            return [v.tolist() for v in value]
+    return value
 
 
 def same_values(a, b) -> bool:
@@ -28,6 +46,8 @@ def same_values(a, b) -> bool:
         return len(a) == len(b) and all(same_values(x, y) for x, y in zip(a, b))
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return False
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True  # NaN == NaN (the gaps of a line)
     try:
         return bool(a == b)
     except (TypeError, ValueError):
@@ -38,13 +58,15 @@ def update_source(source, data: dict) -> bool:
     """Set ``source.data`` to ``data``, sending only the changed columns; True if anything was sent.
 
     The columns of a ColumnDataSource must keep equal lengths, so a change of the column set
-    replaces the whole data, and changed columns are sent together (one ``data.update``).
+    replaces the whole data, and changed columns are sent together (one ``data.update``). Ragged
+    columns are sent as lists (:func:`wire_column`).
     """
+    data = {k: wire_column(v) for k, v in data.items()}
     old = source.data
     if set(old) != set(data):
         source.data = dict(data)
         return True
-    changed = {k: v for k, v in data.items() if not same_values(old[k], v)}
+    changed = {k: v for k, v in data.items() if not same_values(wire_column(old[k]), v)}
     if not changed:
         return False
     if len(changed) == len(data):

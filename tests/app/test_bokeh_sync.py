@@ -4,7 +4,7 @@ from bokeh.document import Document
 from bokeh.document.events import ColumnDataChangedEvent
 from bokeh.models import ColumnDataSource
 
-from app.bokeh_sync import same_values, update_source
+from app.bokeh_sync import RAGGED_AS_LISTS, same_values, update_source, wire_column
 
 
 def _source():
@@ -48,3 +48,27 @@ def test_same_values():
     assert not same_values([np.array([1.0])], [np.array([1.0]), np.array([2.0])])
     assert same_values(np.array(["a", "b"]), np.array(["a", "b"]))
     assert not same_values([1.0, 2.0], np.array([1.0, 2.0]))  # a list replaced by an array is sent
+
+
+def test_ragged_columns_go_as_lists_one_json_value_not_one_buffer_per_line():
+    from bokeh.core.serialization import Serializer
+    src, events = _source()
+    lines = [np.array([0.0, np.nan, 1.0]), np.array([2.0])]
+    assert update_source(src, {"x": np.array([1.0, np.nan]), "xs": lines, "label": ["a", "b"]})
+    assert isinstance(src.data["xs"][0], list) and same_values(src.data["xs"], [[0.0, np.nan, 1.0], [2.0]])
+    serializer = Serializer(deferred=True)
+    serializer.encode(src.data["xs"])
+    assert serializer.buffers == []  # arrays in a list would be one buffer each
+    # the same lines again (arrays, with their NaN gap) send nothing
+    events.clear()
+    assert not update_source(src, {"x": np.array([1.0, np.nan]), "xs": [a.copy() for a in lines], "label": ["a", "b"]})
+    assert events == []
+
+
+def test_wire_column_keeps_large_ragged_columns_and_non_numeric_lists():
+    big = [np.zeros(RAGGED_AS_LISTS)] * 2
+    assert wire_column(big) is big
+    assert wire_column(["a", "b"]) == ["a", "b"]
+    assert wire_column([np.array(["a"])])[0].dtype.kind == "U"
+    assert same_values([[1.0, float("nan")]], [[1.0, float("nan")]])
+    assert not same_values([[1.0, float("nan")]], [[1.0, 2.0]])
