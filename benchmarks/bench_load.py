@@ -48,6 +48,17 @@ TABLE = ".tabulator-cell[tabulator-field='damping ratio (%)']"
 CONTROLS = {"Wind speed": (6.0, 20.0, 0.1), "Wind shear exponent": (0.0, 0.3, 0.01)}
 
 
+def browser_executable(nice: int) -> str:
+    """Chromium, or a wrapper that starts it at nice value ``nice`` (its page processes inherit it)."""
+    if not nice:
+        return CHROMIUM
+    wrapper = ROOT / "tests" / "artifacts" / f"chromium_nice{nice}.sh"
+    wrapper.parent.mkdir(parents=True, exist_ok=True)
+    wrapper.write_text(f'#!/bin/sh\nexec nice -n {int(nice)} {CHROMIUM} "$@"\n')
+    wrapper.chmod(0o755)
+    return str(wrapper)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -62,6 +73,72 @@ def rss_mb(pid: int) -> float:
     except OSError:
         pass
     return float("nan")
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far (NaN if it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+
+
+def descendants(pid: int) -> list:
+    out, todo = [], [pid]
+    while todo:
+        kids = children(todo.pop())
+        out += kids
+        todo += kids
+    return out
+
+
+def find_process(marker: str) -> int | None:
+    """The process whose command line holds ``marker``."""
+    for p in Path("/proc").iterdir():
+        if p.name.isdigit():
+            try:
+                if marker.encode() in p.joinpath("cmdline").read_bytes():
+                    return int(p.name)
+            except OSError:
+                continue
+    return None
+
+
+class CpuMeter:
+    """CPU seconds per class (browser, server, workers) between :meth:`start` and the last
+    :meth:`sample`, per process, so processes that end in between still count up to their last sample."""
+
+    def __init__(self, server_pid: int, browser_pid: int | None):
+        self.server_pid, self.browser_pid = server_pid, browser_pid
+        self.first: dict = {}
+        self.last: dict = {}
+
+    def _classes(self) -> dict:
+        out = {self.server_pid: "server"}
+        out.update({p: "workers" for p in children(self.server_pid)})
+        if self.browser_pid:
+            out.update({p: "browser" for p in [self.browser_pid, *descendants(self.browser_pid)]})
+        return out
+
+    def sample(self, start: bool = False):
+        for pid, cls in self._classes().items():
+            t = cpu_seconds(pid)
+            if t == t:
+                if start:
+                    self.first[pid] = (cls, t)
+                self.first.setdefault(pid, (cls, 0.0))
+                self.last[pid] = (cls, t)
+
+    def start(self):
+        self.first, self.last = {}, {}
+        self.sample(start=True)
+
+    def totals(self) -> dict:
+        out = {"browser": 0.0, "server": 0.0, "workers": 0.0}
+        for pid, (cls, t) in self.last.items():
+            out[cls] += t - self.first[pid][1]
+        return out
 
 
 def children(pid: int) -> list:
@@ -79,7 +156,8 @@ def children(pid: int) -> list:
 class Server:
     def __init__(self, baseline: bool, workers: int | None, log_path: Path):
         self.port = free_port()
-        env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT))
+        env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT),
+                   ROTORMODES_TIMING="1")
         cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port",
                str(self.port), f"--allow-websocket-origin=127.0.0.1:{self.port}", "--liveness", "--num-procs", "1",
                *SESSION_OPTIONS]
@@ -123,44 +201,98 @@ class Server:
         self.log.close()
 
 
+#: In-page watcher of the mode table (installed in every page before its scripts run). The table
+#: is rendered inside Bokeh's shadow roots, so the cells are found by a walk over the open shadow
+#: roots. A change is seen by MutationObservers on those roots (a re-scan every second catches a table
+#: that was re-created), so waiting costs the page nothing while nothing happens. Polling the
+#: page from here instead (20 locator round trips per second and session) kept one of the two
+#: cores busy in the ten browsers with nothing else happening (measured: 0.04 cores idle, 1.0
+#: polled), which is the benchmark's own load, not the dashboard's.
+WATCHER_JS = """
+(() => {
+  const FREQ = "%s", TABLE = "%s";
+  function roots(root, out) {
+    out.push(root);
+    for (const el of root.querySelectorAll("*")) if (el.shadowRoot) roots(el.shadowRoot, out);
+    return out;
+  }
+  function cells(sel, all) { const out = []; for (const r of all) out.push(...r.querySelectorAll(sel)); return out; }
+  function tableText() {
+    const all = roots(document, []);
+    const freq = cells(FREQ, all);
+    if (!freq.length) return "";
+    return cells(TABLE, all).map(c => c.innerText).join("|") + "#" + freq.map(c => c.innerText).join("|");
+  }
+  window.__rmTableText = tableText;
+  window.__rmWaitTable = (before, timeoutMs) => new Promise(resolve => {
+    const observers = [];
+    let done = false;
+    function finish(ok) {
+      if (done) return;
+      done = true;
+      observers.forEach(o => o.disconnect());
+      clearInterval(rescan); clearTimeout(timer);
+      resolve(ok);
+    }
+    let tables = [];  // the shadow roots that hold a table
+    function text(all) {
+      const freq = cells(FREQ, all);
+      if (!freq.length) return "";
+      return cells(TABLE, all).map(c => c.innerText).join("|") + "#" + freq.map(c => c.innerText).join("|");
+    }
+    function check() { const t = text(tables); if (t !== "" && t !== before) finish(true); }
+    function observe() {
+      observers.forEach(o => o.disconnect());
+      observers.length = 0;
+      tables = roots(document, []).filter(r => r.querySelector(".tabulator"));
+      for (const r of tables) {
+        const o = new MutationObserver(check);
+        o.observe(r, {subtree: true, childList: true, characterData: true});
+        observers.push(o);
+      }
+    }
+    const rescan = setInterval(() => { observe(); check(); }, 1000);
+    const timer = setTimeout(() => finish(false), timeoutMs);
+    observe(); check();
+  });
+})();
+""" % (FREQ.replace('"', '\\"'), TABLE.replace('"', '\\"'))
+
+
 async def table_text(page) -> str:
     try:
-        return "|".join(await page.locator(TABLE).all_inner_texts()) + "#" + \
-            "|".join(await page.locator(FREQ).all_inner_texts())
+        return await page.evaluate("window.__rmTableText ? window.__rmTableText() : ''")
     except Exception:
         return ""
 
 
-async def wait_for(predicate, timeout: float, poll: float = 0.1):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            value = await predicate()
-            if value:
-                return value
-        except Exception:
-            pass
-        await asyncio.sleep(poll)
-    return None
+async def wait_table(page, before: str, timeout: float) -> bool:
+    """True when the page's mode table differs from ``before`` (and is not empty) within ``timeout``."""
+    try:
+        return bool(await page.evaluate("([b, t]) => window.__rmWaitTable(b, t)", [before, 1000 * timeout]))
+    except Exception:
+        return False
 
 
-async def open_session(browser, url: str, timeout: float = 120.0):
-    """A new page; returns (context, page, seconds to the table, seconds to the Campbell sweep)."""
+async def open_session(browser, url: str, timeout: float = 120.0, campbell: bool = True):
+    """A new page; returns (context, page, seconds to the table, seconds to the Campbell sweep, errors)."""
     context = await browser.new_context(viewport={"width": 1600, "height": 1300})
+    await context.add_init_script(WATCHER_JS)
     page = await context.new_page()
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     t0 = time.perf_counter()
     await page.goto(url, timeout=1000 * timeout, wait_until="commit")
-    table = await wait_for(lambda: _nonempty(page), timeout, 0.05)
+    table = await wait_table(page, "", timeout)
     t_table = time.perf_counter() - t0 if table else float("nan")
-    sweep = await wait_for(lambda: page.get_by_text("Campbell sweep:").first.is_visible(), timeout, 0.05)
-    t_sweep = time.perf_counter() - t0 if sweep else float("nan")
+    t_sweep = float("nan")
+    if campbell:
+        try:
+            await page.get_by_text("Campbell sweep:").first.wait_for(state="visible", timeout=1000 * timeout)
+            t_sweep = time.perf_counter() - t0
+        except Exception:
+            pass
     return context, page, t_table, t_sweep, errors
-
-
-async def _nonempty(page):
-    return await page.locator(FREQ).count() > 0
 
 
 async def slider_handles(page) -> dict:
@@ -184,24 +316,32 @@ async def change(page, handle, presses: int, key: str, timeout: float):
     for _ in range(presses):
         await handle.press(key)
     t0 = time.perf_counter()
-
-    async def changed():
-        return (await table_text(page)) not in ("", before)
-
-    ok = await wait_for(changed, timeout, 0.05)
+    ok = await wait_table(page, before, timeout)
     return time.perf_counter() - t0 if ok else None
 
 
-async def session_loop(browser, url: str, index: int, duration: float, stats: dict, timeout: float):
+async def _main_thread_seconds(cdp) -> float:
+    metrics = (await cdp.send("Performance.getMetrics"))["metrics"]
+    return next(m["value"] for m in metrics if m["name"] == "TaskDuration")
+
+
+async def session_loop(browser, url: str, index: int, duration: float, stats: dict, timeout: float,
+                       opened: asyncio.Barrier | None = None, on_all_open=None):
     rng = random.Random(index)
     record = {"latencies": [], "timeouts": 0, "first_table_s": None, "errors": []}
     stats[index] = record
-    context, page, t_table, _, errors = await open_session(browser, url)
+    context, page, t_table, _, errors = await open_session(browser, url, campbell=False)
     record["first_table_s"] = t_table
     handles = await slider_handles(page)
     record["controls"] = sorted(handles)
     record["failures"] = []
     values = {"Wind speed": 11.4, "Wind shear exponent": 0.0}
+    cdp = await page.context.new_cdp_session(page)  # the page's main-thread time (Performance metrics)
+    await cdp.send("Performance.enable")
+    if opened is not None:  # every session changes controls only once all pages are open
+        if await opened.wait() == 0 and on_all_open is not None:
+            on_all_open()
+    busy0 = await _main_thread_seconds(cdp)
     until = time.monotonic() + duration  # changes for ``duration`` s once the page is there
     try:
         while time.monotonic() < until and handles:
@@ -227,9 +367,42 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
             else:
                 record["latencies"].append(latency)
             await asyncio.sleep(rng.uniform(1.0, 3.0))
+        record["main_thread_s"] = await _main_thread_seconds(cdp) - busy0
     finally:
         record["errors"] = errors
         await context.close()
+
+
+def timing_summary(log_path: Path, since: float) -> dict:
+    """Medians and 95th percentiles of the server's timing log (app/timing.py) after ``since``
+    (epoch s): scheduler queue wait and run time per task class, a result's wait for its
+    session's event loop, a point's time from request to applied."""
+    groups: dict = {}
+    for line in log_path.read_text(errors="replace").splitlines():
+        parts = line.split()
+        if len(parts) < 3 or parts[1] != "timing":
+            continue
+        try:
+            if float(parts[0]) < since:
+                continue
+        except ValueError:
+            continue
+        fields = dict(p.split("=", 1) for p in parts[2:] if "=" in p)
+        if parts[2] == "task" and "dropped" in parts:
+            groups.setdefault(f"task {fields.get('kind')} dropped (superseded while running) run", []).append(
+                float(fields["run"]))
+        elif parts[2] == "task":
+            name = f"{fields.get('kind')} ({fields.get('worker')})"
+            for k in ("wait", "run"):
+                groups.setdefault(f"task {name} {k}", []).append(float(fields[k]))
+        elif parts[2] == "deliver":
+            for k in ("wait", "run"):
+                groups.setdefault(f"deliver {k}", []).append(float(fields[k]))
+        elif parts[2] == "point":
+            groups.setdefault("point requested->applied", []).append(float(fields["requested->applied"]))
+            groups.setdefault("point apply", []).append(float(fields["apply"]))
+    return {k: {"n": len(v), "median_s": statistics.median(v), "p95_s": pct(v, 0.95)}
+            for k, v in sorted(groups.items())}
 
 
 def num(x) -> float:
@@ -245,8 +418,8 @@ def pct(values, q):
 
 async def run(args) -> dict:
     from playwright.async_api import async_playwright
-    out = {"baseline": args.baseline, "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                                                capture_output=True, text=True).stdout.strip()}
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+    out = {"baseline": args.baseline, "browser_nice": args.browser_nice, "commit": commit.stdout.strip()}
     (ROOT / "tests" / "artifacts").mkdir(parents=True, exist_ok=True)  # git-ignored
     suffix = "_" + str(args.baseline) if args.baseline else ""
     log_path = ROOT / "tests" / "artifacts" / f"bench_load_server{suffix}.log"
@@ -256,7 +429,9 @@ async def run(args) -> dict:
     print(f"server up in {server.start_seconds:.1f} s ({mode}), {server.url}", flush=True)
     try:
         async with async_playwright() as p:
-            browser = await p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+            marker = f"--rotormodes-bench={server.port}"  # finds the browser's processes
+            browser = await p.chromium.launch(executable_path=browser_executable(args.browser_nice), headless=True,
+                                              args=[*CHROMIUM_ARGS, marker])
             # 1. cold first page
             context, page, t_table, t_sweep, errors = await open_session(browser, server.url)
             out["cold_first_page"] = {"table_s": t_table, "campbell_s": t_sweep, "page_errors": errors}
@@ -268,7 +443,7 @@ async def run(args) -> dict:
             t0 = time.perf_counter()
             handles_found = 0
             for k in range(args.open_close):
-                context, page, _, _, _ = await open_session(browser, server.url)
+                context, page, _, _, _ = await open_session(browser, server.url, campbell=False)
                 handles = await slider_handles(page)
                 if "Wind speed" in handles:
                     handles_found += 1
@@ -287,13 +462,23 @@ async def run(args) -> dict:
             rss_samples = []
             running = [True]
 
+            meter = CpuMeter(server.proc.pid, find_process(marker))
+            load_start = [time.time()]
+
+            def all_open():
+                load_start[0] = time.time()
+                meter.start()
+
             async def sample():
                 while running[0]:
                     rss_samples.append(server.rss())
+                    meter.sample()
                     await asyncio.sleep(1.0)
 
             sampler = asyncio.create_task(sample())
-            await asyncio.gather(*(session_loop(browser, server.url, i, args.duration, stats, args.timeout)
+            barrier = asyncio.Barrier(args.sessions)
+            await asyncio.gather(*(session_loop(browser, server.url, i, args.duration, stats, args.timeout,
+                                                barrier, all_open)
                                    for i in range(args.sessions)))
             running[0] = False
             await sampler
@@ -303,6 +488,7 @@ async def run(args) -> dict:
                    "median_s": statistics.median(r["latencies"]) if r["latencies"] else None,
                    "max_s": max(r["latencies"]) if r["latencies"] else None,
                    "first_table_s": r["first_table_s"], "page_errors": len(r["errors"]),
+                   "main_thread_s": r.get("main_thread_s"),
                    "controls": r.get("controls", []), "browser_failures": r.get("failures", [])}
                for i, r in stats.items()}
         starved = [i for i, r in per.items() if r["changes"] == 0 or r["timeouts"] > 0]
@@ -312,14 +498,25 @@ async def run(args) -> dict:
                        "server_rss_max_mb": max((s["server_mb"] for s in rss_samples), default=None),
                        "workers_rss_max_mb": max((s["children_mb"] for s in rss_samples), default=None)}
         ld = out["load"]
+        ld["server_timing"] = timing_summary(log_path, load_start[0])
+        ld["cpu_s"] = meter.totals()
+        ld["cpu_s_per_change"] = {k: v / max(1, len(lat)) for k, v in ld["cpu_s"].items()}
+        ld["first_table_s"] = {"median": statistics.median([r["first_table_s"] for r in per.values()]),
+                               "max": max(r["first_table_s"] for r in per.values())}
         print(f"load: {args.sessions} sessions x {args.duration:.0f} s: {ld['changes']} changes, median "
               f"{num(ld['median_s']):.2f} s, p95 {num(ld['p95_s']):.2f} s, max {num(ld['max_s']):.2f} s; "
               f"starved: {starved or 'none'}; server RSS max {num(ld['server_rss_max_mb']):.0f} MB, "
               f"workers {num(ld['workers_rss_max_mb']):.0f} MB", flush=True)
+        print(f"  {args.sessions} pages opened together: first table median {ld['first_table_s']['median']:.1f} s, "
+              f"max {ld['first_table_s']['max']:.1f} s; CPU s per change while changing: " +
+              ", ".join(f"{k} {v:.2f}" for k, v in ld["cpu_s_per_change"].items()))
+        for k, v in ld["server_timing"].items():
+            print(f"  server {k}: n {v['n']}, median {v['median_s']:.3f} s, p95 {v['p95_s']:.3f} s")
         for i, r in per.items():
             print(f"  session {i}: {r['changes']} changes, median {num(r['median_s']):.2f} s, "
                   f"max {num(r['max_s']):.2f} s, timeouts {r['timeouts']}, first table "
-                  f"{num(r['first_table_s']):.1f} s, page errors {r['page_errors']}")
+                  f"{num(r['first_table_s']):.1f} s, page errors {r['page_errors']}, browser main thread "
+                  f"{num(r['main_thread_s']):.1f} s")
     finally:
         server.stop()
     return out
@@ -337,6 +534,9 @@ def main():
     ap.add_argument("--open-close", type=int, default=30, help="sessions opened and closed for the memory check")
     ap.add_argument("--workers", type=int, default=None, help="worker processes (default: the app's default)")
     ap.add_argument("--timeout", type=float, default=60.0, help="a change without a new table after this is a timeout")
+    ap.add_argument("--browser-nice", type=int, default=0,
+                    help="run the browsers at this nice value: the server and its interactive workers first, as "
+                         "when the browsers are the students' own machines (default 0: equal priority)")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     if args.plain:
