@@ -6,10 +6,16 @@ let the browser tests find sources and figures in ``Bokeh.documents[0]``.
 from __future__ import annotations
 
 from bokeh.events import Tap
-from bokeh.models import (BoxAnnotation, ColumnDataSource, HoverTool, Label, Range1d, Span, TapTool)
+from bokeh.models import BoxAnnotation, ColumnDataSource, HoverTool, Label, Legend, Range1d, Span, TapTool, Title
 from bokeh.plotting import figure
 
 from .bokeh_sync import update_source
+from .plots import RAY_COLOR
+
+#: font of the line labels (app.label_layout.LABEL_GAP_PX is the line height it needs)
+LABEL_FONT = "8pt"
+#: labels end this many pixels left of their line's end (where a leader line runs)
+LABEL_OFFSET_PX = 4
 
 __all__ = ["TrackFigure", "SpectrumFigures"]
 
@@ -20,12 +26,22 @@ def _empty(*cols):
 
 class TrackFigure:
     """Tracked modes versus the sweep axis (Campbell or damping): lines, labels, reference, rays,
-    operating point marker, current modes, selected mode and (damping) unstable points."""
+    operating point marker, current modes, selected mode and (damping) unstable points.
+
+    The line labels sit at the right end of their lines, right-aligned, moved apart by
+    :mod:`app.plots` (in pixels of the plot area, whose height is fixed), with a leader line where
+    a label moved; hovering names every line (modes, isotropic reference, excitation orders)."""
+
+    #: pixels of a figure's height outside its plot area (title, x axis and its title)
+    AXES_PX = 70
 
     def __init__(self, name: str, title: str, y_title: str, height: int = 360, rays: bool = False,
                  unstable: bool = False):
         self.name = name
-        self.fig = figure(title=title, height=height, sizing_mode="stretch_width", x_range=Range1d(0, 30),
+        #: height of the plot area in pixels (fixed, so that the labels can be placed in pixels)
+        self.frame_height = height - self.AXES_PX
+        self.fig = figure(title=title, frame_height=self.frame_height, sizing_mode="stretch_width",
+                          x_range=Range1d(0, 30),
                           y_range=Range1d(0, 2), tools="pan,wheel_zoom,box_zoom,reset,save", name=f"{name}_figure",
                           x_axis_label="rotor speed (rpm)", y_axis_label=y_title)
         self.sources = {}
@@ -38,17 +54,26 @@ class TrackFigure:
         if unstable:
             self.fig.add_layout(BoxAnnotation(top=0, fill_color="red", fill_alpha=0.06))
             self.fig.add_layout(Span(location=0, dimension="width", line_color="red", line_width=1))
+        hovers = []
         if rays:
-            self.fig.multi_line("xs", "ys", source=src("rays", "xs", "ys"), line_color="#aaaaaa", line_dash="dotted",
-                                line_width=1.5)
-            self.fig.text("x", "y", "text", source=src("ray_labels", "x", "y", "text"), text_font_size="8pt",
-                          text_color="#777777", text_baseline="top")
-        self.fig.multi_line("xs", "ys", source=src("reference", "xs", "ys", "color", "mode"), line_color="#888888",
-                            line_dash="dashed", line_width=1.5, legend_label="isotropic reference")
+            ray_lines = self.fig.multi_line("xs", "ys", source=src("rays", "xs", "ys", "text"), line_color="#aaaaaa",
+                                            line_dash="dotted", line_width=1.5)
+            hovers.append(HoverTool(renderers=[ray_lines], tooltips=[("excitation", "@text")], line_policy="nearest"))
+            self.fig.text("x", "y", "text", source=src("ray_labels", "x", "y", "text"), text_font_size=LABEL_FONT,
+                          text_color=RAY_COLOR, text_baseline="top", text_align="right", x_offset=-2,
+                          name=f"{name}_ray_label_glyph")
+        reference = self.fig.multi_line("xs", "ys", source=src("reference", "xs", "ys", "color", "mode"),
+                                        line_color="#888888", line_dash="dashed", line_width=1.5,
+                                        legend_label="isotropic reference")
+        hovers.append(HoverTool(renderers=[reference], tooltips=[("isotropic reference", "@mode")],
+                                line_policy="nearest"))
         lines = self.fig.multi_line("xs", "ys", source=src("lines", "xs", "ys", "color", "mode"), line_color="color",
                                     line_width=2.5)
-        self.fig.text("x", "y", "text", source=src("labels", "x", "y", "text", "color"), text_font_size="8pt",
-                      text_align="right", text_baseline="bottom", text_color="color")
+        self.fig.multi_line("xs", "ys", source=src("leaders", "xs", "ys", "color"), line_color="color",
+                            line_width=1)
+        self.fig.text("x", "y", "text", source=src("labels", "x", "y", "y0", "text", "color"),
+                      text_font_size=LABEL_FONT, text_align="right", text_baseline="middle", text_color="color",
+                      x_offset=-LABEL_OFFSET_PX, name=f"{name}_label_glyph")
         if unstable:
             self.fig.scatter("x", "y", source=src("unstable", "x", "y", "mode"), marker="x", size=10,
                              line_color="red", line_width=2)
@@ -58,12 +83,16 @@ class TrackFigure:
         pts = self.fig.scatter("x", "y", source=src("points", "x", "y", "mode"), size=7, color="black")
         self.fig.scatter("x", "y", source=src("selected", "x", "y", "mode"), size=17, fill_alpha=0,
                          line_color="red", line_width=3)
-        self.fig.add_tools(HoverTool(renderers=[lines], tooltips=[("mode", "@mode")], line_policy="nearest"),
+        self.fig.add_tools(*hovers,
+                           HoverTool(renderers=[lines], tooltips=[("mode", "@mode")], line_policy="nearest"),
                            HoverTool(renderers=[pts], tooltips=[("mode", "@mode"), ("value", "@y{0.0000}")]),
                            TapTool(renderers=[lines, pts]))
         self.fig.legend.location = "top_left"
         self.fig.legend.background_fill_alpha = 0.6
         self.fig.legend.visible = False
+        self.note = Title(text="", text_font_size="9pt", text_font_style="italic", text_color="#444444",
+                          visible=False, name=f"{name}_note")
+        self.fig.add_layout(self.note, "above")
 
     def on_tap(self, callback):
         """``callback(x, y)`` in data coordinates when the user clicks the plot."""
@@ -84,23 +113,38 @@ class TrackFigure:
         if "x_title" in data:
             self.fig.xaxis.axis_label = data["x_title"]
         self.fig.legend.visible = bool(data.get("reference", {}).get("xs"))
+        note = data.get("note", "")
+        if self.note.text != note:
+            self.note.update(text=note, visible=bool(note))
 
 
 class SpectrumFigures:
-    """Amplitude (log) and phase of the harmonics of the selected mode, per coordinate."""
+    """Amplitude (log) and phase of the harmonics of the selected mode, per coordinate (named in
+    a legend below the amplitude plot)."""
+
+    #: columns of the coordinate legend
+    LEGEND_COLUMNS = 4
 
     def __init__(self, height: int = 260):
         self.source = ColumnDataSource(_empty("x", "amplitude", "phase", "coordinate", "color", "j", "response_hz"),
                                        name="spectrum_rows")
         tips = [("coordinate", "@coordinate"), ("j", "@j"), ("response", "@response_hz{0.000} Hz"),
                 ("amplitude", "@amplitude{0.0000e}"), ("phase", "@phase{0.0} deg")]
-        self.amp = figure(title="Harmonic spectrum", height=height, sizing_mode="stretch_width", y_axis_type="log",
-                          x_range=Range1d(-1.0, 2.0), y_range=Range1d(1e-6, 2.0),
+        # the legend below the plot area, in columns: every coordinate listed (the physical
+        # coordinates of the turbine are 14), none covering the data; it must exist before the
+        # renderer that fills it (legend_field)
+        self.amp = figure(title="Harmonic spectrum", frame_height=int(height * 0.65), sizing_mode="stretch_width",
+                          y_axis_type="log", x_range=Range1d(-1.0, 2.0), y_range=Range1d(1e-6, 2.0),
                           tools="pan,wheel_zoom,box_zoom,reset,save,hover",
                           tooltips=tips, name="spectrum_amplitude", y_axis_label="relative amplitude |U_j|")
+        self.legend = Legend(location="top_left", orientation="horizontal", ncols=self.LEGEND_COLUMNS,
+                             label_text_font_size="8pt", glyph_height=12, glyph_width=12, spacing=2, padding=4,
+                             margin=2, border_line_alpha=0, name="spectrum_legend")
+        self.amp.add_layout(self.legend, "below")
         self.amp.segment("x", 1e-6, "x", "amplitude", source=self.source, line_color="color", line_alpha=0.35,
                          line_width=2)
-        self.amp.scatter("x", "amplitude", source=self.source, color="color", size=9, legend_field="coordinate")
+        self.amp.scatter("x", "amplitude", source=self.source, color="color", size=9, legend_field="coordinate",
+                         legend_name="spectrum_legend")
         self.phase = figure(title="Phase of each harmonic", height=int(height * 0.75), sizing_mode="stretch_width",
                             x_range=self.amp.x_range, y_range=Range1d(-190, 190),
                             tools="pan,wheel_zoom,box_zoom,reset,save,hover", tooltips=tips, name="spectrum_phase",
@@ -108,9 +152,6 @@ class SpectrumFigures:
         self.phase.scatter("x", "phase", source=self.source, color="color", size=9)
         for f in (self.amp, self.phase):
             f.xaxis.axis_label = "response frequency (Hz)"
-        self.amp.legend.location = "top_right"
-        self.amp.legend.label_text_font_size = "8pt"
-        self.amp.legend.background_fill_alpha = 0.6
         self.note = Label(x=10, y=10, x_units="screen", y_units="screen", text="", text_font_size="9pt")
         self.amp.add_layout(self.note)
 

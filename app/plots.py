@@ -15,10 +15,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from engine.core.units import hz_to_rpm, rpm_to_hz
+from engine.core.units import rpm_to_hz
 from engine.sweep.campbell import CampbellResult
 from engine.modal.results import ModalResult, damping_ratio, log_decrement
 from engine.core.units import rad_s_to_rpm
+
+from .label_layout import LABEL_GAP_PX, place_end_labels
 
 
 __all__ = ["campbell_data", "damping_data", "spectrum_data", "damping_values", "TRACK_COLORS",
@@ -55,13 +57,15 @@ def sweep_x(campbell: CampbellResult) -> np.ndarray:
     return np.asarray(campbell.values, dtype=float)
 
 
-def x_title(campbell: Optional[CampbellResult], parameter: Optional[str] = None) -> str:
-    """Axis title of the sweep's parameter (``parameter`` when there is no sweep yet)."""
+def x_title(campbell: Optional[CampbellResult], parameter: Optional[str] = None, uploaded: bool = False) -> str:
+    """Axis title of the sweep's parameter (``parameter`` when there is no sweep yet);
+    ``uploaded``: the points are uploaded linearisations, not the built-in schedule."""
     parameter = campbell.parameter if campbell is not None else (parameter or "rotor_speed")
     if parameter == "wind_speed":
-        return "wind speed (m/s) along the operating schedule"
+        return ("wind speed (m/s) of the uploaded operating points" if uploaded
+                else "wind speed (m/s) along the operating schedule")
     if parameter == "rotor_speed":
-        return "rotor speed (rpm)"
+        return "rotor speed (rpm) of the uploaded operating points" if uploaded else "rotor speed (rpm)"
     return parameter.replace("_", " ")
 
 
@@ -74,7 +78,9 @@ def _lines(campbell: Optional[CampbellResult], values: Optional[np.ndarray]) -> 
 
 
 def _end_labels(campbell: Optional[CampbellResult], values: Optional[np.ndarray]) -> dict:
-    out = {"x": [], "y": [], "text": [], "color": []}
+    """Each track's label at its last finite point (``y0`` keeps that height when the label is
+    moved apart from the others by :func:`_place_labels`)."""
+    out = {"x": [], "y": [], "y0": [], "text": [], "color": []}
     if campbell is None or values is None:
         return out
     x = sweep_x(campbell)
@@ -83,9 +89,30 @@ def _end_labels(campbell: Optional[CampbellResult], values: Optional[np.ndarray]
         if ok.size:
             out["x"].append(float(x[ok[-1]]))
             out["y"].append(float(values[t][ok[-1]]))
+            out["y0"].append(float(values[t][ok[-1]]))
             out["text"].append(lab)
             out["color"].append(track_color(t))
     return out
+
+
+#: colour of the excitation rays and their labels
+RAY_COLOR = "#777777"
+
+
+def _place_labels(labels: dict, y_range: tuple, height_px: Optional[float], top_band: bool = False) -> dict:
+    """The right-edge ``labels`` moved apart by at least one line of text on a plot area
+    ``height_px`` tall (:func:`app.label_layout.place_end_labels`), with ``leaders`` (vertical
+    lines from a moved label to its line's end); ``top_band`` keeps one line below the top free
+    (for the excitation orders leaving through the top)."""
+    leaders = {"xs": [], "ys": [], "color": []}
+    if not height_px or not labels["y"]:
+        return {"labels": labels, "leaders": leaders}
+    placed = place_end_labels(labels["y0"], y_range, height_px, top_margin_px=LABEL_GAP_PX if top_band else 0.0)
+    for k in np.flatnonzero(placed.moved):
+        leaders["xs"].append([labels["x"][k], labels["x"][k]])
+        leaders["ys"].append([labels["y0"][k], float(placed.y[k])])
+        leaders["color"].append(labels["color"][k])
+    return {"labels": dict(labels, y=[float(v) for v in placed.y]), "leaders": leaders}
 
 
 def _position(result: Optional[ModalResult], position: Optional[float]) -> float:
@@ -134,57 +161,79 @@ def _range(values_list, include_zero=False, pad=0.08):
     return (lo - pad * span, hi + pad * span)
 
 
+def _ray_exit(x: np.ndarray, y: np.ndarray, y_top: float) -> tuple:
+    """Where a ray leaves the plot: ``(x, y, through_top)``, the first crossing of ``y_top``
+    (linear between sweep points) or its last point."""
+    above = np.flatnonzero(y > y_top)
+    if not above.size:
+        return float(x[-1]), float(y[-1]), False
+    k = int(above[0])
+    if k == 0:
+        return float(x[0]), y_top, True
+    t = (y_top - y[k - 1]) / (y[k] - y[k - 1])
+    return float(x[k - 1] + t * (x[k] - x[k - 1])), y_top, True
+
+
 def campbell_data(campbell: Optional[CampbellResult], reference: Optional[CampbellResult],
                   result: Optional[ModalResult], selected: Optional[int] = None, show_reference: bool = True,
                   orders: Sequence[int] = EXCITATION_ORDERS, position: Optional[float] = None,
-                  parameter: Optional[str] = None) -> dict:
+                  parameter: Optional[str] = None, height_px: Optional[float] = None, uploaded: bool = False,
+                  note: str = "") -> dict:
     """Campbell diagram data: tracked frequencies (Hz) over the sweep axis (rotor speed in rpm, or
     wind speed in m/s along the schedule) ``lines`` with ``labels``, the isotropic ``reference``
-    lines, excitation ``rays`` f = n Omega/(2 pi) with ``ray_labels`` (versus wind speed: n times
-    the scheduled rotor speed of each point), the modes of the operating point (``points``, at
-    ``position`` on the axis, default its rotor speed in rpm), the ``selected`` mode, the
-    ``marker`` and axis ranges."""
+    lines, excitation ``rays`` f = n Omega/(2 pi) (versus wind speed: n times the scheduled rotor
+    speed of each point), the modes of the operating point (``points``, at ``position`` on the
+    axis, default its rotor speed in rpm), the ``selected`` mode, the ``marker`` and axis ranges.
+
+    Labels: a ray leaving through the right edge is labelled there with the modes (``labels``);
+    one leaving through the top in ``ray_labels``. With ``height_px`` (the plot area's height in
+    pixels) the right-edge labels are moved apart so that none overlaps another, with ``leaders``
+    to their lines. ``uploaded``: the axis is that of uploaded operating points; ``note`` is
+    shown with the plot."""
     f = campbell.frequency_hz if campbell is not None else None
     fr = reference.frequency_hz if (reference is not None and show_reference) else None
     marker = _position(result, position)
     x_range = _x_range(campbell, marker)
     pts, sel = _points(result, lambda m: m.frequency_hz, selected, marker)
     y_top = _range([f, fr, pts["y"]], include_zero=True)[1]
-    rays = {"xs": [], "ys": []}
+    rays = {"xs": [], "ys": [], "text": []}
     ray_labels = {"x": [], "y": [], "text": []}
+    labels = _end_labels(campbell, f)
     along_axis = campbell is not None and campbell.parameter != "rotor_speed"
     for n in orders:
         if along_axis:  # n P of the rotor speed of each sweep point (the schedule's)
             xe = sweep_x(campbell)
             ye = n * np.asarray(campbell.rotor_speeds) / (2 * np.pi)
-            rays["xs"].append(xe)
-            rays["ys"].append(ye)
-            inside = np.flatnonzero(ye <= y_top)
-            k = int(inside[-1]) if inside.size else 0
-            ray_labels["x"].append(float(xe[k]))
-            ray_labels["y"].append(float(min(ye[k], y_top)))
         else:
-            xe = x_range[1] / 1.02
+            xe = np.array([0.0, x_range[1] / 1.02])
             ye = n * rpm_to_hz(xe)
-            if ye > y_top:
-                xe, ye = hz_to_rpm(y_top / n), y_top
-            rays["xs"].append([0.0, xe])
-            rays["ys"].append([0.0, ye])
-            ray_labels["x"].append(xe)
-            ray_labels["y"].append(ye)
-        ray_labels["text"].append(f"{n}P")
-    return {"lines": _lines(campbell, f), "labels": _end_labels(campbell, f),
+        rays["xs"].append(xe)
+        rays["ys"].append(ye)
+        rays["text"].append(f"{n}P")
+        xl, yl, through_top = _ray_exit(np.asarray(xe, dtype=float), np.asarray(ye, dtype=float), y_top)
+        if through_top:
+            ray_labels["x"].append(xl)
+            ray_labels["y"].append(yl)
+            ray_labels["text"].append(f"{n}P")
+        else:
+            for key, value in (("x", xl), ("y", yl), ("y0", yl), ("text", f"{n}P"), ("color", RAY_COLOR)):
+                labels[key].append(value)
+    placed = _place_labels(labels, (0.0, y_top), height_px, top_band=bool(ray_labels["x"]))
+    return {"lines": _lines(campbell, f), **placed,
             "reference": _lines(reference if fr is not None else None, fr),
             "rays": rays, "ray_labels": ray_labels, "points": pts, "selected": sel,
-            "marker": marker, "x_range": x_range, "y_range": (0.0, y_top), "x_title": x_title(campbell, parameter)}
+            "marker": marker, "x_range": x_range, "y_range": (0.0, y_top),
+            "x_title": x_title(campbell, parameter, uploaded), "note": note}
 
 
 def damping_data(campbell: Optional[CampbellResult], reference: Optional[CampbellResult],
                  result: Optional[ModalResult], selected: Optional[int] = None, measure: str = "damping ratio",
                  show_reference: bool = True, position: Optional[float] = None,
-                 parameter: Optional[str] = None) -> dict:
+                 parameter: Optional[str] = None, height_px: Optional[float] = None, uploaded: bool = False,
+                 note: str = "") -> dict:
     """Damping plot data (damping ratio % or log decrement over the sweep axis): like
-    :func:`campbell_data`, plus ``unstable`` points (negative damping) and the axis title."""
+    :func:`campbell_data` (labels moved apart with ``height_px``), plus ``unstable`` points
+    (negative damping) and the axis title."""
     d = damping_values(campbell.eigenvalues, measure) if campbell is not None else None
     dr = damping_values(reference.eigenvalues, measure) if (reference is not None and show_reference) else None
     y_fn = (lambda m: m.log_decrement) if measure == "log decrement" else (lambda m: 100 * m.damping_ratio)
@@ -197,11 +246,12 @@ def damping_data(campbell: Optional[CampbellResult], reference: Optional[Campbel
             unstable["x"].append(float(x[s]))
             unstable["y"].append(float(d[t, s]))
             unstable["mode"].append(campbell.labels[t])
-    return {"lines": _lines(campbell, d), "labels": _end_labels(campbell, d),
+    y_range = _range([d, dr, pts["y"]], include_zero=True)
+    return {"lines": _lines(campbell, d), **_place_labels(_end_labels(campbell, d), y_range, height_px),
             "reference": _lines(reference if dr is not None else None, dr), "points": pts, "selected": sel,
             "unstable": unstable, "marker": marker, "x_range": _x_range(campbell, marker),
-            "y_range": _range([d, dr, pts["y"]], include_zero=True), "y_title": damping_title(measure),
-            "x_title": x_title(campbell, parameter)}
+            "y_range": y_range, "y_title": damping_title(measure),
+            "x_title": x_title(campbell, parameter, uploaded), "note": note}
 
 
 def spectrum_data(result: Optional[ModalResult], index: Optional[int], coordinates: str = "multi-blade",

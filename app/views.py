@@ -12,6 +12,7 @@ from engine.core.units import rad_s_to_rpm
 from engine.core.validation import InputError
 
 from . import plots, tables
+from .accessible import label_controls
 from .animation import mode_frames
 from .animation_view import ModeAnimation
 from .export import add_export_tools_to, install_holoviews_export
@@ -23,6 +24,7 @@ from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
 from .text import plain, with_unit
+from .track_notes import manual_point_note
 
 # the HoloViews figures of the other tabs (stability map, identification) get the PNG/SVG tools too
 install_holoviews_export()
@@ -63,6 +65,22 @@ def shown(widget) -> bool:
     return widget.visible and widget.styles.get("visibility") != "hidden"
 
 
+#: narrowest a plot column and the mode table get before their row wraps (px): at 1366 px the
+#: table goes below the plots, at 1920 px they stand side by side
+PLOT_MIN_PX = 480
+TABLE_MIN_PX = 560
+
+
+def _wrapping(*columns, basis):
+    """A row of ``columns`` that wraps onto the next line when the window is too narrow for them
+    (CSS flex-wrap, no sideways scrolling): a column with a basis grows from that width, one
+    without keeps its own width."""
+    for column, px in zip(columns, basis):
+        column.styles = {**column.styles, "flex": f"1 1 {px}px", "min-width": "0"} if px else \
+            {**column.styles, "flex": "0 0 auto"}
+    return pn.FlexBox(*columns, flex_wrap="wrap", gap="10px", sizing_mode="stretch_width")
+
+
 class ModelControls:
     """Widgets of one model's settings object, built from its params (app.settings): sliders for
     bounded numbers, number boxes for the physical constants (in a collapsed "Model constants"
@@ -83,7 +101,10 @@ class ModelControls:
                 lo, hi = p.softbounds or p.bounds
                 cls = pn.widgets.IntSlider if c.widget == "int_slider" else pn.widgets.FloatSlider
                 extra = {} if c.widget == "int_slider" else {"step": p.step or (hi - lo) / 100}
-                w = cls.from_param(p, name=p.label, start=lo, end=hi, sizing_mode="stretch_width", **extra)
+                # no value bubble over the handle (the title shows the value; a bubble covers the
+                # controls below while the handle has focus)
+                w = cls.from_param(p, name=p.label, start=lo, end=hi, sizing_mode="stretch_width", tooltips=False,
+                                   **extra)
             else:
                 w = pn.widgets.FloatInput.from_param(p, name=p.label, sizing_mode="stretch_width")
             self.widgets[c.name] = w
@@ -162,6 +183,10 @@ class Dashboard(pn.viewable.Viewer):
                                               f"{MAX_UPLOAD_TOTAL_BYTES // 2 ** 20} MB in all.")
         self.file_input.param.watch(self._on_upload, "value")
         self.upload_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="upload_error")
+        # which files the analysis shows (a rejected upload is cleared from the file box, so the
+        # box and this line never disagree)
+        self.upload_files = pn.pane.Markdown("", name="upload_files", styles={"font-size": "0.85em"},
+                                             visible=False)
         self.upload_point_select = pn.widgets.Select(name="Uploaded operating point", options={}, visible=False,
                                                      description=s.param.upload_point.doc)
         self.upload_point_select.param.watch(self._on_upload_point, "value")
@@ -221,6 +246,8 @@ class Dashboard(pn.viewable.Viewer):
         # every refresh is queued and flushed once on the next tick of the session's event loop
         # (which also merges bursts of changes into one update).
         self._doc = pn.state.curdoc
+        if self._doc is not None:
+            label_controls(self._doc)  # checkboxes and sliders named by their labels in the browser
         self._dirty: set = set()
         self._refresh_model()
         self._refresh_point()
@@ -322,11 +349,14 @@ class Dashboard(pn.viewable.Viewer):
     def _refresh_tracks(self, *events):
         s = self.state
         pos = s.position
+        common = dict(position=pos, parameter=s.sweep_parameter, uploaded=s.entry.needs_source,
+                      note=manual_point_note(s.current, s.sweep_parameter))
         self.campbell_fig.update(plots.campbell_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
-                                                     s.show_reference, position=pos, parameter=s.sweep_parameter))
+                                                     s.show_reference, height_px=self.campbell_fig.frame_height,
+                                                     **common))
         self.damping_fig.update(plots.damping_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
-                                                   s.damping_measure, s.show_reference, position=pos,
-                                                   parameter=s.sweep_parameter))
+                                                   s.damping_measure, s.show_reference,
+                                                   height_px=self.damping_fig.frame_height, **common))
 
     def _drawing_proportions(self):
         """The model's own drawing proportions (a turbine's rotor radius, shaft height, overhang),
@@ -362,7 +392,8 @@ class Dashboard(pn.viewable.Viewer):
         names = names if isinstance(names, list) else [names]
         if not values or values == [None]:
             return
-        self.state.set_upload(list(zip(names, values)))
+        if not self.state.set_upload(list(zip(names, values))):
+            self.file_input.clear()  # the box shows no rejected file; the note names the analysed ones
 
     def _on_upload_point(self, event):
         if event.new is not None and event.new != self.state.upload_point:
@@ -402,9 +433,13 @@ class Dashboard(pn.viewable.Viewer):
         self.sweep_widgets[0].name = with_unit("Sweep from", unit)
         self.sweep_widgets[1].name = with_unit("Sweep to", unit)
         self.hidden_modes_row.visible = bool(entry.hidden_labels)
-        self.upload_alert.object = plain(s.upload_error)
-        self.upload_alert.visible = bool(s.upload_error)
         up = s.upload
+        kept = "  \nThe analysis still shows the files uploaded before." if up is not None else ""
+        self.upload_alert.object = plain(s.upload_error) + kept if s.upload_error else ""
+        self.upload_alert.visible = bool(s.upload_error)
+        self.upload_files.object = ("Analysed: " + ", ".join(plain(t) for t in up.point_titles())
+                                    if up is not None else "")
+        self.upload_files.visible = up is not None
         titles = up.point_titles() if up is not None else []
         self.upload_point_select.options = {t: k for k, t in enumerate(titles)}
         self.upload_point_select.visible = entry.needs_source and len(titles) > 1
@@ -486,7 +521,8 @@ class Dashboard(pn.viewable.Viewer):
         controls = pn.Column(
             "### Model and operating point", self.model_select, self.model_note,
             self.controls_box,
-            "### OpenFAST linearisation files", self.file_box, self.upload_alert, self.upload_point_select,
+            "### OpenFAST linearisation files", self.file_box, self.upload_files, self.upload_alert,
+            self.upload_point_select,
             "### Method", self.method_select,
             self.method_notes,
             "### Campbell sweep", self.sweep_box,
@@ -504,7 +540,8 @@ class Dashboard(pn.viewable.Viewer):
             pn.Row(pn.widgets.RadioButtonGroup.from_param(s.param.spectrum_coordinates,
                                                           description=s.param.spectrum_coordinates.doc),
                    pn.widgets.RadioButtonGroup.from_param(s.param.spectrum_axis, description=s.param.spectrum_axis.doc),
-                   _tip(pn.widgets.IntSlider.from_param(s.param.max_harmonic, width=200), s.param.max_harmonic.doc)),
+                   _tip(pn.widgets.IntSlider.from_param(s.param.max_harmonic, width=200, tooltips=False),
+                        s.param.max_harmonic.doc)),
             pn.pane.Bokeh(self.spectrum_figs.amp, sizing_mode="stretch_width", name="spectrum"),
             pn.pane.Bokeh(self.spectrum_figs.phase, sizing_mode="stretch_width", name="phase"),
             "#### Whirl direction of each blade harmonic", self.whirl_table,
@@ -518,8 +555,8 @@ class Dashboard(pn.viewable.Viewer):
         main = pn.Column(
             header, self.point_alert, self.sweep_alert, self.approx_alert, self.anisotropy_alert, self.sweep_note_alert,
             pn.Row(self.progress, self.point_progress, self.status),
-            pn.Row(campbell, pn.Column(table, sizing_mode="stretch_width"), sizing_mode="stretch_width"),
-            pn.Row(pn.Column("### Harmonic spectrum of the selected mode", spectrum, sizing_mode="stretch_width"),
-                   pn.Column("### Mode shape animation", animation), sizing_mode="stretch_width"),
+            _wrapping(campbell, pn.Column(table, sizing_mode="stretch_width"), basis=(PLOT_MIN_PX, TABLE_MIN_PX)),
+            _wrapping(pn.Column("### Harmonic spectrum of the selected mode", spectrum, sizing_mode="stretch_width"),
+                      pn.Column("### Mode shape animation", animation), basis=(PLOT_MIN_PX, None)),
             NOTES.card("methods"), sizing_mode="stretch_width")
         return pn.Row(controls, main, sizing_mode="stretch_width")
