@@ -98,9 +98,9 @@ class ModeAnimation:
             figs.append(fig)
         self.play = Toggle(label="▶ Play", active=False, width=110, name="mode_play")
         self.speed = Slider(title="Speed (frames per tick)", start=0.1, end=4.0, step=0.1, value=1.0, width=200,
-                            name="mode_speed")
+                            tooltips=False, name="mode_speed")
         self.amplitude = Slider(title="Amplitude scale", start=0.0, end=3.0, step=0.05, value=1.0, width=200,
-                                name="mode_amplitude")
+                                tooltips=False, name="mode_amplitude")
         self.label = Div(text="", name="mode_frame_label", width=420)
         self.title = Div(text="", name="mode_title", width=420)
         args = dict(frames=self.frames, meta=self.meta, segments=self.segments, front=self.front, side=self.side,

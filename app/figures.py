@@ -73,7 +73,8 @@ class TrackFigure:
                             line_width=1)
         self.fig.text("x", "y", "text", source=src("labels", "x", "y", "y0", "text", "color"),
                       text_font_size=LABEL_FONT, text_align="right", text_baseline="middle", text_color="color",
-                      x_offset=-LABEL_OFFSET_PX, name=f"{name}_label_glyph")
+                      x_offset=-LABEL_OFFSET_PX, background_fill_color="white", background_fill_alpha=0.75,
+                      name=f"{name}_label_glyph")
         if unstable:
             self.fig.scatter("x", "y", source=src("unstable", "x", "y", "mode"), marker="x", size=10,
                              line_color="red", line_width=2)

@@ -21,8 +21,8 @@ from scipy.optimize import isotonic_regression
 
 __all__ = ["spread", "place_end_labels", "PlacedLabels", "LABEL_GAP_PX", "LEADER_MIN_PX"]
 
-#: vertical distance between label centres, pixels (an 8 pt label is about 11 px tall)
-LABEL_GAP_PX = 12.0
+#: vertical distance between label centres, pixels (an 8 pt label is about 12.4 px tall in its font box)
+LABEL_GAP_PX = 13.0
 #: a label moved by more than this (pixels) gets a leader line to its line's end
 LEADER_MIN_PX = 3.0
 

@@ -138,9 +138,10 @@ class SysIdView(pn.viewable.Viewer):
             s.param.method, options={"PFA + Coleman": "pfa-cpp", "Periodic PFA": "pfa", "Raw as LTI": "pfa-lti"},
             button_type="primary", button_style="outline", description=s.param.method.doc)
         self.widgets = {
-            "excitation_scale": _tip(pn.widgets.FloatSlider.from_param(s.param.excitation_scale),
+            "excitation_scale": _tip(pn.widgets.FloatSlider.from_param(s.param.excitation_scale, tooltips=False),
                                      s.param.excitation_scale.doc),
-            "noise_percent": _tip(pn.widgets.FloatSlider.from_param(s.param.noise_percent), s.param.noise_percent.doc),
+            "noise_percent": _tip(pn.widgets.FloatSlider.from_param(s.param.noise_percent, tooltips=False),
+                                  s.param.noise_percent.doc),
             "seed": pn.widgets.IntInput.from_param(s.param.seed, description=s.param.seed.doc, width=140),
             "rank": pn.widgets.IntInput.from_param(s.param.rank, description=s.param.rank.doc, width=140),
             "record_revolutions": pn.widgets.FloatInput.from_param(s.param.record_revolutions,

@@ -42,9 +42,11 @@ def test_spread_shrinks_the_gap_when_labels_cannot_fit():
 
 
 def test_place_end_labels_in_pixels_with_leaders():
-    # y range 0..2 on 200 px: 0.01 per px; labels at 1.00 and 1.02 (2 px apart) move 5 px each
+    # y range 0..2 on 200 px: 0.01 per px; labels at 1.00 and 1.02 (2 px apart) move apart to one
+    # gap around their mean
     placed = place_end_labels([1.0, 1.02], (0.0, 2.0), 200.0)
-    np.testing.assert_allclose(placed.y, [1.01 - 0.06, 1.01 + 0.06])
+    half = 0.01 * LABEL_GAP_PX / 2
+    np.testing.assert_allclose(placed.y, [1.01 - half, 1.01 + half])
     assert placed.moved.tolist() == [True, True]
     # a label near the top stays half a gap (plus the kept band) inside the area
     top = place_end_labels([2.0], (0.0, 2.0), 200.0, top_margin_px=12.0)

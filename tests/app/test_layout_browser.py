@@ -45,7 +45,7 @@ JS_LABEL_BOXES = """(figure) => {
   const boxes = [];
   for (const r of model.renderers) {
     const g = r.glyph;
-    if (g == null || g.constructor.name !== "Text" && g.type !== "Text" || !r.visible) continue;
+    if (g == null || g.type !== "Text" || !r.visible) continue;
     const data = r.data_source.data;
     const xs = column(data, g.x), ys = column(data, g.y), texts = column(data, g.text);
     if (xs == null || !xs.length) continue;
@@ -63,6 +63,30 @@ JS_LABEL_BOXES = """(figure) => {
   }
   const b = frame.bbox;
   return {boxes, frame: {x0: b.left, y0: b.top, x1: b.right, y1: b.bottom}};
+}"""
+
+
+# the middle point of the Campbell line farthest from every other line (page pixels) and its mode
+JS_HOVER_TARGET = """() => {
+  const model = (""" + JS_MODEL + """)("campbell_figure");
+  const view = Bokeh.index.find_one(model);
+  const src = (""" + JS_MODEL + """)("campbell_lines").data;
+  const px = (t, i) => [view.frame.x_scale.compute(src.xs[t][i]), view.frame.y_scale.compute(src.ys[t][i])];
+  let best = null;
+  for (let t = 0; t < src.xs.length; t++) {
+    const i = Math.floor(src.xs[t].length / 2);
+    const [x, y] = px(t, i);
+    if (!isFinite(y)) continue;
+    let d = Infinity;
+    for (let u = 0; u < src.xs.length; u++) if (u !== t)
+      for (let k = 0; k < src.xs[u].length; k++) {
+        const [a, b] = px(u, k);
+        if (isFinite(b)) d = Math.min(d, Math.hypot(a - x, b - y));
+      }
+    if (best == null || d > best.d) best = {d, x, y, mode: src.mode[t]};
+  }
+  const r = view.canvas_view.el.getBoundingClientRect();
+  return {x: r.left + best.x, y: r.top + best.y, mode: best.mode};
 }"""
 
 
@@ -146,38 +170,18 @@ def test_hover_names_every_line(chromium, app_url):
         covered = page.evaluate("""(figure) => {
           const model = (""" + JS_MODEL + """)(figure);
           const hovered = new Set();
-          for (const t of model.toolbar.tools) if (t.type === "HoverTool" || t.constructor.name === "HoverTool")
+          for (const t of model.toolbar.tools) if (t.type === "HoverTool")
             for (const r of (Array.isArray(t.renderers) ? t.renderers : [])) hovered.add(r.id);
-          return model.renderers.filter(r => r.glyph.constructor.name === "MultiLine"
+          return model.renderers.filter(r => r.glyph.type === "MultiLine"
                  && r.data_source.name !== "campbell_leaders").map(r => [r.data_source.name, hovered.has(r.id)]);
         }""", "campbell_figure")
         assert {name for name, _ in covered} >= {"campbell_lines", "campbell_reference", "campbell_rays"}
         assert all(ok for _, ok in covered), covered
         # a real hover over the middle of a line names its mode
-        target = page.evaluate("""() => {
-          const model = (""" + JS_MODEL + """)("campbell_figure");
-          const view = Bokeh.index.find_one(model);
-          const src = (""" + JS_MODEL + """)("campbell_lines").data;
-          const px = (t, i) => [view.frame.x_scale.compute(src.xs[t][i]), view.frame.y_scale.compute(src.ys[t][i])];
-          let best = null;
-          for (let t = 0; t < src.xs.length; t++) {
-            const i = Math.floor(src.xs[t].length / 2);
-            const [x, y] = px(t, i);
-            if (!isFinite(y)) continue;
-            let d = Infinity;
-            for (let u = 0; u < src.xs.length; u++) if (u !== t)
-              for (let k = 0; k < src.xs[u].length; k++) {
-                const [a, b] = px(u, k);
-                if (isFinite(b)) d = Math.min(d, Math.hypot(a - x, b - y));
-              }
-            if (best == null || d > best.d) best = {d, x, y, mode: src.mode[t]};
-          }
-          const r = view.canvas_view.el.getBoundingClientRect();
-          return {x: r.left + best.x, y: r.top + best.y, mode: best.mode};
-        }""")
+        target = page.evaluate(JS_HOVER_TARGET)
         page.mouse.move(target["x"] - 20, target["y"] - 20)
         page.mouse.move(target["x"], target["y"])
-        tip = page.locator(".bk-tooltip", has_text=target["mode"])
+        tip = page.locator(".bk-tooltip-content", has_text=target["mode"])
         wait_until(page, lambda: tip.count() > 0 and tip.first.is_visible(), 10)
 
 
@@ -189,11 +193,11 @@ def test_every_spectrum_coordinate_in_a_legend_outside_the_data(chromium, app_ur
           const view = Bokeh.index.find_one(model);
           const rows = (""" + JS_MODEL + """)("spectrum_rows").data;
           const legends = [...model.below, ...model.above, ...model.left, ...model.right, ...model.center]
-                            .filter(m => m.constructor.name === "Legend" && m.visible);
-          const lv = legends.length ? view.renderer_view(legends[0]) ?? Bokeh.index.find_one(legends[0]) : null;
+                            .filter(m => m.type === "Legend" && m.visible);
+          const lv = legends.length ? Bokeh.index.find_one(legends[0]) : null;
           const f = view.frame.bbox, c = view.bbox;
           const bb = lv?.bbox;
-          const items = lv == null ? 0 : legends[0].get_legend_names ? legends[0].get_legend_names().length : null;
+          const items = lv == null ? 0 : lv.entries.length;  // the entries the legend draws
           return {coordinates: [...new Set(Array.from(rows.coordinate))].length, items,
                   frame: [f.left, f.top, f.right, f.bottom], canvas: [0, 0, c.width, c.height],
                   legend: bb ? [bb.left, bb.top, bb.right, bb.bottom] : null};
@@ -234,10 +238,10 @@ def test_hand_set_operating_point_is_noted_on_the_campbell(chromium, app_url):
         wait_for_sweep(page)
         js_note = "() => { const m = (" + JS_MODEL + ")('campbell_note'); return m && m.visible ? m.text : ''; }"
         assert page.evaluate(js_note) == ""
-        page.get_by_label("Rotor speed (rpm) from the schedule").uncheck()
+        page.get_by_label("Rotor speed from the schedule").uncheck()
         note = wait_until(page, lambda: page.evaluate(js_note), 30)
         assert "operating schedule" in note and "rotor speed" in note and "set by hand" in note
-        page.get_by_label("Rotor speed (rpm) from the schedule").check()
+        page.get_by_label("Rotor speed from the schedule").check()
         wait_until(page, lambda: page.evaluate(js_note) == "", 30)
 
 
