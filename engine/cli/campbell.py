@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from engine.cli import options
 from engine.cli.analysis import check_method, check_rotor_speed, model_name, parse
+from engine.core.naming import option_name
 from engine.core.units import rpm_to_rad_s
 from engine.core.validation import require
 
@@ -30,7 +31,7 @@ def campbell_json(sweep) -> dict:
 
 
 def _flag(axis: str) -> str:
-    return "--" + axis.replace("_", "-") + "s"
+    return "--" + option_name(axis) + "s"
 
 
 def _axes(name):
