@@ -106,3 +106,19 @@ def test_holoviews_and_response_figures_export_png_and_svg():
     rms = ResponseFigure().fig
     assert sum(isinstance(t, CustomAction) and t.description == SVG_ACTION for t in rms.tools) == 1
     assert [t.filename for t in rms.tools if isinstance(t, SaveTool)] == ["response_rms"]
+
+
+def test_report_of_uploaded_files_escapes_their_names():
+    """A file whose name is markup: the report shows the name, never runs it."""
+    from pathlib import Path
+    lin = Path(__file__).resolve().parents[2] / "engine" / "data" / "openfast-lin" / "ws00_ws03"
+    s = AppState(model="flapwise", autorun=True)
+    files = [(f"{HOSTILE}.{k}.lin", (lin / f"ws03.0.{k}.lin").read_bytes()) for k in (1, 13, 34)]
+    assert s.set_upload(files), s.upload_error
+    s.request_point()
+    content = report_content(s)
+    assert dict(content.settings)["Uploaded cases"] == HOSTILE
+    assert len(content.mode_table) >= 10 and content.mode_table["mode"].iloc[0] == "1st tower SS"
+    page = report_html(content, report_figures(s))
+    assert "<img" not in page and "onerror=\"" not in page
+    assert "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;" in page
