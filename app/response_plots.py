@@ -22,16 +22,18 @@ def harmonic_column(j: int) -> str:
     return f"amp_{'m' if j < 0 else 'p'}{abs(j)}"
 
 
-def curve_data(result, index: int) -> dict:
+def curve_data(result, index: int, words: Optional[dict] = None) -> dict:
     """RMS of output ``index`` over the excitation frequency, with the amplitudes |Y_j| of the
-    harmonics |j| <= HOVER_HARMONICS as hover columns."""
+    harmonics |j| <= HOVER_HARMONICS as hover columns; ``words``: the outputs' names in words
+    (coordinate name -> ``flap, blade 1``)."""
     if result is None or index >= len(result.outputs):
         return {"f": [], "rms": [], "output": [], **{harmonic_column(j): [] for j in range(-HOVER_HARMONICS,
                                                                                               HOVER_HARMONICS + 1)}}
     o = result.outputs[index]
     rms = np.asarray(o.rms, dtype=float)
     floor = max(float(np.nanmax(rms, initial=0.0)) * 1e-12, 1e-300)  # a log axis cannot show 0
-    data = {"f": result.frequencies_hz, "rms": np.maximum(rms, floor), "output": [o.coordinate] * rms.size}
+    data = {"f": result.frequencies_hz, "rms": np.maximum(rms, floor),
+            "output": [(words or {}).get(o.coordinate, o.coordinate)] * rms.size}
     for j in range(-HOVER_HARMONICS, HOVER_HARMONICS + 1):
         hit = np.flatnonzero(o.harmonics == j)
         data[harmonic_column(j)] = o.amplitude[:, hit[0]] if hit.size else np.zeros(rms.size)
@@ -49,14 +51,15 @@ def marker_data(result, min_weight: float = MARKER_MIN_WEIGHT) -> dict:
             "dash": ["dotted" if r.is_side_band else "dashed" for r in rs]}
 
 
-def peak_data(result) -> dict:
-    """The attributed peaks of every output: f (Hz), rms, text, output, color."""
+def peak_data(result, words: Optional[dict] = None) -> dict:
+    """The attributed peaks of every output: f (Hz), rms, text, output (in ``words``), color."""
     if result is None:
         return {"f": [], "rms": [], "text": [], "output": [], "color": []}
     names = [o.coordinate for o in result.outputs]
     ps = list(result.peaks)
     return {"f": [p.frequency_hz for p in ps], "rms": [p.rms for p in ps], "text": [p.text for p in ps],
-            "output": [p.coordinate for p in ps], "color": [track_color(names.index(p.coordinate)) for p in ps]}
+            "output": [(words or {}).get(p.coordinate, p.coordinate) for p in ps],
+            "color": [track_color(names.index(p.coordinate)) for p in ps]}
 
 
 #: the peak table's column of the distance from the attributed resonance
@@ -65,16 +68,16 @@ OFF_RESONANCE = "off resonance (half-bandwidths)"
 OTHER_CANDIDATE = "other candidate (half-bandwidths off)"
 
 
-def peak_table(result: Optional[object]) -> pd.DataFrame:
-    """One row per attributed peak: the output, frequency, RMS, mode, harmonic, the attribution,
-    its distance from the resonance in half-bandwidths and the next candidate resonance."""
+def peak_table(result: Optional[object], words: Optional[dict] = None) -> pd.DataFrame:
+    """One row per attributed peak: the output (in ``words``), frequency, RMS, mode, harmonic, the
+    attribution, its distance from the resonance in half-bandwidths and the next candidate resonance."""
     cols = ["output", "peak (Hz)", "RMS", "mode", "harmonic n", "attribution", OFF_RESONANCE, OTHER_CANDIDATE]
     if result is None:  # typed like a filled table (the page's table keeps its column formats)
         return pd.DataFrame({"output": pd.Series([], dtype=object), "peak (Hz)": pd.Series([], dtype=float),
                              "RMS": pd.Series([], dtype=object), "mode": pd.Series([], dtype=object),
                              "harmonic n": pd.Series([], dtype=int), "attribution": pd.Series([], dtype=object),
                              OFF_RESONANCE: pd.Series([], dtype=float), OTHER_CANDIDATE: pd.Series([], dtype=object)})
-    return pd.DataFrame({"output": [p.coordinate for p in result.peaks],
+    return pd.DataFrame({"output": [(words or {}).get(p.coordinate, p.coordinate) for p in result.peaks],
                          "peak (Hz)": [round(p.frequency_hz, 4) for p in result.peaks],
                          "RMS": [f"{p.rms:.3e}" for p in result.peaks],
                          "mode": [p.label for p in result.peaks],

@@ -71,11 +71,12 @@ class ResponseFigure:
         pts = self.fig.scatter("f", "rms", source=self.peaks, size=8, color="color", line_color="black")
         self.fig.add_tools(HoverTool(renderers=[pts], tooltips=[("peak", "@text"), ("output", "@output")]))
 
-    def update(self, result):
+    def update(self, result, words: dict | None = None):
+        """Draw ``result`` (outputs named by ``words``: coordinate name -> words)."""
         n = len(result.outputs) if result is not None else 0
         top, bottom = 0.0, None
         for i, src in enumerate(self.curves):
-            data = rp.curve_data(result, i) if i < n else _empty(rp.curve_data(None, 0))
+            data = rp.curve_data(result, i, words) if i < n else _empty(rp.curve_data(None, 0))
             src.data = dict(data)
             if i < n and len(data["rms"]):
                 top = max(top, float(max(data["rms"])))
@@ -85,7 +86,7 @@ class ResponseFigure:
         y0 = bottom if bottom else 1e-12
         y1 = top * 3 if top else 1.0
         self.markers.data = {**m, "y0": [y0] * len(m["x"]), "y1": [y1] * len(m["x"])}
-        self.peaks.data = rp.peak_data(result)
+        self.peaks.data = rp.peak_data(result, words)
 
 
 class ResponseView(pn.viewable.Viewer):
@@ -125,8 +126,10 @@ class ResponseView(pn.viewable.Viewer):
 
     def _refresh_result(self, *events):
         r = self.state.result
-        self.figure.update(r)
-        self.table.value = rp.peak_table(r)
+        # the outputs in words, as the choices show them (ResponseState: {words: name})
+        words = {name: w for w, name in (self.state.param.output_coordinates.names or {}).items()}
+        self.figure.update(r, words)
+        self.table.value = rp.peak_table(r, words)
 
     def _refresh_status(self, *events):
         s = self.state

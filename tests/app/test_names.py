@@ -100,3 +100,9 @@ def test_frequency_response_choices_in_words():
     assert "theta_1" in s.param.input.objects  # values unchanged
     labels = list(view.input_select.options) + list(view.output_select.options)
     assert labels and not any(INTERNAL.search(x) for x in labels), labels
+    # the plot's hover and the peak table name the outputs the same way
+    assert set(view.table.value["output"]) == {"tilt"} and set(view.figure.peaks.data["output"]) == {"tilt"}
+    s.output_coordinates = ["theta_1", "flap:a1"]
+    s.request()
+    assert set(view.table.value["output"]) <= {"flap, blade 1", "flap cosine-cyclic"}
+    assert set(view.figure.curves[1].data["output"]) == {"flap cosine-cyclic"}

@@ -31,7 +31,7 @@ def test_view_computes_and_plots_the_engine_result():
     s.output_coordinates = ["tilt", "theta_1"]
     s.request()
     data = view.figure.curves[1].data
-    assert len(data["f"]) == 1500 and set(data["output"]) == {"theta_1"} and "amp_m1" in data
+    assert len(data["f"]) == 1500 and set(data["output"]) == {"flap, blade 1"} and "amp_m1" in data  # in words
 
 
 def test_isotropic_rotor_marks_only_the_modal_frequencies():
