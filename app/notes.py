@@ -36,7 +36,9 @@ blades move in phase. The table classifies each harmonic j of each blade coordin
 Frequency f in Hz, damping ratio ζ in %, logarithmic decrement δ, and the dominant components of
 the mode shape as shares of its kinetic energy ("1st flap BW 92 %": the backward-whirl part of the
 first blade flap shape; "tilt": the nacelle tilt). Each mode is named for the component it is made
-of, one name per mode. At standstill nothing turns, so there is no backward or forward whirl: the
+of, one name per mode: where two modes are made mostly of the same coordinate (e.g. the drivetrain
+and the collective edge motion), the names are shared out so that each mode gets a component it
+has a large share of. At standstill nothing turns, so there is no backward or forward whirl: the
 two cyclic modes of a blade shape are standing patterns, named as in the literature: **tilt** and
 **yaw** for flap (the blades up and down, or left and right, flap against each other), **vertical**
 and **horizontal** for edge (the rotor centre moves up and down, or sideways); all blades in phase
