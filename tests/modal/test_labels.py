@@ -167,3 +167,20 @@ def test_assignment_separates_two_modes_of_one_coordinate():
     same = mode({"drivetrain": 1.0})
     assert [m.label for m in label_modes([same, same], openfast_labeler)] == [
         "drivetrain, lower", "drivetrain, upper"]
+
+
+def test_openfast_standstill_files_named_as_standing_patterns():
+    """OpenFAST's parked NREL 5-MW linearisation (no mass matrix: amplitude shares): tilt/yaw and
+    vertical/horizontal instead of whirl, one name per mode."""
+    from pathlib import Path
+
+    from engine.models.openfast_lin import load_lin_set, mbc_average_modes
+    data = Path(__file__).resolve().parents[2] / "engine" / "data" / "openfast-lin"
+    res = mbc_average_modes(load_lin_set(data / "Standstill.1.lin"))
+    labels = _labels(res)
+    _assert_unique_and_plain(labels)
+    assert labels[:2] == ["1st tower SS", "1st tower FA"]
+    assert labels[3:8] == ["1st flap tilt", "1st flap yaw", "1st flap collective", "1st edge vertical",
+                           "1st edge horizontal"]
+    import re
+    assert not any(re.search(r"\b(BW|FW|S)\b|cyclic", x) for x in labels), labels
