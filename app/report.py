@@ -27,6 +27,7 @@ from . import plots, tables
 from .export import add_export_tools
 from .figures import SpectrumFigures, TrackFigure
 from .models import axis_title
+from .state import METHOD_TITLES
 from .text import with_unit
 
 __all__ = ["ReportContent", "report_content", "report_html", "report_figures", "report_download", "REPORT_FILENAME"]
@@ -46,6 +47,8 @@ class ReportContent:
     mode_table: pd.DataFrame = field(default_factory=pd.DataFrame)
     selected: str = ""
     whirl_table: pd.DataFrame = field(default_factory=pd.DataFrame)
+    method_note: str = ""                              # what the method computes (plain text)
+    campbell_table: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def _value(v) -> str:
@@ -103,7 +106,9 @@ def report_content(state, now: _dt.datetime | None = None, choices: dict | None 
         details=[(str(k), str(v)) for k, v in state.details.items()],
         mode_table=tables.mode_table(r, state.reference, state.reference_matches()),
         selected=r.modes[idx].label if r is not None and idx is not None else "",
-        whirl_table=tables.whirl_table(r, state.point.system if state.point else None, idx, state.max_harmonic))
+        whirl_table=tables.whirl_table(r, state.point.system if state.point else None, idx, state.max_harmonic),
+        method_note=METHOD_TITLES.get(state.method, ""),
+        campbell_table=tables.campbell_frame(state.campbell, state.campbell_reference))
 
 
 def report_figures(state) -> list:
@@ -174,6 +179,8 @@ def report_html(content: ReportContent, figures: list | None = None) -> str:
     parts.append(f"<h1>{e(content.title)}</h1>")
     parts.append(f'<p class="meta">Generated {e(content.generated)} by rotormodes.</p>')
     parts.append("<h2>Settings</h2>" + _pairs_table(content.settings))
+    if content.method_note:
+        parts.append(f"<p>Method: {e(content.method_note)}</p>")
     for n in content.notes:
         parts.append(f'<p class="note">{e(n)}</p>')
     if content.details:
@@ -184,6 +191,10 @@ def report_html(content: ReportContent, figures: list | None = None) -> str:
                      + _frame_table(content.whirl_table))
     for cap, div in fig_divs:
         parts.append(f"<figure><figcaption>{e(cap)}</figcaption>{div}</figure>")
+    if content.campbell_table is not None and not content.campbell_table.empty:
+        n = len(content.campbell_table)
+        parts.append(f"<details><summary>Campbell data ({n} rows: every tracked mode at every sweep point)</summary>"
+                     + _frame_table(content.campbell_table, 6) + "</details>")
     parts.append("</body></html>")
     return "\n".join(parts)
 

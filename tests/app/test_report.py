@@ -44,6 +44,10 @@ def test_report_has_settings_tables_and_figures(state):
     assert page.count('data-root-id="') == 4
     assert not re.search(r"""<(script|link)[^>]+(src|href)=["']https?:""", page)
     assert "Bokeh.embed.embed_items" in page
+    # the method in words and the Campbell data behind the figures
+    assert "<p>Method: Floquet" in page
+    n = len(state.campbell.labels) * len(state.campbell.values) * 2  # result and isotropic reference
+    assert f"<summary>Campbell data ({n} rows" in page and "<th>sigma (1/s)</th>" in page
 
 
 def test_report_escapes_user_and_file_text():
