@@ -8,7 +8,8 @@ inputs and selects are fine (Bokeh renders ``<label for="input">`` and the input
 :data:`LABEL_CONTROLS_JS` runs once per page (on the document's ``document_ready`` event): it
 wraps the ``render`` of Bokeh's checkbox and slider views so that every rendered control gets an
 ``aria-label`` with its label text (the slider's title without its value), and labels the views
-already on the page. It costs one attribute per control per render: no timers, no observers.
+already on the page; Escape closes open tooltips. It costs one attribute per control per render
+and one key listener: no timers, no observers.
 """
 from __future__ import annotations
 
@@ -48,6 +49,13 @@ if (!window.__rotormodes_labelled) {
     };
     view.prototype.__labelled = true;
   }
+  // Escape closes every open tooltip (a hover text must be dismissible without moving the mouse)
+  document.addEventListener("keydown", (event) => {
+    if (event.key !== "Escape" || Bokeh.index == null) return;
+    for (const view of Bokeh.index.all_views()) {
+      if (view.model?.type === "Tooltip" && view.model.visible) view.model.visible = false;
+    }
+  });
   if (Bokeh.index != null && typeof Bokeh.index.all_views === "function") {
     for (const view of Bokeh.index.all_views()) {
       try { label(view); } catch (e) { /* not a control */ }

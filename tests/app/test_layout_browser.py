@@ -263,3 +263,34 @@ def test_upload_axis_title_and_a_rejected_upload(chromium, app_url, tmp_path):
         # the file box no longer holds the rejected file; the note still names the analysed ones
         wait_until(page, lambda: page.locator("input[type=file]").evaluate("el => el.files.length") == 0, 10)
         assert analysed.first.inner_text() == before
+
+
+JS_OPEN_TOOLTIPS = """() => { const out = [];
+  for (const d of Bokeh.documents) for (const m of d.all_models) if (m.type === "Tooltip" && m.visible) out.push(m.id);
+  return out; }"""
+
+
+def test_tooltips_close_and_sliders_have_no_bubbles(chromium, app_url):
+    with open_page(chromium, app_url, "tooltips", VIEWPORTS[0]) as (page, errors):
+        away = (900, 600)
+        for icon in (page.locator(".bk-description").first, page.locator(".bk-panel-models-widgets-TooltipIcon").first):
+            icon.hover()
+            wait_until(page, lambda: len(page.evaluate(JS_OPEN_TOOLTIPS)) == 1, 10)
+            page.mouse.move(*away)
+            wait_until(page, lambda: page.evaluate(JS_OPEN_TOOLTIPS) == [], 10)
+        # a tooltip pinned by a click stays while the mouse moves on; Escape closes it
+        page.locator(".bk-description").first.click()
+        page.mouse.move(*away)
+        page.wait_for_timeout(300)
+        assert len(page.evaluate(JS_OPEN_TOOLTIPS)) == 1
+        page.keyboard.press("Escape")
+        wait_until(page, lambda: page.evaluate(JS_OPEN_TOOLTIPS) == [], 10)
+        # sliders moved from the keyboard or the mouse: no value bubble (the title shows the value)
+        wind = page.get_by_label("Wind speed (m/s)")
+        wind.focus()
+        wind.press("ArrowLeft")
+        wind.hover()
+        page.mouse.down()
+        page.mouse.move(*away)
+        assert page.locator(".noUi-tooltip").count() == 0
+        page.mouse.up()
