@@ -12,7 +12,8 @@ maps) run only in extra worker processes at the operating system's idle priority
 else nice 19), and the interactive workers take only single points. On a machine whose cores are
 busy (a classroom of sessions, or the browsers of a small machine) the sweeps then use only the
 CPU that nothing else wants, instead of taking it from the slider steps of every session: a
-point never waits for a sweep point, neither in a queue nor for a core. On an idle machine the
+point never waits for a sweep point, neither in a queue nor for a core. A superseded sweep point
+in a background worker runs to its end (its result dropped) rather than being terminated. On an idle machine the
 background workers run at full speed, one point per core. Each session may have at most
 :attr:`Scheduler.max_queued` sweep points queued; further submissions wait (back pressure on the
 sweep, which only waits for its points).
@@ -336,7 +337,9 @@ class Scheduler:
         worker.task = None
         worker.cancelled_task = task
         worker.stop_flag.value = task.id
-        worker.terminate_at = time.monotonic() + self.cancel_grace
+        # a background worker is never terminated for this: at idle priority a superseded point
+        # may take long to finish, and a replacement would start (imports, warm-up) at normal priority
+        worker.terminate_at = math.inf if worker.background else time.monotonic() + self.cancel_grace
 
     def _on_future_done(self, task: _Task, future: Future):
         if future.cancelled():  # e.g. cancelled by a sweep that stopped

@@ -233,8 +233,9 @@ def test_background_workers_run_only_sweep_points_at_idle_priority():
         points = [s.submit(sid, "point", 0, os.getpid) for _ in range(4)]
         sweep = [s.submit(sid, "sweep", 0, os.getpid, priority=SWEEP) for _ in range(6)]
         assert {f.result(120) for f in points} == set(interactive)  # points never in a background worker
-        assert {f.result(120) for f in sweep} <= set(background)  # sweep points only there
-        for pid in background:  # the idle policy, or failing that the lowest nice value
+        ran = {f.result(120) for f in sweep}
+        assert ran <= set(background)  # sweep points only there
+        for pid in ran:  # the idle policy, or failing that the lowest nice value (set before "ready")
             policy, nice = _process_priority(pid)
             assert policy == os.SCHED_IDLE or nice == 19
         assert _process_priority(interactive[0]) == (os.SCHED_OTHER, os.getpriority(os.PRIO_PROCESS, 0))
@@ -253,17 +254,20 @@ def test_without_background_workers_the_workers_run_sweep_points_after_single_po
         s.shutdown()
 
 
-def test_a_replaced_background_worker_keeps_its_class():
+def test_a_background_worker_is_never_terminated_for_a_cancelled_point_and_keeps_its_class_when_replaced():
     s = Scheduler(1, warm_up=None, background_workers=1, cancel_grace=0.0)
     try:
         sid = s.open_session()
         old = s.worker_pids(background=True)
-        s.submit(sid, "sweep", 1, time.sleep, (30,), priority=SWEEP)
+        s.submit(sid, "sweep", 1, time.sleep, (1.0,), priority=SWEEP)
         wait_for(lambda: s.stats["started"] == 1)
-        s.cancel(sid, "sweep", 2)  # terminated at once (no grace) and replaced
+        s.cancel(sid, "sweep", 2)  # no grace, but a background worker finishes and is kept
+        assert s.submit(sid, "sweep", 2, os.getpid, priority=SWEEP).result(120) == old[0]
+        assert s.stats["terminated"] == 0 and s.stats["dropped"] == 1
+        os.kill(old[0], 9)  # a crashed background worker is replaced by another background worker
         wait_for(lambda: s.worker_pids(background=True) != old)
         new = s.worker_pids(background=True)[0]
-        assert s.submit(sid, "sweep", 2, os.getpid, priority=SWEEP).result(30) == new
+        assert s.submit(sid, "sweep", 2, os.getpid, priority=SWEEP).result(120) == new
         policy, nice = _process_priority(new)
         assert policy == os.SCHED_IDLE or nice == 19
     finally:
