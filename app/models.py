@@ -23,15 +23,18 @@ from engine.models.turbine.model import AERO_LAG_LABEL, TurbineModel
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
 from .settings import settings_class
 
-__all__ = ["AppModel", "MODELS", "DEFAULT_MODEL", "OPENFAST", "ENGINE_METHODS", "axis_title"]
+__all__ = ["AppModel", "MODELS", "DEFAULT_MODEL", "OPENFAST", "DECK", "ENGINE_METHODS", "axis_title",
+           "TURBINE_GEOMETRY", "TURBINE_PARTS"]
 
 #: the engine's methods (every engine model offers them)
 ENGINE_METHODS = ("floquet", "implicit-floquet", "hill", "coleman")
 
 #: key of the uploaded OpenFAST linearisation source
 OPENFAST = "openfast"
+#: key of the turbine of an uploaded zipped OpenFAST deck (per session: :mod:`app.deck_upload`)
+DECK = "turbine-deck"
 
-_TURBINE_GEOMETRY = {"flap1": "flap", "flap2": "flap", "edge1": "edge", "tower_fa1": "tower_fa",
+TURBINE_GEOMETRY = {"flap1": "flap", "flap2": "flap", "edge1": "edge", "tower_fa1": "tower_fa",
                      "tower_fa2": "tower_fa", "tower_ss1": "tower_ss", "tower_ss2": "tower_ss",
                      "drivetrain": "azimuth"}
 
@@ -62,6 +65,10 @@ class AppModel:
     geometry : dict
         Local coordinate name -> how the animation draws it (``flap``, ``edge``, ``tilt``, ``yaw``,
         ``tower_ss``, ``tower_fa``, ``azimuth``); names not listed are guessed from their spelling.
+    deck : bool
+        The turbine of the session's uploaded zipped deck: without an upload the entry has no
+        settings (the page asks for the file); each upload gives the session its own model
+        (:func:`app.deck_upload.deck_model`).
     """
 
     key: str
@@ -75,6 +82,7 @@ class AppModel:
     default_method: str = "floquet"
     hidden_labels: tuple = ()
     geometry: dict = field(default_factory=dict)
+    deck: bool = False
 
     def __post_init__(self):
         mc = self.model_class
@@ -91,7 +99,7 @@ class AppModel:
     @property
     def needs_source(self) -> bool:
         """The model analyses per-session files (the OpenFAST upload)."""
-        return self.model_class is None
+        return self.model_class is None and not self.deck
 
     @property
     def axis_names(self) -> tuple:
@@ -110,7 +118,7 @@ def axis_title(name: str) -> tuple:
     return name.replace("_", " "), ""
 
 
-_TURBINE_PARTS = ("flexible blades (1st/2nd flap, 1st edge), tower fore-aft and side-side bending, drivetrain "
+TURBINE_PARTS = ("flexible blades (1st/2nd flap, 1st edge), tower fore-aft and side-side bending, drivetrain "
                   "torsion; BEM aerodynamics with Oye dynamic stall about the steady (or, with anisotropy, "
                   "periodic) operating state. Shear, yaw error, gravity, shaft tilt, ice on blade 1, unequal blade "
                   "stiffness and pitch offsets make the rotor anisotropic.")
@@ -125,15 +133,23 @@ def _turbine_axes(name: str) -> tuple:
 def _models() -> dict:
     models = [
         AppModel("turbine", TurbineModel, presets={"gravity": False, "tilt": False}, default_method="coleman",
-                 title="NREL 5-MW aeroelastic turbine", description="NREL 5-MW reference turbine: " + _TURBINE_PARTS,
-                 hidden_labels=(AERO_LAG_LABEL,), geometry=_TURBINE_GEOMETRY),
+                 title="NREL 5-MW aeroelastic turbine", description="NREL 5-MW reference turbine: " + TURBINE_PARTS,
+                 hidden_labels=(AERO_LAG_LABEL,), geometry=TURBINE_GEOMETRY),
         AppModel("turbine-iea15mw", TurbineModel, fixed={"turbine": "iea15mw"},
                  presets={"gravity": False, "tilt": False}, default_method="coleman",
                  title="IEA Wind 15-MW aeroelastic turbine",
                  description="IEA Wind 15-MW reference turbine (direct drive, 240 m rotor; its OpenFAST monopile "
                              "deck with the tower clamped at its base 15 m above the sea, no monopile): "
-                             + _TURBINE_PARTS, sweep_axes=_turbine_axes("iea15mw"),
-                 hidden_labels=(AERO_LAG_LABEL,), geometry=_TURBINE_GEOMETRY),
+                             + TURBINE_PARTS, sweep_axes=_turbine_axes("iea15mw"),
+                 hidden_labels=(AERO_LAG_LABEL,), geometry=TURBINE_GEOMETRY),
+        AppModel(DECK, deck=True, title="Your turbine: zipped OpenFAST deck (upload)", default_method="coleman",
+                 sweep_axes=(SweepAxis("rotor_speed", "rpm", (2.0, 12.0, 11), "rotor speed"),),
+                 hidden_labels=(AERO_LAG_LABEL,), geometry=TURBINE_GEOMETRY,
+                 description="Your own turbine: upload its OpenFAST deck as one .zip (the main .fst file, ElastoDyn "
+                             "with its blade and tower files, AeroDyn 15 with its blade and airfoil polar files, "
+                             "InflowWind; optionally an operating schedule .csv with columns wind_speed_m_s, "
+                             "rotor_speed_rpm, pitch_deg). It is read in memory for this browser session only; at "
+                             "most 10 MB zipped, 500 files, 8 MB per file, 64 MB unzipped."),
         AppModel("flapwise", FlapwiseModel, geometry={"flap": "flap", "tilt": "tilt", "yaw": "yaw"}),
         AppModel("edgewise", EdgewiseModel, geometry={"edge": "edge", "tower": "tower_ss"}),
         AppModel("turbine-structure", TurbineModel, fixed={"aero": False},
@@ -143,7 +159,7 @@ def _models() -> dict:
                              "1st edge), tower fore-aft and side-side bending, drivetrain torsion; gravity, ice on "
                              "blade 1, unequal blade stiffness and pitch offsets make it anisotropic.",
                  sweep_axes=(SweepAxis("rotor_speed", "rpm", (1.0, 15.0, 15), "rotor speed"),),
-                 default_method="coleman", geometry=_TURBINE_GEOMETRY),
+                 default_method="coleman", geometry=TURBINE_GEOMETRY),
         AppModel(OPENFAST, title="OpenFAST linearisation files (upload)",
                  sweep_axes=(SweepAxis("operating_points", "", (0.0, 1.0, 2), "uploaded operating points"),),
                  methods=("mbc-average", "floquet"), default_method="mbc-average",

@@ -14,9 +14,16 @@ declaration kind          settings parameters
 ``per_blade``             one ``param.Number`` per blade: ``<name>_1`` ... ``<name>_B``
 ``optional_float``        ``param.Number`` ``<name>`` and ``param.Boolean`` ``<name>_scheduled``
                           (on: ``None`` reaches the model, "from the operating schedule")
-``text`` with choices     ``param.Selector`` of the declared choices (the turbine)
-``text`` without choices  not shown: a file path of the server is not set from a page
+``text``                  not shown: the turbine is chosen in the page's model menu, a file
+                          path of the server is never set from a page (see below)
 ========================  =====================================================================
+
+The turbine (``text`` with choices) is not a control of the form: every turbine is an entry of
+the model menu of its own (NREL 5-MW, IEA 15-MW, the session's uploaded deck: :mod:`app.models`,
+:mod:`app.deck_upload`), with the turbine fixed in its settings class. A turbine changes the
+slider ranges, the default operating point, the sweep axes and their ranges, the mode vocabulary
+and the description: all of them are the model entry's, so a change of turbine is a change of
+model (one menu, one place in the page address), not a field inside one form.
 
 The rotor-speed parameter (role ``rotor_speed``) declared in rad/s is shown in rpm as
 ``<name>_rpm`` (the dashboard's Campbell axis is in rpm; :mod:`engine.core.units` converts).
@@ -40,10 +47,6 @@ from engine.models.parameters import ROTOR_SPEED, Parameter, parameters_of
 
 __all__ = ["Control", "ModelSettings", "settings_class", "ordered_controls", "GROUPS", "SCHEDULED_SUFFIX"]
 
-#: whether ``text`` parameters with choices (the turbine) are page controls; off: the page offers
-#: each built-in turbine as a model of its own (its sweep axes and slider ranges follow it)
-SELECT_CONTROLS = False
-
 #: suffix of the "from the schedule" toggle of an optional parameter
 SCHEDULED_SUFFIX = "_scheduled"
 
@@ -59,7 +62,7 @@ class Control:
     parameter : Parameter
         The engine declaration it comes from (group, unit, ``relevant_when``).
     widget : str
-        ``slider``, ``int_slider``, ``input`` (number box), ``checkbox``, ``select``.
+        ``slider``, ``int_slider``, ``input`` (number box), ``checkbox``.
     toggles : str
         For a "from the schedule" checkbox: the number it replaces (disabled while checked).
     """
@@ -138,7 +141,7 @@ class ModelSettings(param.Parameterized):
         per-blade tuples assembled, ``None`` for scheduled optional values)."""
         out = dict(self.fixed)
         for p in parameters_of(self.model_class):
-            if p.name in self.fixed or (p.kind == "text" and not (p.choices and SELECT_CONTROLS)):
+            if p.name in self.fixed or p.kind == "text":
                 continue
             name = _display_name(p)
             if p.kind == "per_blade":
@@ -178,34 +181,6 @@ class ModelSettings(param.Parameterized):
         except InputError:
             return {c.name: True for c in self._controls}
         return {c.name: self.relevant(c, model) for c in self._controls}
-
-    def follow_bounds(self, model=None) -> dict:
-        """Narrow the ranges of the numbers to the model's :meth:`interface_bounds` (the
-        turbine's ice mass and rotor speed), clipping values outside; returns the changed
-        settings name -> (low, high). Nothing when the model cannot be built."""
-        if model is None:
-            try:
-                model = self.model()
-            except InputError:
-                # e.g. an ice mass beyond a newly chosen turbine's range: the turbine alone decides
-                keep = {p.name for p in parameters_of(self.model_class) if p.kind == "text"}
-                try:
-                    model = self.model_class(**{k: v for k, v in self.arguments().items()
-                                                if k in keep or k in self.fixed})
-                except InputError:
-                    return {}
-        changed = {}
-        for name, (lo, hi) in model.interface_bounds().items():
-            if name not in self.param or not isinstance(self.param[name], param.Number):
-                continue
-            p = self.param[name]
-            if p.bounds != (lo, hi):
-                p.bounds = (lo, hi)
-                changed[name] = (lo, hi)
-            value = getattr(self, name)
-            if value is not None and not lo <= value <= hi:
-                setattr(self, name, min(max(value, lo), hi))
-        return changed
 
     def follow_schedule(self):
         """Show the resolved value (``operating_<name>`` of the model) in every optional number
@@ -250,11 +225,8 @@ def settings_class(model_class: type, fixed: Optional[dict] = None, presets: Opt
         label = p.label or p.name.replace("_", " ")
         doc = p.doc
         if p.kind == "text":
-            if not p.choices or not SELECT_CONTROLS:
-                continue
-            attrs[p.name] = param.Selector(default=default, objects=list(p.choices), doc=doc, label=label)
-            controls.append(Control(p.name, p, "select"))
-        elif p.kind == "bool":
+            continue  # the turbine: the model menu (module docstring); a path: never from a page
+        if p.kind == "bool":
             attrs[p.name] = param.Boolean(default=bool(default), doc=doc, label=label)
             controls.append(Control(p.name, p, "checkbox"))
         elif p.kind == "per_blade":

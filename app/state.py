@@ -31,7 +31,7 @@ from engine.core.units import rad_s_to_rpm
 
 from .jobs import (PointJob, PointOutcome, SweepJob, SweepOutcome, UploadPointJob, UploadSweepJob, clear_caches,
                    compute_point, compute_sweep, error_text, model_key, model_sweep_plan)
-from .models import DEFAULT_MODEL, MODELS, AppModel, axis_title
+from .models import DECK, DEFAULT_MODEL, MODELS, AppModel, axis_title
 from .runners import SyncRunner, ThreadRunner
 from .sweep import hide_modes, hide_tracks
 from .timing import timing_log
@@ -49,6 +49,9 @@ METHOD_TITLES = {
 
 #: the method shown for an anisotropic rotor unless the user chose another
 EXACT_METHOD = "floquet"
+
+NO_DECK = ("no turbine deck uploaded yet: choose a .zip of your OpenFAST deck (main .fst file, ElastoDyn, AeroDyn, "
+           "airfoil and InflowWind files) with the deck upload button")
 
 _AXES = list(dict.fromkeys(a.name for m in MODELS.values() for a in m.sweep_axes))
 
@@ -110,6 +113,8 @@ class AppState(param.Parameterized):
     sweep_error = param.String(default="", precedence=-1)
     sweep_note = param.String(default="", precedence=-1)
     upload_error = param.String(default="", precedence=-1)
+    deck = param.Parameter(default=None, precedence=-1, doc="DeckUpload of this session (zipped OpenFAST deck).")
+    deck_error = param.String(default="", precedence=-1)
     sweep_progress = param.Number(default=0.0, bounds=(0.0, 1.0), precedence=-1)
     sweep_running = param.Boolean(default=False, precedence=-1)
     point_running = param.Boolean(default=False, precedence=-1)
@@ -134,6 +139,8 @@ class AppState(param.Parameterized):
         self._last_sweep = None
         self._sweep_requests = 0
         self._memo = {}
+        #: this session's own models (the uploaded deck's), by key, in front of MODELS
+        self._entries = {}
         #: the user chose the method (kept when the rotor turns anisotropic)
         self.method_chosen = "method" in params
         self.models = {k: m.settings_class() for k, m in MODELS.items() if m.settings_class is not None}
@@ -145,7 +152,7 @@ class AppState(param.Parameterized):
             lo, hi, n = entry.axis(axis).default
             defaults.update(sweep_min=lo, sweep_max=hi, sweep_points=n)
         super().__init__(**{**defaults, **params})
-        if settings:
+        if settings and key in self.models:
             self.models[key].param.update(settings)
         for obj in self.models.values():
             obj.follow_schedule()
@@ -159,7 +166,7 @@ class AppState(param.Parameterized):
     # ---- derived ---------------------------------------------------------------------------------
     @property
     def entry(self) -> AppModel:
-        return MODELS[self.model]
+        return self._entries.get(self.model) or MODELS[self.model]
 
     @property
     def current(self):
@@ -169,6 +176,8 @@ class AppState(param.Parameterized):
     def engine_model(self):
         """The engine model of the current settings (InputError on bad values; None for uploads)."""
         cur = self.current
+        if cur is None and self.entry.deck:
+            raise InputError(NO_DECK)
         return cur.model() if cur is not None else None
 
     @property
@@ -454,6 +463,33 @@ class AppState(param.Parameterized):
             self.param.update(model="openfast", upload_point=0)
         self.request_point()
         self.request_sweep()
+        return True
+
+    def set_deck(self, filename, data) -> bool:
+        """Read an uploaded zipped OpenFAST deck (``filename``, bytes); on success it becomes this
+        session's turbine model (:data:`app.models.DECK`, its own settings and slider ranges) and the
+        page shows it, else ``deck_error`` says why (naming the member file, line and field) and
+        the page stays as it is."""
+        from .deck_upload import deck_model, parse_deck_upload
+        try:
+            upload = parse_deck_upload(filename, data)
+            entry = deck_model(upload)
+            settings = entry.settings_class()
+        except Exception as exc:
+            self.deck_error = error_text(exc)
+            return False
+        settings.follow_schedule()
+        settings.param.watch(lambda *events, obj=settings: self._on_settings(obj, events),
+                             list(settings.setting_names()))
+        self._entries[DECK] = entry
+        self.models[DECK] = settings
+        with param.parameterized.batch_call_watchers(self):
+            self.deck_error = ""
+            self.deck = upload
+        if self.model != DECK:
+            self.model = DECK
+        else:
+            self.param.trigger("model")  # the new deck's defaults, as for a change of model
         return True
 
     def _apply_point(self, outcome: PointOutcome):

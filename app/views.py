@@ -22,7 +22,9 @@ from .notes import NOTES
 from .report import report_download
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
-from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES
+from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_FILES, MAX_UPLOAD_TOTAL_BYTES
+from .deck_upload_view import DeckUploadBox
+from .upload_guard import guard_upload
 from .text import plain, with_unit
 from .track_notes import manual_point_note
 
@@ -181,7 +183,9 @@ class Dashboard(pn.viewable.Viewer):
                                               f"parsed in memory for this session; at most "
                                               f"{MAX_UPLOAD_FILE_BYTES // 2 ** 20} MB per file and "
                                               f"{MAX_UPLOAD_TOTAL_BYTES // 2 ** 20} MB in all.")
+        guard_upload(self.file_input, MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_TOTAL_BYTES, MAX_UPLOAD_FILES)
         self.file_input.param.watch(self._on_upload, "value")
+        self.deck_box = DeckUploadBox(s)
         self.upload_alert = pn.pane.Alert("", alert_type="danger", visible=False, name="upload_error")
         # which files the analysis shows (a rejected upload is cleared from the file box, so the
         # box and this line never disagree)
@@ -302,7 +306,7 @@ class Dashboard(pn.viewable.Viewer):
         served = doc is not None and doc.session_context is not None
         return not served or time.monotonic() - self._busy_since >= self.BUSY_DELAY - 0.01
 
-    @param.depends("state.model", "state.upload", "state.upload_error", "state.sweep_axis",
+    @param.depends("state.model", "state.upload", "state.upload_error", "state.sweep_axis", "state.deck",
                    watch=True)
     def _model_changed(self):
         self._queue("model")
@@ -421,6 +425,9 @@ class Dashboard(pn.viewable.Viewer):
         s = self.state
         entry = s.entry
         controls = self.model_controls.get(s.model)
+        settings = s.current
+        if settings is not None and (controls is None or controls.settings is not settings):
+            controls = self.model_controls[s.model] = ModelControls(settings)  # a session's own model (a deck)
         shown = [controls.layout] if controls is not None else []
         if self.controls_box.objects != shown:  # swap only on a model change (no re-render)
             self.controls_box.objects = shown
@@ -521,6 +528,7 @@ class Dashboard(pn.viewable.Viewer):
         controls = pn.Column(
             "### Model and operating point", self.model_select, self.model_note,
             self.controls_box,
+            self.deck_box.layout,
             "### OpenFAST linearisation files", self.file_box, self.upload_files, self.upload_alert,
             self.upload_point_select,
             "### Method", self.method_select,

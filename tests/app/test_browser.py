@@ -227,7 +227,7 @@ def test_turbine_shear_shows_isotropic_reference(chromium, app_url):
 def test_upload_lin_files_and_corrupted_file(chromium, app_url, tmp_path):
     with open_page(chromium, app_url + FLAP, "upload") as (page, errors):
         files = [str(LIN_DIR / f"ws03.0.{k}.lin") for k in (1, 13, 34)]
-        page.locator("input[type=file]").set_input_files(files)
+        page.locator("input[type=file][accept='.lin']").set_input_files(files)
         wait_until(page, lambda: "1st tower SS" in table_modes(page), 30)
         assert page.get_by_text("One operating point uploaded").is_visible()
         assert page.get_by_role("button", name="MBC average (OpenFAST)").is_visible()
@@ -246,7 +246,7 @@ def test_upload_lin_files_and_corrupted_file(chromium, app_url, tmp_path):
         text[k] = text[k].replace(text[k].split()[0], "abc", 1)
         bad = tmp_path / "broken.1.lin"
         bad.write_text("\n".join(text) + "\n")
-        page.locator("input[type=file]").set_input_files([str(bad)])
+        page.locator("input[type=file][accept='.lin']").set_input_files([str(bad)])
         msg = page.get_by_text("broken.1.lin, line")
         wait_until(page, lambda: msg.count() > 0 and msg.first.is_visible(), 20)
         assert "is not a number" in msg.first.inner_text()

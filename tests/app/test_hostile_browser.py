@@ -29,7 +29,7 @@ def modes(page):
 def upload(page, files):
     """Choose ``files`` ((name, bytes) pairs) in the page's file picker."""
     payload = [{"name": n, "mimeType": "application/octet-stream", "buffer": b} for n, b in files]
-    page.locator("input[type=file]").first.set_input_files(payload)
+    page.locator("input[type=file][accept='.lin']").set_input_files(payload)
 
 
 def test_markup_in_file_names_and_contents_is_text(chromium, app_url):

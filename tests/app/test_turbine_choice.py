@@ -7,22 +7,21 @@ from app.animation import BLADE_POINTS, TOWER_POINTS, mode_frames
 from engine.models.turbine.model import TurbineModel
 
 
-def test_turbine_selector_and_its_slider_ranges(monkeypatch):
-    monkeypatch.setattr(settings_module, "SELECT_CONTROLS", True)
-    cls = settings_module.settings_class(TurbineModel, name="Settings_turbine_choice")
-    controls = {c.name: c for c in cls.controls()}
-    assert controls["turbine"].widget == "select" and "schedule" not in controls   # no server paths
-    s = cls()
-    assert s.param["turbine"].objects == ["nrel5mw", "iea15mw"]
-    assert s.param["ice_mass"].bounds == (0.0, 20000.0) and s.param["rpm"].bounds == (0.0, 30.0)
-    s.ice_mass = 15000.0
-    s.turbine = "iea15mw"
-    assert s.follow_bounds() == {"ice_mass": (0.0, 70000.0), "rpm": (0.0, 20.0)}
-    s.ice_mass = 60000.0
-    s.turbine = "nrel5mw"          # the model cannot be built with 60 t on a 5-MW blade
-    assert s.follow_bounds() == {"ice_mass": (0.0, 20000.0), "rpm": (0.0, 30.0)}
-    assert s.ice_mass == 20000.0 and s.model().turbine == "nrel5mw"
-    assert [c.name for c in settings_module.ordered_controls(cls)][0] == "turbine"
+def test_the_model_menu_is_the_turbine_selector():
+    """Each turbine is a model entry of its own, with the turbine fixed and its own slider ranges;
+    no form offers a turbine field (nor a server path: the schedule)."""
+    from app.models import DECK, MODELS
+    keys = list(MODELS)
+    assert keys.index("turbine") < keys.index("turbine-iea15mw") < keys.index(DECK)
+    for key in ("turbine", "turbine-iea15mw", "turbine-structure"):
+        names = MODELS[key].settings_class.setting_names()
+        assert "turbine" not in names and "schedule" not in names
+    assert not hasattr(settings_module, "SELECT_CONTROLS")
+    nrel, iea = MODELS["turbine"].settings_class(), MODELS["turbine-iea15mw"].settings_class()
+    assert nrel.param["ice_mass"].bounds == (0.0, 20000.0) and nrel.param["rpm"].bounds == (0.0, 30.0)
+    assert iea.param["ice_mass"].bounds == (0.0, 70000.0) and iea.param["rpm"].bounds == (0.0, 20.0)
+    assert nrel.model().turbine == "nrel5mw" and iea.model().turbine == "iea15mw"
+    assert MODELS[DECK].settings_class is None and MODELS[DECK].deck and not MODELS[DECK].needs_source
 
 
 def test_animation_in_the_turbine_s_proportions():
