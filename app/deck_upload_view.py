@@ -39,6 +39,7 @@ class DeckUploadBox:
     def _on_upload(self, event):
         if event.new:
             self.state.set_deck(self.file_input.filename, event.new)
+            self.file_input.value = None  # the bytes are not kept (the deck holds what it read)
 
     def _refresh(self, *events):
         s = self.state

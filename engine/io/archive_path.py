@@ -50,7 +50,8 @@ class DeckArchive:
     digest : str
         SHA-256 (hex) of the archive's bytes.
     members : dict
-        Normalised relative path (``IEA/Airfoils/a.dat``) -> file content (bytes).
+        Normalised relative path (``IEA/Airfoils/a.dat``) -> file content (bytes). Once the deck is
+        loaded, only the members it read are kept (:meth:`keep_read_only`).
     """
 
     name: str
@@ -60,6 +61,7 @@ class DeckArchive:
     def __post_init__(self):
         object.__setattr__(self, "_folders", _parents(self.members))
         object.__setattr__(self, "_packed", None)
+        object.__setattr__(self, "_read", set())
 
     @property
     def key(self) -> str:
@@ -76,6 +78,24 @@ class DeckArchive:
 
     def is_folder(self, member: str) -> bool:
         return member == "" or member in self._folders
+
+    def read(self, member: str) -> bytes:
+        """The content of ``member`` (KeyError if absent); remembered as read."""
+        data = self.members[member]
+        self._read.add(member)
+        return data
+
+    def keep_read_only(self) -> int:
+        """Drop the members no reader has read (a deck's archive may carry anything besides the
+        deck: only what the deck uses is kept in memory and sent to worker processes); returns the
+        bytes dropped. Reading the deck again reads the same members."""
+        unread = [m for m in self.members if m not in self._read]
+        dropped = sum(len(self.members[m]) for m in unread)
+        with _LOCK:
+            for m in unread:
+                del self.members[m]
+            object.__setattr__(self, "_packed", None)
+        return dropped
 
     # ---- pickling: name, digest and the members compressed once ---------------------------------
     def _pack(self) -> bytes:
@@ -206,7 +226,7 @@ class ArchivePath:
     def read_bytes(self) -> bytes:
         if not self.is_file():
             raise FileNotFoundError(2, "No such file in the archive", str(self))
-        return self.archive.members[self.member]
+        return self.archive.read(self.member)
 
     def open(self, mode: str = "rb"):
         if mode != "rb":

@@ -279,3 +279,18 @@ def test_a_lying_directory_cannot_decompress_more_than_it_declares():
     data[cd + 24:cd + 28] = (1000).to_bytes(4, "little")
     with pytest.raises(InputError, match=r"member 'deck/zeros\.dat' cannot be decompressed"):
         read_deck_zip(bytes(data), "lying.zip")
+
+
+def test_only_the_files_the_deck_reads_are_kept_and_sent():
+    """Anything else in the archive (documents, a wind file) is dropped once the deck is loaded:
+    it is neither held in memory nor pickled with the jobs."""
+    noise = (np.random.default_rng(1).integers(0, 10, 3 * 2 ** 20) + ord("0")).astype(np.uint8).tobytes()
+    files = {**iea_files(), "deck/wind/turbulence.bts": noise}
+    deck = load_deck_zip(zipped(files), "noisy.zip")
+    kept = set(deck.archive.members)
+    assert "deck/wind/turbulence.bts" not in kept and "deck/LICENSE" not in kept
+    assert "deck/" + MAIN in kept and "deck/" + POLAR_07 in kept and "deck/operating_points.csv" in kept
+    assert len(pickle.dumps(deck.archive)) < 300_000
+    # reading the deck again (another process, an evicted cache) reads the same files
+    from engine.io.deck_zip import archive_deck
+    assert archive_deck(deck.archive).fst.elastodyn.is_file()

@@ -212,7 +212,8 @@ def _from_path(path: Path, schedule: Optional[str]) -> TurbineDeck:
 def _from_zip(zd: ZipDeck, name: str, schedule: Optional[str]) -> TurbineDeck:
     """A zipped deck: its definition, its schedule (``schedule``, else the archive's CSV, else
     none), and its aerodynamic files read once now so that a bad airfoil file is reported when
-    the deck is loaded, not at the first operating point."""
+    the deck is loaded, not at the first operating point. Then the archive keeps only the files
+    the deck read."""
     fst = zd.fst
     definition = load_turbine(fst.elastodyn)
     source = schedule or zd.schedule
@@ -222,6 +223,7 @@ def _from_zip(zd: ZipDeck, name: str, schedule: Optional[str]) -> TurbineDeck:
         notes += ("the archive holds no operating schedule (.csv): set the rotor speed and the pitch",)
     if fst.aerodyn is not None:
         load_aero_rotor(fst.aerodyn, fst.inflow, turbine=definition)
+    zd.archive.keep_read_only()
     return TurbineDeck(name=name, title=f"{Path(zd.archive.name).name}: {fst.path.name}", definition=definition,
                        aerodyn_file=fst.aerodyn, inflow_file=fst.inflow, schedule=sched, notes=notes,
                        archive=zd.archive)
