@@ -32,9 +32,11 @@ from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan
 __all__ = ["LinUpload", "parse_uploads", "upload_point", "upload_sweep_plan", "MAX_UPLOAD_FILE_BYTES",
            "MAX_UPLOAD_TOTAL_BYTES", "MAX_UPLOAD_FILES", "SINGLE_SET_NOTE", "NO_UPLOAD"]
 
-#: per-file limit (the browser sends the files over the websocket, whose default limit is 20 MB)
+#: per-file limit (the browser sends the files over the websocket, whose default limit is 20 MiB)
 MAX_UPLOAD_FILE_BYTES = min(MAX_LIN_FILE_BYTES, 10 * 1024 * 1024)
-MAX_UPLOAD_TOTAL_BYTES = 20 * 1024 * 1024
+#: limit of one upload: the browser sends the files base64-encoded (4 bytes per 3) in one websocket
+#: message, so 14 MiB of files make about 18.7 MiB, within the default 20 MiB (app.upload_guard)
+MAX_UPLOAD_TOTAL_BYTES = 14 * 1024 * 1024
 MAX_UPLOAD_FILES = 200
 
 SINGLE_SET_NOTE = ("One operating point uploaded: a Campbell diagram needs linearisations at several wind or "
