@@ -169,7 +169,7 @@ def test_the_deck_s_point_and_sweep_run_in_a_worker_process():
         clear_caches()
         got = []
         runner.submit("point", PointJob(model, "coleman"), got.append)
-        runner.submit("sweep", SweepJob(model, "coleman", "rotor_speed", 4.0, 6.0, 2, None, 1), got.append)
+        runner.submit("sweep", SweepJob(model, "coleman", "rotor_speed", 4.0, 6.0, 2, max_in_flight=1), got.append)
         deadline = time.monotonic() + 120
         while len(got) < 2 and time.monotonic() < deadline:
             time.sleep(0.05)
