@@ -1,5 +1,7 @@
-"""Input and output: OpenFAST input decks and OpenFAST linearisation files (measured-signal CSV
-files are read by :mod:`engine.sysid.signals_csv`, into the identification's signal record).
+"""Input and output: OpenFAST input decks (from their folders, or zipped and read in memory:
+:mod:`engine.io.deck_zip`, :mod:`engine.io.archive_path`) and OpenFAST linearisation files
+(measured-signal CSV files are read by :mod:`engine.sysid.signals_csv`, into the identification's
+signal record).
 
 ``PACKAGE_DATA`` is the folder of the data shipped with the engine (turbine decks, .lin sets).
 """
