@@ -166,7 +166,15 @@ class AppState(param.Parameterized):
     # ---- derived ---------------------------------------------------------------------------------
     @property
     def entry(self) -> AppModel:
-        return self._entries.get(self.model) or MODELS[self.model]
+        return self.entry_of(self.model)
+
+    def entry_of(self, key: str) -> AppModel:
+        """The model ``key`` of this session (its uploaded deck's own entry, else the page's)."""
+        return self._entries.get(key) or MODELS[key]
+
+    def model_titles(self) -> dict:
+        """Title -> key of every model of this session, in menu order."""
+        return {self.entry_of(k).title: k for k in MODELS}
 
     @property
     def current(self):

@@ -17,7 +17,7 @@ from .animation import mode_frames
 from .animation_view import ModeAnimation
 from .export import add_export_tools_to, install_holoviews_export
 from .figures import SpectrumFigures, TrackFigure
-from .models import MODELS, axis_title
+from .models import axis_title
 from .notes import NOTES
 from .report import report_download
 from .settings import ordered_controls
@@ -144,8 +144,9 @@ class Dashboard(pn.viewable.Viewer):
         self._syncing_table = False
         # ---- controls -------------------------------------------------------------------------
         self.model_select = pn.widgets.Select.from_param(
-            s.param.model, options={MODELS[k].title: k for k in MODELS}, name="Model",
-            description="Model to analyse: the aeroelastic NREL 5-MW turbine, the reference models of MODELS.md, "
+            s.param.model, options=s.model_titles(), name="Model",
+            description="Model to analyse, and the turbine: the aeroelastic NREL 5-MW or IEA 15-MW turbine, your own "
+                        "turbine from its zipped OpenFAST deck (upload below), the reference models of MODELS.md, "
                         "or your own OpenFAST linearisation files (upload below).")
         self.method_select = pn.widgets.RadioButtonGroup.from_param(
             s.param.method, options={METHOD_BUTTONS[m]: m for m in s.entry.methods}, name="Method",
@@ -424,6 +425,9 @@ class Dashboard(pn.viewable.Viewer):
     def _refresh_model(self, *events):
         s = self.state
         entry = s.entry
+        titles = s.model_titles()
+        if self.model_select.options != titles:  # an uploaded deck names its entry
+            self.model_select.options = titles
         controls = self.model_controls.get(s.model)
         settings = s.current
         if settings is not None and (controls is None or controls.settings is not settings):

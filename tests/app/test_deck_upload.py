@@ -183,3 +183,15 @@ def test_the_deck_s_point_and_sweep_run_in_a_worker_process():
         runner.shutdown()
     finally:
         scheduler.shutdown()
+
+
+def test_the_model_menu_names_the_uploaded_deck():
+    from app.views import Dashboard
+    s = quiet_state()
+    d = Dashboard(s)
+    assert d.model_select.options["Your turbine: zipped OpenFAST deck (upload)"] == DECK
+    s.set_deck("myturbine.zip", zipped(iea_files()))
+    assert d.model_select.options["Your turbine: myturbine.zip"] == DECK and d.model_select.value == DECK
+    assert list(d.model_select.options.values()) == list(s.model_titles().values())
+    other = quiet_state()
+    assert "Your turbine: zipped OpenFAST deck (upload)" in other.model_titles()   # per session
