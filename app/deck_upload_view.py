@@ -38,8 +38,10 @@ class DeckUploadBox:
 
     def _on_upload(self, event):
         if event.new:
-            self.state.set_deck(self.file_input.filename, event.new)
-            self.file_input.value = None  # the bytes are not kept (the deck holds what it read)
+            if not self.state.set_deck(self.file_input.filename, event.new):
+                self.file_input.clear()  # the box shows no rejected file; the summary names the loaded deck
+            else:
+                self.file_input.value = None  # the bytes are not kept (the deck holds what it read)
 
     def _refresh(self, *events):
         s = self.state
