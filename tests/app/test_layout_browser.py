@@ -248,7 +248,7 @@ def test_hand_set_operating_point_is_noted_on_the_campbell(chromium, app_url):
 def test_upload_axis_title_and_a_rejected_upload(chromium, app_url, tmp_path):
     with open_page(chromium, app_url + "?model=flapwise&rotor_speed_rpm=12", "upload_box", VIEWPORTS[0]) as (page, _):
         files = sorted(str(p) for p in LIN_DIR.glob("*.lin"))
-        page.locator("input[type=file]").set_input_files(files)
+        page.locator("input[type=file][accept='.lin']").set_input_files(files)
         js_title = "() => (" + JS_MODEL + ")('campbell_figure').below[0].axis_label"
         wait_until(page, lambda: "uploaded operating points" in page.evaluate(js_title), 120)
         assert "schedule" not in page.evaluate(js_title)
@@ -257,11 +257,11 @@ def test_upload_axis_title_and_a_rejected_upload(chromium, app_url, tmp_path):
         before = analysed.first.inner_text()
         bad = tmp_path / "broken.1.lin"
         bad.write_text("not a linearisation file\n")
-        page.locator("input[type=file]").set_input_files([str(bad)])
+        page.locator("input[type=file][accept='.lin']").set_input_files([str(bad)])
         wait_until(page, lambda: page.get_by_text("broken.1.lin").count() > 0, 30)
         assert page.get_by_text("still shows the files uploaded before").is_visible()
         # the file box no longer holds the rejected file; the note still names the analysed ones
-        wait_until(page, lambda: page.locator("input[type=file]").evaluate("el => el.files.length") == 0, 10)
+        wait_until(page, lambda: page.locator("input[type=file][accept='.lin']").evaluate("el => el.files.length") == 0, 10)
         assert analysed.first.inner_text() == before
 
 
