@@ -195,3 +195,16 @@ def test_the_model_menu_names_the_uploaded_deck():
     assert list(d.model_select.options.values()) == list(s.model_titles().values())
     other = quiet_state()
     assert "Your turbine: zipped OpenFAST deck (upload)" in other.model_titles()   # per session
+
+
+def test_the_report_names_the_uploaded_deck_as_text():
+    from app.report import report_content, report_html
+    s = quiet_state()
+    hostile = '<img src=x onerror="alert(1)">.zip'
+    assert s.set_deck(hostile, zipped(iea_files()))
+    content = report_content(s)
+    assert content.title == f"Modal analysis: Your turbine: {hostile}"
+    settings = dict(content.settings)
+    assert settings["Model"] == f"Your turbine: {hostile}" and "Wind speed (m/s)" in settings
+    page = report_html(content)
+    assert "<img" not in page and "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;.zip" in page
