@@ -177,7 +177,8 @@ class Dashboard(pn.viewable.Viewer):
         # ---- OpenFAST upload (per session) ----------------------------------------------------------
         # a plain file input: Panel's chunked FileDropper checks sizes in the browser, but its
         # extension made every page of a 10-session load benchmark 4x slower to update
-        # (benchmarks/bench_load.py); the sizes are checked in the server (app.model_openfast)
+        # (benchmarks/bench_load.py); one small script refuses oversized files in the browser before
+        # they are sent (app.upload_guard), and the server checks them again (app.model_openfast)
         self.file_input = pn.widgets.FileInput(accept=".lin", multiple=True, name="Upload .lin files",
                                                sizing_mode="stretch_width")
         self.file_box = _tip(self.file_input, "OpenFAST .lin files (all azimuths of one or more operating points), "
