@@ -148,18 +148,29 @@ _INERTIAL = {
     "teeter": "teeter", "rotor_furl": "rotor furl", "tail_furl": "tail furl",
     "platform_surge": "platform surge", "platform_sway": "platform sway", "platform_heave": "platform heave",
     "platform_roll": "platform roll", "platform_pitch": "platform pitch", "platform_yaw": "platform yaw",
+    # the turbine's unit point forces (engine.sysid.model_response)
+    "tower_top_fa": "tower-top force FA", "tower_top_ss": "tower-top force SS",
 }
+#: names with a number that is not an ordinal: (pattern, words with {n})
+_INDEXED = [(re.compile(r"^f_s(\d+)$"), "stall separation, section {n}"),          # Oye state of a blade section
+            (re.compile(r"^tip_flap_(\d+)$"), "tip flap force, blade {n}"),
+            (re.compile(r"^tip_edge_(\d+)$"), "tip edge force, blade {n}")]
 _NUMBERED = [(re.compile(r"^flap(\d+)$"), "flap"), (re.compile(r"^edge(\d+)$"), "edge"),
              (re.compile(r"^tower_fa(\d+)$"), "tower FA"), (re.compile(r"^tower_ss(\d+)$"), "tower SS")]
 
 
 def coordinate_label(name: str) -> str:
-    """``flap1`` -> ``1st flap``, ``tower_ss2`` -> ``2nd tower SS``, ``drivetrain`` -> ``drivetrain``;
+    """``flap1`` -> ``1st flap``, ``tower_ss2`` -> ``2nd tower SS``, ``drivetrain`` -> ``drivetrain``,
+    ``f_s04`` -> ``stall separation, section 4``, ``tip_flap_2`` -> ``tip flap force, blade 2``;
     unknown names are returned with underscores as spaces."""
     for pat, word in _NUMBERED:
         m = pat.match(name)
         if m:
             return f"{ordinal(int(m.group(1)))} {word}"
+    for pat, words in _INDEXED:
+        m = pat.match(name)
+        if m:
+            return words.format(n=int(m.group(1)))
     return _INERTIAL.get(name, name.replace("_", " "))
 
 
@@ -199,7 +210,7 @@ def coordinate_words(system) -> dict:
     """Every state of ``system`` (a PeriodicSystem) and, for three or more blades, every
     multi-blade state, name -> words (:func:`state_label`; a velocity state adds ``rate``):
     ``theta_1`` -> ``flap, blade 1``, ``flap:a1`` -> ``flap cosine-cyclic``, ``tilt_dot`` ->
-    ``tilt rate``. First-order states (no position or velocity) keep their names."""
+    ``tilt rate``; a first-order state in its own words (``stall separation, section 4, blade 1``)."""
     b = system.n_blades
     names = system.state_names
     mb = None
@@ -208,8 +219,6 @@ def coordinate_words(system) -> dict:
         mb = ColemanTransform(system).state_names
     out = {}
     for i, s in enumerate(system.states):
-        if s.order not in (0, 1):
-            continue
         c = s.coordinate
         rate = " rate" if s.order == 1 else ""
         out[names[i]] = state_label(c.name, c.local, c.blade, b) + rate
