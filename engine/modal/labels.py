@@ -93,7 +93,8 @@ class Labelling:
         weights = self.weights if self.weights is not None else system.kinetic_weights()
         still = (system.rotor_speed == 0) if self.standstill is None else self.standstill
         groups = standstill_groups(system) if still else None
-        return label_modes(modes, self.labeler, weights, self.classifier, system.n_blades, groups)
+        first = first_order_groups(system) if self.classifier is not None else None
+        return label_modes(modes, self.labeler, weights, self.classifier, system.n_blades, groups, first)
 
 
 def standstill_groups(system) -> Optional[dict]:
@@ -108,6 +109,42 @@ def standstill_groups(system) -> Optional[dict]:
         if s.is_position:
             groups[s.coordinate.local] = np.asarray(idx)
     return groups
+
+
+def first_order_groups(system) -> Optional[dict]:
+    """The genuinely first-order states of ``system`` (e.g. dynamic-stall states; ``order`` None):
+    ``{"blade": {local: multi-blade indices (a_0, a_1, b_1, ...)}, "inertial": {name: index}}``,
+    None without any."""
+    if not any(s.order is None for s in system.states):
+        return None
+    from engine.core.coleman import ColemanTransform
+    blade = {}
+    if system.n_blades >= 3:
+        for idx in ColemanTransform(system).blade_groups:
+            s = system.states[int(idx[0])]
+            if s.order is None:
+                blade[s.coordinate.local] = np.asarray(idx)
+    inertial = {s.coordinate.name: i for i, s in enumerate(system.states)
+                if s.order is None and not s.coordinate.is_blade}
+    return {"blade": blade, "inertial": inertial}
+
+
+def _first_order_shares(mode, groups: dict, n_blades: int) -> dict:
+    """Shares (summing to 1) of the first-order states in the mode's mean multi-blade shape: the
+    symmetric, backward and forward whirl of each blade group (B |A|^2) and each inertial state
+    (|z|^2); for naming modes of those states (an aerodynamic lag mode and the blade section
+    whose stall state it moves)."""
+    from engine.modal.whirl import whirl_amplitudes
+    z0 = mode.mean_shape(multiblade=True)
+    energy = {}
+    for q, idx in groups["blade"].items():
+        w = whirl_amplitudes(z0[idx[0]], z0[idx[1]], z0[idx[2]])
+        for key, a in ((":S", w.symmetric), (":BW", w.backward), (":FW", w.forward)):
+            energy[q + key] = n_blades * a * a
+    for name, i in groups["inertial"].items():
+        energy[name] = float(abs(z0[i]) ** 2)
+    total = sum(energy.values())
+    return {k: float(e / total) for k, e in energy.items()} if total > 0 else {}
 
 
 def ordinal(n: int) -> str:
@@ -297,7 +334,7 @@ def _make_unique(labels: list, shares: list, components: list) -> list:
 
 
 def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: int = 3,
-                standstill: Optional[dict] = None) -> list:
+                standstill: Optional[dict] = None, first_order: Optional[dict] = None) -> list:
     """Label modes (sorted by frequency) by the component each is matched to (module docstring),
     counting a component named several times in order of frequency ("2nd yaw").
 
@@ -305,13 +342,20 @@ def label_modes(modes, labeler=None, weights=None, classifier=None, n_blades: in
     ``weights`` (local name -> generalised mass) makes the shares kinetic-energy shares.
     ``classifier(mode)`` may return a fixed label for non-structural modes, which are then left
     out of the assignment. ``standstill`` (:func:`standstill_groups` of the system) names the
-    cyclic blade modes as standing patterns. The shares are kept in ``Mode.label_shares``.
-    Never two modes one label.
+    cyclic blade modes as standing patterns. ``first_order`` (:func:`first_order_groups`): a
+    classified mode's shares are those of the first-order states it moves (``aero lag with stall
+    separation, section 12 BW``). The shares are kept in ``Mode.label_shares``. Never two modes
+    one label.
     """
     labeler = labeler or default_label
     modes = list(modes)
     shares = [label_shares(m, weights, n_blades, standstill) for m in modes]
     fixed = [classifier(m) if classifier is not None else None for m in modes]
+    if first_order:
+        for i, f in enumerate(fixed):
+            own = _first_order_shares(modes[i], first_order, n_blades) if f else {}
+            if own:
+                shares[i] = own
     free = [i for i, f in enumerate(fixed) if not f]
     components = [max(s, key=s.get) if s else "" for s in shares]
     for i, c in zip(free, _assign([shares[i] for i in free])):

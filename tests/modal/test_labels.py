@@ -133,6 +133,7 @@ def test_nrel5mw_standstill_names(turbine_standstill):
 
 
 def test_nrel5mw_rated_names_unique():
+    import re
     """Rotating at rated: the whirl names; the two collective-edge/drivetrain modes and the two aero
     lag modes each get a distinct name (no "drivetrain (2)")."""
     labels = _labels(TurbineModel().modes())
@@ -141,8 +142,9 @@ def test_nrel5mw_rated_names_unique():
     for name in ("1st tower SS", "1st tower FA", "1st flap BW", "1st flap S", "1st flap FW", "1st edge BW",
                  "1st edge FW", "2nd flap BW", "2nd flap S", "2nd flap FW", "2nd tower FA"):
         assert name in labels
+    # the aero lag modes: named by the blade section whose stall state each moves, and its whirl
     lag = [x for x in labels if x.startswith("aero lag")]
-    assert lag and all(x.startswith("aero lag with ") for x in lag)
+    assert lag and all(re.fullmatch(r"aero lag with stall separation, section \d+ (S|BW|FW)", x) for x in lag), lag
 
 
 def test_assignment_separates_two_modes_of_one_coordinate():
