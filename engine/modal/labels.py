@@ -25,8 +25,9 @@ two modes dominated by the same coordinate (e.g. the drivetrain and a collective
 named for the two coordinates they are most made of, instead of "drivetrain" twice. Where the
 greedy choice (each mode its largest share) is already one-to-one the assignment is that choice.
 A mode left without a component of at least :data:`MIN_SHARE` keeps its largest one and an
-ordinal count (``2nd yaw``). A label still shared by several modes (e.g. two aerodynamic lag modes
-of a classifier) gets the next component the modes are made of: ``aero lag with 1st tower SS``.
+ordinal count (``2nd yaw``). A label still shared by several modes gets the next component the
+modes are made of; a classifier's modes (the turbine's aerodynamic lag modes) are told apart by the
+first-order states they move: ``aero lag with stall separation, section 12 BW``.
 """
 from __future__ import annotations
 
