@@ -62,9 +62,14 @@ class TrackFigure:
             self.fig.text("x", "y", "text", source=src("ray_labels", "x", "y", "text"), text_font_size=LABEL_FONT,
                           text_color=RAY_COLOR, text_baseline="top", text_align="right", x_offset=-2,
                           name=f"{name}_ray_label_glyph")
+        # the key of the isotropic reference above the plot area (it never covers a line)
+        self.key = Legend(location="top_right", orientation="horizontal", label_text_font_size="8pt",
+                          glyph_height=10, padding=2, margin=0, border_line_alpha=0, visible=False,
+                          name=f"{name}_legend")
+        self.fig.add_layout(self.key, "above")
         reference = self.fig.multi_line("xs", "ys", source=src("reference", "xs", "ys", "color", "mode"),
                                         line_color="#888888", line_dash="dashed", line_width=1.5,
-                                        legend_label="isotropic reference")
+                                        legend_label="isotropic reference", legend_name=f"{name}_legend")
         hovers.append(HoverTool(renderers=[reference], tooltips=[("isotropic reference", "@mode")],
                                 line_policy="nearest"))
         lines = self.fig.multi_line("xs", "ys", source=src("lines", "xs", "ys", "color", "mode"), line_color="color",
@@ -88,9 +93,6 @@ class TrackFigure:
                            HoverTool(renderers=[lines], tooltips=[("mode", "@mode")], line_policy="nearest"),
                            HoverTool(renderers=[pts], tooltips=[("mode", "@mode"), ("value", "@y{0.0000}")]),
                            TapTool(renderers=[lines, pts]))
-        self.fig.legend.location = "top_left"
-        self.fig.legend.background_fill_alpha = 0.6
-        self.fig.legend.visible = False
         self.note = Title(text="", text_font_size="9pt", text_font_style="italic", text_color="#444444",
                           visible=False, name=f"{name}_note")
         self.fig.add_layout(self.note, "above")
@@ -113,7 +115,7 @@ class TrackFigure:
             self.fig.yaxis.axis_label = data["y_title"]
         if "x_title" in data:
             self.fig.xaxis.axis_label = data["x_title"]
-        self.fig.legend.visible = bool(data.get("reference", {}).get("xs"))
+        self.key.visible = bool(data.get("reference", {}).get("xs"))
         note = data.get("note", "")
         if self.note.text != note:
             self.note.update(text=note, visible=bool(note))

@@ -150,14 +150,16 @@ def test_no_sideways_scroll_and_the_table_fits(chromium, app_url, size):
 @pytest.mark.parametrize("size", VIEWPORTS, ids=lambda s: f"{s[0]}x{s[1]}")
 def test_line_labels_do_not_overlap(chromium, app_url, size):
     # the turbine along its schedule (close modes at 0.2-0.7 Hz and 0-10 % damping), then versus
-    # rotor speed with the excitation orders leaving through the top and the right edge
-    for query, name in (("", "labels_schedule"), ("?sweep_axis=rotor_speed", "labels_rotor_speed")):
+    # rotor speed with the excitation orders leaving through the top and the right edge; the
+    # flapwise rotor (backward and forward whirl from one frequency at standstill)
+    for query, name in (("", "labels_schedule"), ("?sweep_axis=rotor_speed", "labels_rotor_speed"),
+                        ("?model=flapwise&rotor_speed_rpm=12", "labels_flapwise")):
         with open_page(chromium, app_url + query, name, size) as (page, errors):
             wait_for_sweep(page)
             for figure in ("campbell_figure", "damping_figure"):
                 found = wait_until(page, lambda: page.evaluate(JS_LABEL_BOXES, figure), 30)
                 boxes = found["boxes"]
-                assert len(boxes) >= 8, boxes  # every track labelled (and the orders on the Campbell)
+                assert len(boxes) >= (8 if "flapwise" not in query else 3), boxes  # every track labelled
                 pairs = overlaps(boxes)
                 print(f"\n{size[0]} {name} {figure}: {len(boxes)} labels, {len(pairs)} overlapping pairs {pairs}")
                 assert pairs == []
@@ -224,6 +226,7 @@ def test_controls_found_by_their_labels(chromium, app_url, size):
         assert shear.count() == 1 and shear.get_attribute("role") == "slider"
         assert page.get_by_label("Model", exact=True).evaluate("el => el.tagName") == "SELECT"
         assert page.get_by_label("Selected mode").evaluate("el => el.tagName") == "SELECT"
+        assert page.get_by_label("Sweep points").evaluate("el => el.tagName") == "INPUT"
         # a slider moved from the keyboard shows its value in its title, no bubble over the controls
         wind = page.get_by_label("Wind speed (m/s)")
         wind.focus()

@@ -83,3 +83,12 @@ def test_upload_axis_title_and_a_rejected_upload_keeps_the_box_and_note_in_agree
     assert d.upload_alert.visible and "broken" in d.upload_alert.object
     assert "still shows the files uploaded before" in d.upload_alert.object
     assert d.upload_files.object == before
+
+
+def test_isotropic_reference_key_above_the_plot_area():
+    s = AppState(model="flapwise", sweep_points=4, settings={"rotor_speed_rpm": 12.0, "blade_stiffness_factors_1": 1.1})
+    d = Dashboard(s)
+    fig = d.campbell_fig
+    assert fig.key in fig.fig.above and fig.key not in fig.fig.center
+    assert s.campbell_reference is not None and fig.key.visible
+    assert [item.label.value for item in fig.key.items] == ["isotropic reference"]
