@@ -438,6 +438,10 @@ class AppState(param.Parameterized):
         return ("model", model_key(plan.point_fn.model), job.axis, plan.inputs, job.method)
 
     def request_sweep(self, force: bool = False):
+        if self.entry.deck and self.current is None:  # no deck uploaded yet: the point shows the message
+            self._last_sweep = None
+            self._apply_sweep(SweepOutcome())
+            return
         try:
             job = self._sweep_job()
         except InputError as exc:

@@ -113,7 +113,9 @@ def test_without_an_upload_the_deck_entry_asks_for_the_file():
     with pytest.raises(InputError, match="no turbine deck uploaded yet"):
         s.engine_model()
     s.request_point()
+    s.request_sweep()
     assert s.point_error == "Invalid input: " + NO_DECK
+    assert s.sweep_error == "" and s.campbell is None    # said once, not twice
 
 
 def test_an_upload_stays_in_its_session():

@@ -36,7 +36,7 @@ def iea_zip(edit=None) -> bytes:
 
 
 @contextmanager
-def served_page(chromium, url, name):
+def served_page(chromium, url, name, ready=None):
     ARTIFACTS.mkdir(exist_ok=True)
     context = chromium.new_context(viewport={"width": 1600, "height": 1300})
     page = context.new_page()
@@ -44,7 +44,8 @@ def served_page(chromium, url, name):
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     page.on("websocket", lambda ws: ws.on("close", lambda *_: closed.append(ws.url)))
     page.goto(url)
-    wait_until(page, lambda: page.locator(".tabulator-cell[tabulator-field='mode']").count() > 0, 90)
+    ready = ready or (lambda p: p.locator(".tabulator-cell[tabulator-field='mode']").count() > 0)
+    wait_until(page, lambda: ready(page), 90)
     try:
         yield page, closed
     finally:
@@ -94,7 +95,12 @@ def test_a_zipped_deck_becomes_the_page_s_turbine(chromium, app_url, tmp_path):
     good.write_bytes(iea_zip())
     bad = tmp_path / "broken.zip"
     bad.write_bytes(iea_zip((ELASTODYN, "120.97", "12O.97")))
-    with served_page(chromium, app_url + FLAP, "deck_upload") as (page, closed):
+    def asks_for_the_deck(p):
+        msg = p.get_by_text("no turbine deck uploaded yet")
+        return msg.count() == 1 and msg.first.is_visible()   # said once (not also by the sweep)
+
+    url = app_url + "?model=turbine-deck"
+    with served_page(chromium, url, "deck_upload", ready=asks_for_the_deck) as (page, closed):
         page.locator(DECK_INPUT).set_input_files(str(good))
         summary = page.get_by_text("Loaded: myturbine.zip: IEA-15-240-RWT-Monopile.fst: tip radius 120.97 m")
         wait_until(page, lambda: summary.count() > 0 and summary.first.is_visible(), 60)

@@ -264,7 +264,8 @@ def test_upload_axis_title_and_a_rejected_upload(chromium, app_url, tmp_path):
         wait_until(page, lambda: page.get_by_text("broken.1.lin").count() > 0, 30)
         assert page.get_by_text("still shows the files uploaded before").is_visible()
         # the file box no longer holds the rejected file; the note still names the analysed ones
-        wait_until(page, lambda: page.locator("input[type=file][accept='.lin']").evaluate("el => el.files.length") == 0, 10)
+        lin_input = page.locator("input[type=file][accept='.lin']")
+        wait_until(page, lambda: lin_input.evaluate("el => el.files.length") == 0, 10)
         assert analysed.first.inner_text() == before
 
 
