@@ -27,10 +27,14 @@ def sync_url(location, state: AppState):
     """Keep the page settings and the current model's settings in the page address (shareable
     links): ``?model=flapwise&rotor_speed_rpm=12&blade_stiffness_factors_1=1.1``. Only the
     current model's settings are in it; switching models swaps them."""
-    named_method = "method" in location.query_params  # a link naming the method: the user's choice
+    named_method = location.query_params.get("method")  # a link naming the method: the user's choice
     location.sync(state, {name: name for name in AppState.SETTINGS})
     if named_method:
         state.method_chosen = True
+        if state.method != named_method and named_method in state.entry.methods:
+            # the link's model reset the method to the model's default when the method itself was
+            # already the link's (no change, so not applied with the model)
+            state.method = named_method
     synced = []
 
     def follow(*events):
@@ -63,13 +67,19 @@ def create_app():
 from app.map_view import MapView  # noqa: E402
 from app.response_view import ResponseView  # noqa: E402
 from app.sysid_view import SysIdView  # noqa: E402
+from app.lessons_view import LessonsView, connect_tabs, lessons_page, synced_view  # noqa: E402
 
-# the frequency-response, identification and map tabs are only built when they are first opened
+# the frequency-response, identification, map and lessons tabs are only built when they are first opened
 dashboard = create_app()
-pn.Tabs(("Modal analysis", dashboard),
+lessons = lessons_page(dashboard.state, served=is_served())
+tabs = pn.Tabs(("Modal analysis", dashboard),
         ("Frequency response", pn.param.ParamFunction(lambda: ResponseView(dashboard.state), lazy=True,
                                                       sizing_mode="stretch_width")),
-        ("System identification", pn.param.ParamFunction(lambda: SysIdView(), lazy=True, sizing_mode="stretch_width")),
-        ("Stability map", pn.param.ParamFunction(lambda: MapView(dashboard.state), lazy=True,
-                                                 sizing_mode="stretch_width")),
-        dynamic=True, sizing_mode="stretch_width").servable(title="Rotor modes dashboard")
+        ("System identification", pn.param.ParamFunction(lambda: synced_view(SysIdView(), "identification", lessons),
+                                                         lazy=True, sizing_mode="stretch_width")),
+        ("Stability map", pn.param.ParamFunction(lambda: synced_view(MapView(dashboard.state), "map", lessons),
+                                                 lazy=True, sizing_mode="stretch_width")),
+        ("Lessons", pn.param.ParamFunction(lambda: LessonsView(lessons), lazy=True, sizing_mode="stretch_width")),
+        dynamic=True, sizing_mode="stretch_width")
+connect_tabs(tabs, lessons)  # the URL's view opens its tab (a lesson's link)
+tabs.servable(title="Rotor modes dashboard")

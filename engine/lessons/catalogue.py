@@ -19,6 +19,8 @@ tests/sysid, tests/models/turbine).
 """
 from __future__ import annotations
 
+import math
+
 from engine.core.validation import InputError
 from engine.lessons.lesson import Expected, Lesson
 
@@ -28,6 +30,7 @@ _COLEMAN = "Coleman analysis of the same rotor (exact for an isotropic rotor, ME
 _JONKMAN = "Jonkman et al. 2009, NREL/TP-500-38060, table 9-1 (FAST)"
 _ANISO = (1.1, 0.95, 0.95)
 _FLAP = {"rotor_speed": 1.4}
+_RPM = math.pi / 30  # 1 rpm in rad/s
 
 
 def _same(key, name, unit, source=_COLEMAN, tol=1e-6, kind="relative"):
@@ -305,15 +308,17 @@ _LESSONS = (
                  "change over rotor speed and the stiffness of blade 1 together, and does the map agree with "
                  "Coleman on the isotropic line?",
         model="flapwise", parameters=dict(_FLAP), method="floquet", view="map",
-        view_settings={"x_axis": "rotor_speed", "x_min": 0.5, "x_max": 3.0, "x_points": 6,
+        # rotor speed 1..30 rpm (in rad/s here) as the page's map of this model, blade 1 with 5 points so
+        # that the isotropic rotor (factor 1) is a row of the map
+        view_settings={"x_axis": "rotor_speed", "x_min": _RPM, "x_max": 30 * _RPM, "x_points": 6,
                        "y_axis": "blade_stiffness_factors_1", "y_min": 0.9, "y_max": 1.1, "y_points": 5,
-                       "reference_x": {"zeta_iso_low": 1.0, "zeta_iso_high": 3.0}, "reference_y": 1.0},
+                       "reference_x": {"zeta_iso_low": 12.6 * _RPM, "zeta_iso_high": 30 * _RPM}, "reference_y": 1.0},
         expected=(
-            _same("zeta_iso_low", "least damping ratio at 1 rad/s, blade 1 factor 1", "-",
+            _same("zeta_iso_low", "least damping ratio at 12.6 rpm, blade 1 factor 1", "-",
                   source="Coleman analysis of the isotropic rotor at that point (exact)", tol=1e-6),
-            _same("zeta_iso_high", "least damping ratio at 3 rad/s, blade 1 factor 1", "-",
+            _same("zeta_iso_high", "least damping ratio at 30 rpm, blade 1 factor 1", "-",
                   source="Coleman analysis of the isotropic rotor at that point (exact)", tol=1e-6),
-            _same("zeta_aniso", "least damping ratio at 1 rad/s, blade 1 factor 0.9", "-",
+            _same("zeta_aniso", "least damping ratio at 30 rpm, blade 1 factor 0.9", "-",
                   source="Floquet analysis of that point on its own", tol=1e-9),
         ),
         notice="On the row with equal blades the map is the isotropic Campbell diagram's damping; away from it the "

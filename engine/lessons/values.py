@@ -310,7 +310,7 @@ def _stability_map(lesson: Lesson) -> dict:
         col = analyse(model.at(x.name, x.values[ix]).at(y.name, y.values[iy]), "coleman")
         out[key] = Computed(float(least.damping_ratio[iy, ix]), min(m.damping_ratio for m in col.modes))
     # off the isotropic row the least-damped mode is the exact (Floquet) one, not the Coleman average
-    ix = int(np.argmin(np.abs(x.values - lesson.view_settings["reference_x"]["zeta_iso_low"])))
+    ix = int(np.argmin(np.abs(x.values - lesson.view_settings["reference_x"]["zeta_iso_high"])))
     iy_far = int(np.argmax(np.abs(y.values - lesson.view_settings["reference_y"])))
     flo = analyse(model.at(x.name, x.values[ix]).at(y.name, y.values[iy_far]), lesson.method)
     out["zeta_aniso"] = Computed(float(least.damping_ratio[iy_far, ix]), min(m.damping_ratio for m in flo.modes))

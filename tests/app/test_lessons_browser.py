@@ -1,0 +1,147 @@
+"""The Lessons tab in headless Chromium (Playwright, TESTING.md): every lesson shows its narrative and
+its comparison table, loading it sets the page's URL and controls to the lesson's settings and opens
+its view, the controls stay free, and a lesson's link opens the lesson. The compared values are
+checked by computing them through the engine here (not by reading the page's text back); the page's
+computed column must show the same numbers. Screenshots to tests/artifacts/."""
+import math
+import urllib.parse
+from pathlib import Path
+
+import pytest
+
+from app.lessons_state import VIEW_TITLES, lesson_link, lesson_query
+from app.sysid_state import CASES
+from browser_helpers import wait_until
+from engine.lessons import LESSONS, check_lesson, lesson
+
+pytestmark = pytest.mark.browser
+
+ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+
+# the page's Tabs model: title of the active tab; set the active tab by title
+JS_ACTIVE_TAB = """() => { for (const d of Bokeh.documents) for (const m of d.all_models)
+  if (m.tabs && m.tabs.length >= 5 && m.active !== undefined) return m.tabs[m.active].title; return null; }"""
+JS_OPEN_TAB = """(title) => { for (const d of Bokeh.documents) for (const m of d.all_models)
+  if (m.tabs && m.tabs.length >= 5) { const i = m.tabs.findIndex(t => t.title === title);
+    if (i >= 0) { m.active = i; return true; } } return false; }"""
+# a Select widget by its title: its value; set its value
+JS_SELECT_VALUE = """(title) => { let v = null; for (const d of Bokeh.documents) for (const m of d.all_models)
+  if (m.title === title && m.options !== undefined && m.value !== undefined) v = m.value; return v; }"""
+JS_SET_SELECT = """([title, value]) => { for (const d of Bokeh.documents) for (const m of d.all_models)
+  if (m.title === title && m.options !== undefined) { m.value = value; return true; } return false; }"""
+
+
+@pytest.fixture(scope="module")
+def checks():
+    """Every lesson's compared values, computed through the engine once."""
+    return {x.id: check_lesson(x) for x in LESSONS}
+
+
+def _query(page) -> dict:
+    return dict(urllib.parse.parse_qsl(urllib.parse.urlparse(page.url).query))
+
+
+def _same(got: str, want: str) -> bool:
+    if got == want:
+        return True
+    try:
+        a, b = float(got), float(want)
+    except (TypeError, ValueError):
+        return got.lower() == want.lower()
+    return math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-9)
+
+
+def _url_has(page, query: dict):
+    """Keys of ``query`` the page URL does not hold (empty when it holds all)."""
+    have = _query(page)
+    return {k: (have.get(k), v) for k, v in query.items() if k not in have or not _same(have[k], v)}
+
+
+def _table_rows(page) -> list:
+    rows = page.locator("table.dataframe tbody tr")
+    return [rows.nth(i).inner_text() for i in range(rows.count())]
+
+
+def _open(chromium, url):
+    context = chromium.new_context(viewport={"width": 1600, "height": 1300})
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.goto(url)
+    return context, page, errors
+
+
+def _assert_view(page, x):
+    """The lesson's view is open and shows the lesson's settings in its controls."""
+    wait_until(page, lambda: page.evaluate(JS_ACTIVE_TAB) == VIEW_TITLES[x.view], 30)
+    if x.view == "modes" and x.selected_mode:
+        # the mode table's selector shows the lesson's mode once the point is computed
+        wait_until(page, lambda: page.evaluate(JS_SELECT_VALUE, "Selected mode") == x.selected_mode, 90)
+    if x.view == "identification":
+        case = lesson_query(x)["id_case"]
+        wait_until(page, lambda: page.evaluate(JS_SELECT_VALUE, "Model case") in (case, CASES[case].title), 30)
+        assert page.get_by_text("System identification from simulated signals").count() > 0
+    if x.view == "map":
+        wait_until(page, lambda: page.get_by_role("button", name="Compute map").count() > 0, 30)
+    if x.view == "response":
+        wait_until(page, lambda: page.get_by_text("1st FW flap - 2P").count() > 0, 90)
+
+
+def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium, app_url, checks):
+    ARTIFACTS.mkdir(exist_ok=True)
+    context, page, errors = _open(chromium, app_url + "?view=lessons")
+    try:
+        wait_until(page, lambda: page.get_by_text("Each lesson loads a scenario", exact=False).count() > 0, 60)
+        for x in LESSONS:
+            check = checks[x.id]
+            # the engine's values lie within the lesson's stated tolerance of the published value
+            for v in check.values:
+                assert v.passed, (x.id, v.expected.key, v.computed, v.reference)
+            assert page.evaluate(JS_SET_SELECT, ["Lesson", x.title])
+            wait_until(page, lambda: page.get_by_text(x.title, exact=True).count() > 0, 30)
+            wait_until(page, lambda: page.get_by_text(x.question[:60], exact=False).count() > 0, 30)
+            wait_until(page, lambda: page.get_by_text(x.notice[:60], exact=False).count() > 0, 30)
+            # the comparison table: one row per value, computed by the engine in a worker
+            wait_until(page, lambda: len(_table_rows(page)) == len(x.expected)
+                       and all(r.rstrip().split("\t")[5:6] == ["yes"] for r in _table_rows(page)), 120)
+            rows = _table_rows(page)
+            for row, v in zip(rows, check.values):
+                cells = row.split("\t")
+                assert cells[0] == v.expected.name
+                assert cells[2].split(" ")[0] == f"{v.computed:.6g}", (x.id, cells, v.computed)
+            link = lesson_link(x)
+            assert page.locator(f"a[href='{link}']").count() > 0
+            page.get_by_role("button", name="Load this lesson into the page").click()
+            # the page's URL holds every setting of the lesson, and its view is open
+            wait_until(page, lambda: _url_has(page, lesson_query(x)) == {}, 30)
+            _assert_view(page, x)
+            page.screenshot(path=str(ARTIFACTS / f"lesson_{x.id}.png"), full_page=True)
+            assert page.evaluate(JS_OPEN_TAB, "Lessons")
+            wait_until(page, lambda: page.get_by_text("Load this lesson into the page").count() > 0, 30)
+    finally:
+        context.close()
+    assert errors == [], errors
+
+
+def test_lesson_links_open_the_lesson_and_controls_stay_free(chromium, app_url):
+    x = lesson("isotropic-flapwise")
+    context, page, errors = _open(chromium, app_url + lesson_link(x))
+    try:
+        _assert_view(page, x)
+        assert _url_has(page, lesson_query(x)) == {}
+        # a control moves after the lesson: the rotor speed slider, one arrow key step
+        before = float(_query(page)["rotor_speed_rpm"])
+        handle = page.locator(".noUi-handle").first
+        handle.focus()
+        handle.press("ArrowRight")
+        wait_until(page, lambda: float(_query(page)["rotor_speed_rpm"]) > before, 20)
+        assert _query(page)["lesson"] == x.id      # the lesson stays shown on the Lessons page
+        # the identification lesson's link opens its tab with its nonlinear case
+        y = lesson("edgewise-damping-trend")
+        page.goto(app_url + lesson_link(y))
+        _assert_view(page, y)
+        assert _url_has(page, lesson_query(y)) == {}
+        page.screenshot(path=str(ARTIFACTS / "lesson_link.png"), full_page=True)
+    finally:
+        context.close()
+    assert errors == [], errors
