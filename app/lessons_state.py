@@ -276,7 +276,11 @@ class LessonsState(param.Parameterized):
         lesson = find_lesson(lesson_id or self.lesson)
         query = lesson_query(lesson, full=True)
         if self.location is not None:
-            # the same path as a link: the location applies the query to every synced object
+            # the same path as a link: the location applies the query to every synced object. The
+            # model first, alone: switching it swaps the model's settings in the URL (the old model's
+            # keys leave it, and the models share some names), so they are applied once it is current
+            if self.app_state is not None and self.app_state.model != query["model"]:
+                self.location.update_query(model=query["model"])
             self.location.search = "?" + urllib.parse.urlencode(query)
         else:
             self._apply_settings(lesson)

@@ -1,0 +1,82 @@
+"""Loading a lesson through the page's URL synchronisation without a browser: a Panel Location
+synchronised as the served page does (app/url_sync.py, and the lesson and view keys), then every
+lesson loaded after another, in both orders: the page ends with exactly the lesson's engine model,
+method, view settings and URL, whatever was loaded before (the models share setting names, so a
+model switch must not carry the previous lesson's values into the new model)."""
+import urllib.parse
+
+import pytest
+from panel.io.location import Location
+
+from app.lessons_state import LessonsState, lesson_query, settings_match
+from app.map_state import MapState
+from app.state import AppState
+from app.sysid_state import SysIdState
+from app.url_sync import sync_url
+from engine.lessons import LESSONS, lesson
+
+
+class NullRunner:
+    def submit(self, kind, job, on_done, on_progress=None):
+        pass
+
+    def shutdown(self):
+        pass
+
+
+def _page(search=""):
+    loc = Location(search=search)
+    app = AppState(runner=NullRunner(), autorun=False)
+    sync_url(loc, app)
+    page = LessonsState(app, runner=NullRunner(), location=loc)
+    loc.sync(page, {n: n for n in LessonsState.SETTINGS})
+    return loc, app, page
+
+
+def _url_misses(loc, x) -> dict:
+    have = dict(urllib.parse.parse_qsl(loc.search[1:]))
+    out = {}
+    for k, v in lesson_query(x).items():
+        got = have.get(k)
+        same = got is not None and (got == v or got.lower() == v.lower())
+        if not same and got is not None:
+            try:
+                same = abs(float(got) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
+            except ValueError:
+                pass
+        if not same:
+            out[k] = (got, v)
+    return out
+
+
+@pytest.mark.parametrize("order", ["forward", "backward"])
+def test_every_lesson_after_another_sets_exactly_its_settings(order):
+    loc, app, page = _page()
+    sysid, smap = SysIdState(runner=NullRunner()), MapState(app)
+    loc.sync(sysid, {n: "id_" + n for n in SysIdState.SETTINGS})
+    loc.sync(smap, {n: "map_" + n for n in ("x_axis", "x_min", "x_max", "x_points", "y_axis", "y_min", "y_max",
+                                            "y_points")})
+    lessons = list(LESSONS) if order == "forward" else list(reversed(LESSONS))
+    for x in lessons:
+        page.load(x.id)
+        assert settings_match(app, x) == {}, x.id
+        assert app.engine_model().parameter_values() == x.engine_model().parameter_values(), x.id
+        assert _url_misses(loc, x) == {}, x.id
+        assert (page.view, page.lesson) == (x.view, x.id)
+        if x.view == "identification":
+            assert sysid.case == lesson_query(x)["id_case"] and sysid.window_revolutions == 1.0
+        if x.view == "map":
+            assert (smap.x_axis, smap.y_axis, smap.x_points, smap.y_points) == (
+                "rotor_speed", "blade_stiffness_factors_1", 6, 5)
+            assert (smap.x_min, smap.x_max) == pytest.approx((1.0, 30.0))
+
+
+def test_a_lessons_link_opened_fresh_gives_the_same_page_as_loading_it():
+    for lid in ("edgewise-identification", "nrel5mw-standstill", "iced-blade", "anisotropic-mode-shapes"):
+        x = lesson(lid)
+        query = lesson_query(x)
+        loc, app, page = _page("?" + urllib.parse.urlencode(query))
+        assert settings_match(app, x) == {}, lid
+        assert app.method == x.method and app.method_chosen
+        assert app.engine_model().parameter_values() == x.engine_model().parameter_values(), lid
+        assert (page.view, page.lesson) == (x.view, x.id)
