@@ -57,6 +57,12 @@ def comparison_frame(lesson, check=None) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=_COLUMNS)
 
 
+#: what to press in a view that computes on request
+_VIEW_HINTS = {"identification": "Press **Run identification** in its tab to simulate and identify. ",
+               "map": "Press **Compute map** in its tab. ",
+               "response": "Press **Compute response** in its tab when it shows an earlier result. "}
+
+
 def _settings_text(lesson) -> str:
     """The settings a lesson loads, in words (Markdown of plain text)."""
     page = page_settings(lesson)
@@ -131,8 +137,9 @@ class LessonsView(pn.viewable.Viewer):
         self.table.object = comparison_frame(lesson, check)
         self.notice.object = ("**What to notice.** " + plain(lesson.notice)
                               + "\n\n**Try next.** " + plain(lesson.try_next))
-        self.loaded_note.object = (f"Loaded into the page: {plain(lesson.title)}. Every control is free to move; "
-                                   "the link above brings this lesson back." if s.loaded == lesson.id else "")
+        hint = _VIEW_HINTS.get(lesson.view, "")
+        self.loaded_note.object = (f"Loaded into the page: {plain(lesson.title)}. {hint}Every control is free to "
+                                   "move; the link above brings this lesson back." if s.loaded == lesson.id else "")
 
     def __panel__(self):
         return pn.Column(
