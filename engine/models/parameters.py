@@ -354,7 +354,8 @@ class ModelBase:
         InputError listing the axes (CLI names) when the model has none of that name."""
         key = option_name(str(name).strip()).replace("-", "_")
         axes = cls.map_axes()
-        axis = next((a for a in axes if a.name == key), None)
+        # parameter names may have capitals (the edgewise model's J_t); the CLI form has none
+        axis = next((a for a in axes if option_name(a.name).replace("-", "_") == key), None)
         if axis is None:
             raise InputError(f"unknown axis {str(name).strip()!r} for model {cls.NAME!r}; "
                              f"choose one of {', '.join(a.option for a in axes)}")

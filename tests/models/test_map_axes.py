@@ -57,3 +57,11 @@ def test_schedule_form_unsets_the_optional_parameters():
     s = m.schedule_form()
     assert (s.rpm, s.pitch, s.wind_speed, s.shear_exponent) == (None, None, 11.0, 0.2)
     assert FlapwiseModel().schedule_form() == FlapwiseModel()   # nothing optional
+
+
+def test_axes_with_capitals_resolve_by_name_and_cli_form():
+    """The edgewise model's J_t and S_b: by their own names and their CLI forms (j-t)."""
+    from engine.models import EdgewiseModel
+    assert EdgewiseModel.map_axis("J_t").name == "J_t"
+    assert EdgewiseModel.map_axis("j-t").name == "J_t"
+    assert EdgewiseModel.map_axis("S_b").parameter == "S_b"
