@@ -127,8 +127,10 @@ def _case_of(settings: dict) -> str:
 
 
 def view_settings(lesson) -> dict:
-    """The lesson's settings of its view's own state (names of :data:`VIEW_URL_KEYS`, page units:
-    a map's rotor-speed axis in rpm), empty for the views without URL keys."""
+    """The lesson's settings of its view's own state, in page units (a map's rotor-speed axis in
+    rpm): the identification and map settings (names of :data:`VIEW_URL_KEYS`), the frequency
+    response's input, outputs and range (not in the URL: the lesson uses that view's defaults for
+    the model); empty for the modal-analysis view."""
     v = lesson.view_settings
     if lesson.view == "identification":
         return {"case": _case_of(v), "method": v.get("method", "pfa-cpp"), "rank": int(v.get("rank", 8)),
@@ -142,6 +144,9 @@ def view_settings(lesson) -> dict:
             out.update({f"{a}_axis": axis, f"{a}_min": float(v[f"{a}_min"]) * scale,
                         f"{a}_max": float(v[f"{a}_max"]) * scale, f"{a}_points": int(v[f"{a}_points"])})
         return out
+    if lesson.view == "response":
+        return {"input": v["input"], "output_coordinates": list(v["outputs"]), "f_min": float(v["f_min"]),
+                "f_max": float(v["f_max"]), "n_points": int(v["n_points"])}
     return {}
 
 

@@ -15,7 +15,7 @@ import param
 from engine.lessons import LESSONS
 
 from .lessons_state import (PAGE_VIEWS, VIEW_TITLES, VIEW_URL_KEYS, LessonsState, lesson_link, model_settings,
-                            page_settings)
+                            page_settings, view_settings)
 from .text import plain
 
 __all__ = ["LessonsView", "comparison_frame", "connect_tabs", "lessons_page", "synced_view"]
@@ -73,8 +73,10 @@ def _settings_text(lesson) -> str:
     if model:
         lines.append("Settings: " + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
                                              for k, v in model.items()))
-    if lesson.view_settings:
-        lines.append("In the view: " + ", ".join(f"{k} = {v}" for k, v in lesson.view_settings.items()))
+    shown = view_settings(lesson)
+    if shown:
+        lines.append("In the view: " + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                                                 for k, v in shown.items()))
     return "\n".join(f"- {plain(x)}" for x in lines)
 
 
