@@ -113,7 +113,8 @@ class Expected:
             return "exactly"
         if self.tolerance_kind == "relative":
             return f"± {self.tolerance * 100:g} %"
-        return f"± {self.tolerance:g} {self.unit}".rstrip()
+        unit = "" if self.unit in ("", "-") else f" {self.unit}"
+        return f"± {self.tolerance:g}{unit}"
 
     def to_dict(self) -> dict:
         return {"key": self.key, "name": self.name, "unit": self.unit, "kind": self.kind, "value": self.value,
