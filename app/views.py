@@ -406,6 +406,8 @@ class Dashboard(pn.viewable.Viewer):
             self.state.upload_point = int(event.new)
 
     def _on_mode_select(self, event):
+        if self._syncing_table:
+            return
         if event.new and event.new != self.state.selected_mode:
             self.state.selected_mode = event.new
 
@@ -474,9 +476,16 @@ class Dashboard(pn.viewable.Viewer):
                                + "\n".join(f"- **{plain(k)}**: {plain(v)}" for k, v in details.items())
                                if details else "")
         labels = s.mode_labels
-        self.mode_select.options = labels
-        if s.selected_mode in labels:
-            self.mode_select.value = s.selected_mode
+        # options and value together: new options alone reset the value to the first mode, which
+        # would overwrite the selected mode a link (or a lesson) set before this result arrived
+        self._syncing_table = True
+        try:
+            if s.selected_mode in labels:
+                self.mode_select.param.update(options=labels, value=s.selected_mode)
+            else:
+                self.mode_select.options = labels
+        finally:
+            self._syncing_table = False
         df = tables.mode_table(s.result, s.reference, s.reference_matches()).round(5)
         self._syncing_table = True
         try:

@@ -21,14 +21,7 @@ ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 # the page's Tabs model: title of the active tab; set the active tab by title
 JS_ACTIVE_TAB = """() => { for (const d of Bokeh.documents) for (const m of d.all_models)
   if (m.tabs && m.tabs.length >= 5 && m.active !== undefined) return m.tabs[m.active].title; return null; }"""
-JS_OPEN_TAB = """(title) => { for (const d of Bokeh.documents) for (const m of d.all_models)
-  if (m.tabs && m.tabs.length >= 5) { const i = m.tabs.findIndex(t => t.title === title);
-    if (i >= 0) { m.active = i; return true; } } return false; }"""
-# a Select widget by its title: its value; set its value
-JS_SELECT_VALUE = """(title) => { let v = null; for (const d of Bokeh.documents) for (const m of d.all_models)
-  if (m.title === title && m.options !== undefined && m.value !== undefined) v = m.value; return v; }"""
-JS_SET_SELECT = """([title, value]) => { for (const d of Bokeh.documents) for (const m of d.all_models)
-  if (m.title === title && m.options !== undefined) { m.value = value; return true; } return false; }"""
+
 
 
 @pytest.fixture(scope="module")
@@ -71,20 +64,42 @@ def _open(chromium, url):
     return context, page, errors
 
 
+def _shown_selects(page) -> list:
+    """The option shown by every visible drop-down of the page."""
+    out = []
+    selects = page.locator("select")
+    for i in range(selects.count()):
+        s = selects.nth(i)
+        if s.is_visible():
+            out.append(s.evaluate("s => s.selectedIndex >= 0 ? s.options[s.selectedIndex].text : null"))
+    return out
+
+
+def _choose(page, title: str):
+    """Choose lesson ``title`` in the visible lesson drop-down, as a user does (a tab shown again is
+    rendered anew; the earlier renderings stay in the document, hidden)."""
+    selects = page.locator("select").filter(has=page.locator("option", has_text=title))
+    visible = wait_until(page, lambda: [selects.nth(i) for i in range(selects.count()) if selects.nth(i).is_visible()],
+                         30)
+    visible[0].select_option(label=title)
+
+
 def _assert_view(page, x):
     """The lesson's view is open and shows the lesson's settings in its controls."""
     wait_until(page, lambda: page.evaluate(JS_ACTIVE_TAB) == VIEW_TITLES[x.view], 30)
-    if x.view == "modes" and x.selected_mode:
-        # the mode table's selector shows the lesson's mode once the point is computed
-        wait_until(page, lambda: page.evaluate(JS_SELECT_VALUE, "Selected mode") == x.selected_mode, 90)
+    if x.view == "modes":
+        wait_until(page, lambda: page.get_by_text("Modes at the operating point").first.is_visible(), 60)
+        if x.selected_mode:
+            # the mode selector shows the lesson's mode once the point is computed
+            wait_until(page, lambda: x.selected_mode in _shown_selects(page), 90)
     if x.view == "identification":
         case = lesson_query(x)["id_case"]
-        wait_until(page, lambda: page.evaluate(JS_SELECT_VALUE, "Model case") in (case, CASES[case].title), 30)
-        assert page.get_by_text("System identification from simulated signals").count() > 0
+        wait_until(page, lambda: CASES[case].title in _shown_selects(page), 60)
+        assert page.get_by_text("System identification from simulated signals").first.is_visible()
     if x.view == "map":
-        wait_until(page, lambda: page.get_by_role("button", name="Compute map").count() > 0, 30)
+        wait_until(page, lambda: page.get_by_role("button", name="Compute map").first.is_visible(), 60)
     if x.view == "response":
-        wait_until(page, lambda: page.get_by_text("1st FW flap - 2P").count() > 0, 90)
+        wait_until(page, lambda: page.get_by_text("1st FW flap - 2P").first.is_visible(), 90)
 
 
 def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium, app_url, checks):
@@ -97,10 +112,12 @@ def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium,
             # the engine's values lie within the lesson's stated tolerance of the published value
             for v in check.values:
                 assert v.passed, (x.id, v.expected.key, v.computed, v.reference)
-            assert page.evaluate(JS_SET_SELECT, ["Lesson", x.title])
-            wait_until(page, lambda: page.get_by_text(x.title, exact=True).count() > 0, 30)
-            wait_until(page, lambda: page.get_by_text(x.question[:60], exact=False).count() > 0, 30)
-            wait_until(page, lambda: page.get_by_text(x.notice[:60], exact=False).count() > 0, 30)
+            _choose(page, x.title)
+            if x is not LESSONS[0]:   # (the first is shown when the page opens)
+                wait_until(page, lambda: _query(page).get("lesson") == x.id, 30)
+            wait_until(page, lambda: page.get_by_role("heading", name=x.title).first.is_visible(), 30)
+            wait_until(page, lambda: page.get_by_text(x.question[:60], exact=False).first.is_visible(), 30)
+            wait_until(page, lambda: page.get_by_text(x.notice[:60], exact=False).first.is_visible(), 30)
             # the comparison table: one row per value, computed by the engine in a worker
             wait_until(page, lambda: len(_table_rows(page)) == len(x.expected)
                        and all(r.rstrip().split("\t")[5:6] == ["yes"] for r in _table_rows(page)), 120)
@@ -114,10 +131,13 @@ def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium,
             page.get_by_role("button", name="Load this lesson into the page").click()
             # the page's URL holds every setting of the lesson, and its view is open
             wait_until(page, lambda: _url_has(page, lesson_query(x)) == {}, 30)
-            _assert_view(page, x)
-            page.screenshot(path=str(ARTIFACTS / f"lesson_{x.id}.png"), full_page=True)
-            assert page.evaluate(JS_OPEN_TAB, "Lessons")
-            wait_until(page, lambda: page.get_by_text("Load this lesson into the page").count() > 0, 30)
+            try:
+                _assert_view(page, x)
+            finally:
+                page.screenshot(path=str(ARTIFACTS / f"lesson_{x.id}.png"), full_page=True)
+            page.locator(".bk-tab", has_text="Lessons").first.click()
+            wait_until(page, lambda: page.get_by_role("button", name="Load this lesson into the page")
+                       .first.is_visible(), 30)
     finally:
         context.close()
     assert errors == [], errors
