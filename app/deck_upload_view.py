@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import panel as pn
 
+from engine.io.deck_zip import MAX_MEMBER_BYTES, MAX_MEMBERS
+
 from .deck_upload import MAX_DECK_UPLOAD_BYTES
 from .text import plain
 from .upload_guard import guard_upload
@@ -25,7 +27,8 @@ class DeckUploadBox:
                                              "ElastoDyn with its blade and tower files, AeroDyn 15 with its blade and "
                                              "airfoil polar files, InflowWind, optionally an operating schedule .csv "
                                              "(wind_speed_m_s,rotor_speed_rpm,pitch_deg). Read in memory for this "
-                                             f"session; at most {limit} MB zipped, 500 files, 8 MB per file."),
+                                             f"session; at most {limit} MB zipped, {MAX_MEMBERS} files, "
+                                             f"{MAX_MEMBER_BYTES // 2 ** 20} MB per file."),
             MAX_DECK_UPLOAD_BYTES, max_files=1)
         self.file_input.param.watch(self._on_upload, "value")
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, name="deck_error")

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional
 
+from engine.io.deck_zip import MAX_MEMBER_BYTES, MAX_MEMBERS, MAX_TOTAL_BYTES, MAX_ZIP_BYTES
 from engine.models import EdgewiseModel, FlapwiseModel
 from engine.models.parameters import SweepAxis
 from engine.models.turbine.catalog import BUILT_IN_TURBINES
@@ -149,7 +150,8 @@ def _models() -> dict:
                              "with its blade and tower files, AeroDyn 15 with its blade and airfoil polar files, "
                              "InflowWind; optionally an operating schedule .csv with columns wind_speed_m_s, "
                              "rotor_speed_rpm, pitch_deg). It is read in memory for this browser session only; at "
-                             "most 10 MB zipped, 500 files, 8 MB per file, 64 MB unzipped."),
+                             f"most {MAX_ZIP_BYTES // 2 ** 20} MB zipped, {MAX_MEMBERS} files, "
+                             f"{MAX_MEMBER_BYTES // 2 ** 20} MB per file, {MAX_TOTAL_BYTES // 2 ** 20} MB unzipped."),
         AppModel("flapwise", FlapwiseModel, geometry={"flap": "flap", "tilt": "tilt", "yaw": "yaw"}),
         AppModel("edgewise", EdgewiseModel, geometry={"edge": "edge", "tower": "tower_ss"}),
         AppModel("turbine-structure", TurbineModel, fixed={"aero": False},
