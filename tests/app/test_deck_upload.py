@@ -210,3 +210,17 @@ def test_the_report_names_the_uploaded_deck_as_text():
     assert settings["Model"] == f"Your turbine: {hostile}" and "Wind speed (m/s)" in settings
     page = report_html(content)
     assert "<img" not in page and "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;.zip" in page
+
+
+def test_a_deck_without_aerodynamics_starts_structure_only():
+    files = iea_files()
+    main = "deck/IEA-15-240-RWT-Monopile/IEA-15-240-RWT-Monopile.fst"
+    text = files[main].decode()
+    assert "2                      CompAero" in text
+    files[main] = text.replace("2                      CompAero", "0                      CompAero", 1).encode()
+    s = quiet_state()
+    assert s.set_deck("structure.zip", zipped(files)), s.deck_error
+    assert s.deck.deck.has_aerodynamics is False and s.current.aero is False
+    model = s.engine_model()
+    assert model.aero is False and model.turbine == s.deck.key
+    assert "no aerodynamics in the deck (CompAero = 0): structure only" in s.entry.description.replace("\\", "")
