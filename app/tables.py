@@ -53,9 +53,9 @@ def mode_table(result: Optional[ModalResult], reference: Optional[ModalResult] =
 
 
 #: the whirl table at standstill: nothing turns, so there is no whirl to report
-STANDSTILL_WHIRL = ("At standstill nothing turns: backward and forward whirl have no meaning. The cyclic "
-                    "modes are standing patterns (tilt and yaw for flap, vertical and horizontal for edge), "
-                    "named in the mode table.")
+STANDSTILL_WHIRL = ("At standstill nothing turns, so there is no backward or forward whirl: the cyclic modes "
+                    "are standing patterns (tilt and yaw for flap, vertical and horizontal for edge), named in "
+                    "the mode table.")
 
 
 def whirl_table(result: Optional[ModalResult], system, index: Optional[int], max_harmonic: int = 6) -> pd.DataFrame:

@@ -234,7 +234,8 @@ class Dashboard(pn.viewable.Viewer):
                                                frozen_columns=["mode"])
         self.mode_table.param.watch(self._on_table_selection, "selection")
         self.whirl_table = pn.widgets.Tabulator(tables.whirl_table(None, None, None), disabled=True, show_index=False,
-                                                sizing_mode="stretch_width", height=260, name="whirl_table")
+                                                sizing_mode="stretch_width", height=260, name="whirl_table",
+                                                formatters={"note": {"type": "textarea"}})  # the standstill note wraps
         self.table_download = pn.widgets.FileDownload(callback=self._table_csv, filename="modes.csv",
                                                       label="Download mode table (CSV)", button_type="default")
         self.campbell_download = pn.widgets.FileDownload(callback=self._campbell_csv, filename="campbell.csv",
