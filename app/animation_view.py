@@ -4,14 +4,20 @@ All frames of the selected mode live in one ``ColumnDataSource`` (``mode_frames`
 ``setInterval`` timer started by the play toggle (CustomJS) copies frame k, scaled by the amplitude
 slider, into the drawn sources. The server only sends new frames when the mode or operating point
 changes: no round trip per frame.
+
+The frame caption is a label drawn in the front view's canvas, and the title a Panel pane outside
+the Bokeh layout: a text change of a Bokeh ``Div`` inside a Bokeh layout makes the browser
+recompute the layout of the whole page (BokehJS ``compute_layout`` walks up to the root), which
+for the caption meant 25 page layouts a second while the animation plays.
 """
 from __future__ import annotations
 
 import html
 
 import numpy as np
+import panel as pn
 from bokeh.layouts import column, row
-from bokeh.models import ColumnDataSource, CustomJS, Div, Range1d, Slider, Toggle
+from bokeh.models import ColumnDataSource, CustomJS, Label, Range1d, Slider, Toggle
 from bokeh.plotting import figure
 
 from .animation import AnimationFrames
@@ -49,7 +55,7 @@ function draw(k) {
     src.data = {xs: xs, ys: ys, color: segments.data.color};
     ghost.data = {xs: gx, ys: gy};
   }
-  label.text = `frame ${k + 1}/${F} &nbsp; blade-1 azimuth ψ = ${meta.data.psi[k].toFixed(0)}° &nbsp; ` +
+  label.text = `frame ${k + 1}/${F}   blade-1 azimuth ψ = ${meta.data.psi[k].toFixed(0)}°   ` +
                `t = ${meta.data.time[k].toFixed(2)} s`;
 }
 """
@@ -101,8 +107,12 @@ class ModeAnimation:
                             tooltips=False, name="mode_speed")
         self.amplitude = Slider(title="Amplitude scale", start=0.0, end=3.0, step=0.05, value=1.0, width=200,
                                 tooltips=False, name="mode_amplitude")
-        self.label = Div(text="", name="mode_frame_label", width=420)
-        self.title = Div(text="", name="mode_title", width=420)
+        self.label = Label(x=4, y=2, x_units="screen", y_units="screen", text="", text_font_size="8pt",
+                           text_color="#444444", name="mode_frame_label")
+        figs[0].add_layout(self.label)
+        #: the title above the figures (a Panel pane: see the module docstring)
+        self.title = pn.pane.HTML("", name="mode_title", css_classes=["mode-title"], width=420, height=54,
+                                 margin=(0, 5))
         args = dict(frames=self.frames, meta=self.meta, segments=self.segments, front=self.front, side=self.side,
                     front_rest=self.front_rest, side_rest=self.side_rest, amp=self.amplitude, speed=self.speed,
                     label=self.label, play=self.play)
@@ -110,8 +120,7 @@ class ModeAnimation:
         redraw = CustomJS(args=args, code=_REDRAW_JS)
         self.amplitude.js_on_change("value", redraw)
         self.meta.js_on_change("data", redraw)
-        self.layout = column(self.title, row(*figs), row(self.play, self.speed, self.amplitude), self.label,
-                             name="mode_animation")
+        self.layout = column(row(*figs), row(self.play, self.speed, self.amplitude), name="mode_animation")
 
     def update(self, frames: AnimationFrames | None):
         """Send the frames of a new mode (one server message); frame 0 is drawn at once."""
@@ -120,7 +129,7 @@ class ModeAnimation:
             self.meta.data = {"psi": [], "time": []}
             self.front.data = {"xs": [], "ys": [], "color": []}
             self.side.data = {"xs": [], "ys": [], "color": []}
-            self.title.text = "<b>No mode selected</b>"
+            self.title.object = "<b>No mode selected</b>"
             return
         segs = list(frames.segments)
         colors = [_SEGMENT_COLORS[min(i, len(_SEGMENT_COLORS) - 1)] for i in range(len(segs))]
@@ -144,5 +153,5 @@ class ModeAnimation:
                                   "ys": [y0[i:j] for i, j in zip(bounds[:-1], bounds[1:])]})
         self.meta.data = {"psi": frames.psi_deg, "time": frames.time_s}  # always sent: triggers the browser redraw
         note = f"<br><small>{html.escape(frames.note)}</small>" if frames.note else ""
-        self.title.text = (f"<b>Mode shape: {html.escape(frames.title)}</b> &nbsp; (blade 1 red, blade 2 blue, "
-                           f"blade 3 green; dashed: undeformed; decay not shown){note}")
+        self.title.object = (f"<b>Mode shape: {html.escape(frames.title)}</b> &nbsp; (blade 1 red, blade 2 blue, "
+                             f"blade 3 green; dashed: undeformed; decay not shown){note}")

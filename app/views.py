@@ -569,7 +569,8 @@ class Dashboard(pn.viewable.Viewer):
             pn.pane.Bokeh(self.spectrum_figs.phase, sizing_mode="stretch_width", name="phase"),
             "#### Whirl direction of each blade harmonic", self.whirl_table,
             NOTES.card("spectrum"), NOTES.card("whirl"), sizing_mode="stretch_width")
-        animation = pn.Column(self.animation_pane, NOTES.card("animation"), sizing_mode="stretch_width")
+        animation = pn.Column(self.animation.title, self.animation_pane, NOTES.card("animation"),
+                              sizing_mode="stretch_width")
         header = pn.pane.Markdown(
             "## Rotor modes: Campbell diagram, damping, harmonic spectra and mode shapes\n"
             "Modal analysis of a rotating three-bladed rotor with periodic coefficients "

@@ -83,7 +83,7 @@ def test_select_mode_changes_animation(chromium, app_url):
         page.locator(".tabulator-row", has_text="1st yaw").first.click()
         wait_until(page, lambda: page.evaluate(JS_FRAMES) != frames0)
         # frames and title are separate model updates: wait for the title too (it raced in CI)
-        wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text"))
+        wait_until(page, lambda: "1st yaw" in page.locator(".mode-title b").first.inner_text())
         # the spectrum follows the selected mode
         js_spectrum_title = "() => (" + JS_MODEL + ")('spectrum_amplitude').title.text"
         wait_until(page, lambda: "1st yaw" in page.evaluate(js_spectrum_title))
@@ -115,7 +115,7 @@ def test_click_campbell_line_selects_mode(chromium, app_url):
         k, s = modes.index("1st yaw"), 18
         px, py = page.evaluate(JS_PIXEL, [xs[s], ys[k][s]])
         page.mouse.click(px, py)
-        wait_until(page, lambda: "1st yaw" in page.evaluate("() => (" + JS_MODEL + ")('mode_title').text"))
+        wait_until(page, lambda: "1st yaw" in page.locator(".mode-title b").first.inner_text())
         assert "selected_mode=1st+yaw" in page.url
 
 
