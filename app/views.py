@@ -37,6 +37,11 @@ METHOD_BUTTONS = {"floquet": "Floquet", "implicit-floquet": "Implicit Floquet", 
 TABLE_TITLES = {"frequency (Hz)": "f (Hz)", "damping ratio (%)": "ζ (%)", "log decrement": "δ",
                 "Δ frequency vs isotropic (Hz)": "Δf vs iso (Hz)", "Δ damping vs isotropic (%-pt)": "Δζ vs iso (%-pt)",
                 "dominant components": "dominant components"}
+#: the number columns of the mode table keep these widths (px); the names and the dominant
+#: components share the rest and wrap onto more lines rather than being cut
+TABLE_WIDTHS = {"mode": 120, "frequency (Hz)": 80, "damping ratio (%)": 80, "log decrement": 72,
+                "Δ frequency vs isotropic (Hz)": 140, "Δ damping vs isotropic (%-pt)": 160}
+TABLE_WRAPPED = {"mode": {"type": "textarea"}, "dominant components": {"type": "textarea"}}
 AXIS_BUTTONS = {"wind_speed": "Wind speed (schedule)", "rotor_speed": "Rotor speed",
                 "operating_points": "Uploaded operating points"}
 
@@ -70,7 +75,7 @@ def shown(widget) -> bool:
 #: narrowest a plot column and the mode table get before their row wraps (px): at 1366 px the
 #: table goes below the plots, at 1920 px they stand side by side
 PLOT_MIN_PX = 480
-TABLE_MIN_PX = 560
+TABLE_MIN_PX = 760
 
 
 def _wrapping(*columns, basis):
@@ -230,8 +235,8 @@ class Dashboard(pn.viewable.Viewer):
         # ---- tables -----------------------------------------------------------------------------
         self.mode_table = pn.widgets.Tabulator(tables.mode_table(None), disabled=True, selectable=1, show_index=False,
                                                sizing_mode="stretch_width", height=230, name="mode_table",
-                                               formatters={}, layout="fit_data_stretch", titles=TABLE_TITLES,
-                                               frozen_columns=["mode"])
+                                               formatters=TABLE_WRAPPED, layout="fit_columns", titles=TABLE_TITLES,
+                                               widths=TABLE_WIDTHS, frozen_columns=["mode"])
         self.mode_table.param.watch(self._on_table_selection, "selection")
         self.whirl_table = pn.widgets.Tabulator(tables.whirl_table(None, None, None), disabled=True, show_index=False,
                                                 sizing_mode="stretch_width", height=260, name="whirl_table",

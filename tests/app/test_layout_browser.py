@@ -131,20 +131,26 @@ def outside(boxes, frame, tol=0.5):
 
 @pytest.mark.parametrize("size", VIEWPORTS, ids=lambda s: f"{s[0]}x{s[1]}")
 def test_no_sideways_scroll_and_the_table_fits(chromium, app_url, size):
-    with open_page(chromium, app_url, "layout", size) as (page, errors):
-        wait_for_sweep(page)
-        width, inner = page.evaluate("() => [document.scrollingElement.scrollWidth, window.innerWidth]")
-        print(f"\n{size[0]}x{size[1]}: page {width} px wide in a {inner} px window")
-        assert width <= inner
-        # the mode table's last column: inside the table's visible area and the window, text not cut
-        table = page.locator(".tabulator", has=page.locator(".tabulator-col[tabulator-field='dominant components']"))
-        holder = table.locator(".tabulator-tableholder").bounding_box()
-        col = table.locator(".tabulator-col").last.bounding_box()
-        assert col["x"] + col["width"] <= holder["x"] + holder["width"] + 1
-        assert holder["x"] + holder["width"] <= inner
-        cut = table.locator(".tabulator-cell[tabulator-field='dominant components']").evaluate_all(
-            "cells => cells.filter(c => c.scrollWidth > c.clientWidth + 1).map(c => c.textContent)")
-        assert cut == []
+    # isotropic (5 columns) and with wind shear (the two columns of changes against the isotropic rotor)
+    for query, name, columns in (("", "layout", 5), ("?shear_exponent=0.2&method=floquet", "layout_shear", 7)):
+        with open_page(chromium, app_url + query, name, size) as (page, errors):
+            wait_for_sweep(page)
+            table = page.locator(".tabulator",
+                                 has=page.locator(".tabulator-col[tabulator-field='dominant components']"))
+            wait_until(page, lambda: table.locator(".tabulator-col[tabulator-field]").count() >= columns + 1, 60)
+            width, inner = page.evaluate("() => [document.scrollingElement.scrollWidth, window.innerWidth]")
+            print(f"\n{size[0]}x{size[1]} {name}: page {width} px wide in a {inner} px window")
+            assert width <= inner
+            # the mode table's last column inside the table's visible area and the window; no cell
+            # text and no column title cut
+            holder = table.locator(".tabulator-tableholder").bounding_box()
+            col = table.locator(".tabulator-col").last.bounding_box()
+            assert col["x"] + col["width"] <= holder["x"] + holder["width"] + 1
+            assert holder["x"] + holder["width"] <= inner
+            cut = table.locator(".tabulator-cell, .tabulator-col-title").evaluate_all(
+                "els => els.filter(c => c.textContent.trim() && c.scrollWidth > c.clientWidth + 1)"
+                ".map(c => c.textContent)")
+            assert cut == []
 
 
 @pytest.mark.parametrize("size", VIEWPORTS, ids=lambda s: f"{s[0]}x{s[1]}")
