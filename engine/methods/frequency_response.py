@@ -35,6 +35,9 @@ __all__ = ["OutputResponse", "FrequencyResponse", "frequency_response", "input_n
 #: most excitation frequencies of one response (the CLI's ``--frequencies`` COUNT, the dashboard's
 #: "Frequencies")
 MAX_FREQUENCIES = 10000
+#: highest excitation frequency (Hz): far above any structural mode of a rotor, and low enough that
+#: the harmonics w + jW of the expansion stay finite
+MAX_FREQUENCY_HZ = 1.0e4
 #: most outputs of one response
 MAX_OUTPUTS = 64
 #: eigenvector condition number above which a result carries a warning
@@ -228,8 +231,8 @@ def check_frequencies(frequencies_hz) -> np.ndarray:
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     require(f.ndim == 1, f"frequencies must be a list of values, got an array of shape {f.shape}")
     _check_count(f.size)
-    require(bool(np.isfinite(f).all()) and bool((f >= 0).all()),
-            "frequencies must be finite and >= 0 Hz")
+    require(bool(np.isfinite(f).all()) and bool((f >= 0).all()) and bool((f <= MAX_FREQUENCY_HZ).all()),
+            f"frequencies must be finite and in [0, {MAX_FREQUENCY_HZ:g}] Hz")
     return f
 
 
@@ -242,8 +245,8 @@ def frequency_grid(start_hz, stop_hz, count) -> np.ndarray:
         raise InputError(f"frequencies: the count must be an integer, got {count!r}")
     _check_count(int(count))
     lo, hi = float(start_hz), float(stop_hz)
-    require(np.isfinite(lo) and np.isfinite(hi) and lo >= 0 and hi >= 0,
-            f"frequencies must be finite and >= 0 Hz, got {lo:g} to {hi:g} Hz")
+    require(np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= MAX_FREQUENCY_HZ and 0 <= hi <= MAX_FREQUENCY_HZ,
+            f"frequencies must be finite and in [0, {MAX_FREQUENCY_HZ:g}] Hz, got {lo:g} to {hi:g} Hz")
     require(lo < hi or (lo == hi and count == 1),
             f"frequencies: the range needs from < to (from = to for a single frequency), got {lo:g} to {hi:g} Hz")
     return np.linspace(lo, hi, int(count))

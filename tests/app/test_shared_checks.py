@@ -39,7 +39,8 @@ def response_cli(capsys, frequencies, *extra) -> str:
     (0.2, 2.0, MAX_FREQUENCIES + 1, f"frequencies: give 1 to {MAX_FREQUENCIES} excitation frequencies, got "
                                     f"{MAX_FREQUENCIES + 1}"),
     (0.2, 2.0, 0, f"frequencies: give 1 to {MAX_FREQUENCIES} excitation frequencies, got 0"),
-    (-1.0, 2.0, 10, "frequencies must be finite and >= 0 Hz, got -1 to 2 Hz"),
+    (-1.0, 2.0, 10, "frequencies must be finite and in [0, 10000] Hz, got -1 to 2 Hz"),
+    (0.0, 1e308, 10, "frequencies must be finite and in [0, 10000] Hz, got 0 to 1e+308 Hz"),
     (2.0, 1.0, 10, "frequencies: the range needs from < to (from = to for a single frequency), got 2 to 1 Hz"),
     (1.0, 1.0, 10, "frequencies: the range needs from < to (from = to for a single frequency), got 1 to 1 Hz"),
 ])

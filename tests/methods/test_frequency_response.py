@@ -166,7 +166,7 @@ def test_work_is_bounded_before_allocation(monkeypatch):
         frequency_response(system, ["tilt"], ["tilt"], np.zeros(MAX_FREQUENCIES + 1), modes=())
     with pytest.raises(InputError, match=r"harmonics must be an integer in \[0, 40\], got 41"):
         hill_expansion(system, 41)
-    with pytest.raises(InputError, match="frequencies must be finite and >= 0"):
+    with pytest.raises(InputError, match=r"frequencies must be finite and in \[0, 10000\] Hz"):
         frequency_response(system, ["tilt"], ["tilt"], [-1.0], modes=())
 
     def no_eig(*a, **k):

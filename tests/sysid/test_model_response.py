@@ -58,5 +58,5 @@ def test_bad_frequencies_are_refused_before_the_system_is_built():
         def system(self):
             raise AssertionError("built the system before checking the frequencies")
 
-    with pytest.raises(InputError, match="frequencies must be finite and >= 0 Hz"):
+    with pytest.raises(InputError, match=r"frequencies must be finite and in \[0, 10000\] Hz"):
         model_frequency_response(Expensive(), ["tilt"], ["tilt"], [-1.0, 2.0])

@@ -90,8 +90,8 @@ def load_operating_schedule(path=None) -> OperatingSchedule:
     text = read_text_capped(p, MAX_SCHEDULE_BYTES, what="operating schedule")
     rows = list(csv.reader(text.splitlines()))
     if not rows or tuple(c.strip() for c in rows[0]) != _COLUMNS:
-        raise InputError(f"{p.name}, line 1: header must be {','.join(_COLUMNS)}, got "
-                         f"{','.join(rows[0]) if rows else '(empty file)'}")
+        got = repr(",".join(rows[0])[:80]) if rows else "(empty file)"  # repr: no raw control characters
+        raise InputError(f"{p.name}, line 1: header must be {','.join(_COLUMNS)}, got {got}")
     data = []
     for lineno, row in enumerate(rows[1:], start=2):
         if not row or not "".join(row).strip():

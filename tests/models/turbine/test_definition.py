@@ -105,3 +105,13 @@ def test_malformed_schedule(tmp_path):
     p.write_text("wind_speed_m_s,rotor_speed_rpm,pitch_deg\n3,1,0\n4,x,0\n")
     with pytest.raises(InputError, match=r"ops.csv, line 3: field rotor_speed_rpm"):
         load_operating_schedule(p)
+
+
+def test_a_binary_schedule_is_refused_naming_its_header_without_raw_control_characters(tmp_path):
+    path = tmp_path / "bin.csv"
+    path.write_bytes(b"\x1b[2J\x00\x07garbage,\x9b\xff\n1,2,3\n")
+    with pytest.raises(InputError) as info:
+        load_operating_schedule(path)
+    message = str(info.value)
+    assert message.startswith("bin.csv, line 1: header must be wind_speed_m_s,rotor_speed_rpm,pitch_deg, got '")
+    assert not any(ord(c) < 32 or 127 <= ord(c) < 160 for c in message)
