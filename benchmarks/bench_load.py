@@ -7,17 +7,24 @@ Serves the app (``panel serve app/main.py`` in a subprocess, the Dockerfile's op
    then the Campbell diagram with its sweep), after a fresh server start.
 2. **Memory**: server RSS after that first session closed, and after 30 more sessions opened the
    default page, changed the wind speed once and closed (the server has discarded them).
-3. **Load**: ``--sessions`` (10) concurrent sessions change turbine controls (wind speed and shear
-   exponent sliders by arrow-key presses, a random walk) for ``--duration`` seconds; each waits for
-   its updated mode table, then pauses 1-3 s. Reports the median and 95th percentile of the time
-   from the last key press of a change to the changed table, per-session counts (a session with a
-   timed-out change or none at all is starved) and the server's RSS (workers separately).
+3. **Load**: ``--sessions`` (10) sessions open their pages together (the time to each first table
+   is reported), then all change turbine controls (wind speed and shear exponent sliders by
+   arrow-key presses, a random walk) for ``--duration`` seconds; each waits for its updated mode
+   table, then pauses 1-3 s. Reports the median and 95th percentile of the time from the last key
+   press of a change to the changed table, per-session counts (a session with a timed-out change
+   or none at all is starved), the server's RSS (workers separately), the CPU seconds per change
+   of the browsers, the server and its workers, each page's main-thread time, and the server's
+   timing log (``ROTORMODES_TIMING``: queue waits and run times per task class, event-loop waits).
+
+The table is watched inside each page (a MutationObserver), not polled from here: polling 20
+times a second per page cost the ten browsers one of the machine's two cores.
 
 ``--baseline`` runs the same with ``ROTORMODES_WORKERS=0`` (computations in the server's threads,
 as before the worker processes) and no start-up precompute. The machine is shared: compare the two
 in one run; the browsers themselves use much of the CPU of a small machine.
 
-Run: ``.venv/bin/python benchmarks/bench_load.py [--quick] [--baseline] [--sessions 10] [--duration 150]``;
+Run: ``.venv/bin/python benchmarks/bench_load.py [--quick] [--baseline] [--sessions 10] [--duration 150]
+[--workers N] [--browser-nice N]``;
 prints a summary and JSON (``--json FILE`` to save it).
 """
 from __future__ import annotations
