@@ -133,8 +133,11 @@ def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium,
             wait_until(page, lambda: _url_has(page, lesson_query(x)) == {}, 30)
             try:
                 _assert_view(page, x)
-            finally:
+            except AssertionError:
                 page.screenshot(path=str(ARTIFACTS / f"lesson_{x.id}.png"), full_page=True)
+                raise
+            if x.id in ("anisotropic-frequency-response", "edgewise-damping-trend"):
+                page.screenshot(path=str(ARTIFACTS / f"lesson_{x.id}.png"))
             page.locator(".bk-tab", has_text="Lessons").first.click()
             wait_until(page, lambda: page.get_by_role("button", name="Load this lesson into the page")
                        .first.is_visible(), 30)
