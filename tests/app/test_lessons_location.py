@@ -80,3 +80,11 @@ def test_a_lessons_link_opened_fresh_gives_the_same_page_as_loading_it():
         assert app.method == x.method and app.method_chosen
         assert app.engine_model().parameter_values() == x.engine_model().parameter_values(), lid
         assert (page.view, page.lesson) == (x.view, x.id)
+
+
+def test_a_link_with_an_unknown_lesson_or_view_opens_the_page_anyway():
+    loc, app, page = _page("?view=%3Cscript%3E&lesson=nope&model=flapwise")
+    assert page.lesson is None and page.view is None
+    assert app.model == "flapwise"
+    page.lesson = "iced-blade"          # the page keeps working
+    assert "lesson=iced-blade" in loc.search
