@@ -15,7 +15,7 @@ if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a s
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from app.pool import sweep_in_flight  # noqa: E402
-from app.session import is_served, session_runner, sweep_executor  # noqa: E402
+from app.session import is_served, serve_stylesheets_locally, session_runner, sweep_executor  # noqa: E402
 from app.state import AppState  # noqa: E402
 from app.url_sync import sync_url  # noqa: E402
 from app.views import Dashboard  # noqa: E402
@@ -26,6 +26,7 @@ pn.extension("tabulator", notifications=False, sizing_mode="stretch_width", thro
 
 def create_app():
     served = is_served()
+    serve_stylesheets_locally(pn.state.curdoc)
     runner = session_runner()
     # served: sweep points in the worker processes, one more in flight than there are processes for them
     state = AppState(runner=runner, autorun=False, sweep_executor=sweep_executor(runner),

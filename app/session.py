@@ -12,7 +12,7 @@ from .pool import shared_scheduler
 from .runners import ProcessRunner, SyncRunner, ThreadRunner
 from .timing import timing_log
 
-__all__ = ["deliver_to", "is_served", "session_runner", "sweep_executor"]
+__all__ = ["deliver_to", "is_served", "serve_stylesheets_locally", "session_runner", "sweep_executor"]
 
 
 def deliver_to(doc):
@@ -42,6 +42,24 @@ def _timed(callback):
         timing_log.info("deliver wait=%.3f run=%.3f", start - queued, time.monotonic() - start)
 
     return run
+
+
+def serve_stylesheets_locally(doc) -> None:
+    """Make the stylesheets of the models built for ``doc`` point to the server, not to Panel's CDN.
+
+    Panel resolves a model's stylesheet URLs from the document's ``dist_url`` template variable,
+    which it sets only when it writes the page's HTML; models built before that (or while other
+    sessions' pages are being written) get CDN URLs. With no internet those stylesheets never
+    load, and Panel's Tabulator view then waits for them in a loop that never sleeps: every page
+    opened together with others kept one core busy while idle (4 pages: both cores of this
+    machine). The server's own resources are what ``panel serve`` uses anyway.
+    """
+    from panel.io.resources import LOCAL_DIST
+    from panel.io.state import state
+
+    if doc is None or doc.session_context is None:
+        return
+    doc._template_variables.setdefault("dist_url", f"{state.rel_path}/{LOCAL_DIST}" if state.rel_path else LOCAL_DIST)
 
 
 def is_served() -> bool:
