@@ -8,7 +8,8 @@ Published values are only those the project already checks, with their sources:
   (tests/models/turbine/test_structure.py, tests/models/turbine/test_beam.py).
 - IEA Wind 15-MW: Gaertner et al., "Definition of the IEA Wind 15-Megawatt Offshore Reference Wind
   Turbine", NREL/TP-5000-75698, 2020, table 2.1: blade 1st flap 0.555 Hz; 0.540 Hz for the
-  ElastoDyn blade file the model reads (IEA-15-240-RWT issue 278) (tests/models/turbine/test_iea15mw.py).
+  ElastoDyn blade file the model reads (github.com/IEAWindSystems/IEA-15-240-RWT/issues/278)
+  (tests/models/turbine/test_iea15mw.py).
 
 The flapwise and edgewise models of MODELS.md come with no published table of results here, so their
 lessons compare against the engine's own references, and say so: the Coleman analysis (exact for an
@@ -339,7 +340,8 @@ _LESSONS = (
             Expected("flap1_blade_report", "blade 1st flap (blade alone, standstill)", "Hz",
                      "Gaertner et al. 2020, NREL/TP-5000-75698, table 2.1", 0.555, 0.03, "relative"),
             Expected("flap1_blade_deck", "blade 1st flap of the ElastoDyn blade file (blade alone)", "Hz",
-                     "IEA-15-240-RWT issue 278 (independent Euler-Bernoulli beam of the ElastoDyn blade file)",
+                     "independent Euler-Bernoulli beam of the ElastoDyn blade file, "
+                     "github.com/IEAWindSystems/IEA-15-240-RWT/issues/278",
                      0.540, 0.01, "relative"),
             _same("f_tower_fa", "1st tower FA at 10 m/s: Floquet against Coleman", "Hz", tol=1e-5),
             _same("f_flap_s", "1st flap S at 10 m/s: Floquet against Coleman", "Hz", tol=1e-5),

@@ -4,10 +4,12 @@ standstill frequencies against published values, decks by path with and without 
 Published values (Gaertner et al., "Definition of the IEA Wind 15-Megawatt Offshore Reference Wind
 Turbine", NREL/TP-5000-75698, 2020): 1st flap 0.555 Hz, 1st edge 0.642 Hz (isolated blade, Table
 2.1, from the BeamDyn/HAWC2 cross sections); 1st tower bending 0.17 Hz on the monopile (from the
-mudline, Fig. 4-1; 0.181 Hz FA / 0.180 Hz SS in WISDEM, IEA-15-240-RWT issue 247). The ElastoDyn
-blade file (WISDEM/PreComp properties, IEA-15-240-RWT issue 193) gives, with an independent
-Euler-Bernoulli beam, 0.540 Hz flap and 0.732 Hz edge (IEA-15-240-RWT issue 278): the model reads
-that file, so those are its reference. The tower is clamped at its base 15 m above the sea level
+mudline, Fig. 4-1; 0.181 Hz FA / 0.180 Hz SS in WISDEM,
+github.com/IEAWindSystems/IEA-15-240-RWT/issues/247). The ElastoDyn blade file (WISDEM/PreComp
+properties, github.com/IEAWindSystems/IEA-15-240-RWT/issues/193) gives, with an independent
+Euler-Bernoulli beam, 0.540 Hz flap and 0.732 Hz edge
+(github.com/IEAWindSystems/IEA-15-240-RWT/issues/278): the model reads that file, so those are its
+reference. The tower is clamped at its base 15 m above the sea level
 (no monopile), which makes it stiffer than the published monopile tower.
 """
 import math
