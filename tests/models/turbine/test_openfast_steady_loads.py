@@ -73,17 +73,9 @@ def test_reference_inflow_is_sheared(reference_shear):
     assert 0.12 < reference_shear < 0.14
 
 
-@pytest.mark.parametrize("ws", [12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 25.0])
-def test_loads_above_rated_within_3_percent_of_openfast(ws, reference_shear):
-    ref = _row(ws)
-    s = TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"]),
-                     shear_exponent=round(reference_shear, 3)).steady()
-    assert s.thrust / 1e3 == pytest.approx(ref["thrust_kN"], rel=0.03)
-    assert s.torque / 1e3 == pytest.approx(ref["torque_kNm"], rel=0.03)
-
-
-@pytest.mark.parametrize("ws", [5.0, 8.0, 11.0])
-def test_loads_below_rated_within_3_percent_of_openfast(ws, reference_shear):
+@pytest.mark.parametrize("ws", [5.0, 8.0, 11.0,  # below rated
+                                12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 25.0])  # above rated
+def test_loads_within_3_percent_of_openfast(ws, reference_shear):
     ref = _row(ws)
     s = TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"]),
                      shear_exponent=round(reference_shear, 3)).steady()
