@@ -31,6 +31,8 @@ __all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "budgeted_sweep
 
 #: largest estimated computing time of one sweep, s of one core (engine.methods.cost)
 MAX_SWEEP_SECONDS = 1800.0
+#: points submitted to an executor before the first one is back (its estimate may refuse the sweep)
+FIRST_IN_FLIGHT = 2
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -218,22 +220,28 @@ def budgeted_sweep(point, values, executor=None, max_in_flight=None, progress=No
     """:func:`engine.sweep.runner.sweep` of modal analyses, refused after its first point when the
     whole sweep is estimated (:func:`engine.methods.cost.estimated_seconds` of the first point
     times the number of points) to take more than ``max_seconds`` (default
-    :data:`MAX_SWEEP_SECONDS`) of one core. The first point is computed here (serially), the
-    others by ``sweep``; progress counts all of them and ``on_point(index, result)`` sees all of them."""
-    from engine.methods.cost import estimated_seconds
+    :data:`MAX_SWEEP_SECONDS`) of one core. Serially, the first point is computed before the others;
+    on an executor it runs there too, with at most :data:`FIRST_IN_FLIGHT` points submitted until it
+    is back (so the workers start at once, and a refused sweep has spent at most that many points);
+    progress counts all of them and ``on_point(index, result)`` sees all of them."""
     values = list(values)
     if not values:
         return []
     limit = MAX_SWEEP_SECONDS if max_seconds is None else float(max_seconds)
+
+    def check(index, result):
+        if index == 0:
+            _check_budget(result, len(values), limit)
+        if on_point is not None:
+            on_point(index, result)
+
+    if executor is not None:
+        return sweep(point, values, executor, max_in_flight, progress, should_stop, check,
+                     first_in_flight=FIRST_IN_FLIGHT)
     if should_stop is not None and should_stop():
         raise SweepCancelled("sweep superseded")
     first = point(values[0])
-    per_point = estimated_seconds(first)
-    total = per_point * len(values)
-    if total > limit:
-        raise InputError(f"the sweep of {len(values)} points is estimated at {_duration(total)} of computing "
-                         f"({_duration(per_point)} per point for {_size(first)}), more than the limit of "
-                         f"{_duration(limit)}: use fewer points, fewer harmonics or steps, or another method")
+    _check_budget(first, len(values), limit)
     if progress is not None:
         progress(1, len(values))
     if on_point is not None:
@@ -241,6 +249,17 @@ def budgeted_sweep(point, values, executor=None, max_in_flight=None, progress=No
     counted = None if progress is None else (lambda done, n: progress(done + 1, n + 1))
     shifted = None if on_point is None else (lambda index, result: on_point(index + 1, result))
     return [first] + sweep(point, values[1:], executor, max_in_flight, counted, should_stop, shifted)
+
+
+def _check_budget(first, n_points: int, limit: float):
+    """InputError when ``n_points`` analyses like ``first`` are estimated above ``limit`` s."""
+    from engine.methods.cost import estimated_seconds
+    per_point = estimated_seconds(first)
+    total = per_point * n_points
+    if total > limit:
+        raise InputError(f"the sweep of {n_points} points is estimated at {_duration(total)} of computing "
+                         f"({_duration(per_point)} per point for {_size(first)}), more than the limit of "
+                         f"{_duration(limit)}: use fewer points, fewer harmonics or steps, or another method")
 
 
 def _duration(seconds: float) -> str:

@@ -42,7 +42,7 @@ def _wait(future, should_stop):
 
 def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optional[int] = None,
           progress: Optional[Callable] = None, should_stop: Optional[Callable] = None,
-          on_point: Optional[Callable] = None) -> list:
+          on_point: Optional[Callable] = None, first_in_flight: Optional[int] = None) -> list:
     """``[point(v) for v in values]``, serially (``executor=None``) or on ``executor``.
 
     Parameters
@@ -59,13 +59,18 @@ def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optio
         Returning True cancels the sweep (queued points are cancelled, :class:`SweepCancelled`).
     on_point : callable, optional
         ``on_point(index, result)`` as each point's result is collected (in the order of
-        ``values``), e.g. to show a partial Campbell diagram while the sweep runs.
+        ``values``), e.g. to show a partial Campbell diagram while the sweep runs; an exception it
+        raises stops the sweep (queued points are cancelled).
+    first_in_flight : int, optional
+        Largest number of submitted points until the first one is collected (default: as
+        ``max_in_flight``): what is spent when ``on_point`` refuses the sweep after its first point.
     """
     values = list(values)
     total = len(values)
     if max_in_flight is not None:
         require(int(max_in_flight) >= 1, f"max_in_flight must be >= 1, got {max_in_flight}")
     bound = total if max_in_flight is None else int(max_in_flight)
+    first_bound = bound if first_in_flight is None else max(1, min(bound, int(first_in_flight)))
     results = []
     if executor is None:
         for i, v in enumerate(values):
@@ -81,7 +86,7 @@ def sweep(point: Callable, values: Sequence, executor=None, max_in_flight: Optio
     submitted = 0
     try:
         for i in range(total):
-            while submitted < total and submitted - i < bound:
+            while submitted < total and submitted - i < (bound if i else first_bound):
                 pending[submitted] = executor.submit(point, values[submitted])
                 submitted += 1
             results.append(_wait(pending[i], should_stop))

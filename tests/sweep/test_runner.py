@@ -185,3 +185,30 @@ def test_tracked_campbell_labels_from_rotating_points_first():
     only_parked = tracked_campbell(parked, "coleman", "rotor_speed", [1.0, 1.2], label_fallback=[True, True])
     assert only_parked.labels == ["parked, 1st of 5", "parked, 2nd of 5", "parked, 3rd of 5", "parked, 4th of 5",
                                   "parked, 5th of 5"] and only_parked.eigenvalues.shape == (5, 2)
+
+
+def test_first_in_flight_bounds_the_points_submitted_before_the_first_result():
+    ex = RecordingExecutor()
+    assert sweep(square, range(8), executor=ex, max_in_flight=5, first_in_flight=2) == [x * x for x in range(8)]
+    # two submitted before the first result is collected, then up to five
+    assert ex.in_flight[:2] == [1, 2] and max(ex.in_flight) == 5 and len(ex.in_flight) == 8
+
+
+def test_budgeted_sweep_on_an_executor_refuses_after_its_first_point_and_cancels_the_rest():
+    """On an executor the first point runs there as well; its estimate refuses the sweep before
+    more than FIRST_IN_FLIGHT points were submitted, and those not started are cancelled."""
+    from engine.methods.cost import estimated_seconds
+    from engine.sweep.campbell import FIRST_IN_FLIGHT, budgeted_sweep
+    point = ModelPoint(FlapwiseModel(), "rotor_speed", "coleman", {}, 0)
+    one = estimated_seconds(point(1.0))
+    ex = RecordingExecutor()
+    with pytest.raises(InputError, match=r"sweep of 50 points is estimated at .* more than the limit"):
+        budgeted_sweep(point, np.linspace(0.5, 2, 50), executor=ex, max_seconds=49 * one)
+    assert len(ex.pending) == FIRST_IN_FLIGHT
+    assert sum(f.collected for f in ex.pending) == 1 and ex.cancelled == FIRST_IN_FLIGHT - 1
+    seen, got = [], []
+    ex = RecordingExecutor()
+    out = budgeted_sweep(point, [0.5, 1.0, 1.5], executor=ex, progress=lambda d, n: seen.append((d, n)),
+                         on_point=lambda i, r: got.append(i), max_seconds=4 * one)
+    assert len(out) == 3 and seen == [(1, 3), (2, 3), (3, 3)] and got == [0, 1, 2]
+    assert [r.rotor_speed for r in out] == [0.5, 1.0, 1.5]
