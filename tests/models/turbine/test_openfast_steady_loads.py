@@ -2,32 +2,58 @@
 tower, AeroDyn v15 BEM): RtAeroFxh (thrust along the shaft) and RtAeroMxh (torque) at the
 scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its provenance).
 
-Two corrections bring the model within 3 % above rated, where it was 4-6 % high in thrust:
-
 1. Node-to-node integration (engine.models.turbine.aero.rotor): AeroDyn v15 integrates its nodal
    loads trapezoidally with zero load at the root and tip nodes; the model used the v13 element
    strips on the same nodes. At 16 m/s, 12.1 rpm, 11.89 deg: 405.03 kN -> 399.39 kN, 4307.1 kN m
    -> 4253.7 kN m (OpenFAST 383.88 kN, 4181.35 kN m).
-2. The inflow of the reference run: its disk-averaged inflow along the shaft, RtVAvgxh, is
-   15.849 m/s at 16 m/s, 0.56 % below the 16 cos(5 deg) = 15.939 m/s of any uniform horizontal
-   wind on the 5-deg tilted rotor, and in the same ratio (0.9906) at every wind speed from 5 to
-   25 m/s: the reference wind was sheared. A power-law exponent fitted to RtVAvgxh alone (not to
-   the loads) is 0.13; the comparison is made at that shear. Uniform inflow leaves the model
-   +4.0 % in thrust and +1.7 % in torque at 16 m/s (the table below).
+
+2. The inflow of the reference run. Its disk-averaged inflow along the shaft, RtVAvgxh, is 0.9906
+   of the hub-height wind at every rotating wind speed, below the cos(5 deg) = 0.9962 of a uniform
+   wind on the tilted rotor. RtVAvgxh is not a mean of the free wind: AeroDyn (OpenFAST,
+   modules/aerodyn/src/AeroDyn.f90, SetInputs and SetInputsForBEMT; AeroDyn_IO.f90,
+   Calc_WriteOutput) averages, with equal weight per node over all blades and all nodes (root and
+   tip included), the *disturbed* inflow, i.e. the InflowWind velocity plus the tower's potential
+   flow when TwrPotent /= 0, and RtVAvgxh is its hub-x component. The decks the reference comes
+   from (welib, data/NREL5MW: 5MW_Baseline/NREL5MW_IW.dat and data/NREL5MW_IW.dat, steady wind,
+   PLexp 0.0; onshore_PowerCurve/WindStepPowerCurve.wnd, all shear columns 0; AeroDyn
+   onshore/NREL5MW_AD.dat and onshore_PowerCurve/NREL5MW_AD.dat, TwrPotent 1, TwrShadow 0, with
+   RtVAvgxh in their output lists; OpenFAST r-test glue-codes/fast/5MW_Land_DLL_WTurb AeroDyn15 file
+   also TwrPotent 1) run uniform wind with the baseline tower potential flow. AeroDyn's
+   potential-flow formula on the rigid rotor (tests/oracles/aerodyn_tower_influence.py) gives
+   RtVAvgxh = 0.99104 V_H with no fitted parameter, within 0.1 % of the reference at every wind
+   speed; a sheared wind without the tower would need a power-law exponent of 0.13, which no deck
+   has. The generating script of the csv itself is not published, so this is an inference from
+   the decks and the numbers, not a reading of the run's input.
+
+   The model is therefore compared at uniform inflow (InflowWind PLexp 0). The tower's potential
+   flow, which the model does not have, slows mostly the inboard nodes passing the tower top: it
+   lowers the rigid-rotor thrust by 0.15-0.95 % and the torque by 0.17-0.84 % above rated
+   (quantified below through steady_bem's extra_inflow), far less than the model's excess.
+
+3. What is left: above rated the model is high at the reference's inflow, in thrust by +2.1 %
+   (12 m/s) rising to +5.0 % (19 m/s), in torque +1.6 % to +5.3 % (25 m/s); with the tower
+   influence taken off, thrust is still +3.3 % (15 m/s) to +4.5 % (19 m/s). The issue's 3 % is met
+   only at 12 and 13 m/s; the cause is not in the inflow. (A shear of 0.13, fitted to RtVAvgxh,
+   happens to bring thrust to +0.1...+2.2 % and torque to -1.3...+0.1 %; it is not the reference's
+   inflow and is not used.)
 """
 from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
-from engine.models.turbine.aero.geometry import rotor_frames
-from engine.models.turbine.aero.inflow import free_wind
+from engine.models.turbine.aero import load_aero_rotor, steady_bem
+from engine.models.turbine.aero.inputs import load_aero_blade
+from engine.models.turbine.definition import DATA_DIR, load_turbine
 from engine.models.turbine.model import TurbineModel
+from oracles import aerodyn_tower_influence as tower_oracle
 
 DATA = Path(__file__).parent / "data" / "nrel5mw_openfast_steady.csv"
 _LINES = [ln for ln in DATA.read_text().splitlines() if not ln.startswith("#")]
 REFERENCE = np.genfromtxt(_LINES, delimiter=",", names=True)
+
+BELOW_RATED = [5.0, 8.0, 11.0]
+ABOVE_RATED = [12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0, 19.0, 20.0, 21.0, 22.0, 23.0, 24.0, 25.0]
 
 #: model before (v13 strips) and after (node-to-node) at uniform inflow, thrust kN / torque kN m:
 #: ws: (old thrust, old torque, new thrust, new torque)
@@ -37,50 +63,117 @@ UNIFORM_INFLOW = {
     20: (332.66, 4339.8, 328.92, 4306.4), 22: (311.40, 4363.8, 308.29, 4342.0),
 }
 
+#: the model at the reference's (uniform) inflow above rated: thrust kN, torque kN m
+MODEL_ABOVE_RATED = {
+    12: (608.60, 4284.5), 13: (521.75, 4272.4), 14: (468.36, 4265.0), 15: (429.64, 4259.2),
+    16: (399.39, 4253.7), 17: (374.88, 4247.6), 18: (356.86, 4269.2), 19: (341.83, 4289.7),
+    20: (328.92, 4306.4), 21: (317.81, 4323.2), 22: (308.29, 4342.0), 23: (300.03, 4361.1),
+    24: (292.80, 4379.6), 25: (286.38, 4396.6),
+}
+
+#: above rated, the model meets the 3 % in thrust and torque only at these wind speeds (at 14 m/s
+#: thrust is +3.01 %, on the limit)
+WITHIN_3_PERCENT = (12.0, 13.0)
+ON_THE_LIMIT = (14.0,)
+
 
 def _row(ws):
     return REFERENCE[np.flatnonzero(REFERENCE["wind_speed_m_s"] == ws)[0]]
 
 
-def disk_inflow(model: TurbineModel, wind_speed: float, shear: float, n_azimuths: int = 72) -> float:
-    """AeroDyn's RtVAvgxh of the undeformed rotor: mean over azimuths, blades and all blade nodes
-    (root and tip included) of the free wind along the shaft, m/s."""
-    rot = model.aeroelastic.rotor
-    nodes = np.concatenate([[rot.hub_radius], rot.radius, [rot.tip_radius]])
-    psi = 2 * np.pi * np.arange(n_azimuths * rot.n_blades) / (n_azimuths * rot.n_blades)
-    fr = rotor_frames(psi, rot.shaft_tilt, rot.precone)
-    z = rot.hub_height + nodes[None, :] * fr.span[:, None, 2]
-    wind = free_wind(z, wind_speed, shear, rot.reference_height)
-    return float(np.mean(wind @ fr.shaft))
+def _steady(ws, **kw):
+    ref = _row(ws)
+    return TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"]),
+                        **kw).steady()
 
 
 @pytest.fixture(scope="module")
-def reference_shear():
-    m = TurbineModel(wind_speed=16.0)
-    ratio = REFERENCE["disk_inflow_m_s"] / REFERENCE["wind_speed_m_s"]
-    rotating = REFERENCE["wind_speed_m_s"] >= 5
-    # uniform wind cannot give the reference's disk inflow: it is cos(tilt) of the wind speed
-    assert disk_inflow(m, 16.0, 0.0) == pytest.approx(16.0 * np.cos(np.deg2rad(5.0)), rel=1e-12)
-    assert np.all(ratio[rotating] < 0.991) and np.ptp(ratio[rotating]) < 7e-4
-    shear = brentq(lambda a: disk_inflow(m, 16.0, a) - _row(16.0)["disk_inflow_m_s"], 0.0, 0.5)
-    # the same exponent reproduces the disk inflow at every rotating wind speed
-    for ws in (5.0, 10.0, 20.0, 25.0):
-        assert disk_inflow(m, ws, shear) == pytest.approx(_row(ws)["disk_inflow_m_s"], rel=5e-4)
-    return shear
+def geometry():
+    """AeroDyn blade nodes (root and tip included, m from the apex), rotor apex, tower table."""
+    turbine = load_turbine()
+    nodes = turbine.hub_radius + load_aero_blade(DATA_DIR / "NRELOffshrBsline5MW_AeroDyn_blade.dat").span
+    apex = (turbine.overhang * np.cos(turbine.shaft_tilt), 0.0, turbine.hub_height)
+    return turbine, nodes, apex, tower_oracle.read_tower_table(DATA_DIR / "AeroDyn.dat")
 
 
-def test_reference_inflow_is_sheared(reference_shear):
-    assert 0.12 < reference_shear < 0.14
+def test_reference_disk_inflow_is_uniform_wind_with_tower_potential_flow(geometry):
+    turbine, nodes, apex, tower = geometry
+    ws = REFERENCE["wind_speed_m_s"]
+    rotating = ws >= 5                                 # at 3 and 4 m/s the rotor barely turns
+    ratio = REFERENCE["disk_inflow_m_s"][rotating] / ws[rotating]
+    no_tower = tower_oracle.disk_averaged_inflow(1.0, nodes, apex, turbine.shaft_tilt, turbine.precone, None)
+    with_tower = tower_oracle.disk_averaged_inflow(1.0, nodes, apex, turbine.shaft_tilt, turbine.precone, tower)
+    # a uniform wind alone gives cos(tilt), 0.5 % above the reference at every wind speed
+    assert no_tower == pytest.approx(np.cos(turbine.shaft_tilt), rel=1e-12)
+    assert np.all(no_tower > ratio * 1.005)
+    # the tower's potential flow (TwrPotent = 1) gives the reference's average with nothing fitted
+    assert with_tower == pytest.approx(0.99104, abs=2e-5)
+    np.testing.assert_allclose(ratio, with_tower, rtol=1e-3)
 
 
-@pytest.mark.parametrize("ws", [5.0, 8.0, 11.0,  # below rated
-                                12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 25.0])  # above rated
-def test_loads_within_3_percent_of_openfast(ws, reference_shear):
-    ref = _row(ws)
-    s = TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"]),
-                     shear_exponent=round(reference_shear, 3)).steady()
+def test_potential_flow_formula():
+    """AeroDyn's baseline: u = -1/xbar^2 straight upwind, +1/ybar^2 beside the tower; zero influence
+    more than one radius above the tower top, tapered within it."""
+    u, v = tower_oracle.potential_flow(2.0, 0.0)
+    assert (u, v) == (-0.25, 0.0)
+    assert tower_oracle.potential_flow(0.0, 2.0)[0] == 0.25
+    tower = tower_oracle.TowerTable(np.array([0.0, 10.0]), np.array([2.0, 2.0]))
+    pts = np.array([[-2.0, 0.0, 5.0], [-2.0, 0.0, 11.5], [-2.0, 0.0, 10.5]])
+    dv = tower_oracle.tower_disturbance(pts, 10.0, tower)
+    assert dv[0, 0] == pytest.approx(-2.5) and dv[1, 0] == 0.0
+    assert dv[2, 0] == pytest.approx(-10.0 * np.cos(np.pi / 4) ** 2 / 4)
+
+
+@pytest.mark.parametrize("ws", BELOW_RATED)
+def test_loads_below_rated_within_3_percent_of_openfast(ws):
+    ref, s = _row(ws), _steady(ws)
     assert s.thrust / 1e3 == pytest.approx(ref["thrust_kN"], rel=0.03)
     assert s.torque / 1e3 == pytest.approx(ref["torque_kNm"], rel=0.03)
+
+
+@pytest.mark.parametrize("ws", ABOVE_RATED)
+def test_loads_above_rated_at_the_reference_inflow(ws):
+    """The model's values at uniform inflow, and their deviation from OpenFAST: high, thrust from
+    +2 % to +5 %, torque from +1.5 % to +5.5 %."""
+    ref, s = _row(ws), _steady(ws)
+    thrust, torque = MODEL_ABOVE_RATED[int(ws)]
+    assert s.thrust / 1e3 == pytest.approx(thrust, rel=2e-3)
+    assert s.torque / 1e3 == pytest.approx(torque, rel=2e-3)
+    assert 0.02 < thrust / ref["thrust_kN"] - 1 < 0.051
+    assert 0.015 < torque / ref["torque_kNm"] - 1 < 0.055
+
+
+@pytest.mark.parametrize("ws", [
+    pytest.param(w, marks=() if w in WITHIN_3_PERCENT else pytest.mark.xfail(
+        strict=w not in ON_THE_LIMIT, reason="open: above rated the model is 3-5 % high in thrust "
+                                             "(and from 20 m/s in torque) at the reference's inflow"))
+    for w in ABOVE_RATED])
+def test_loads_above_rated_within_3_percent_of_openfast(ws):
+    ref, s = _row(ws), _steady(ws)
+    assert s.thrust / 1e3 == pytest.approx(ref["thrust_kN"], rel=0.03)
+    assert s.torque / 1e3 == pytest.approx(ref["torque_kNm"], rel=0.03)
+
+
+@pytest.mark.parametrize("ws, thrust_drop, torque_drop", [
+    (12.0, 0.0015, 0.0017), (16.0, 0.0034, 0.0029), (20.0, 0.0058, 0.0048), (25.0, 0.0095, 0.0084)])
+def test_tower_potential_flow_lowers_the_loads_by_under_one_percent(geometry, ws, thrust_drop, torque_drop):
+    """Rigid-rotor BEM with and without the tower's potential flow at the sections (the model's
+    interior nodes): the tower accounts for a fifth at most of the model's excess above rated."""
+    turbine, _, apex, tower = geometry
+    rotor = load_aero_rotor()
+    ref = _row(ws)
+    psi = 2 * np.pi * np.arange(360) / 360
+    args = (rotor, ws, float(ref["rotor_speed_rpm"]), float(ref["pitch_deg"]))
+    pts = tower_oracle.rotor_points(psi, rotor.radius, apex, rotor.shaft_tilt, rotor.precone)
+    free = steady_bem(*args, shear_exponent=0.0, azimuths=psi)
+    disturbed = steady_bem(*args, shear_exponent=0.0, azimuths=psi,
+                           extra_inflow=tower_oracle.tower_disturbance(pts, ws, tower))
+    assert 1 - disturbed.thrust / free.thrust == pytest.approx(thrust_drop, abs=3e-4)
+    assert 1 - disturbed.torque / free.torque == pytest.approx(torque_drop, abs=3e-4)
+    # applied to the aeroelastic model's thrust, the excess above rated stays above 3 % from 16 m/s
+    model_thrust = MODEL_ABOVE_RATED[int(ws)][0] * (1 - thrust_drop)
+    if ws >= 16:
+        assert model_thrust / ref["thrust_kN"] - 1 > 0.03
 
 
 @pytest.mark.parametrize("ws", [16.0])
@@ -88,8 +181,7 @@ def test_uniform_inflow_values_old_and_new(ws):
     """Node-to-node integration at uniform inflow: the new values, 1.4 % (thrust) and 1.2 %
     (torque) below the old strip-rule ones, which stay in UNIFORM_INFLOW for the record."""
     old_t, old_q, new_t, new_q = UNIFORM_INFLOW[int(ws)]
-    ref = _row(ws)
-    s = TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"])).steady()
+    s = _steady(ws)
     assert s.thrust / 1e3 == pytest.approx(new_t, rel=2e-3)
     assert s.torque / 1e3 == pytest.approx(new_q, rel=2e-3)
     assert new_t / old_t - 1 == pytest.approx(-0.014, abs=0.002)

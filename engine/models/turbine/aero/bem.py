@@ -51,7 +51,7 @@ import numpy as np
 from scipy.optimize import elementwise
 
 from engine.core.units import rpm_to_rad_s
-from engine.core.validation import check_range
+from engine.core.validation import InputError, check_finite, check_range
 
 from engine.models.turbine.aero.geometry import rotor_frames
 from engine.models.turbine.aero.inflow import free_wind
@@ -220,7 +220,7 @@ def induction(rotor: AeroRotor, phi, sec, vx, vy, theta):
 
 def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float,
                shear_exponent: Optional[float] = None, yaw_error_deg: float = 0.0,
-               azimuths=None, n_azimuths: Optional[int] = None) -> BEMResult:
+               azimuths=None, n_azimuths: Optional[int] = None, extra_inflow=None) -> BEMResult:
     """Steady BEM of the rigid rotor (see the module docstring for the equations).
 
     Parameters
@@ -241,6 +241,10 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
         spaced from 0.
     n_azimuths : int, optional
         Default 1 for an axisymmetric inflow (no shear, tilt or yaw), else 4 B.
+    extra_inflow : array, optional
+        Velocity added to the free wind at the sections, m/s, in the inertial frame, broadcastable
+        to (P, n, 3) (P azimuths, n sections): a disturbance of the free stream that the shear law
+        does not describe, e.g. the potential flow around the tower. Give ``azimuths`` with it.
     """
     v = check_range("wind_speed", wind_speed, 0.0, 100.0, "m/s")
     n_rpm = check_range("rpm", rpm, 0.0, 100.0, "rpm")
@@ -261,6 +265,15 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
     r = rotor.radius
     pos = r[None, :, None] * frames.span[:, None, :]                       # (P, n, 3) from apex
     wind = free_wind(rotor.hub_height + pos[..., 2], v, shear, rotor.reference_height, yaw)
+    if extra_inflow is not None:
+        extra = np.asarray(extra_inflow, dtype=float)
+        try:
+            extra = np.broadcast_to(extra, wind.shape)
+        except ValueError:
+            raise InputError(f"extra_inflow must broadcast to (azimuths, sections, 3) = {wind.shape}, "
+                             f"got shape {extra.shape}") from None
+        check_finite("extra_inflow", float(np.sum(extra)))
+        wind = wind + extra
     vx = np.einsum("pnk,pk->pn", wind, frames.cone_normal)
     vy = omega * r[None, :] * np.cos(rotor.precone) - np.einsum("pnk,pk->pn", wind,
                                                                  frames.tangential)

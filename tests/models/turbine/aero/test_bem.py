@@ -105,6 +105,25 @@ def test_shear_loads_upper_blade_more(flat_rotor):
     assert r.blade_thrust[0] < uniform.blade_thrust[0] < r.blade_thrust[1]
 
 
+def test_extra_inflow_adds_to_the_free_wind(flat_rotor):
+    """A uniform extra inflow of 0.5 m/s along the wind is a 0.5 m/s faster wind; a local one only
+    changes the sections it touches."""
+    psi = [0.0, np.pi]
+    base = steady_bem(flat_rotor, 10.0, 11.0, 2.0, azimuths=psi)
+    same = steady_bem(flat_rotor, 10.0, 11.0, 2.0, azimuths=psi, extra_inflow=np.zeros(3))
+    assert same.thrust == base.thrust
+    faster = steady_bem(flat_rotor, 10.5, 11.0, 2.0, azimuths=psi)
+    extra = steady_bem(flat_rotor, 10.0, 11.0, 2.0, azimuths=psi, extra_inflow=[0.5, 0.0, 0.0])
+    assert extra.thrust == pytest.approx(faster.thrust, rel=1e-12)
+    local = np.zeros((2, flat_rotor.n_sections, 3))
+    local[0, 3, 0] = -1.0                      # a deficit at one section of the lower blade
+    r = steady_bem(flat_rotor, 10.0, 11.0, 2.0, azimuths=psi, extra_inflow=local)
+    changed = np.flatnonzero(r.normal_force.ravel() != base.normal_force.ravel())
+    assert changed.tolist() == [3] and r.normal_velocity[0, 3] == pytest.approx(base.normal_velocity[0, 3] - 1.0)
+    with pytest.raises(InputError, match=r"extra_inflow must broadcast to \(azimuths, sections, 3\)"):
+        steady_bem(flat_rotor, 10.0, 11.0, 2.0, azimuths=psi, extra_inflow=np.zeros((3, 2)))
+
+
 def test_standstill_has_no_induction(rotor):
     r = steady_bem(rotor, 10.0, 0.0, 90.0)
     assert np.all(r.axial_induction == 0) and r.power == 0.0
