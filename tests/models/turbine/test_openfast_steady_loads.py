@@ -35,12 +35,29 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
    influence taken off, thrust is still +3.3 % (15 m/s) to +4.5 % (19 m/s). The issue's 3 % is met
    only at 12 and 13 m/s; the cause is not in the inflow. (A shear of 0.13, fitted to RtVAvgxh,
    happens to bring thrust to +0.1...+2.2 % and torque to -1.3...+0.1 %; it is not the reference's
-   inflow and is not used.)
+   inflow and is not used.) Two leads, measured:
+
+   - The excess is that of a blade pitched too little: the model reaches the reference thrust
+     with the pitch raised by +0.16...+0.24 deg at every wind speed from 12 to 25 m/s, the torque
+     with +0.08...+0.15 deg from 14 m/s (test below). Above rated the loads change by about 17 %
+     per degree of pitch, so the 3 % asks for the blade's angles to within about 0.2 deg. For
+     scale: welib's other flexible-blade OpenFAST run of this turbine and controller
+     (data/NREL5MW/NREL5MW_Oper_Onshore_Flexible_Discon.csv, a step-wind power curve with dynamic
+     BEM and unsteady aerodynamics) reaches rated torque at 16 m/s at 11.52 deg, 0.37 deg below
+     this reference's 11.89 deg.
+   - Blade flexibility has the opposite sign in the model: at equal pitch the model's flexible
+     rotor carries 0.1-0.7 % more thrust and torque than its rigid BEM, while welib's rigid and
+     flexible OpenFAST power curves (NREL5MW_Oper_Onshore_Rigid_Discon.csv and ..._Flexible_Discon.csv,
+     the same decks, their pitch difference removed with the model's pitch sensitivity) show
+     flexibility lowering thrust by 1.9 % (12 m/s), 0.8 % (16 m/s), 0.1-0.4 % (20-25 m/s) and
+     torque by 2.4 %, 1.1 %, 0.3-0.7 %: the section kinematics of the deflected blade are the
+     candidate to check next.
 """
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from engine.models.turbine.aero import load_aero_rotor, steady_bem
 from engine.models.turbine.aero.inputs import load_aero_blade
@@ -174,6 +191,21 @@ def test_tower_potential_flow_lowers_the_loads_by_under_one_percent(geometry, ws
     model_thrust = MODEL_ABOVE_RATED[int(ws)][0] * (1 - thrust_drop)
     if ws >= 16:
         assert model_thrust / ref["thrust_kN"] - 1 > 0.03
+
+
+@pytest.mark.parametrize("ws", [12.0, 16.0, 22.0])
+def test_excess_above_rated_is_that_of_a_pitch_about_0_2_deg_too_low(ws):
+    """The pitch at which the model gives the reference thrust is 0.16-0.24 deg above the
+    reference pitch at every wind speed (the torque's offset is smaller and less regular)."""
+    ref = _row(ws)
+
+    def thrust_error(pitch):
+        s = TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=pitch).steady()
+        return s.thrust / 1e3 - ref["thrust_kN"]
+
+    p0 = float(ref["pitch_deg"])
+    offset = brentq(thrust_error, p0 - 1.0, p0 + 1.0, xtol=2e-3) - p0
+    assert 0.15 < offset < 0.25
 
 
 @pytest.mark.parametrize("ws", [16.0])
