@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["TowerTable", "read_tower_table", "potential_flow", "tower_disturbance",
-           "rotor_points", "disk_averaged_inflow"]
+           "rotor_points", "disk_inflow_at", "disk_averaged_inflow"]
 
 
 @dataclass(frozen=True)
@@ -99,17 +99,31 @@ def rotor_points(azimuth, radius, apex, shaft_tilt: float, precone: float) -> np
     return np.asarray(apex, float) + np.asarray(radius, float)[None, :, None] * span
 
 
-def disk_averaged_inflow(wind_speed: float, node_radius, apex, shaft_tilt: float, precone: float,
-                         tower: TowerTable | None, n_blades: int = 3, n_azimuths: int = 360) -> float:
-    """Time mean of AeroDyn's RtVAvgxh (m/s) for the rigid rotor turning in a uniform wind: mean over
-    ``n_azimuths`` rotor positions of the plain node mean over all blades and nodes of the disturbed
-    inflow along the shaft (the structural velocities of a balanced rigid rotor cancel in the mean).
-    ``tower=None``: no tower influence."""
-    psi = 2.0 * np.pi * np.arange(n_azimuths * n_blades) / (n_azimuths * n_blades)
+def disk_inflow_at(azimuth: float, wind_speed: float, node_radius, apex, shaft_tilt: float,
+                   precone: float, tower: TowerTable | None, n_blades: int = 3,
+                   shear_exponent: float = 0.0, reference_height: float = 90.0) -> float:
+    """AeroDyn's RtVAvgxh (m/s) of the rigid rotor standing with blade 1 at ``azimuth`` (rad): the
+    plain node mean over all blades and nodes of the disturbed inflow along the shaft. The free
+    wind is V_H (z / reference_height)^shear_exponent along +x; the tower's potential flow (none
+    for ``tower=None``) scales with the free wind at the node's height (AeroDyn's W_tower, the
+    inflow at the tower at that height)."""
+    psi = azimuth + 2.0 * np.pi * np.arange(n_blades) / n_blades
     pts = rotor_points(psi, node_radius, apex, shaft_tilt, precone)
+    speed = wind_speed * (pts[..., 2] / reference_height) ** shear_exponent
     wind = np.zeros(pts.shape)
-    wind[..., 0] = wind_speed
+    wind[..., 0] = speed
     if tower is not None:
-        wind = wind + tower_disturbance(pts, wind_speed, tower)
+        wind = wind + tower_disturbance(pts, 1.0, tower) * speed[..., None]
     shaft = np.array([np.cos(shaft_tilt), 0.0, np.sin(shaft_tilt)])
     return float(np.mean(wind @ shaft))
+
+
+def disk_averaged_inflow(wind_speed: float, node_radius, apex, shaft_tilt: float, precone: float,
+                         tower: TowerTable | None, n_blades: int = 3, n_azimuths: int = 360,
+                         shear_exponent: float = 0.0, reference_height: float = 90.0) -> float:
+    """Time mean of :func:`disk_inflow_at` over a revolution of the rotor turning steadily
+    (``n_azimuths`` rotor positions over 2 pi / n_blades; the structural velocities of a balanced
+    rigid rotor cancel in the node mean)."""
+    psi = 2.0 * np.pi * np.arange(n_azimuths) / (n_azimuths * n_blades)
+    return float(np.mean([disk_inflow_at(p, wind_speed, node_radius, apex, shaft_tilt, precone, tower,
+                                         n_blades, shear_exponent, reference_height) for p in psi]))

@@ -22,8 +22,11 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
    potential-flow formula on the rigid rotor (tests/oracles/aerodyn_tower_influence.py) gives
    RtVAvgxh = 0.99104 V_H with no fitted parameter, within 0.1 % of the reference at every wind
    speed; a sheared wind without the tower would need a power-law exponent of 0.13, which no deck
-   has. The generating script of the csv itself is not published, so this is an inference from
-   the decks and the numbers, not a reading of the run's input.
+   has. The nearly parked rotor at 3 m/s (0.43 rpm) tells the two apart: its RtVAvgxh, 0.99653 V_H,
+   exceeds the cos(tilt) of any uniform wind; the tower's potential flow, which speeds the flow up
+   beside the tower, reaches it at some rotor positions (up to 0.9973), a 0.13 shear at none (at
+   most 0.9918). The generating script of the csv itself is not published, so this is an
+   inference from the decks and the numbers, not a reading of the run's input.
 
    The model is therefore compared at uniform inflow (InflowWind PLexp 0). The tower's potential
    flow, which the model does not have, slows mostly the inboard nodes passing the tower top: it
@@ -126,6 +129,22 @@ def test_reference_disk_inflow_is_uniform_wind_with_tower_potential_flow(geometr
     # the tower's potential flow (TwrPotent = 1) gives the reference's average with nothing fitted
     assert with_tower == pytest.approx(0.99104, abs=2e-5)
     np.testing.assert_allclose(ratio, with_tower, rtol=1e-3)
+
+
+def test_nearly_parked_rotor_rules_out_a_sheared_wind(geometry):
+    """Both a 0.13 shear without the tower and the tower with uniform wind give the rotating
+    reference's 0.9906; at 3 m/s, where the rotor barely turns, only the tower reaches its value."""
+    turbine, nodes, apex, tower = geometry
+    frame = (nodes, apex, turbine.shaft_tilt, turbine.precone)
+    ws = REFERENCE["wind_speed_m_s"]
+    rotating = REFERENCE["disk_inflow_m_s"][ws >= 5] / ws[ws >= 5]
+    sheared = tower_oracle.disk_averaged_inflow(1.0, *frame, None, shear_exponent=0.13)
+    assert sheared == pytest.approx(np.mean(rotating), rel=5e-4)
+    parked = _row(3.0)["disk_inflow_m_s"] / 3.0
+    psi = np.radians(np.arange(0.0, 120.0, 0.5))
+    shear_only = [tower_oracle.disk_inflow_at(p, 1.0, *frame, None, shear_exponent=0.13) for p in psi]
+    with_tower = [tower_oracle.disk_inflow_at(p, 1.0, *frame, tower) for p in psi]
+    assert max(shear_only) < 0.992 < np.cos(turbine.shaft_tilt) < parked < max(with_tower)
 
 
 def test_potential_flow_formula():
