@@ -30,12 +30,17 @@ from engine.lessons import LESSONS, LessonCheck, lesson as find_lesson
 from engine.models.parameters import parameters_of
 
 from .jobs import error_text
+from .map_state import MapState
 from .models import MODELS
+from .response_state import ResponseState
 from .runners import SyncRunner
 from .settings import SCHEDULED_SUFFIX
 from .state import AppState
+from .sysid_state import SysIdState
+from .url_sync import url_keys
 
-__all__ = ["LessonsState", "LessonJob", "LessonOutcome", "VIEW_TITLES", "PAGE_VIEWS", "VIEW_URL_KEYS",
+__all__ = ["LessonsState", "LessonJob", "LessonOutcome", "VIEW_TITLES", "PAGE_VIEWS", "VIEW_URL_KEYS", "VIEW_STATES",
+           "VIEW_RUNS",
            "app_model_key", "model_settings", "page_settings", "view_settings", "lesson_query", "lesson_link",
            "settings_match", "clear_cache"]
 
@@ -107,13 +112,18 @@ def page_settings(lesson, full: bool = False) -> dict:
     return out
 
 
-#: views whose own settings are in the page URL too, with a prefix: view -> (prefix, state class
-#: name, setting names); the identification tab's run settings and the map's axes and grid
-VIEW_URL_KEYS = {
-    "identification": ("id_", ("case", "excitation_scale", "noise_percent", "seed", "method", "rank",
-                               "record_revolutions", "window_revolutions", "rotor_speed")),
-    "map": ("map_", ("x_axis", "x_min", "x_max", "x_points", "y_axis", "y_min", "y_max", "y_points")),
-}
+#: the views computed on request (their own settings in the page URL, :func:`app.url_sync.url_keys`):
+#: view -> its state class
+VIEW_STATES = {"response": ResponseState, "identification": SysIdState, "map": MapState}
+
+#: view -> {setting name: URL key} of its own settings (derived from the state classes' declarations)
+VIEW_URL_KEYS = {view: url_keys(cls) for view, cls in VIEW_STATES.items()}
+
+#: view -> (the state's method the view's Run button calls, the state's result it shows)
+VIEW_RUNS = {"response": ("request", lambda s: s.result),
+             "identification": ("run", lambda s: s.study),
+             "map": ("compute", lambda s: s.map if s.outcome is not None and s.outcome.done == s.outcome.total
+                     else None)}
 
 
 def _case_of(settings: dict) -> str:
@@ -126,28 +136,34 @@ def _case_of(settings: dict) -> str:
     raise ValueError(f"no identification case has the coefficients {coeffs}")
 
 
-def view_settings(lesson) -> dict:
+def view_settings(lesson, full: bool = False) -> dict:
     """The lesson's settings of its view's own state, in page units (a map's rotor-speed axis in
-    rpm): the identification and map settings (names of :data:`VIEW_URL_KEYS`), the frequency
-    response's input, outputs and range (not in the URL: the lesson uses that view's defaults for
-    the model); empty for the modal-analysis view."""
+    rpm; names of :data:`VIEW_URL_KEYS`): the frequency response's input, outputs and range, the
+    identification's case and run settings, the map's axes and grid; ``full``: every setting of
+    the view, the others at their defaults. Empty for the modal-analysis view."""
     v = lesson.view_settings
+    if lesson.view not in VIEW_STATES:
+        return {}
     if lesson.view == "identification":
-        return {"case": _case_of(v), "method": v.get("method", "pfa-cpp"), "rank": int(v.get("rank", 8)),
-                "window_revolutions": float(v.get("window_revolutions", 1.0)),
-                "rotor_speed": float(lesson.parameters.get("rotor_speed", 1.0))}
-    if lesson.view == "map":
+        out = {"case": _case_of(v), "method": v.get("method", "pfa-cpp"), "rank": int(v.get("rank", 8)),
+               "window_revolutions": float(v.get("window_revolutions", 1.0)),
+               "rotor_speed": float(lesson.parameters.get("rotor_speed", 1.0))}
+    elif lesson.view == "map":
         out = {}
         for a in ("x", "y"):
             axis = v[f"{a}_axis"]
             scale = rad_s_to_rpm(1.0) if axis == "rotor_speed" else 1.0
             out.update({f"{a}_axis": axis, f"{a}_min": float(v[f"{a}_min"]) * scale,
                         f"{a}_max": float(v[f"{a}_max"]) * scale, f"{a}_points": int(v[f"{a}_points"])})
-        return out
-    if lesson.view == "response":
-        return {"input": v["input"], "output_coordinates": list(v["outputs"]), "f_min": float(v["f_min"]),
-                "f_max": float(v["f_max"]), "n_points": int(v["n_points"])}
-    return {}
+    else:
+        out = {"input": v["input"], "output_coordinates": list(v["outputs"]), "f_min": float(v["f_min"]),
+               "f_max": float(v["f_max"]), "n_points": int(v["n_points"])}
+        if "n_harmonics" in v:
+            out["n_harmonics"] = v["n_harmonics"]
+    if full:
+        cls = VIEW_STATES[lesson.view]
+        out = {**{n: cls.param[n].default for n in cls.SETTINGS}, **out}
+    return out
 
 
 def _serialised(owner, name, value) -> str:
@@ -165,9 +181,13 @@ def lesson_query(lesson, full: bool = False) -> dict:
     settings_cls = MODELS[app_model_key(lesson)].settings_class
     out = {k: _serialised(AppState, k, v) for k, v in page_settings(lesson, full).items()}
     out.update({k: _serialised(settings_cls, k, v) for k, v in model_settings(lesson, full).items()})
-    if lesson.view in VIEW_URL_KEYS:
-        prefix = VIEW_URL_KEYS[lesson.view][0]
-        out.update({prefix + k: v if isinstance(v, str) else json.dumps(v) for k, v in view_settings(lesson).items()})
+    if lesson.view in VIEW_STATES:
+        cls, keys = VIEW_STATES[lesson.view], VIEW_URL_KEYS[lesson.view]
+        out.update({keys[k]: _serialised(cls, k, v) for k, v in view_settings(lesson, full).items()})
+    if lesson.view in VIEW_RUNS:
+        out["run"] = "true"   # the lesson's view computes when it opens (LessonsState.run)
+    elif full:
+        out["run"] = "false"
     out["view"] = lesson.view
     out["lesson"] = lesson.id
     return out
@@ -200,16 +220,21 @@ def clear_cache():
 
 @dataclass(frozen=True)
 class LessonJob:
-    """Compute lesson ``lesson_id``'s compared values (runner job: ``job(should_stop, progress)``)."""
+    """Compute lesson ``lesson_id``'s compared values (runner job: ``job(should_stop, progress)``);
+    with ``result``, the lesson view's own result (what its Run computed) is compared, not
+    recomputed (:func:`engine.lessons.check_lesson`)."""
 
     lesson_id: str
+    result: object = None
 
     def cached(self) -> Optional[LessonOutcome]:
+        if self.result is not None:
+            return None
         with _CACHE_LOCK:
             return _CACHE.get(self.lesson_id)
 
     def store(self, outcome: LessonOutcome) -> None:
-        if outcome.check is not None:
+        if outcome.check is not None and self.result is None:
             with _CACHE_LOCK:
                 _CACHE[self.lesson_id] = outcome
 
@@ -220,7 +245,7 @@ class LessonJob:
         from engine.lessons import check_lesson
         t0 = time.perf_counter()
         try:
-            check = check_lesson(find_lesson(self.lesson_id))
+            check = check_lesson(find_lesson(self.lesson_id), self.result)
         except Exception as exc:  # shown on the page; the session keeps working
             return LessonOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
         return LessonOutcome(check=check, seconds=time.perf_counter() - t0)
@@ -239,12 +264,18 @@ class LessonsState(param.Parameterized):
     view = param.Selector(default=None, objects=list(PAGE_VIEWS), allow_None=True, label="View",
                           doc="The view (tab) the page shows.")
 
+    run = param.Boolean(default=False, label="Compute the view",
+                        doc="The view the page opens computes when it opens (a lesson's link says so).")
+
     outcome = param.Parameter(default=None, precedence=-1, doc="LessonOutcome of the shown lesson.")
     running = param.Boolean(default=False, precedence=-1)
     loaded = param.String(default="", precedence=-1, doc="Id of the lesson last loaded into the page.")
+    view_outcome = param.Parameter(default=None, precedence=-1,
+                                   doc="LessonOutcome of the loaded lesson compared with its view's own result.")
+    view_status = param.String(default="", precedence=-1, doc="Where the loaded lesson's view run stands.")
 
     #: the URL keys of this state
-    SETTINGS = ("lesson", "view")
+    SETTINGS = ("lesson", "view", "run")
 
     def __init__(self, app_state: Optional[AppState] = None, runner=None, location=None, **params):
         self.app_state = app_state
@@ -252,6 +283,9 @@ class LessonsState(param.Parameterized):
         self.location = location
         #: view -> its state object (identification, map), for loading without a location
         self.view_states = {}
+        #: lesson whose view run is to start once its view's state exists; the run awaited
+        self._pending = None
+        self._awaiting = None
         super().__init__(**params)
         self.param.watch(lambda event: self.request(), "lesson")
         if self.lesson is not None:
@@ -291,6 +325,64 @@ class LessonsState(param.Parameterized):
             self._apply_settings(lesson)
         self._settle(lesson)
         self.param.update(lesson=lesson.id, view=lesson.view, loaded=lesson.id)
+        self.start_run(lesson.id)
+
+    # ---- the loaded lesson's view: its own computation, then the comparison -----------------------
+    def register_view(self, name: str, state) -> bool:
+        """The state of view ``name`` exists (its tab was opened): start the run a lesson asked for;
+        returns whether one started."""
+        self.view_states[name] = state
+        if name in VIEW_RUNS:
+            state.param.watch(lambda event, name=name: self._view_done(name), "running")
+        pending, self._pending = self._pending, None
+        if pending is not None and find_lesson(pending).view == name:
+            return self.start_run(pending)
+        return False
+
+    def start_link_run(self) -> bool:
+        """A link with ``run`` on opened the page: its lesson's view computes (when the link names a
+        lesson of that view; once its tab exists)."""
+        if self.run and self.lesson is not None and find_lesson(self.lesson).view == self.view:
+            return self.start_run(self.lesson)
+        return False
+
+    def start_run(self, lesson_id: str) -> bool:
+        """Start the computation of lesson ``lesson_id``'s view (the job its Run button starts, on
+        the view's state, with its progress and Cancel); the comparison follows when the result
+        arrives. Nothing for a view that computes by itself (modal analysis)."""
+        lesson = find_lesson(lesson_id)
+        if lesson.view not in VIEW_RUNS:
+            return False
+        state = self.view_states.get(lesson.view)
+        self.param.update(view_outcome=None, view_status="")
+        if state is None:
+            self._pending = lesson.id        # its tab is built when it opens
+            return False
+        method, _ = VIEW_RUNS[lesson.view]
+        self._awaiting = lesson.id
+        self.view_status = "running"
+        getattr(state, method)()
+        if not state.running:                 # refused before it started (its tab shows why)
+            self._view_done(lesson.view)
+        return True
+
+    def _view_done(self, name: str):
+        """The view's run finished: compare its result with the lesson's values (a worker job)."""
+        state = self.view_states.get(name)
+        lesson_id = self._awaiting
+        if state is None or state.running or lesson_id is None or find_lesson(lesson_id).view != name:
+            return
+        self._awaiting = None
+        result = VIEW_RUNS[name][1](state)
+        if result is None:
+            self.param.update(view_status="failed", view_outcome=LessonOutcome(
+                error="the view computed no result to compare (its tab shows why)"))
+            return
+        self.view_status = "comparing"
+        self.runner.submit("lesson-view", LessonJob(lesson_id, result), self._apply_view)
+
+    def _apply_view(self, outcome: LessonOutcome):
+        self.param.update(view_outcome=outcome, view_status="failed" if outcome.error else "done")
 
     def _settle(self, lesson):
         """Page settings a model change reset to the new model's defaults because they were already
@@ -317,7 +409,7 @@ class LessonsState(param.Parameterized):
             cur.param.update(**model_settings(lesson, full=True))
         target = self.view_states.get(lesson.view)
         if target is not None:
-            target.param.update(**view_settings(lesson))
+            target.param.update(**view_settings(lesson, full=True))
 
 
 def settings_match(app_state: AppState, lesson) -> dict:

@@ -13,12 +13,15 @@ import panel as pn
 import param
 
 from engine.lessons import LESSONS
+from engine.lessons import lesson as find_lesson
 
 from .lessons_state import (PAGE_VIEWS, VIEW_TITLES, VIEW_URL_KEYS, LessonsState, lesson_link, model_settings,
                             page_settings, view_settings)
 from .text import plain
+from .url_sync import sync_settings, url_notes
 
-__all__ = ["LessonsView", "comparison_frame", "connect_tabs", "lessons_page", "synced_view"]
+__all__ = ["LessonsView", "LessonCard", "comparison_frame", "connect_tabs", "lessons_page", "synced_view",
+           "link_notes"]
 
 _COLUMNS = ["quantity", "published / reference", "computed", "difference", "tolerance", "within", "source"]
 
@@ -57,10 +60,12 @@ def comparison_frame(lesson, check=None) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=_COLUMNS)
 
 
-#: what to press in a view that computes on request
-_VIEW_HINTS = {"identification": "Press **Run identification** in its tab to simulate and identify. ",
-               "map": "Press **Compute map** in its tab. ",
-               "response": "Press **Compute response** in its tab when it shows an earlier result. "}
+#: what happens in a view that computes on request when a lesson is loaded into it
+_VIEW_HINTS = {"identification": "Its tab runs the identification now and compares the result with the lesson's "
+                                 "values. ",
+               "map": "Its tab computes the map now (Cancel stops it) and compares the result with the lesson's "
+                      "values. ",
+               "response": "Its tab computes the response now and compares the result with the lesson's values. "}
 
 
 def _settings_text(lesson) -> str:
@@ -174,22 +179,95 @@ def connect_tabs(tabs, state: LessonsState, views=PAGE_VIEWS):
 
 
 def lessons_page(app_state, served: bool = False) -> LessonsState:
-    """The session's :class:`LessonsState`; when ``served``, its ``lesson`` and ``view`` follow the
-    page URL (call after the page's own settings are synchronised, so a link's model comes first)."""
+    """The session's :class:`LessonsState`; when ``served``, its ``lesson``, ``view`` and ``run``
+    follow the page URL (call after the page's own settings are synchronised, so a link's model
+    comes first). A link with ``run`` on starts its lesson's view computation once that tab exists."""
     location = pn.state.location if served else None
     state = LessonsState(app_state, location=location)
     if location is not None:
-        location.sync(state, {name: name for name in LessonsState.SETTINGS})
+        sync_settings(location, state)
+        state.start_link_run()
     return state
 
 
 def synced_view(view, name: str, lessons: LessonsState):
-    """``view`` (a tab's view with a ``state``) with its own settings in the page URL under the
-    prefix of :data:`VIEW_URL_KEYS` (``id_case``, ``map_y_points``) when the page has a location,
-    so a lesson's link sets them; registered for loading without a location. Returns ``view``."""
+    """``view`` (a tab's view with a ``state``) with its own settings in the page URL
+    (:data:`VIEW_URL_KEYS`: ``fr_f_max``, ``id_case``, ``map_y_points``) when the page has a location,
+    registered with the lessons (a loaded lesson, or a link with ``run``, starts its computation
+    now), then the view's own first computation if it has one (:meth:`first_run`). Returns the
+    view under the card of the lesson loaded into it (:class:`LessonCard`)."""
     state = view.state
-    lessons.view_states[name] = state
     if lessons.location is not None and name in VIEW_URL_KEYS:
-        prefix, names = VIEW_URL_KEYS[name]
-        lessons.location.sync(state, {n: prefix + n for n in names})
-    return view
+        sync_settings(lessons.location, state, VIEW_URL_KEYS[name])
+    started = lessons.register_view(name, state)
+    first_run = getattr(view, "first_run", None)
+    if not started and callable(first_run):
+        first_run()
+    return pn.Column(LessonCard(lessons, name), view, sizing_mode="stretch_width")
+
+
+class LessonCard(pn.viewable.Viewer):
+    """Above a view: the lesson loaded into it, its view's run and then the comparison of that
+    run's result with the lesson's published or reference values (hidden without a lesson)."""
+
+    def __init__(self, lessons: LessonsState, view: str, **params):
+        super().__init__(**params)
+        self.lessons, self.view = lessons, view
+        self.title = pn.pane.Markdown("", name="lesson_view_title")
+        self.status = pn.pane.Markdown("", name="lesson_view_status")
+        self.table = pn.pane.DataFrame(comparison_frame(LESSONS[0]), index=False, escape=True,
+                                       sizing_mode="stretch_width", name="lesson_view_table",
+                                       css_classes=["lesson-view-table"])
+        self.box = pn.Column(self.title, self.status, self.table, visible=False, sizing_mode="stretch_width",
+                             styles={"border": "1px solid #c8d3e0", "border-radius": "4px", "padding": "0 10px"},
+                             css_classes=["lesson-card"])
+        lessons.param.watch(self._refresh, ["loaded", "view_outcome", "view_status"])
+        self._refresh()
+
+    def _lesson(self):
+        s = self.lessons
+        if not s.loaded:
+            return None
+        lesson = find_lesson(s.loaded)
+        return lesson if lesson.view == self.view else None
+
+    def _refresh(self, *events):
+        lesson = self._lesson()
+        self.box.visible = lesson is not None
+        if lesson is None:
+            return
+        s = self.lessons
+        self.title.object = f"#### Lesson: {plain(lesson.title)}"
+        outcome = s.view_outcome
+        check = outcome.check if outcome is not None and outcome.check is not None and \
+            outcome.check.lesson == lesson.id else None
+        if check is not None:
+            n_ok = sum(v.passed for v in check.values)
+            self.status.object = (f"This tab's result compared with the lesson's values: {n_ok} of "
+                                  f"{len(check.values)} within the lesson's tolerance.")
+        elif outcome is not None and outcome.error:
+            self.status.object = "The lesson's values could not be compared: " + plain(outcome.error)
+        elif s.view_status == "comparing":
+            self.status.object = "Comparing this tab's result with the lesson's values…"
+        else:
+            self.status.object = "Computing this tab's result with the lesson's settings…"
+        self.table.object = comparison_frame(lesson, check)
+        self.table.visible = check is not None
+
+    def __panel__(self):
+        return self.box
+
+
+def link_notes(location) -> pn.pane.Alert:
+    """The page's message about link values it could not apply (:func:`app.url_sync.url_notes`):
+    hidden while there are none."""
+    notes = url_notes(location)
+    alert = pn.pane.Alert("", alert_type="warning", visible=False, name="link_notes", sizing_mode="stretch_width")
+
+    def show(*events):
+        alert.object = "\n".join(f"- {plain(x)}" for x in notes.message.split("\n") if x)
+        alert.visible = bool(notes.message)
+
+    notes.param.watch(show, "message")
+    show()
+    return alert

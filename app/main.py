@@ -43,14 +43,15 @@ def create_app():
 from app.map_view import MapView  # noqa: E402
 from app.response_view import ResponseView  # noqa: E402
 from app.sysid_view import SysIdView  # noqa: E402
-from app.lessons_view import LessonsView, connect_tabs, lessons_page, synced_view  # noqa: E402
+from app.lessons_view import LessonsView, connect_tabs, link_notes, lessons_page, synced_view  # noqa: E402
 
 # the frequency-response, identification, map and lessons tabs are only built when they are first opened
 dashboard = create_app()
 lessons = lessons_page(dashboard.state, served=is_served())
 tabs = pn.Tabs(("Modal analysis", dashboard),
-        ("Frequency response", pn.param.ParamFunction(lambda: ResponseView(dashboard.state), lazy=True,
-                                                      sizing_mode="stretch_width")),
+        ("Frequency response", pn.param.ParamFunction(lambda: synced_view(ResponseView(dashboard.state, autorun=False),
+                                                                          "response", lessons),
+                                                      lazy=True, sizing_mode="stretch_width")),
         ("System identification", pn.param.ParamFunction(lambda: synced_view(SysIdView(), "identification", lessons),
                                                          lazy=True, sizing_mode="stretch_width")),
         ("Stability map", pn.param.ParamFunction(lambda: synced_view(MapView(dashboard.state), "map", lessons),
@@ -58,4 +59,8 @@ tabs = pn.Tabs(("Modal analysis", dashboard),
         ("Lessons", pn.param.ParamFunction(lambda: LessonsView(lessons), lazy=True, sizing_mode="stretch_width")),
         dynamic=True, sizing_mode="stretch_width")
 connect_tabs(tabs, lessons)  # the URL's view opens its tab (a lesson's link)
-tabs.servable(title="Rotor modes dashboard")
+if is_served() and pn.state.location is not None:
+    # link values the page could not apply, above the tabs (app.url_sync)
+    pn.Column(link_notes(pn.state.location), tabs, sizing_mode="stretch_width").servable(title="Rotor modes dashboard")
+else:
+    tabs.servable(title="Rotor modes dashboard")

@@ -75,11 +75,13 @@ def settings_update(settings, axis: str, value: float) -> dict:
 class MapState(param.Parameterized):
     """Settings and outcome of the stability map of one session (module docstring)."""
 
-    x_axis = param.Selector(default=None, objects=[], label="Horizontal axis", doc="Quantity along x.")
+    x_axis = param.Selector(default=None, objects=[], check_on_set=True, allow_None=True, label="Horizontal axis",
+                            doc="Quantity along x.")
     x_min = param.Number(default=4.0, label="x from", doc="Lowest value along x.")
     x_max = param.Number(default=24.0, label="x to", doc="Highest value along x.")
     x_points = param.Integer(default=6, bounds=(2, 40), label="x points", doc="Grid points along x.")
-    y_axis = param.Selector(default=None, objects=[], label="Vertical axis", doc="Quantity along y.")
+    y_axis = param.Selector(default=None, objects=[], check_on_set=True, allow_None=True, label="Vertical axis",
+                            doc="Quantity along y.")
     y_min = param.Number(default=0.0, label="y from", doc="Lowest value along y.")
     y_max = param.Number(default=0.5, label="y to", doc="Highest value along y.")
     y_points = param.Integer(default=4, bounds=(2, 25), label="y points", doc="Grid points along y.")
@@ -95,6 +97,11 @@ class MapState(param.Parameterized):
     error = param.String(default="", precedence=-1)
     note = param.String(default="", precedence=-1)
 
+    #: the settings (shareable in the page URL, with :attr:`URL_PREFIX`: ``map_x_points=6``); the
+    #: mode shown is not one: its choices are the tracks of a computed map
+    SETTINGS = ("x_axis", "x_min", "x_max", "x_points", "y_axis", "y_min", "y_max", "y_points", "colour")
+    URL_PREFIX = "map_"
+
     #: least time between two partial maps on the page, s
     PARTIAL_INTERVAL = 0.5
 
@@ -104,8 +111,8 @@ class MapState(param.Parameterized):
         super().__init__(**params)
         self.model_changed()
         app_state.param.watch(lambda *e: self.model_changed(), ["model"])
-        self.param.watch(lambda e: self._default_range("x"), ["x_axis"])
-        self.param.watch(lambda e: self._default_range("y"), ["y_axis"])
+        self.param.watch(lambda *e: self._axis_changed("x", e), ["x_axis", "x_min", "x_max"])
+        self.param.watch(lambda *e: self._axis_changed("y", e), ["y_axis", "y_min", "y_max"])
 
     # ---- axes --------------------------------------------------------------------------------------
     def _model_class(self):
@@ -130,6 +137,12 @@ class MapState(param.Parameterized):
             self.x_axis, self.y_axis = first, (aniso or [n for n in names if n != first])[0]
         self._default_range("x")
         self._default_range("y")
+
+    def _axis_changed(self, which: str, events):
+        """A new axis gets its default range, unless the range changed with it (a link sets both)."""
+        names = {e.name for e in events}
+        if f"{which}_axis" in names and not names & {f"{which}_min", f"{which}_max"}:
+            self._default_range(which)
 
     def title(self, axis: str) -> str:
         return self._titles.get(axis, axis)

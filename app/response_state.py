@@ -27,7 +27,7 @@ class ResponseState(param.Parameterized):
     input = param.Selector(default=None, objects=[], check_on_set=False, label="Input",
                            doc="Unit harmonic force cos(2 pi f t): a generalised force (N or N m) on a "
                                "coordinate, or for the turbine a point force (N) on the tower top or a blade tip.")
-    output_coordinates = param.ListSelector(default=[], objects=[], label="Outputs",
+    output_coordinates = param.ListSelector(default=[], objects=[], check_on_set=False, label="Outputs",
                                  doc="Coordinates whose steady response is shown: states, velocities (_dot) or "
                                      "multi-blade coordinates (a0 collective, a1/b1 cyclic).")
     f_min = param.Number(default=0.2, bounds=(0.0, 50.0), step=0.05, label="From (Hz)",
@@ -49,6 +49,10 @@ class ResponseState(param.Parameterized):
     runs = param.Integer(default=0, precedence=-1)
     stale = param.Boolean(default=False, precedence=-1,
                           doc="The dashboard's model or operating point changed since the result.")
+
+    #: the settings (shareable in the page URL, with :attr:`URL_PREFIX`: ``fr_f_max=2.3``)
+    SETTINGS = ("input", "output_coordinates", "f_min", "f_max", "n_points", "n_harmonics")
+    URL_PREFIX = "fr_"
 
     def __init__(self, app_state, **params):
         super().__init__(app_state=app_state, **params)

@@ -94,7 +94,8 @@ class ResponseView(pn.viewable.Viewer):
 
     state = param.ClassSelector(class_=ResponseState)
 
-    def __init__(self, app_state=None, state: ResponseState | None = None, **params):
+    def __init__(self, app_state=None, state: ResponseState | None = None, autorun: bool = True, **params):
+        """``autorun``: compute at once (else :meth:`first_run`, once the page's link is applied)."""
         super().__init__(state=state or ResponseState(app_state), **params)
         s = self.state
         self.input_select = pn.widgets.Select.from_param(s.param.input, description=s.param.input.doc)
@@ -121,8 +122,13 @@ class ResponseView(pn.viewable.Viewer):
         s.param.watch(self._refresh_result, ["result"])
         s.param.watch(self._refresh_status, ["error", "running", "seconds", "runs", "summary", "stale"])
         self._refresh_status()
-        if s.result is None:
-            s.request()
+        if autorun:
+            self.first_run()
+
+    def first_run(self):
+        """The view computes when it opens (nothing when it holds a result already)."""
+        if self.state.result is None and not self.state.running:
+            self.state.request()
 
     def _refresh_result(self, *events):
         r = self.state.result

@@ -237,8 +237,10 @@ class SysIdState(param.Parameterized):
     stale = param.Boolean(default=False, precedence=-1, doc="Settings changed since the shown result.")
     runs = param.Integer(default=0, precedence=-1, doc="Completed runs (successful or not).")
 
+    #: the settings (the run's arguments; shareable in the page URL, with :attr:`URL_PREFIX`: ``id_case=linear``)
     SETTINGS = ("case", "excitation_scale", "noise_percent", "seed", "method", "rank", "record_revolutions",
                 "window_revolutions", "rotor_speed")
+    URL_PREFIX = "id_"
 
     def __init__(self, runner=None, render=None, render_runner=None, **params):
         """``runner``: where the :class:`SysIdJob` runs (:class:`SyncRunner` by default; the served

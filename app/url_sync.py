@@ -1,9 +1,123 @@
-"""The page address holds the page's settings (shareable links): :func:`sync_url`."""
+"""The page address holds the page's settings (shareable links).
+
+Every settings object of the page declares its settings once, and its URL keys follow from that
+declaration (:func:`url_keys`): the page's own (:attr:`app.state.AppState.SETTINGS`), the current
+model's (:meth:`app.settings.ModelSettings.setting_names`: ``rotor_speed_rpm``, one number per
+blade), and each view's (``SETTINGS`` with the view's ``URL_PREFIX``: the frequency response's
+``fr_f_max``, the identification's ``id_case``, the stability map's ``map_x_points``).
+:func:`sync_url` synchronises the page settings and the current model's; :func:`sync_settings`
+one more object (a view's state, built when its tab is first opened).
+
+A link value the page cannot apply (unknown choice, out of range, not a number) is not applied:
+the setting keeps its value, the address shows that value again, and the message
+(:func:`url_notes`, shown above the page's tabs) names the link key, the value and why; the other
+values of the link are applied.
+"""
 from __future__ import annotations
+
+import json
+import weakref
+
+import param
 
 from .state import AppState
 
-__all__ = ["sync_url"]
+__all__ = ["sync_url", "sync_settings", "url_keys", "url_notes", "UrlNotes", "apply_query"]
+
+
+class UrlNotes(param.Parameterized):
+    """What the page could not apply of its link (one line per value)."""
+
+    message = param.String(default="", doc="The link values not applied, and why ('' when all were).")
+
+    def add(self, text: str):
+        lines = [x for x in self.message.split("\n") if x]
+        if text not in lines:
+            self.message = "\n".join([*lines, text][-6:])
+
+    def clear(self):
+        self.message = ""
+
+
+_NOTES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def url_notes(location) -> UrlNotes:
+    """The :class:`UrlNotes` of the page with ``location`` (one per page)."""
+    notes = _NOTES.get(location)
+    if notes is None:
+        notes = _NOTES[location] = UrlNotes()
+    return notes
+
+
+def url_keys(obj) -> dict:
+    """Setting name -> URL key of a settings object (or class): its ``SETTINGS`` (a model's
+    :meth:`setting_names`) with its ``URL_PREFIX`` (none for the page's and the model's)."""
+    names = obj.SETTINGS if hasattr(obj, "SETTINGS") else obj.setting_names()
+    prefix = getattr(obj, "URL_PREFIX", "")
+    return {name: prefix + name for name in names}
+
+
+def _value(parameter, value):
+    """A link value as the parameter takes it (the URL's ``null``: None where None is allowed)."""
+    if value == "null" and parameter.allow_None:
+        return None
+    try:
+        return parameter.deserialize(value) if isinstance(value, str) else value
+    except Exception:
+        return value
+
+
+def _shown(parameter, value) -> str:
+    if isinstance(value, str):
+        return value
+    try:
+        return str(parameter.serialize(value))
+    except Exception:
+        return str(value)
+
+
+def _apply_each(location, obj, keys: dict, values: dict):
+    """``values`` (name -> link value) that failed together: apply them one at a time; a value the
+    setting refuses is reported (:func:`url_notes`) and the setting's own value written back."""
+    notes = url_notes(location)
+    back = {}
+    for name, value in values.items():
+        parameter = obj.param[name]
+        try:
+            setattr(obj, name, _value(parameter, value))
+        except Exception as exc:
+            reason = str(exc).strip().rstrip(".") or type(exc).__name__
+            kept = getattr(obj, name)
+            notes.add(f"The link's {keys[name]}={_shown(parameter, value)} was not applied ({reason}); "
+                      f"{parameter.label or name} stays {_shown(parameter, kept)}.")
+            if kept is not None:
+                back[keys[name]] = _serialised(parameter, kept)
+    if back:
+        location.update_query(**back)
+
+
+def _serialised(parameter, value) -> str:
+    """``value`` as ``pn.state.location`` writes it into the address."""
+    try:
+        value = parameter.serialize(value)
+    except Exception:
+        pass
+    return value if isinstance(value, str) else json.dumps(value)
+
+
+def sync_settings(location, obj, keys: dict | None = None):
+    """Synchronise the settings of ``obj`` (:func:`url_keys`) with the page address; a link value
+    it refuses is reported (module docstring)."""
+    keys = keys or url_keys(obj)
+    location.sync(obj, keys, on_error=lambda values: _apply_each(location, obj, keys, values))
+
+
+def apply_query(location, query: dict):
+    """Set the page address to ``query`` (name -> string), as opening that link does: every
+    synchronised object takes its values from it."""
+    import urllib.parse
+    location.search = "?" + urllib.parse.urlencode(query)
 
 
 def sync_url(location, state: AppState):
@@ -11,7 +125,7 @@ def sync_url(location, state: AppState):
     links): ``?model=flapwise&rotor_speed_rpm=12&blade_stiffness_factors_1=1.1``. Only the
     current model's settings are in it; switching models swaps them."""
     named_method = location.query_params.get("method")  # a link naming the method: the user's choice
-    location.sync(state, {name: name for name in AppState.SETTINGS})
+    sync_settings(location, state)
     if named_method:
         state.method_chosen = True
         if state.method != named_method and named_method in state.entry.methods:
@@ -25,7 +139,7 @@ def sync_url(location, state: AppState):
             location.unsync(synced.pop())
         current = state.current
         if current is not None:
-            location.sync(current, {name: name for name in current.setting_names()})
+            sync_settings(location, current)
             synced.append(current)
 
     follow()

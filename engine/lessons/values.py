@@ -27,7 +27,7 @@ from engine.core.validation import InputError
 from engine.lessons.lesson import Expected, Lesson
 
 __all__ = ["Computed", "ComparedValue", "LessonCheck", "check_lesson", "compute_values", "COMPUTATIONS",
-           "analyse", "side_band_share"]
+           "analyse", "side_band_share", "TAKES_RESULT"]
 
 
 @dataclass(frozen=True)
@@ -185,9 +185,9 @@ def _response(model, settings: dict):
     return model_frequency_response(model, [settings["input"]], list(settings["outputs"]), f)
 
 
-def _anisotropic_response(lesson: Lesson) -> dict:
+def _anisotropic_response(lesson: Lesson, result=None) -> dict:
     model = lesson.engine_model()
-    res = _response(model, lesson.view_settings)
+    res = result if result is not None else _response(model, lesson.view_settings)
     iso = _response(model.isotropic_reference(), lesson.view_settings)
     modes = analyse(model, "floquet")
     fw = _mode(modes, "1st FW flap")
@@ -215,8 +215,8 @@ def _study(lesson: Lesson, window: bool):
 _EDGE_LABELS = {"tower": "1st tower", "bw": "1st BW edge", "s": "1st S edge", "fw": "1st FW edge"}
 
 
-def _edgewise_identification(lesson: Lesson) -> dict:
-    study = _study(lesson, window=False)
+def _edgewise_identification(lesson: Lesson, result=None) -> dict:
+    study = result if result is not None else _study(lesson, window=False)
     ref, ident = study.reference, study.identification
     out = {}
     for key, label in _EDGE_LABELS.items():
@@ -237,8 +237,8 @@ def _bw_track(study):
     return track, study.reference.modes[k]
 
 
-def _edgewise_damping_trend(lesson: Lesson) -> dict:
-    study = _study(lesson, window=True)
+def _edgewise_damping_trend(lesson: Lesson, result=None) -> dict:
+    study = result if result is not None else _study(lesson, window=True)
     track, lin = _bw_track(study)
     z = lin.damping_ratio
     return {"zeta_first": Computed(float(track.damping_ratio[0]), 1.10 * z),
@@ -246,8 +246,8 @@ def _edgewise_damping_trend(lesson: Lesson) -> dict:
             "amplitude_ratio": Computed(float(track.amplitude[0] / track.amplitude[-1]), 20.0)}
 
 
-def _edgewise_stiffness_trend(lesson: Lesson) -> dict:
-    study = _study(lesson, window=True)
+def _edgewise_stiffness_trend(lesson: Lesson, result=None) -> dict:
+    study = result if result is not None else _study(lesson, window=True)
     track, lin = _bw_track(study)
     f = lin.frequency_hz
     return {"f_first": Computed(float(track.frequency_hz[0]), 1.003 * f),
@@ -297,11 +297,15 @@ def map_axes(lesson: Lesson) -> tuple:
                  for a in ("x", "y"))
 
 
-def _stability_map(lesson: Lesson) -> dict:
+def _stability_map(lesson: Lesson, result=None) -> dict:
     from engine.sweep.stability_map import stability_map
     model = lesson.engine_model()
-    x, y = map_axes(lesson)
-    smap = stability_map(model, x, y, lesson.method)
+    if result is not None:
+        smap = result
+        x, y = smap.x, smap.y
+    else:
+        x, y = map_axes(lesson)
+        smap = stability_map(model, x, y, lesson.method)
     least = smap.least_damped
     out = {}
     iy = int(np.argmin(np.abs(y.values - lesson.view_settings["reference_y"])))
@@ -328,7 +332,8 @@ def _iea15mw_campbell(lesson: Lesson) -> dict:
     return out
 
 
-#: lesson id -> computation (lesson -> key -> Computed)
+#: lesson id -> computation (lesson -> key -> Computed; the views computed on request also take
+#: ``result``, that view's own result to compare instead of computing it)
 COMPUTATIONS: dict = {
     "isotropic-flapwise": _isotropic_flapwise,
     "floquet-identification": _floquet_identification,
@@ -345,21 +350,39 @@ COMPUTATIONS: dict = {
 }
 
 
-def compute_values(lesson: Lesson) -> dict:
-    """key -> :class:`Computed` of every expected value of ``lesson``."""
+#: lessons whose compared values can come from their view's own result (the page's run): lesson
+#: id -> the type of result it takes (an IdentificationStudy, a StabilityMap, a FrequencyResponse)
+TAKES_RESULT = {"anisotropic-frequency-response": "FrequencyResponse", "edgewise-identification": "IdentificationStudy",
+                "edgewise-damping-trend": "IdentificationStudy", "edgewise-stiffness-trend": "IdentificationStudy",
+                "stability-map": "StabilityMap"}
+
+
+def compute_values(lesson: Lesson, result=None) -> dict:
+    """key -> :class:`Computed` of every expected value of ``lesson``; ``result``: the lesson
+    view's own result (the identification study, stability map or frequency response the page
+    computed with the lesson's settings; :data:`TAKES_RESULT`) compared instead of recomputing it
+    (the references are computed here either way)."""
     fn: Optional[Callable] = COMPUTATIONS.get(lesson.id)
     if fn is None:
         raise InputError(f"lesson {lesson.id!r} has no computation")
-    values = fn(lesson)
+    if result is not None:
+        wanted = TAKES_RESULT.get(lesson.id)
+        if wanted is None or type(result).__name__ != wanted:
+            raise InputError(f"lesson {lesson.id!r} compares {wanted or 'no view result'}, "
+                             f"got {type(result).__name__}")
+        values = fn(lesson, result=result)
+    else:
+        values = fn(lesson)
     missing = [e.key for e in lesson.expected if e.key not in values]
     if missing:
         raise RuntimeError(f"lesson {lesson.id!r}: the computation did not return {', '.join(missing)}")
     return values
 
 
-def check_lesson(lesson: Lesson) -> LessonCheck:
-    """Compute the lesson's values through the engine and compare each with its reference."""
-    values = compute_values(lesson)
+def check_lesson(lesson: Lesson, result=None) -> LessonCheck:
+    """Compute the lesson's values through the engine and compare each with its reference
+    (``result``: the lesson view's own result, :func:`compute_values`)."""
+    values = compute_values(lesson, result)
     rows = []
     for e in lesson.expected:
         c = values[e.key]

@@ -7,12 +7,13 @@ import urllib.parse
 
 import pytest
 from panel.io.location import Location
+from panel.util import parse_query
 
 from app.lessons_state import LessonsState, lesson_query, settings_match
 from app.map_state import MapState
 from app.state import AppState
 from app.sysid_state import SysIdState
-from app.url_sync import sync_url
+from app.url_sync import sync_settings, sync_url
 from engine.lessons import LESSONS, lesson
 
 
@@ -34,16 +35,15 @@ def _page(search=""):
 
 
 def _url_misses(loc, x) -> dict:
-    have = dict(urllib.parse.parse_qsl(loc.search[1:]))
+    """Keys of the lesson's query the address does not hold, compared as the page reads them
+    (Panel's parse_query: numbers, JSON or Python-literal lists, booleans)."""
+    have = parse_query(loc.search)
     out = {}
-    for k, v in lesson_query(x).items():
-        got = have.get(k)
-        same = got is not None and (got == v or got.lower() == v.lower())
-        if not same and got is not None:
-            try:
-                same = abs(float(got) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
-            except ValueError:
-                pass
+    for k, v in parse_query("?" + urllib.parse.urlencode(lesson_query(x))).items():
+        got = have.get(k, "<missing>")
+        same = got == v or (isinstance(got, str) and isinstance(v, str) and got.lower() == v.lower())
+        if not same and isinstance(got, (int, float)) and isinstance(v, (int, float)):
+            same = abs(got - v) <= 1e-9 * max(1.0, abs(v))
         if not same:
             out[k] = (got, v)
     return out
@@ -53,9 +53,8 @@ def _url_misses(loc, x) -> dict:
 def test_every_lesson_after_another_sets_exactly_its_settings(order):
     loc, app, page = _page()
     sysid, smap = SysIdState(runner=NullRunner()), MapState(app)
-    loc.sync(sysid, {n: "id_" + n for n in SysIdState.SETTINGS})
-    loc.sync(smap, {n: "map_" + n for n in ("x_axis", "x_min", "x_max", "x_points", "y_axis", "y_min", "y_max",
-                                            "y_points")})
+    sync_settings(loc, sysid)
+    sync_settings(loc, smap)
     lessons = list(LESSONS) if order == "forward" else list(reversed(LESSONS))
     for x in lessons:
         page.load(x.id)

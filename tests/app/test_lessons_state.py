@@ -41,8 +41,7 @@ def test_query_names_page_and_model_settings_only(lesson_id):
     entry = MODELS[app_model_key(x)]
     allowed = set(AppState.SETTINGS) | set(entry.settings_class.setting_names()) | set(LessonsState.SETTINGS)
     if x.view in VIEW_URL_KEYS:
-        prefix, names = VIEW_URL_KEYS[x.view]
-        allowed |= {prefix + n for n in names}
+        allowed |= set(VIEW_URL_KEYS[x.view].values())
     full = lesson_query(x, full=True)
     assert set(full) <= allowed
     assert set(entry.settings_class.setting_names()) <= set(full)
@@ -156,7 +155,7 @@ def test_view_settings_of_the_identification_and_map_lessons():
     assert m["y_points"] == 5
     q = lesson_query(lesson("stability-map"))
     assert q["map_y_points"] == "5" and q["map_x_axis"] == "rotor_speed"
-    assert set(VIEW_URL_KEYS["identification"][1]) == set(SysIdState.SETTINGS)
+    assert VIEW_URL_KEYS["identification"] == {n: "id_" + n for n in SysIdState.SETTINGS}
     # loading without a location sets the registered view states too
     app = AppState(runner=NullRunner(), autorun=False)
     page = LessonsState(app, runner=NullRunner())
