@@ -217,7 +217,7 @@ class LessonCard(pn.viewable.Viewer):
         self.status = pn.pane.Markdown("", name="lesson_view_status")
         self.table = pn.pane.DataFrame(comparison_frame(LESSONS[0]), index=False, escape=True,
                                        sizing_mode="stretch_width", name="lesson_view_table",
-                                       css_classes=["lesson-view-table"])
+                                       classes=["lesson-view"])
         self.box = pn.Column(self.title, self.status, self.table, visible=False, sizing_mode="stretch_width",
                              styles={"border": "1px solid #c8d3e0", "border-radius": "4px", "padding": "0 10px"},
                              css_classes=["lesson-card"])
@@ -268,6 +268,15 @@ def link_notes(location) -> pn.pane.Alert:
         alert.object = "\n".join(f"- {plain(x)}" for x in notes.message.split("\n") if x)
         alert.visible = bool(notes.message)
 
-    notes.param.watch(show, "message")
+    doc = pn.state.curdoc
+
+    def queue(*events):
+        # a value refused while a tab is being built: shown on the next tick of the session
+        if doc is not None and doc.session_context is not None:
+            doc.add_next_tick_callback(show)
+        else:
+            show()
+
+    notes.param.watch(queue, "message")
     show()
     return alert

@@ -51,7 +51,7 @@ def _url_has(page, query: dict):
 
 
 def _table_rows(page) -> list:
-    rows = page.locator("table.dataframe tbody tr")
+    rows = page.locator("table.dataframe:not(.lesson-view) tbody tr")   # (not the card above a loaded view)
     return [rows.nth(i).inner_text() for i in range(rows.count())]
 
 
