@@ -54,7 +54,15 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
      the same decks, their pitch difference removed with the model's pitch sensitivity) show
      flexibility lowering thrust by 1.9 % (12 m/s), 0.8 % (16 m/s), 0.1-0.4 % (20-25 m/s) and
      torque by 2.4 %, 1.1 %, 0.3-0.7 %: the section kinematics of the deflected blade are the
-     candidate to check next.
+     candidate to check next (the second-order shortening of the bent blade, absent from the
+     aerodynamic positions, was checked: at most -0.24 % at 10 m/s, under 0.05 % above 16 m/s).
+   - A steady BEM at the reference's rotor speed and pitch is high above rated whoever writes it:
+     welib's own steady BEM example on this csv (ebranlard/welib,
+     welib/BEM/examples/Example_BEM_2.py, whose test pins 5677.2 kW at 24 m/s) gives 7.2 % more
+     power than the reference's 5297 kW (RtAeroMxh x RotSpeed); the model is +4.8 % there. The gap
+     is an effect of the OpenFAST run (flexible ElastoDyn blades, AeroDyn's unsteady-airfoil and
+     skewed-wake models in steady operation) that a steady BEM of the rigid geometry lacks, not a
+     fault of this BEM alone.
 """
 from pathlib import Path
 
