@@ -206,10 +206,9 @@ _LESSONS = (
     ),
     Lesson(
         id="edgewise-stiffness-trend",
-        title="Moving window: stiffening and softening",
+        title="Moving window: stiffening",
         question="With cubic stiffness the frequency depends on the vibration amplitude. Does the identified "
-                 "frequency rise (stiffening) or fall (softening) at large amplitude, and does it return to the "
-                 "linear value?",
+                 "frequency rise at large amplitude for a stiffening spring, and does it return to the linear value?",
         model="edgewise", parameters={"rotor_speed": 1.0}, method="coleman", view="identification",
         view_settings={"method": "pfa-cpp", "rank": 8, "g_t": 0.0, "g_b": 0.0, "d_t": 0.01, "d_b": 0.04,
                        "window_revolutions": 1.0, "decay_revolutions": 16.0},
@@ -221,8 +220,29 @@ _LESSONS = (
         ),
         notice="Stiffening (d_t, d_b) = (0.01, 0.04) raises the frequency at large amplitude; along the decay the "
                "window estimates fall back onto the linear frequency.",
-        try_next="Choose the softening case (-0.01, -0.03): the frequency starts below the linear value and rises "
+        try_next="Load the softening lesson (-0.01, -0.03): the frequency starts below the linear value and rises "
                  "towards it.",
+    ),
+    Lesson(
+        id="edgewise-softening-trend",
+        title="Moving window: softening",
+        question="A softening cubic spring (d_t, d_b) = (-0.01, -0.03) weakens at large amplitude. Does the "
+                 "identified frequency start below the linear value, and does it rise back to it as the decay "
+                 "dies out?",
+        model="edgewise", parameters={"rotor_speed": 1.0}, method="coleman", view="identification",
+        view_settings={"method": "pfa-cpp", "rank": 8, "g_t": 0.0, "g_b": 0.0, "d_t": -0.01, "d_b": -0.03,
+                       "window_revolutions": 1.0, "decay_revolutions": 16.0},
+        expected=(
+            _threshold("f_first", "1st BW edge frequency in the first window", "Hz",
+                       "0.3 % below the linear frequency (tests/sysid/test_moving_window.py)", "at_most"),
+            _same("f_last", "1st BW edge frequency in the last window", "Hz",
+                  source="linear modes of the edgewise model (Coleman)", tol=1e-4),
+        ),
+        notice="Softening lowers the frequency at large amplitude, the mirror image of stiffening; the window "
+               "estimates rise back onto the linear frequency as the amplitude decays. Frequency plotted against "
+               "amplitude tells a softening from a stiffening nonlinearity.",
+        try_next="Compare with the stiffening lesson; lengthen the moving window and watch the trend flatten (each "
+                 "window averages over a wider range of amplitudes).",
     ),
     Lesson(
         id="nrel5mw-standstill",
@@ -335,7 +355,7 @@ _LESSONS = (
         model="turbine", parameters={"turbine": "iea15mw", "wind_speed": 10.0, "gravity": False, "tilt": False},
         method="coleman", view="modes", selected_mode="1st tower FA",
         display={"sweep_axis": "wind_speed", "sweep_min": 4.0, "sweep_max": 24.0, "sweep_points": 11},
-        view_settings={"check_wind_speed": 10.0},
+        view_settings={"check_wind_speed": 10.0, "campbell_wind_speeds": (4.0, 10.0, 24.0)},
         expected=(
             Expected("flap1_blade_report", "blade 1st flap (blade alone, standstill)", "Hz",
                      "Gaertner et al. 2020, NREL/TP-5000-75698, table 2.1", 0.555, 0.03, "relative"),
@@ -346,10 +366,14 @@ _LESSONS = (
             _same("f_tower_fa", "1st tower FA at 10 m/s: Floquet against Coleman", "Hz", tol=1e-5),
             _same("f_flap_s", "1st flap S at 10 m/s: Floquet against Coleman", "Hz", tol=1e-5),
             _same("f_edge_bw", "1st edge BW at 10 m/s: Floquet against Coleman", "Hz", tol=1e-5),
+            _same("f_tower_fa_campbell", "1st tower FA at 10 m/s on the Campbell diagram (tracked sweep)", "Hz",
+                  source="the operating point analysed on its own (Coleman): the diagram's track is that mode",
+                  tol=1e-9),
         ),
         notice="No published Campbell diagram is compared here: the check is the blade's published standstill "
-               "frequency, and Coleman against Floquet at one operating point (the rotor is isotropic, so they "
-               "agree). The low rotor speed puts 3P close to the tower modes.",
+               "frequency, Coleman against Floquet at one operating point (the rotor is isotropic, so they "
+               "agree), and that the diagram's tower track is that point's mode. The low rotor speed puts 3P close "
+               "to the tower modes.",
         try_next="Sweep versus rotor speed instead of wind speed; add shear and switch to Floquet.",
     ),
 )

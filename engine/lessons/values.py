@@ -254,6 +254,14 @@ def _edgewise_stiffness_trend(lesson: Lesson, result=None) -> dict:
             "f_last": Computed(float(track.frequency_hz[-1]), f)}
 
 
+def _edgewise_softening_trend(lesson: Lesson, result=None) -> dict:
+    study = result if result is not None else _study(lesson, window=True)
+    track, lin = _bw_track(study)
+    f = lin.frequency_hz
+    return {"f_first": Computed(float(track.frequency_hz[0]), 0.997 * f),
+            "f_last": Computed(float(track.frequency_hz[-1]), f)}
+
+
 def _nrel5mw_standstill(lesson: Lesson) -> dict:
     res = analyse(lesson.engine_model(), lesson.method)
     return {"fa1": Computed(_mode(res, "1st tower FA").frequency_hz),
@@ -329,6 +337,13 @@ def _iea15mw_campbell(lesson: Lesson) -> dict:
     out = {"flap1_blade_report": Computed(float(blade[0])), "flap1_blade_deck": Computed(float(blade[0]))}
     for key, label in (("tower_fa", "1st tower FA"), ("flap_s", "1st flap S"), ("edge_bw", "1st edge BW")):
         out[f"f_{key}"] = Computed(_mode(flo, label).frequency_hz, _mode(col, label).frequency_hz)
+    # the Campbell diagram: the sweep's tracked 1st tower FA at the checked wind speed is that mode
+    from engine.sweep.campbell import model_campbell
+    speeds = [float(v) for v in lesson.view_settings["campbell_wind_speeds"]]
+    camp = model_campbell(model, speeds, "wind_speed", lesson.method)
+    i = speeds.index(float(lesson.view_settings["check_wind_speed"]))
+    k = list(camp.labels).index("1st tower FA")
+    out["f_tower_fa_campbell"] = Computed(float(camp.frequency_hz[k][i]), _mode(col, "1st tower FA").frequency_hz)
     return out
 
 
@@ -342,6 +357,7 @@ COMPUTATIONS: dict = {
     "edgewise-identification": _edgewise_identification,
     "edgewise-damping-trend": _edgewise_damping_trend,
     "edgewise-stiffness-trend": _edgewise_stiffness_trend,
+    "edgewise-softening-trend": _edgewise_softening_trend,
     "nrel5mw-standstill": _nrel5mw_standstill,
     "nrel5mw-extreme-shear": _extreme_shear,
     "iced-blade": _iced_blade,
@@ -354,6 +370,7 @@ COMPUTATIONS: dict = {
 #: id -> the type of result it takes (an IdentificationStudy, a StabilityMap, a FrequencyResponse)
 TAKES_RESULT = {"anisotropic-frequency-response": "FrequencyResponse", "edgewise-identification": "IdentificationStudy",
                 "edgewise-damping-trend": "IdentificationStudy", "edgewise-stiffness-trend": "IdentificationStudy",
+                "edgewise-softening-trend": "IdentificationStudy",
                 "stability-map": "StabilityMap"}
 
 

@@ -30,8 +30,8 @@ def test_catalogue_covers_the_scenarios_of_the_teaching_page():
     assert len(IDS) == len(set(IDS)) >= 9
     for required in ("isotropic-flapwise", "anisotropic-mode-shapes", "anisotropic-frequency-response",
                      "floquet-identification", "edgewise-identification", "edgewise-damping-trend",
-                     "edgewise-stiffness-trend", "nrel5mw-standstill", "nrel5mw-extreme-shear", "iced-blade",
-                     "stability-map", "iea15mw-campbell"):
+                     "edgewise-stiffness-trend", "edgewise-softening-trend", "nrel5mw-standstill",
+                     "nrel5mw-extreme-shear", "iced-blade", "stability-map", "iea15mw-campbell"):
         assert required in IDS
     assert set(COMPUTATIONS) == set(IDS)
     assert {x.view for x in LESSONS} == set(VIEWS)
@@ -140,6 +140,38 @@ def test_nonlinear_trends_point_the_right_way(checks):
     assert d.value("zeta_first").computed > 1.1 * d.value("zeta_last").reference
     s = checks["edgewise-stiffness-trend"]
     assert s.value("f_first").computed > s.value("f_last").computed
+    soft = checks["edgewise-softening-trend"]
+    assert soft.value("f_first").computed < soft.value("f_last").computed
+    # the Campbell diagram's tower track at 10 m/s is the operating point's 1st tower FA mode
+    iea = checks["iea15mw-campbell"]
+    assert iea.value("f_tower_fa_campbell").computed == pytest.approx(iea.value("f_tower_fa").reference, rel=1e-9)
+
+
+def test_a_views_own_result_is_compared_as_computed():
+    """A map and a frequency response computed as the page does (its own grid in rpm, its own
+    frequency grid), handed to the comparison: the same values as the comparison computes alone;
+    a result of the wrong kind is refused."""
+    from engine.methods.frequency_response import frequency_grid
+    from engine.sweep.stability_map import map_axis, stability_map
+    from engine.sysid.model_response import model_frequency_response
+    x = lesson("stability-map")
+    model = x.engine_model()
+    xa = map_axis(model, "rotor_speed", 1.0, 30.0, 6, unit="rpm")
+    ya = map_axis(model, "blade_stiffness_factors_1", 0.9, 1.1, 5)
+    own = check_lesson(x, stability_map(model, xa, ya, x.method))
+    alone = check_lesson(x)
+    for a, b in zip(own.values, alone.values):
+        assert a.computed == pytest.approx(b.computed, rel=1e-9) and a.passed, a.expected.key
+    r = lesson("anisotropic-frequency-response")
+    v = r.view_settings
+    res = model_frequency_response(r.engine_model(), [v["input"]], list(v["outputs"]),
+                                   frequency_grid(v["f_min"], v["f_max"], v["n_points"]))
+    own, alone = check_lesson(r, res), check_lesson(r)
+    assert [a.computed for a in own.values] == pytest.approx([b.computed for b in alone.values], rel=1e-12)
+    with pytest.raises(InputError, match="compares IdentificationStudy, got FrequencyResponse"):
+        check_lesson(lesson("edgewise-identification"), res)
+    with pytest.raises(InputError, match="compares no view result"):
+        check_lesson(lesson("isotropic-flapwise"), res)
 
 
 @pytest.mark.parametrize("lesson_id", [x.id for x in LESSONS if x.view == "modes" and x.selected_mode])
