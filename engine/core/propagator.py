@@ -27,9 +27,11 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import scipy.linalg
 from scipy.sparse.linalg import expm_multiply
 
 from engine.core.limits import check_memory
+from engine.core.linalg import stacked_inv
 from engine.core.system import PeriodicSystem
 from engine.core.validation import InputError, require
 
@@ -44,6 +46,8 @@ DEFAULT_ORDER = 6
 _ACCURACY = {4: 1e-7, 6: 1e-6}
 #: hard limit on the number of steps per period (memory of the batched propagators)
 MAX_STEPS = 2 ** 17
+#: steps per block of the batched Magnus exponents and step exponentials (memory locality)
+BLOCK_STEPS = 64
 
 
 # Pade coefficients b_k and 1-norm bounds theta_m of Higham (2005), "The scaling and squaring
@@ -57,17 +61,26 @@ _PADE = {
 
 def batched_expm(x: np.ndarray) -> np.ndarray:
     """Matrix exponential of a stack of matrices (..., N, N): Pade approximant with scaling and
-    squaring (Higham 2005, degrees 3, 5, 7).
+    squaring (Higham 2005, degrees 3, 5, 7), after one diagonal balancing of the whole stack.
 
     scipy.linalg.expm accepts stacks but loops over them in Python (about 85 us per 10 x 10
     matrix here), which dominated the Floquet analysis; this is the same algorithm vectorised over
     the stack with one degree and scaling for the whole stack, chosen from the largest 1-norm.
-    The Magnus step exponents have small norms (h rho ~ 0.05), so degree 5 without squaring is
-    the usual case: three batched products and one batched solve. Checked against
-    scipy.linalg.expm in tests/core/test_propagator.py.
+    Balancing: with a diagonal D of powers of two (``scipy.linalg.matrix_balance`` of the
+    elementwise largest |x| over the stack), ``exp(x) = D exp(D^-1 x D) D^-1`` exactly; states of
+    very different units (the turbine's metres, radians and separation states: 1-norms of its
+    Magnus exponents about 700, balanced about 6) then need a few squarings instead of ten, and
+    the result is as accurate. The denominator is inverted per matrix by LAPACK
+    (:func:`engine.core.linalg.stacked_inv`). Checked against scipy.linalg.expm in
+    tests/core/test_propagator.py.
     """
     x = np.asarray(x)
-    norm = float(np.max(np.sum(np.abs(x), axis=-2))) if x.size else 0.0
+    if not x.size:
+        return x.copy()
+    scale = _balancing(x)
+    if scale is not None:
+        x = x * (1.0 / scale)[:, None] * scale[None, :]
+    norm = float(np.max(np.sum(np.abs(x), axis=-2)))
     s = 0
     for m in (3, 5, 7):
         if norm <= _PADE[m][0]:
@@ -84,10 +97,27 @@ def batched_expm(x: np.ndarray) -> np.ndarray:
         powers.append(powers[-1] @ x2)
     u = x @ sum(b[2 * k + 1] * powers[k] for k in range(len(powers)))
     v = sum(b[2 * k] * powers[k] for k in range(len(powers)))
-    e = np.linalg.solve(v - u, v + u)
+    e = stacked_inv(v - u) @ (v + u)   # the Pade denominator is well conditioned at these norms
     for _ in range(s):
         e = e @ e
+    if scale is not None:
+        e = e * scale[:, None] * (1.0 / scale)[None, :]
     return e
+
+
+def _balancing(x: np.ndarray):
+    """Diagonal of the balancing similarity of a stack (powers of two, (N,)), or None when it
+    would not reduce the largest 1-norm by at least a factor 2."""
+    if x.shape[-1] < 2:
+        return None
+    mag = np.abs(x).reshape(-1, *x.shape[-2:]).max(axis=0)
+    if not np.all(np.isfinite(mag)):
+        return None
+    _, (scale, _) = scipy.linalg.matrix_balance(mag, permute=False, separate=True)
+    balanced = mag * (1.0 / scale)[:, None] * scale[None, :]
+    if 2.0 * np.max(balanced.sum(axis=0)) > np.max(mag.sum(axis=0)):
+        return None
+    return scale
 
 
 def _commutator(a, b):
@@ -95,13 +125,32 @@ def _commutator(a, b):
 
 
 def magnus_exponents(system: PeriodicSystem, n_steps: int, order: int = DEFAULT_ORDER) -> np.ndarray:
-    """Magnus exponents Omega_n (dimensionless) of the ``n_steps`` steps of one period, (n, N, N)."""
+    """Magnus exponents Omega_n (dimensionless) of the ``n_steps`` steps of one period, (n, N, N).
+
+    Computed in blocks of :data:`BLOCK_STEPS` steps (the same numbers as all at once): the
+    temporaries of a block of the turbine's 70 x 70 matrices stay within a few MB, where one
+    stack of 768 state matrices (256 steps) would be 30 MB and every temporary a fresh mapping
+    of memory (1.2 to 1.6 times slower at 256 to 1024 steps)."""
     require(order in (4, 6), f"Magnus order must be 4 or 6, got {order!r}")
     om = system.rotor_speed
     require(om > 0, f"rotor_speed must be > 0 rad/s for a periodic (Floquet) analysis, got {om!r}")
     period = 2 * np.pi / om
     h = period / n_steps
-    t0 = h * np.arange(n_steps)
+    n = system.n_states
+    out = None
+    for start in range(0, n_steps, BLOCK_STEPS):
+        t0 = h * np.arange(start, min(n_steps, start + BLOCK_STEPS))
+        block = _magnus_block(system, t0, h, order)
+        if start == 0 and t0.size == n_steps:
+            return block
+        if out is None:
+            out = np.empty((n_steps, n, n), dtype=block.dtype)
+        out[start:start + t0.size] = block
+    return out
+
+
+def _magnus_block(system: PeriodicSystem, t0: np.ndarray, h: float, order: int) -> np.ndarray:
+    """Magnus exponents of the steps starting at times ``t0`` (s), step ``h`` (module docstring)."""
     if order == 4:
         a1 = system.state_matrix_at_time(t0 + h * (0.5 - _GAUSS))
         a2 = system.state_matrix_at_time(t0 + h * (0.5 + _GAUSS))
@@ -190,8 +239,12 @@ class Propagator:
         return self._exponents
 
     def step_matrices(self) -> np.ndarray:
-        """exp(Omega_n) for every step, (n, N, N), one vectorised exponential."""
-        return batched_expm(self.exponents())
+        """exp(Omega_n) for every step, (n, N, N): vectorised exponentials of blocks of
+        :data:`BLOCK_STEPS` steps (each block with its own scaling)."""
+        x = self.exponents()
+        if x.shape[0] <= BLOCK_STEPS:
+            return batched_expm(x)
+        return np.concatenate([batched_expm(x[i:i + BLOCK_STEPS]) for i in range(0, x.shape[0], BLOCK_STEPS)])
 
     def fundamental_solution(self, n_samples: int | None = None):
         """Fundamental matrix phi(t_m) (phi(0) = I) at ``n_samples`` equally spaced times of the

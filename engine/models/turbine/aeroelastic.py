@@ -292,6 +292,26 @@ class AeroTerms:
     d_rate_f: np.ndarray = None
 
 
+#: azimuth grids whose kinematic terms an AeroelasticModel keeps (:meth:`AeroelasticModel._azimuth_terms`)
+_AZIMUTH_CACHE_SIZE = 4
+
+
+@dataclass(frozen=True)
+class _AzimuthTerms:
+    """Azimuth-only terms of :meth:`AeroelasticModel.aero_terms` at P azimuths: the kinematics,
+    the input Jacobians ``xq`` (P, B, S, 9, n) of (position, velocity, rotation), the undeformed
+    inputs ``x0`` (P, B, S, 9), the virtual-work projection ``yproj`` (P, B, S, 6, n), the frozen
+    induced velocity (P, B, S, 3), m/s, and the tower-top rotation part ``xr`` of ``xq`` (None
+    unless the inflow follows the tower top)."""
+
+    kinematics: KinematicsSample
+    xq: np.ndarray
+    x0: np.ndarray
+    yproj: np.ndarray
+    induced: np.ndarray
+    xr: np.ndarray | None
+
+
 class AeroelasticModel:
     """Nonlinear aeroelastic equations of the turbine at one operating point (module docstring).
 
@@ -348,6 +368,7 @@ class AeroelasticModel:
         self._ds_mask[self.ds_sections] = True
         scale = conditions.perturbation_scale
         self.perturbations = {k: v * scale for k, v in PERTURBATIONS.items()}
+        self._azimuth_cache = {}
 
     # ---------------------------------------------------------------------------------------------
     def induced_velocity(self, kin: KinematicsSample) -> np.ndarray:
@@ -384,6 +405,33 @@ class AeroelasticModel:
                               loads.separation_rate[..., None]], axis=-1)
         return out, loads
 
+    def _azimuth_terms(self, psi: np.ndarray) -> "_AzimuthTerms":
+        """What :meth:`aero_terms` needs that depends on the azimuths alone (kinematics, input
+        Jacobians, induced velocity), kept for the last few azimuth grids: the Newton iterations
+        of the steady state and the linearisation evaluate the same grid many times."""
+        key = psi.tobytes()
+        hit = self._azimuth_cache.get(key)
+        if hit is not None:
+            return hit
+        kin = self.kinematics.at(psi)
+        om = self.rotor_speed
+        # input Jacobians of (position, velocity, rotation) with respect to q
+        xq = np.concatenate([kin.jacobian, om * kin.jacobian_psi, kin.rotation_jacobian], axis=3)  # (P, B, S, 9, n)
+        x0 = np.concatenate([kin.position, kin.velocity, np.zeros_like(kin.position)], axis=-1)
+        yproj = np.concatenate([kin.jacobian, kin.rotation_jacobian], axis=3)                   # (P, B, S, 6, n)
+        xr = None
+        if self.conditions.inflow_follows_tower_top:
+            jr, jr1, gr = self.kinematics.tower_rotation_parts(kin)
+            xr = np.concatenate([jr, om * jr1, gr], axis=3)
+        terms = _AzimuthTerms(kinematics=kin, xq=xq, x0=x0, yproj=yproj, induced=self.induced_velocity(kin), xr=xr)
+        for a in (xq, x0, yproj, terms.induced, xr, *vars(kin).values()):
+            if isinstance(a, np.ndarray):
+                a.flags.writeable = False   # shared by every later call on this grid
+        if len(self._azimuth_cache) >= _AZIMUTH_CACHE_SIZE:
+            self._azimuth_cache.pop(next(iter(self._azimuth_cache)))
+        self._azimuth_cache[key] = terms
+        return terms
+
     def aero_terms(self, psi, y, derivatives: bool = False, tower_reference=None) -> AeroTerms:
         """Generalised aerodynamic force and separation rates at states ``y`` (P, N) and azimuths
         ``psi`` (P,); with ``derivatives`` also their Jacobians (module docstring).
@@ -396,19 +444,14 @@ class AeroelasticModel:
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         y = np.atleast_2d(np.asarray(y, dtype=float))
         require(y.shape == (psi.size, self.n_states), f"states must have shape ({psi.size}, {self.n_states})")
-        kin = self.kinematics.at(psi)
+        geo = self._azimuth_terms(psi)
+        kin, xq, x0, yproj, induced, xr = geo.kinematics, geo.xq, geo.x0, geo.yproj, geo.induced, geo.xr
         q, qd, fs = self.split(y)
-        om = self.rotor_speed
         nb, s_n = self.n_blades, self.rotor.n_sections
-        jac, jac1, gmat = kin.jacobian, kin.jacobian_psi, kin.rotation_jacobian
-        # input Jacobians of (position, velocity, rotation) with respect to q
-        xq = np.concatenate([jac, om * jac1, gmat], axis=3)                          # (P, B, S, 9, n)
-        x0 = np.concatenate([kin.position, kin.velocity, np.zeros_like(kin.position)], axis=-1)
+        jac = kin.jacobian
         inputs = x0 + np.einsum("pbsik,pk->pbsi", xq, q)
         inputs[..., 3:6] += np.einsum("pbsxk,pk->pbsx", jac, qd)
-        if self.conditions.inflow_follows_tower_top:
-            jr, jr1, gr = self.kinematics.tower_rotation_parts(kin)
-            xr = np.concatenate([jr, om * jr1, gr], axis=3)
+        if xr is not None:
             if tower_reference is None:
                 xq = xq - xr
                 q_ref = q
@@ -416,7 +459,6 @@ class AeroelasticModel:
                 q_ref = np.broadcast_to(np.asarray(tower_reference, dtype=float), q.shape)
             inputs = inputs - np.einsum("pbsik,pk->pbsi", xr, q_ref)
         pos, vel, rot = inputs[..., :3], inputs[..., 3:6], inputs[..., 6:]
-        induced = self.induced_velocity(kin)
         if self.conditions.dynamic_stall:
             f = np.ones((psi.size, nb, s_n))
             f[:, :, self.ds_sections] = fs.reshape(psi.size, nb, self.n_ds)
@@ -424,7 +466,6 @@ class AeroelasticModel:
             f = None
         out, loads = self._section_outputs(kin, induced, pos, vel, rot, f)
         w = self.rotor.width
-        yproj = np.concatenate([jac, gmat], axis=3)                                  # (P, B, S, 6, n)
         force = np.einsum("s,pbsik,pbsi->pk", w, yproj, out[..., :6])
         rate = out[..., 6][:, :, self.ds_sections].reshape(psi.size, self.nf)
         terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,

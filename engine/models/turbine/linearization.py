@@ -64,7 +64,7 @@ class AeroelasticLinearization:
         rhs = fq.copy()
         rhs[:, :, :n] -= k
         rhs[:, :, n:2 * n] -= c
-        a[:, n:2 * n, :] = np.linalg.solve(m, rhs)
+        a[:, n:2 * n, :] = np.linalg.inv(m) @ rhs   # M symmetric positive definite, n x n small
         if nf:
             a[:, 2 * n:, :] = gq
         return a

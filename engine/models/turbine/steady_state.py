@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from engine.core.linalg import stacked_inv
 from engine.core.validation import require
 from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
 from engine.models.turbine.aeroelastic import AeroelasticModel
@@ -94,7 +95,7 @@ class CyclicTrapezoidSolver:
     def __init__(self, a: np.ndarray, h: float):
         n = a.shape[1]
         eye = np.eye(n)
-        self.inv = np.linalg.inv(eye - 0.5 * h * a)                       # L_i
+        self.inv = stacked_inv(eye - 0.5 * h * a)                         # L_i
         self.maps = self.inv @ (eye + 0.5 * h * np.roll(a, 1, axis=0))    # P_i (node i-1 -> i)
         period_map = eye
         for p_i in self.maps:
@@ -120,7 +121,8 @@ class CyclicTrapezoidSolver:
 def _newton(residual_jacobian, x0, tol, max_iter, what):
     """Newton's method with backtracking on the residual max-norm. The factorised Jacobian is
     kept while the residual falls by at least 10x per step (chord steps: the Jacobian of the
-    aerodynamic loads is the expensive part), and refreshed otherwise."""
+    aerodynamic loads is the expensive part), and refreshed otherwise (at the new iterate when it
+    still lowered the residual)."""
     x = x0.copy()
     r, jac = residual_jacobian(x, True)
     norm = np.abs(r).max()
@@ -137,8 +139,11 @@ def _newton(residual_jacobian, x0, tol, max_iter, what):
             lam *= 0.5
         step = lam * np.abs(dx).max()
         if not fresh and n_new > 0.1 * norm:
-            # slow progress with an old Jacobian: refresh it and retry from x
+            # slow progress with an old Jacobian: refresh it at the better of x and x_new, retry
+            if n_new < norm:
+                x = x_new
             r, jac = residual_jacobian(x, True)
+            norm = np.abs(r).max()
             fresh = True
             continue
         x = x_new

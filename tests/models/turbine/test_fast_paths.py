@@ -131,3 +131,48 @@ def test_hill_in_shear_uses_3p_harmonics_and_matches_floquet(shear):
     ref = shear.modes("floquet", n_steps=512)
     assert _labels(hill) == _labels(ref)
     assert _rel(_structural(hill), _structural(ref)) < 1e-6
+
+
+def _reference_exponents(model, n_steps=1024):
+    """Characteristic exponents of ``model`` from a tight reference path that shares none of the
+    fast paths: the periodic steady state with the full Newton matrix to a residual tolerance of
+    1e-12, the monodromy as the product of scipy.linalg.expm of the sixth-order Magnus exponents of
+    ``n_steps`` steps (no batched exponential, no balancing), and its eigenvalues (1/s, principal
+    branch)."""
+    import scipy.linalg
+
+    from engine.core.propagator import magnus_exponents
+    from engine.models.turbine.linearization import linearize
+    am = model.aeroelastic
+    steady = periodic_steady_state(am, n_intervals=model.n_intervals, tol=1e-12,
+                                   initial=isotropic_steady_state(am, tol=1e-13), jacobian_nodes=None)
+    system = linearize(am, steady)
+    mono = np.eye(system.n_states)
+    for omega in magnus_exponents(system, n_steps):
+        mono = scipy.linalg.expm(omega) @ mono
+    return np.log(np.linalg.eigvals(mono).astype(complex)) / system.period, system.period
+
+
+@pytest.mark.parametrize("wind_speed, conditions", [
+    (11.4, dict(shear_exponent=0.3)),
+    (4.0, dict(shear_exponent=0.3)),
+])
+def test_operating_point_eigenvalues_within_1e6_of_a_tight_reference(wind_speed, conditions):
+    """The page's point (``model.modes()``: steady state, linearisation, Floquet with the turbine's
+    step count) against the tight reference path: every shown mode (not the aero lag modes) has a
+    reference multiplier within 1e-6 of its eigenvalue, relative (the identified eigenvalue
+    lambda = ln(rho)/T + i k Omega, compared on the multiplier rho = exp(lambda T) and mapped back
+    on the same branch). Measured: 4.0e-7 at rated (64 steps), 7e-8 at 4 m/s (256 steps), as
+    before the fast paths of the steady state, the exponentials and the sweep."""
+    model = TurbineModel.operating_point(wind_speed, **conditions)
+    fast = model.modes()
+    shown = _structural(fast)
+    assert len(shown) >= 14
+    ref, period = _reference_exponents(model)
+    worst = 0.0
+    for lam in shown:
+        # distance on the unit of the branch: the reference exponent shifted by the identified
+        # harmonic, ln(rho_ref / rho) / T added to lambda
+        shift = np.log(np.exp((ref - lam) * period)) / period
+        worst = max(worst, float(np.min(np.abs(shift))) / abs(lam))
+    assert worst < 1e-6
