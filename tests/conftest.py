@@ -73,3 +73,11 @@ def chromium():
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
         yield browser
         browser.close()
+
+
+@pytest.fixture(scope="session")
+def lesson_checks():
+    """Every lesson's comparison (engine.lessons.check_lesson), computed once per test run: the
+    lessons' engine tests and the Lessons browser test compare against the same values."""
+    from engine.lessons import LESSONS, check_lesson
+    return {x.id: check_lesson(x) for x in LESSONS}

@@ -2,17 +2,23 @@
 its comparison table, loading it sets the page's URL and controls to the lesson's settings and opens
 its view, the controls stay free, and a lesson's link opens the lesson. The compared values are
 checked by computing them through the engine here (not by reading the page's text back); the page's
-computed column must show the same numbers. Screenshots to tests/artifacts/."""
+computed column must show the same numbers. Screenshots to tests/artifacts/.
+
+Every lesson is chosen in one page, one after another (narrative, comparison table, link); the
+button that loads a lesson into the page is pressed for one lesson of each view and of each page
+model family (:data:`LOADED`): that every lesson's settings reach the URL and the controls is
+checked for all lessons, in both orders, without a browser (tests/app/test_lessons_location.py,
+tests/app/test_lessons_state.py)."""
 import math
 import urllib.parse
 from pathlib import Path
 
 import pytest
 
-from app.lessons_state import VIEW_TITLES, lesson_link, lesson_query
+from app.lessons_state import VIEW_TITLES, app_model_key, lesson_link, lesson_query
 from app.sysid_state import CASES
 from browser_helpers import wait_until
-from engine.lessons import LESSONS, check_lesson, lesson
+from engine.lessons import LESSONS, lesson
 
 pytestmark = pytest.mark.browser
 
@@ -23,11 +29,27 @@ JS_ACTIVE_TAB = """() => { for (const d of Bokeh.documents) for (const m of d.al
   if (m.tabs && m.tabs.length >= 5 && m.active !== undefined) return m.tabs[m.active].title; return null; }"""
 
 
+def _loaded() -> frozenset:
+    """Lessons loaded into the page by the button: the first lesson of each view, and the first of
+    each page model (app.lessons_state.app_model_key: flapwise, edgewise, the turbine structure,
+    the aeroelastic NREL 5-MW and IEA 15-MW turbines)."""
+    out, views, models = set(), set(), set()
+    for x in LESSONS:
+        family = app_model_key(x)
+        if x.view not in views or family not in models:
+            out.add(x.id)
+        views.add(x.view)
+        models.add(family)
+    return frozenset(out)
+
+
+LOADED = _loaded()
+
 
 @pytest.fixture(scope="module")
-def checks():
-    """Every lesson's compared values, computed through the engine once."""
-    return {x.id: check_lesson(x) for x in LESSONS}
+def checks(lesson_checks):
+    """Every lesson's compared values, computed through the engine once per run (tests/conftest.py)."""
+    return lesson_checks
 
 
 def _query(page) -> dict:
@@ -128,6 +150,8 @@ def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium,
                 assert cells[2].split(" ")[0] == f"{v.computed:.6g}", (x.id, cells, v.computed)
             link = lesson_link(x)
             assert page.locator(f"a[href='{link}']").count() > 0
+            if x.id not in LOADED:
+                continue
             page.get_by_role("button", name="Load this lesson into the page").click()
             # the page's URL holds every setting of the lesson, and its view is open
             wait_until(page, lambda: _url_has(page, lesson_query(x)) == {}, 30)

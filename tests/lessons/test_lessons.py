@@ -21,9 +21,9 @@ IDS = lesson_ids()
 
 
 @pytest.fixture(scope="module")
-def checks():
-    """Every lesson's comparison, computed once (about 10 s on one core)."""
-    return {x.id: check_lesson(x) for x in LESSONS}
+def checks(lesson_checks):
+    """Every lesson's comparison, computed once per test run (about 10 s on one core; tests/conftest.py)."""
+    return lesson_checks
 
 
 def test_catalogue_covers_the_scenarios_of_the_teaching_page():
