@@ -17,6 +17,17 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 
+def pytest_collection_modifyitems(config, items):
+    """With pytest-xdist (``-n 2 --dist loadgroup``, .ci/run): the browser tests run in one worker,
+    one after another, so one served app and one Chromium serve them all (the session fixtures
+    below); the other worker runs the engine and app-state tests meanwhile."""
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    for item in items:
+        if item.get_closest_marker("browser") is not None:
+            item.add_marker(pytest.mark.xdist_group("browser"))
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -31,7 +42,9 @@ def app_url():
     cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port", str(port),
            f"--allow-websocket-origin=127.0.0.1:{port}", "--setup", "app/warmup.py", "--liveness", "--num-procs", "1"]
     artifacts = ROOT / "tests" / "artifacts"
-    log = open(artifacts / "server.log", "w") if artifacts.is_dir() else subprocess.DEVNULL
+    worker = os.environ.get("PYTEST_XDIST_WORKER")  # (pytest-xdist: one log per worker process)
+    log = open(artifacts / (f"server-{worker}.log" if worker else "server.log"), "w") if artifacts.is_dir() \
+        else subprocess.DEVNULL
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     url = f"http://127.0.0.1:{port}/main"
     deadline = time.time() + 180
