@@ -13,6 +13,15 @@ order (model first, then its settings). Afterwards every control is the user's a
 The comparison (published or reference value, computed value, difference, tolerance) is the
 engine's :func:`engine.lessons.check_lesson`, run as a :class:`LessonJob` through the session's
 runner (a worker process when served), cached server-wide per lesson.
+
+A lesson of a view computed on request (frequency response, identification, stability map:
+:data:`VIEW_RUNS`) starts that view's own job when it is loaded, the one its Run button starts
+(worker processes, progress, Cancel), and once the result arrives compares *that result* with the
+lesson's values (``LessonJob(lesson, result)``; :attr:`LessonsState.view_outcome`, shown above the
+view). A link does the same only when it says ``run=true``, which a lesson's link does: the
+address the page writes as settings move keeps the flag of the link it was opened with, and a
+plain settings link (without it) opens the tab without computing, so following a shared address
+never starts a long computation (a map on the shared workers) the link did not ask for.
 """
 from __future__ import annotations
 

@@ -203,16 +203,19 @@ def synced_view(view, name: str, lessons: LessonsState):
     first_run = getattr(view, "first_run", None)
     if not started and callable(first_run):
         first_run()
-    return pn.Column(LessonCard(lessons, name), view, sizing_mode="stretch_width")
+    return pn.Column(LessonCard(lessons, name, state), view, sizing_mode="stretch_width")
 
 
 class LessonCard(pn.viewable.Viewer):
     """Above a view: the lesson loaded into it, its view's run and then the comparison of that
     run's result with the lesson's published or reference values (hidden without a lesson)."""
 
-    def __init__(self, lessons: LessonsState, view: str, **params):
+    def __init__(self, lessons: LessonsState, view: str, state=None, **params):
+        """``state``: the view's state; a setting moved after the lesson's run marks the comparison
+        as the lesson's, not the tab's current settings'."""
         super().__init__(**params)
         self.lessons, self.view = lessons, view
+        self._moved = False
         self.title = pn.pane.Markdown("", name="lesson_view_title")
         self.status = pn.pane.Markdown("", name="lesson_view_status")
         self.table = pn.pane.DataFrame(comparison_frame(LESSONS[0]), index=False, escape=True,
@@ -221,8 +224,21 @@ class LessonCard(pn.viewable.Viewer):
         self.box = pn.Column(self.title, self.status, self.table, visible=False, sizing_mode="stretch_width",
                              styles={"border": "1px solid #c8d3e0", "border-radius": "4px", "padding": "0 10px"},
                              css_classes=["lesson-card"])
-        lessons.param.watch(self._refresh, ["loaded", "view_outcome", "view_status"])
+        lessons.param.watch(self._on_lesson, ["loaded", "view_status"])
+        lessons.param.watch(self._refresh, ["view_outcome"])
+        if state is not None and hasattr(state, "SETTINGS"):
+            state.param.watch(self._on_setting, list(state.SETTINGS))
         self._refresh()
+
+    def _on_lesson(self, *events):
+        if self.lessons.view_status == "running":
+            self._moved = False
+        self._refresh()
+
+    def _on_setting(self, *events):
+        if self.lessons.view_status in ("done", "failed") and not self._moved:
+            self._moved = True
+            self._refresh()
 
     def _lesson(self):
         s = self.lessons
@@ -245,6 +261,9 @@ class LessonCard(pn.viewable.Viewer):
             n_ok = sum(v.passed for v in check.values)
             self.status.object = (f"This tab's result compared with the lesson's values: {n_ok} of "
                                   f"{len(check.values)} within the lesson's tolerance.")
+            if self._moved:
+                self.status.object += (" The tab's settings moved since: the comparison is of the lesson's "
+                                       "settings (load the lesson again to restore them).")
         elif outcome is not None and outcome.error:
             self.status.object = "The lesson's values could not be compared: " + plain(outcome.error)
         elif s.view_status == "comparing":

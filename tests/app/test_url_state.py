@@ -212,3 +212,24 @@ def test_the_identification_lessons_comparison_is_the_engines_for_the_tabs_own_r
     for v in want.values:
         assert got[v.expected.key].computed == pytest.approx(v.computed, rel=1e-9, abs=1e-12), v.expected.key
         assert got[v.expected.key].passed
+
+
+def test_the_card_above_the_view_shows_the_comparison_of_its_run_and_marks_moved_settings():
+    from app.lessons_view import LessonCard
+    x = lesson("anisotropic-frequency-response")
+    loc, app, lessons, views = _page("", SyncRunner())
+    r = views["response"]
+    card = LessonCard(lessons, "response", r)
+    other = LessonCard(lessons, "map", views["map"])
+    assert not card.box.visible
+    lessons.load(x.id)
+    assert card.box.visible and not other.box.visible
+    assert "3 of 3 within" in card.status.object
+    frame = card.table.object
+    for row, v in zip(frame.itertuples(index=False), check_lesson(x).values):
+        assert float(row.computed.split(" ")[0]) == pytest.approx(v.computed, rel=1e-5), v.expected.key
+        assert row.within == "yes"
+    r.f_max = 2.0                                    # the user moves a setting of the tab
+    assert "settings moved since" in card.status.object
+    lessons.load(x.id)
+    assert "moved" not in card.status.object and r.f_max == 2.3
