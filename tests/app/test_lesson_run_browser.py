@@ -80,7 +80,7 @@ def test_loading_lessons_restores_the_response_settings_and_runs_the_identificat
         assert (query["fr_input"], query["fr_f_min"], query["fr_n_points"], query["fr_n_harmonics"]) == (
             want["input"], want["f_min"], want["n_points"], "null")
         assert query["fr_output_coordinates"] == want["output_coordinates"]
-        assert float(_number_input(page, "To (Hz)").input_value()) == want["f_max"]
+        wait_until(page, lambda: float(_number_input(page, "To (Hz)").input_value()) == want["f_max"], 30)
         _assert_card_is_the_engines(page, response)
 
         # the identification lesson runs its tab at once and compares the result
