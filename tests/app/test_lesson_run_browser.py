@@ -10,7 +10,7 @@ from panel.util import parse_query
 
 from app.lessons_state import VIEW_TITLES, view_settings
 from browser_helpers import wait_until
-from engine.lessons import check_lesson, lesson
+from engine.lessons import lesson
 
 pytestmark = pytest.mark.browser
 
@@ -47,10 +47,9 @@ def _card_rows(page) -> list:
     return [r.inner_text().split("\t") for r in rows]
 
 
-def _assert_card_is_the_engines(page, x):
+def _assert_card_is_the_engines(page, x, check):
     """The card above the view shows one row per value of the lesson, each within its tolerance,
-    with the value the engine computes for the lesson's settings."""
-    check = check_lesson(x)
+    with the value the engine computes for the lesson's settings (``check``)."""
     assert check.passed
     rows = wait_until(page, lambda: (lambda r: r if len(r) == len(x.expected) and all(c[5] == "yes" for c in r)
                                      else None)(_card_rows(page)), 240)
@@ -60,7 +59,8 @@ def _assert_card_is_the_engines(page, x):
         assert shown == pytest.approx(v.computed, rel=1e-5, abs=1e-12), (x.id, cells, v.computed)
 
 
-def test_loading_lessons_restores_the_response_settings_and_runs_the_identification(browser_page, app_url):
+def test_loading_lessons_restores_the_response_settings_and_runs_the_identification(browser_page, app_url,
+                                                                                   lesson_checks):
     response = lesson("anisotropic-frequency-response")
     ident = lesson("edgewise-identification")
     with browser_page(app_url + "?model=flapwise&view=response", "lesson_run",
@@ -81,12 +81,12 @@ def test_loading_lessons_restores_the_response_settings_and_runs_the_identificat
             want["input"], want["f_min"], want["n_points"], "null")
         assert query["fr_output_coordinates"] == want["output_coordinates"]
         wait_until(page, lambda: float(_number_input(page, "To (Hz)").input_value()) == want["f_max"], 30)
-        _assert_card_is_the_engines(page, response)
+        _assert_card_is_the_engines(page, response, lesson_checks[response.id])
 
         # the identification lesson runs its tab at once and compares the result
         _load(page, ident.title)
         wait_until(page, lambda: page.evaluate(JS_ACTIVE_TAB) == VIEW_TITLES["identification"], 30)
         assert _query(page)["run"] is True and _query(page)["id_case"] == "linear"
-        _assert_card_is_the_engines(page, ident)
+        _assert_card_is_the_engines(page, ident, lesson_checks[ident.id])
         # it was the tab's own run: its result table is there, and Run was never pressed
         assert page.get_by_text("Identified modes", exact=False).first.is_visible()

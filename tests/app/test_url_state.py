@@ -18,7 +18,7 @@ from app.runners import SyncRunner
 from app.state import AppState
 from app.sysid_state import SysIdState
 from app.url_sync import sync_settings, sync_url, url_keys, url_notes
-from engine.lessons import check_lesson, lesson
+from engine.lessons import lesson
 
 
 class Recorder:
@@ -198,7 +198,7 @@ def test_a_link_with_run_starts_its_lessons_view_once_its_tab_exists():
     assert "sysid" not in runner2.kinds()
 
 
-def test_the_identification_lessons_comparison_is_the_engines_for_the_tabs_own_run():
+def test_the_identification_lessons_comparison_is_the_engines_for_the_tabs_own_run(lesson_checks):
     """The view's run (SysIdJob, as the Run button) and then its comparison, computed for real."""
     x = lesson("edgewise-identification")
     runner = SyncRunner()
@@ -208,13 +208,13 @@ def test_the_identification_lessons_comparison_is_the_engines_for_the_tabs_own_r
     assert sysid.study is not None and not sysid.running
     assert lessons.view_status == "done", lessons.view_outcome
     got = {v.expected.key: v for v in lessons.view_outcome.check.values}
-    want = check_lesson(x)                                              # computed apart, through the engine
+    want = lesson_checks[x.id]                                          # computed apart, through the engine
     for v in want.values:
         assert got[v.expected.key].computed == pytest.approx(v.computed, rel=1e-9, abs=1e-12), v.expected.key
         assert got[v.expected.key].passed
 
 
-def test_the_card_above_the_view_shows_the_comparison_of_its_run_and_marks_moved_settings():
+def test_the_card_above_the_view_shows_the_comparison_of_its_run_and_marks_moved_settings(lesson_checks):
     from app.lessons_view import LessonCard
     x = lesson("anisotropic-frequency-response")
     loc, app, lessons, views = _page("", SyncRunner())
@@ -226,7 +226,7 @@ def test_the_card_above_the_view_shows_the_comparison_of_its_run_and_marks_moved
     assert card.box.visible and not other.box.visible
     assert "3 of 3 within" in card.status.object
     frame = card.table.object
-    for row, v in zip(frame.itertuples(index=False), check_lesson(x).values):
+    for row, v in zip(frame.itertuples(index=False), lesson_checks[x.id].values):
         assert float(row.computed.split(" ")[0]) == pytest.approx(v.computed, rel=1e-5), v.expected.key
         assert row.within == "yes"
     r.f_max = 2.0                                    # the user moves a setting of the tab
