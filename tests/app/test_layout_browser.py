@@ -90,15 +90,20 @@ JS_HOVER_TARGET = """() => {
 }"""
 
 
-@contextmanager
-def open_page(chromium, url, name, size):
-    ARTIFACTS.mkdir(exist_ok=True)
+def _new_page(chromium, url, size):
     context = chromium.new_context(viewport={"width": size[0], "height": size[1]})
     page = context.new_page()
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     page.goto(url)
     wait_until(page, lambda: page.locator(".tabulator-cell[tabulator-field='mode']").count() > 0, 90)
+    return context, page, errors
+
+
+@contextmanager
+def open_page(chromium, url, name, size):
+    ARTIFACTS.mkdir(exist_ok=True)
+    context, page, errors = _new_page(chromium, url, size)
     try:
         yield page, errors
     finally:
@@ -107,9 +112,45 @@ def open_page(chromium, url, name, size):
     assert errors == [], errors
 
 
+@pytest.fixture(scope="module")
+def default_pages(chromium, app_url):
+    """The default page (the turbine along its schedule) once per viewport, shared by the tests
+    that only read it (layout, labels, hover): ``default_pages(size) -> (page, errors)``."""
+    opened = {}
+
+    def get(size):
+        if size not in opened:
+            opened[size] = _new_page(chromium, app_url, size)
+        return opened[size][1:]
+    yield get
+    for context, _, _ in opened.values():
+        context.close()
+
+
+@contextmanager
+def default_page(default_pages, name, size):
+    """``with default_page(default_pages, "name", size) as (page, errors):`` the shared default page;
+    on leaving a screenshot ``ARTIFACTS/<name>_<width>.png`` and no JavaScript error so far."""
+    ARTIFACTS.mkdir(exist_ok=True)
+    page, errors = default_pages(size)
+    try:
+        yield page, errors
+    finally:
+        page.screenshot(path=str(ARTIFACTS / f"{name}_{size[0]}.png"), full_page=True)
+    assert errors == [], errors
+
+
+def page_at(chromium, app_url, default_pages, query, name, size):
+    """The shared default page for an empty ``query``, else a page of its own."""
+    if not query:
+        return default_page(default_pages, name, size)
+    return open_page(chromium, app_url + query, name, size)
+
+
 def wait_for_sweep(page):
     page.get_by_text("Campbell sweep:").first.wait_for(timeout=120000)
-    page.wait_for_timeout(500)  # the browser draws the new data
+    # the browser draws the new data: two animation frames (BokehJS repaints in the next one)
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
 def overlaps(boxes, tol=0.5):
@@ -130,10 +171,10 @@ def outside(boxes, frame, tol=0.5):
 
 
 @pytest.mark.parametrize("size", VIEWPORTS, ids=lambda s: f"{s[0]}x{s[1]}")
-def test_no_sideways_scroll_and_the_table_fits(chromium, app_url, size):
+def test_no_sideways_scroll_and_the_table_fits(chromium, app_url, default_pages, size):
     # isotropic (5 columns) and with wind shear (the two columns of changes against the isotropic rotor)
     for query, name, columns in (("", "layout", 5), ("?shear_exponent=0.2&method=floquet", "layout_shear", 7)):
-        with open_page(chromium, app_url + query, name, size) as (page, errors):
+        with page_at(chromium, app_url, default_pages, query, name, size) as (page, errors):
             wait_for_sweep(page)
             table = page.locator(".tabulator",
                                  has=page.locator(".tabulator-col[tabulator-field='dominant components']"))
@@ -154,13 +195,13 @@ def test_no_sideways_scroll_and_the_table_fits(chromium, app_url, size):
 
 
 @pytest.mark.parametrize("size", VIEWPORTS, ids=lambda s: f"{s[0]}x{s[1]}")
-def test_line_labels_do_not_overlap(chromium, app_url, size):
+def test_line_labels_do_not_overlap(chromium, app_url, default_pages, size):
     # the turbine along its schedule (close modes at 0.2-0.7 Hz and 0-10 % damping), then versus
     # rotor speed with the excitation orders leaving through the top and the right edge; the
     # flapwise rotor (backward and forward whirl from one frequency at standstill)
     for query, name in (("", "labels_schedule"), ("?sweep_axis=rotor_speed", "labels_rotor_speed"),
                         ("?model=flapwise&rotor_speed_rpm=12", "labels_flapwise")):
-        with open_page(chromium, app_url + query, name, size) as (page, errors):
+        with page_at(chromium, app_url, default_pages, query, name, size) as (page, errors):
             wait_for_sweep(page)
             for figure in ("campbell_figure", "damping_figure"):
                 found = wait_until(page, lambda: page.evaluate(JS_LABEL_BOXES, figure), 30)
@@ -172,8 +213,8 @@ def test_line_labels_do_not_overlap(chromium, app_url, size):
                 assert outside(boxes, found["frame"]) == []
 
 
-def test_hover_names_every_line(chromium, app_url):
-    with open_page(chromium, app_url, "hover", VIEWPORTS[0]) as (page, errors):
+def test_hover_names_every_line(default_pages):
+    with default_page(default_pages, "hover", VIEWPORTS[0]) as (page, errors):
         wait_for_sweep(page)
         covered = page.evaluate("""(figure) => {
           const model = (""" + JS_MODEL + """)(figure);
