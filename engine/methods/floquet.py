@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from engine.core.coleman import ColemanTransform, isotropy_check, multiblade_inverse
+from engine.core.coleman import ColemanTransform, isotropy_check, multiblade_inverse, multiblade_matrix
 from engine.modal.diagnostics import FloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
@@ -80,8 +80,11 @@ def _closed_form(system: PeriodicSystem, iso, n_samples: int, first_order: bool)
     t = period * np.arange(n_samples) / n_samples
     shift = np.exp(np.outer(t, mu - lam))[:, None, :]                    # (P, 1, K)
     z = np.broadcast_to(w[None], (n_samples,) + w.shape) * shift         # (P, N, K), multi-blade
-    tm = tr.matrix(system.rotor_speed * t)                              # real: two real products
-    u = (tm @ z.real) + 1j * (tm @ z.imag)
+    # u = T(psi) z: T is the identity but for the B x B multi-blade matrix on each blade group
+    u = z.copy()
+    bm = multiblade_matrix(system.rotor_speed * t, system.n_blades)     # (P, B, B), real
+    for idx in tr.blade_groups:
+        u[:, idx, :] = (bm @ z[:, idx, :].real) + 1j * (bm @ z[:, idx, :].imag)
     part = None
     if first_order:  # of the monodromy's eigenvectors T(0) w and T(0)^-T w_l, as when integrated
         part = participation_factors(tr.matrix(0.0)[0] @ w, tr.inverse(0.0)[0].T @ wl)

@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 
 from engine.core.coleman import ColemanTransform, isotropy_check
-from engine.core.fourier import fourier_series
+from engine.core.fourier import fourier_coefficients, harmonic_indices
 from engine.core.system import PeriodicSystem
 from engine.core.validation import require
 from engine.modal.diagnostics import Diagnostics
@@ -312,9 +312,11 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     psi = 2 * np.pi * np.arange(p) / p
     tr = ColemanTransform(system)
     z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
-    # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega
-    fu, fz = fourier_series(u, axis=1), fourier_series(z, axis=1)
-    j_all, uf, zf = fu.harmonics, fu.coefficients, fz.coefficients
+    # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega, in FFT order;
+    # ``order`` sorts them by harmonic (only the rows a mode keeps are gathered)
+    uf, zf = fourier_coefficients(u, axis=1), fourier_coefficients(z, axis=1)
+    order = np.argsort(harmonic_indices(p), kind="stable")
+    j_all = harmonic_indices(p)[order]
     if max_harmonics is None:
         max_harmonics = p // 2 - 1
     w = _harmonic_weights(system)
@@ -326,7 +328,7 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     for k in range(k_modes):
         lam_in = exponents[k]
         if om > 0:
-            energy = (np.abs(zf[k]) ** 2 * w[None, :]).sum(axis=1)
+            energy = (np.abs(zf[k]) ** 2 * w[None, :]).sum(axis=1)[order]
             # ignore the Nyquist bin (ambiguous sign) when choosing
             energy[np.abs(j_all) >= p // 2] = -1.0
             j_k = int(j_all[int(np.argmax(energy))])
@@ -342,8 +344,9 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
         hj = j_all[keep] - j_k
         sel = np.abs(hj) <= max_harmonics
         hj = hj[sel]
-        uk = uf[k][keep][sel]
-        zk = zf[k][keep][sel]
+        rows = order[keep][sel]
+        uk = uf[k][rows]
+        zk = zf[k][rows]
         # normalise: largest j = 0 multi-blade position component real and 1
         z0 = zk[hj == 0][0] if np.any(hj == 0) else zk[np.argmin(np.abs(hj))]
         idx = int(np.argmax(np.abs(z0) * w))
