@@ -50,6 +50,9 @@ __all__ = ["StructuralParameters", "StructuralBasis", "TurbineStructure", "struc
 GRAVITY = 9.80665
 BLADE_MODE_NAMES = ("flap1", "edge1", "flap2")
 N_HUB_POINTS = 6
+#: local variables with non-zero second derivatives of the point positions (the tower-top rotations 2, 3,
+#: the shaft rotation 5, the first two blade-frame displacements 6, 7): the Hessian rows point_kinematics fills
+_HESSIAN_VARIABLES = np.array([2, 3, 5, 6, 7])
 _EX, _EY, _EZ = np.eye(3)
 
 
@@ -486,12 +489,20 @@ class TurbineStructure:
         hw[:, 5, 5] = y0 @ (sx @ sx).T
         for c_idx, col in ((6, 0), (7, 1)):
             hw[:, 5, c_idx] = hw[:, c_idx, 5] = q[:, :, col] @ sx.T
-        # p_kl[p, x] = L^T hw[..., x] L (batched products)
-        lt = np.swapaxes(pt_l, 1, 2)[:, None]
-        pkl = lt @ np.moveaxis(hw, 3, 1) @ pt_l[:, None]
+        # p_kl[p, x] = L^T hw[..., x] L (batched products), over the local variables that have
+        # second derivatives (the other rows and columns of hw are zero)
+        sub = _HESSIAN_VARIABLES
+        ls = pt_l[:, sub, :]
+        pkl = np.swapaxes(ls, 1, 2)[:, None] @ np.moveaxis(hw[:, sub][:, :, sub], 3, 1) @ ls[:, None]
         pkl[:, 2] -= self.s_top                                  # _EZ s_top: the z component only
         bent = np.flatnonzero(np.any(pt_sb, axis=(1, 2)))          # points with a shortening Hessian
-        pkl[bent] -= q[bent, :, 2][:, :, None, None] * pt_sb[bent, None, :, :]
+        if bent.size:  # only the (few) non-zero entries of the shortening Hessians
+            n = pt_l.shape[-1]
+            sb = pt_sb.reshape(P, n * n)[bent]
+            cols = np.flatnonzero(np.any(sb, axis=0))
+            flat = pkl.reshape(P, 3, n * n)
+            sel = (bent[:, None, None], np.arange(3)[None, :, None], cols[None, None, :])
+            flat[sel] -= q[bent, :, 2][:, :, None] * sb[:, None, cols]
         return J, J1, J2, pkl, y0, y2
 
     def point_matrices(self, psi: float, points=None):
