@@ -2,8 +2,9 @@
 in the same run.
 
 "Before" is the engine of a baseline commit (default: the commit before the point-speed work),
-extracted with ``git archive`` into a temporary directory and measured in a subprocess with the
-same code below; "after" is this checkout, measured in-process. Rows (the table of the dashboard
+"previous" that of a later commit (default: before the second round, the steady-state, exponential
+and sweep work), each extracted with ``git archive`` into a temporary directory and measured in a
+subprocess with the same code below; "after" is this checkout, measured in-process. Rows (the table of the dashboard
 issue, turbine at 11.4 m/s, rpm and pitch from the schedule, one BLAS thread):
 
 - isotropic, Coleman; shear 0.3, Coleman (approximate);
@@ -12,7 +13,10 @@ issue, turbine at 11.4 m/s, rpm and pitch from the schedule, one BLAS thread):
 - the isotropic reference of the shear point (what the page overlays), Floquet;
 - shear 0.3, Hill with 12 harmonics;
 - the CLI's 11-point Floquet Campbell sweep along the schedule with 2 worker processes (wall
-  time of the whole command: start-up, imports and workers included).
+  time of the whole command: start-up, imports and workers included), and its start-up alone
+  (a process that imports the command and builds the sweep's template model);
+- the phases of the shear point (structure, aerodynamic model, single-azimuth and periodic
+  steady state, linearisation, Floquet with labels), CPU seconds, fresh and structure reused.
 
 Every point is built from scratch (a fresh model; the process-wide structure caches of the new
 engine are cleared too, row "fresh"), and, for the new engine, also with the structure reused
@@ -21,7 +25,8 @@ Times are best of ``--repeat`` in wall and CPU seconds (the CPU time is steadier
 machine). Accuracy: eigenvalues of the modes the page shows (all but the aero lag modes) against
 the baseline's exact result, Floquet with 1024 steps, max relative difference.
 
-Run: ``.venv/bin/python benchmarks/bench_turbine_point.py [--repeat N] [--baseline COMMIT]``.
+Run: ``.venv/bin/python benchmarks/bench_turbine_point.py [--repeat N] [--baseline COMMIT]
+[--previous COMMIT]``.
 """
 from __future__ import annotations
 
@@ -39,6 +44,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "4aed2ab"
+PREVIOUS = "4ce5383"
+STARTUP = ("import engine.cli.campbell, engine.sweep.campbell; from engine.cli.main import main; "
+           "from engine.models.turbine.model import TurbineModel; TurbineModel(shear_exponent=0.3)")
 SWEEP = ["-m", "engine", "campbell", "--model", "turbine", "--wind-speeds", "4:24:11", "--shear-exponent", "0.3",
          "--method", "floquet", "--workers", "2", "--json"]
 CASES = {"isotropic": {"shear_exponent": 0.0, "gravity": False, "tilt": False},
@@ -66,6 +74,40 @@ def _clear_caches():
 
 def _shown(result):
     return [[m.eigenvalue.real, m.eigenvalue.imag] for m in result.modes if m.label != "aero lag"]
+
+
+def phases(repeat: int, fresh: bool) -> dict | None:
+    """CPU seconds of the phases of the shear point (best of ``repeat`` per phase), or None for an
+    engine without the model's own ``modes`` (the first baseline)."""
+    from engine.models.turbine.model import TurbineModel
+    from engine.models.turbine.steady_state import isotropic_steady_state, periodic_steady_state
+    base = TurbineModel.operating_point(11.4, **CASES["shear"])
+    if not hasattr(base, "modes"):
+        return None
+    base.modes()
+    best = {}
+    for _ in range(repeat):
+        if fresh:
+            _clear_caches()
+        m = dataclasses.replace(base)
+        times = {}
+
+        def timed(name, fun):
+            c = time.process_time()
+            out = fun()
+            times[name] = time.process_time() - c
+            return out
+
+        timed("structure", lambda: m.structure)
+        am = timed("aerodynamic model (BEM, section kinematics)", lambda: m.aeroelastic)
+        start = timed("single-azimuth steady state", lambda: isotropic_steady_state(am))
+        m.__dict__["steady_state"] = timed("periodic steady state", lambda: periodic_steady_state(
+            am, n_intervals=m.n_intervals, initial=start))
+        timed("linearisation", m.system)
+        timed("Floquet, labels, spectra", lambda: m.modes("floquet").compact(8))
+        times["total"] = sum(times.values())
+        best = {k: min(best.get(k, np.inf), v) for k, v in times.items()}
+    return best
 
 
 def measure(repeat: int, new: bool) -> dict:
@@ -106,7 +148,8 @@ def measure(repeat: int, new: bool) -> dict:
     if not new:  # the exact reference of the accuracy columns
         for name, m in (("shear", models["shear"]), ("ice", models["ice"]), ("reference", iso)):
             eig[f"{name}/1024"] = _shown(analyze(m.system(), method="floquet", n_steps=1024))
-    return {"rows": rows, "eigenvalues": eig}
+    return {"rows": rows, "eigenvalues": eig,
+            "phases": {"fresh": phases(max(repeat, 3), True), "reused": phases(max(repeat, 3), False)}}
 
 
 def sweep(pythonpath: str, repeat: int) -> dict:
@@ -127,6 +170,23 @@ def sweep(pythonpath: str, repeat: int) -> dict:
     return best
 
 
+def startup(pythonpath: str, repeat: int) -> dict:
+    """Wall and CPU seconds of a process that imports the campbell command and builds its template
+    model (what the CLI does before the first point), best of ``repeat``."""
+    env = dict(os.environ, PYTHONPATH=pythonpath, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    best = {"wall": np.inf, "cpu": np.inf}
+    for _ in range(repeat):
+        c0 = os.times()
+        w0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", STARTUP], env=env, check=True, cwd=pythonpath)
+        wall = time.perf_counter() - w0
+        c1 = os.times()
+        best = {"wall": min(best["wall"], wall),
+                "cpu": min(best["cpu"], (c1.children_user - c0.children_user)
+                           + (c1.children_system - c0.children_system))}
+    return best
+
+
 def _rel(a, b):
     a = np.array([complex(*x) for x in a])
     b = np.array([complex(*x) for x in b])
@@ -135,10 +195,23 @@ def _rel(a, b):
     return float(np.max(np.abs(a - b) / np.abs(b)))
 
 
+def _engine(commit: str, repeat: int, sweep_repeat: int, tmp: str) -> tuple:
+    """(rows, sweep, start-up) of the engine of ``commit``, extracted into ``tmp``."""
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit], capture_output=True, check=True)
+    subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
+    env = dict(os.environ, PYTHONPATH=tmp, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", "old", "--repeat",
+                          str(repeat)], env=env, capture_output=True, text=True, cwd=tmp)
+    if out.returncode != 0:
+        raise RuntimeError(out.stderr)
+    return json.loads(out.stdout), sweep(tmp, sweep_repeat), startup(tmp, sweep_repeat + 1)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--baseline", default=BASELINE)
+    ap.add_argument("--previous", default=PREVIOUS, help="a second, later baseline ('' for none)")
     ap.add_argument("--sweep-repeat", type=int, default=2)
     ap.add_argument("--worker", choices=["old"], help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -151,18 +224,15 @@ def main():
     except ImportError:
         pass
     with tempfile.TemporaryDirectory() as tmp:
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.baseline], capture_output=True, check=True)
-        subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
-        env = dict(os.environ, PYTHONPATH=tmp, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-        old = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", "old", "--repeat",
-                              str(args.repeat)], env=env, capture_output=True, text=True, cwd=tmp)
-        if old.returncode != 0:
-            raise RuntimeError(old.stderr)
-        before = json.loads(old.stdout)
-        sweep_before = sweep(tmp, args.sweep_repeat)
+        before, sweep_before, start_before = _engine(args.baseline, args.repeat, args.sweep_repeat, tmp)
+    prev = None
+    if args.previous:
+        with tempfile.TemporaryDirectory() as tmp:
+            prev = _engine(args.previous, args.repeat, args.sweep_repeat, tmp)
     sys.path.insert(0, str(ROOT))
     after = measure(args.repeat, new=True)
     sweep_after = sweep(str(ROOT), args.sweep_repeat)
+    start_after = startup(str(ROOT), args.sweep_repeat + 1)
     ref = before["eigenvalues"]
     acc = {"shear, floquet": _rel(after["eigenvalues"]["shear"], ref["shear/1024"]),
            "ice, floquet": _rel(after["eigenvalues"]["ice"], ref["ice/1024"]),
@@ -173,32 +243,52 @@ def main():
                   "ice, floquet": _rel(ref["ice"], ref["ice/1024"]),
                   "isotropic reference of the shear point, floquet": _rel(ref["reference"], ref["reference/1024"]),
                   "shear, hill (12 harmonics)": _rel(ref["hill"], ref["shear/1024"])}
-    print(f"baseline {args.baseline}; best of {args.repeat}; wall / CPU seconds; accuracy: max relative "
-          f"eigenvalue difference of the shown modes against the baseline's Floquet with 1024 steps\n")
-    print("| turbine at 11.4 m/s | before wall | before CPU | after wall | after CPU | ratio (CPU) "
-          "| accuracy before | accuracy after |")
-    print("|---|---|---|---|---|---|---|---|")
+    p_rows = prev[0]["rows"] if prev else {}
+    fmt = (lambda x: "" if x is None else f"{x:.1e}")
+    print(f"baseline {args.baseline}, previous {args.previous or '-'}; best of {args.repeat}; wall / CPU seconds; "
+          f"accuracy: max relative eigenvalue difference of the shown modes against the baseline's Floquet "
+          f"with 1024 steps\n")
+    print("| turbine at 11.4 m/s | before wall | before CPU | previous CPU | after wall | after CPU "
+          "| ratio to before (CPU) | ratio to previous (CPU) | accuracy before | accuracy after |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     table = []
     for key, a in after["rows"].items():
         base_key = key.replace(", structure reused", "")
         b = before["rows"].get(base_key)
         if b is None:
             continue
+        p = p_rows.get(key)
         label = key + (f" ({a['n_steps']} steps)" if a.get("n_steps") else "")
         if key != base_key:
             label += " (before: fresh)"
         ratio = b["cpu"] / a["cpu"]
+        ratio_p = p["cpu"] / a["cpu"] if p else None
         ab, aa = acc_before.get(base_key), acc.get(base_key)
-        fmt = (lambda x: "" if x is None else f"{x:.1e}")
-        print(f"| {label} | {b['wall']:.3f} | {b['cpu']:.3f} | {a['wall']:.3f} | {a['cpu']:.3f} | {ratio:.1f}x "
-              f"| {fmt(ab)} | {fmt(aa)} |")
-        table.append({"row": label, "before": b, "after": a, "ratio_cpu": ratio, "accuracy_before": ab,
-                      "accuracy_after": aa})
-    print(f"| CLI sweep, 11 points, Floquet, --workers 2 | {sweep_before['wall']:.2f} "
-          f"| {sweep_before['cpu']:.2f} | {sweep_after['wall']:.2f} | {sweep_after['cpu']:.2f} "
-          f"| {sweep_before['cpu'] / sweep_after['cpu']:.1f}x | | |")
-    table.append({"row": "CLI sweep", "before": sweep_before, "after": sweep_after})
-    print("\n" + json.dumps({"baseline": args.baseline, "rows": table}, default=float))
+        print(f"| {label} | {b['wall']:.3f} | {b['cpu']:.3f} | {p['cpu'] if p else float('nan'):.3f} "
+              f"| {a['wall']:.3f} | {a['cpu']:.3f} | {ratio:.1f}x | "
+              f"{'' if ratio_p is None else f'{ratio_p:.2f}x'} | {fmt(ab)} | {fmt(aa)} |")
+        table.append({"row": label, "before": b, "previous": p, "after": a, "ratio_cpu": ratio,
+                      "ratio_cpu_previous": ratio_p, "accuracy_before": ab, "accuracy_after": aa})
+    sweeps = [("CLI sweep, 11 points, Floquet, --workers 2", sweep_before, prev[1] if prev else None, sweep_after),
+              ("CLI start-up (imports, template model)", start_before, prev[2] if prev else None, start_after)]
+    for label, b, p, a in sweeps:
+        ratio_p = "" if p is None else f"{p['cpu'] / a['cpu']:.2f}x"
+        print(f"| {label} | {b['wall']:.2f} | {b['cpu']:.2f} | {p['cpu'] if p else float('nan'):.2f} "
+              f"| {a['wall']:.2f} | {a['cpu']:.2f} | {b['cpu'] / a['cpu']:.1f}x | {ratio_p} | | |")
+        table.append({"row": label, "before": b, "previous": p, "after": a})
+    ph_prev = prev[0].get("phases") if prev else None
+    for mode in ("fresh", "reused"):
+        ph = after["phases"][mode]
+        pp = (ph_prev or {}).get(mode) or {}
+        print(f"\nphases of the shear point, {mode} (CPU ms, best of {max(args.repeat, 3)})\n")
+        print("| phase | previous | after | ratio |")
+        print("|---|---|---|---|")
+        for k, v in ph.items():
+            pv = pp.get(k)
+            print(f"| {k} | {'' if pv is None else f'{pv * 1e3:.1f}'} | {v * 1e3:.1f} "
+                  f"| {'' if pv is None else f'{pv / v:.2f}x'} |")
+    print("\n" + json.dumps({"baseline": args.baseline, "previous": args.previous, "rows": table,
+                             "phases": after["phases"], "phases_previous": ph_prev}, default=float))
 
 
 if __name__ == "__main__":
