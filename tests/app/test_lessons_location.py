@@ -9,8 +9,9 @@ import pytest
 from panel.io.location import Location
 from panel.util import parse_query
 
-from app.lessons_state import LessonsState, lesson_query, settings_match
+from app.lessons_state import LessonsState, lesson_query, settings_match, view_settings
 from app.map_state import MapState
+from app.response_state import ResponseState
 from app.state import AppState
 from app.sysid_state import SysIdState
 from app.url_sync import sync_settings, sync_url
@@ -52,12 +53,24 @@ def _url_misses(loc, x) -> dict:
 @pytest.mark.parametrize("order", ["forward", "backward"])
 def test_every_lesson_after_another_sets_exactly_its_settings(order):
     loc, app, page = _page()
-    sysid, smap = SysIdState(runner=NullRunner()), MapState(app)
-    sync_settings(loc, sysid)
-    sync_settings(loc, smap)
+    sysid, smap, response = SysIdState(runner=NullRunner()), MapState(app), ResponseState(app)
+    states = {"identification": sysid, "map": smap, "response": response}
+    for name, state in states.items():
+        sync_settings(loc, state)
+        page.register_view(name, state)
     lessons = list(LESSONS) if order == "forward" else list(reversed(LESSONS))
     for x in lessons:
+        # the user moves every setting of the lesson's view first: the lesson sets them all back
+        if x.view == "response":
+            response.param.update(f_min=0.5, f_max=1.0, n_points=99, n_harmonics=3, output_coordinates=["yaw"])
+        if x.view == "identification":
+            sysid.param.update(noise_percent=5.0, seed=3, rank=6, record_revolutions=10.0)
+        if x.view == "map":
+            smap.param.update(x_points=3, y_min=0.95, colour="frequency")
         page.load(x.id)
+        if x.view in states:
+            state = states[x.view]
+            assert {n: getattr(state, n) for n in state.SETTINGS} == view_settings(x, full=True), x.id
         assert settings_match(app, x) == {}, x.id
         assert app.engine_model().parameter_values() == x.engine_model().parameter_values(), x.id
         assert _url_misses(loc, x) == {}, x.id
