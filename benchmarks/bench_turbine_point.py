@@ -76,6 +76,11 @@ def _shown(result):
     return [[m.eigenvalue.real, m.eigenvalue.imag] for m in result.modes if m.label != "aero lag"]
 
 
+def _compact(result):
+    """The result as the page keeps it (spectra up to |j| <= 8), where the engine has that."""
+    return result.compact(8) if hasattr(result, "compact") else result
+
+
 def phases(repeat: int, fresh: bool) -> dict | None:
     """CPU seconds of the phases of the shear point (best of ``repeat`` per phase), or None for an
     engine without the model's own ``modes`` (the first baseline)."""
@@ -104,7 +109,7 @@ def phases(repeat: int, fresh: bool) -> dict | None:
         m.__dict__["steady_state"] = timed("periodic steady state", lambda: periodic_steady_state(
             am, n_intervals=m.n_intervals, initial=start))
         timed("linearisation", m.system)
-        timed("Floquet, labels, spectra", lambda: m.modes("floquet").compact(8))
+        timed("Floquet, labels, spectra", lambda: _compact(m.modes("floquet")))
         times["total"] = sum(times.values())
         best = {k: min(best.get(k, np.inf), v) for k, v in times.items()}
     return best
