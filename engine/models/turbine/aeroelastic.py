@@ -432,6 +432,11 @@ class AeroelasticModel:
         self._azimuth_cache[key] = terms
         return terms
 
+    def forget_azimuth_terms(self):
+        """Drop the kept azimuth-only terms (a few MB per grid; once the linear system is built
+        they are rarely needed again)."""
+        self._azimuth_cache.clear()
+
     def aero_terms(self, psi, y, derivatives: bool = False, tower_reference=None) -> AeroTerms:
         """Generalised aerodynamic force and separation rates at states ``y`` (P, N) and azimuths
         ``psi`` (P,); with ``derivatives`` also their Jacobians (module docstring).

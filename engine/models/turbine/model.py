@@ -341,6 +341,7 @@ class TurbineModel(ModelBase):
             sys_ = dataclasses.replace(self.structure.system("turbine"), parameters=self.parameters())
         else:
             sys_ = linearize(self.aeroelastic, self.steady_state, name="turbine", parameters=self.parameters())
+            self.aeroelastic.forget_azimuth_terms()
         return sys_
 
     def labelling(self) -> Labelling:
