@@ -31,8 +31,9 @@ __all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "budgeted_sweep
 
 #: largest estimated computing time of one sweep, s of one core (engine.methods.cost)
 MAX_SWEEP_SECONDS = 1800.0
-#: points submitted to an executor before the first one is back (its estimate may refuse the sweep)
-FIRST_IN_FLIGHT = 2
+#: points submitted to an executor before the first one is back (its estimate may refuse the sweep):
+#: one more than the CLI's usual two workers, so the second worker does not wait for the first point
+FIRST_IN_FLIGHT = 3
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
