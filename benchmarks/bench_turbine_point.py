@@ -45,8 +45,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "4aed2ab"
 PREVIOUS = "4ce5383"
-STARTUP = ("import engine.cli.campbell, engine.sweep.campbell; from engine.cli.main import main; "
-           "from engine.models.turbine.model import TurbineModel; TurbineModel(shear_exponent=0.3)")
+STARTUP = ("import importlib.util\n"
+           "for name in ('engine.cli.main', 'engine.cli.campbell', 'engine.sweep.campbell'):\n"
+           "    if importlib.util.find_spec(name):\n"
+           "        importlib.import_module(name)\n"
+           "from engine.models.turbine.model import TurbineModel\n"
+           "TurbineModel(shear_exponent=0.3)\n")
 SWEEP = ["-m", "engine", "campbell", "--model", "turbine", "--wind-speeds", "4:24:11", "--shear-exponent", "0.3",
          "--method", "floquet", "--workers", "2", "--json"]
 CASES = {"isotropic": {"shear_exponent": 0.0, "gravity": False, "tilt": False},
