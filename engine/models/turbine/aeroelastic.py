@@ -11,7 +11,7 @@ coned blade axis), first order in q like the structural model:
     \\mathbf x_{jk} = \\mathbf x^0_{jk}(\\psi) + J_{jk}(\\psi) q, \\qquad
     \\mathbf v_{jk} = \\Omega\\, \\mathbf n \\times \\mathbf x^0_{jk} + J_{jk} \\dot q
                      + \\Omega\\, J_{jk,\\psi} q, \\qquad
-    \\mathbf e = \\mathbf e^0 + (G_{jk} q) \\times \\mathbf e^0 \\;(\\mathbf e = \\mathbf e_s, \\mathbf e_c)
+    E_{jk} = R(G^r q)\\, S(G^e_{jk} q)\\, E^0_{jk}
 
 ``J`` and ``J_psi = dJ/dpsi`` are the structure's point Jacobians of the blade mass points
 (:meth:`TurbineStructure.point_kinematics`) interpolated linearly in radius to the sections (exact
@@ -21,6 +21,20 @@ about the shaft axis n, and the blade bending slopes, ``omega_b = -u_y' x_p + u_
 pitched blade frame (x_p out of plane, y_p towards the trailing edge); consistency
 ``dJ/dr = G x e_s`` is checked in the tests. The rigid frames are those of
 :mod:`engine.models.turbine.aero.geometry` (the same rotation chain as the structure).
+
+The section frame ``E`` (axes chord normal, chord, span) is turned as ElastoDyn turns it
+(:mod:`engine.models.turbine.aero.geometry`, "Deflected sections"): the rigid rotation of the
+rotor ``G^r q`` (tower top, drivetrain twist; exact rotation R) after the bending rotation
+``G^e q = (G - G^r) q`` as one finite rotation S (about that vector by the arctangent of its
+length, ElastoDyn's SmllRotTrans), the blade's no-pitch frame by the rigid rotation alone. The
+aerodynamic axes are those of the deflected section (default) or AeroDyn 15's
+(``AeroConditions.section_axes = "aerodyn"``: out-of-plane curve kept, in-plane live sweep
+dropped, twist from the 1-2-3 Euler angles,
+:func:`engine.models.turbine.aero.geometry.aerodyn_section_axes`). (Before, each axis was turned
+by the linearised rotation ``e + (G q) x e`` and the chord re-orthogonalised, off a rigid rotation
+at second order in the slopes: the NREL 5-MW's thrust above rated was 0.1-0.35 % higher. With
+AeroDyn's axes the flexible rotor carries less thrust than the rigid one, as in OpenFAST:
+tests/models/turbine/test_openfast_steady_loads.py.)
 
 Section loads (force f and pitching moment m e_s per unit length, separation rate) come from
 :func:`engine.models.turbine.aero.section_loads` with the free wind at the section height and the frozen
@@ -52,7 +66,9 @@ chained with the Jacobians:
     Y = \\begin{bmatrix} J \\\\ G \\end{bmatrix}
 
 (D the 6 x 9 matrix of force/moment-vector derivatives per section), likewise for q' (input
-Jacobian ``(0, J, 0)``) and f.
+Jacobian ``(0, J, 0)``) and f. The rotation input is the bending rotation (``G^e``); the rigid
+rotation ``G^r q`` turns the section and its no-pitch frame together, and its derivative follows
+from the rotation equivariance of the loads (:meth:`AeroelasticModel._derivatives`).
 """
 from __future__ import annotations
 
@@ -65,8 +81,9 @@ import numpy as np
 from engine.core.units import rad_s_to_rpm
 from engine.core.fourier import real_fourier_coefficients, real_fourier_evaluate
 from engine.core.system import Coordinate, State
-from engine.core.validation import check_range, require
+from engine.core.validation import check_choice, check_range, require
 from engine.models.turbine.aero import AeroRotor, free_wind, rotor_frames, section_loads, steady_bem
+from engine.models.turbine.aero.geometry import aerodyn_section_axes, cross_matrix, small_rotation
 from engine.models.turbine.aero.geometry import chord_axis as _chord_axis
 from engine.models.turbine.structure import TurbineStructure
 
@@ -94,6 +111,12 @@ class AeroConditions:
         Oye separation states (True) or quasi-steady lift (False).
     perturbation_scale : float
         Factor on :data:`PERTURBATIONS` (for the step-size insensitivity checks).
+    section_axes : str
+        Aerodynamic axes of a deflected section: "exact" (the plane normal to the deflected span
+        axis and the deflected chord, strip theory) or "aerodyn" (AeroDyn 15's: out-of-plane
+        curve kept, in-plane live sweep dropped, twist from the 1-2-3 Euler angles;
+        :func:`engine.models.turbine.aero.geometry.aerodyn_section_axes`). Identical for the
+        undeflected rotor; they differ at second order in the bending slopes (module docstring).
     inflow_follows_tower_top : bool
         Fold the steady tower-top rotation into the inflow direction: the aerodynamic inputs of
         the steady state do not see the static tilt/roll of the tower top (equivalently, the wind
@@ -108,12 +131,14 @@ class AeroConditions:
     dynamic_stall: bool = True
     perturbation_scale: float = 1.0
     inflow_follows_tower_top: bool = False
+    section_axes: str = "exact"
 
     def __post_init__(self):
         check_range("wind_speed", self.wind_speed, 0.0, 100.0, "m/s")
         check_range("shear_exponent", self.shear_exponent, 0.0, 1.0)
         check_range("yaw_error", self.yaw_error, -math.pi / 2, math.pi / 2, "rad")
         check_range("perturbation_scale", self.perturbation_scale, 1e-3, 1e3)
+        check_choice("section_axes", self.section_axes, ("exact", "aerodyn"))
 
 
 # ==================================================================================================
@@ -133,6 +158,9 @@ class KinematicsSample:
         Undeformed unit vectors (pitch and twist in the chord axis).
     blade_azimuth : (P, B)
         psi_j = psi + 2 pi (j - 1) / B, rad.
+    section_frame, nopitch_frame : (P, B, S, 3, 3)
+        Undeformed row frames (e_c x e_s, e_c, e_s) of the section and (e_x, -t, e_s) of the
+        blade's coned, unpitched frame.
     """
 
     position: np.ndarray
@@ -145,6 +173,8 @@ class KinematicsSample:
     cone_normal: np.ndarray
     tangential: np.ndarray
     blade_azimuth: np.ndarray
+    section_frame: np.ndarray
+    nopitch_frame: np.ndarray
 
 
 class SectionKinematics:
@@ -242,10 +272,24 @@ class SectionKinematics:
                    + y_p[..., None] * self.slopes[None, None, :, 0, None, :])        # (P, B, S, 3, k)
         for j in range(nb):
             g[:, j, :, :, j * k_m:(j + 1) * k_m] += omega_b[:, j]
+        e_s, e_x, tang = (np.ascontiguousarray(v) for v in (e_s, e_x, tang))
         return KinematicsSample(position=position, velocity=velocity, jacobian=jac, jacobian_psi=jac_psi,
-                                rotation_jacobian=g, span_axis=np.ascontiguousarray(e_s), chord_axis=e_c,
-                                cone_normal=np.ascontiguousarray(e_x), tangential=np.ascontiguousarray(tang),
-                                blade_azimuth=psij)
+                                rotation_jacobian=g, span_axis=e_s, chord_axis=e_c, cone_normal=e_x,
+                                tangential=tang, blade_azimuth=psij,
+                                section_frame=np.stack([np.cross(e_c, e_s), e_c, e_s], axis=-2),
+                                nopitch_frame=np.stack([e_x, -tang, e_s], axis=-2))
+
+
+def _left_jacobian(phi):
+    """Left Jacobian of the rotation group at rotation vectors phi (..., 3): R(phi + d) =
+    R(J_l d) R(phi) to first order in d, J_l = I + (1 - cos t)/t^2 [phi x] + (t - sin t)/t^3 [phi x]^2."""
+    t = np.linalg.norm(phi, axis=-1)[..., None, None]
+    small = t < 1e-4
+    ts = np.where(small, 1.0, t)
+    a = np.where(small, 0.5 - t ** 2 / 24.0, (1.0 - np.cos(ts)) / ts ** 2)
+    b = np.where(small, 1.0 / 6.0 - t ** 2 / 120.0, (ts - np.sin(ts)) / ts ** 3)
+    k = cross_matrix(phi)
+    return np.eye(3) + a * k + b * (k @ k)
 
 
 @functools.lru_cache(maxsize=8)
@@ -389,19 +433,26 @@ class AeroelasticModel:
         n = self.n
         return y[:, :n], y[:, n:2 * n], y[:, 2 * n:]
 
-    def _section_outputs(self, kin, induced, pos, vel, rot, f):
-        """Section loads for local inputs (any leading shape over (P, B, S)): returns the outputs
-        (..., 7) = (force (3), moment vector m e_s (3), df/dt) and the SectionLoads."""
+    def _section_outputs(self, kin, induced, pos, vel, rot, f, rig):
+        """Section loads for local inputs (any leading shape over (P, B, S)): position, velocity,
+        bending rotation ``rot`` of the section, Oye state, and the rigid rotation of the rotor
+        ``rig`` (broadcastable, e.g. (P, 1, 1, 3)); returns the outputs (..., 7) = (force (3),
+        moment vector m e_s (3), df/dt) and the SectionLoads."""
         c = self.conditions
         rotor = self.rotor
         wind = free_wind(rotor.hub_height + pos[..., 2], c.wind_speed, c.shear_exponent,
                          rotor.reference_height, c.yaw_error)
-        e_s = kin.span_axis + np.cross(rot, kin.span_axis)
-        e_c = kin.chord_axis + np.cross(rot, kin.chord_axis)
+        # section frame turned by the bending rotation ``rot`` then by the rigid rotation ``rig``
+        # of the rotor, the no-pitch frame by ``rig`` alone; AeroDyn's axes of the section
+        r_rig = small_rotation(rig, angle="exact")
+        section = kin.section_frame @ np.swapaxes(r_rig @ small_rotation(rot), -1, -2)
+        if c.section_axes == "aerodyn":
+            e_s, e_c = aerodyn_section_axes(section, kin.nopitch_frame @ np.swapaxes(r_rig, -1, -2))
+        else:
+            e_s, e_c = section[..., 2, :], section[..., 1, :]
         loads = section_loads(rotor, wind, induced, vel, e_c, e_s,
                               separation=None if f is None else f)
-        e_sn = e_s / np.linalg.norm(e_s, axis=-1, keepdims=True)
-        out = np.concatenate([loads.force, loads.moment[..., None] * e_sn,
+        out = np.concatenate([loads.force, loads.moment[..., None] * e_s,
                               loads.separation_rate[..., None]], axis=-1)
         return out, loads
 
@@ -415,14 +466,16 @@ class AeroelasticModel:
             return hit
         kin = self.kinematics.at(psi)
         om = self.rotor_speed
-        # input Jacobians of (position, velocity, rotation) with respect to q
-        xq = np.concatenate([kin.jacobian, om * kin.jacobian_psi, kin.rotation_jacobian], axis=3)  # (P, B, S, 9, n)
+        # input Jacobians of (position, velocity, bending rotation) with respect to q (the rigid
+        # rotation of the rotor, kinematics.rigid_rotation, is an input of its own)
+        bending = kin.rotation_jacobian - self.kinematics.rigid_rotation
+        xq = np.concatenate([kin.jacobian, om * kin.jacobian_psi, bending], axis=3)  # (P, B, S, 9, n)
         x0 = np.concatenate([kin.position, kin.velocity, np.zeros_like(kin.position)], axis=-1)
         yproj = np.concatenate([kin.jacobian, kin.rotation_jacobian], axis=3)                   # (P, B, S, 6, n)
         xr = None
         if self.conditions.inflow_follows_tower_top:
             jr, jr1, gr = self.kinematics.tower_rotation_parts(kin)
-            xr = np.concatenate([jr, om * jr1, gr], axis=3)
+            xr = np.concatenate([jr, om * jr1, np.zeros_like(gr)], axis=3)   # rotation: in the rigid input
         terms = _AzimuthTerms(kinematics=kin, xq=xq, x0=x0, yproj=yproj, induced=self.induced_velocity(kin), xr=xr)
         for a in (xq, x0, yproj, terms.induced, xr, *vars(kin).values()):
             if isinstance(a, np.ndarray):
@@ -456,33 +509,40 @@ class AeroelasticModel:
         jac = kin.jacobian
         inputs = x0 + np.einsum("pbsik,pk->pbsi", xq, q)
         inputs[..., 3:6] += np.einsum("pbsxk,pk->pbsx", jac, qd)
+        rig_jac = self.kinematics.rigid_rotation                                   # (3, n)
+        rig = q @ rig_jac.T
         if xr is not None:
+            g_t = self.kinematics.tower_rotation
             if tower_reference is None:
                 xq = xq - xr
+                rig_jac = rig_jac - g_t
                 q_ref = q
             else:
                 q_ref = np.broadcast_to(np.asarray(tower_reference, dtype=float), q.shape)
             inputs = inputs - np.einsum("pbsik,pk->pbsi", xr, q_ref)
+            rig = rig - q_ref @ g_t.T
+        rig = rig[:, None, None, :]
         pos, vel, rot = inputs[..., :3], inputs[..., 3:6], inputs[..., 6:]
         if self.conditions.dynamic_stall:
             f = np.ones((psi.size, nb, s_n))
             f[:, :, self.ds_sections] = fs.reshape(psi.size, nb, self.n_ds)
         else:
             f = None
-        out, loads = self._section_outputs(kin, induced, pos, vel, rot, f)
+        out, loads = self._section_outputs(kin, induced, pos, vel, rot, f, rig)
         w = self.rotor.width
         force = np.einsum("s,pbsik,pbsi->pk", w, yproj, out[..., :6])
         rate = out[..., 6][:, :, self.ds_sections].reshape(psi.size, self.nf)
         terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,
                      loads=loads)
         if derivatives:
-            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj, out))
+            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj, out, rig, rig_jac))
         return AeroTerms(**terms)
 
-    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj, base):
-        """Derivatives of the section outputs in the local inputs (position, velocity, rotation,
-        f), chained with the input Jacobians ``xq`` (P, B, S, 9, n) and the virtual-work projection
-        ``yproj`` (P, B, S, 6, n); ``base`` are the outputs at the unperturbed inputs.
+    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj, base, rig, rig_jac):
+        """Derivatives of the section outputs in the local inputs (position, velocity, bending
+        rotation, f, rigid rotation ``rig`` (P, 1, 1, 3)), chained with the input Jacobians ``xq``
+        (P, B, S, 9, n) and ``rig_jac`` (3, n) and the virtual-work projection ``yproj``
+        (P, B, S, 6, n); ``base`` are the outputs at the unperturbed inputs.
 
         Central differences in the velocity and the rotation (12 perturbed inputs, evaluated in
         one vectorised call with a leading axis of perturbations). The others follow exactly from
@@ -490,7 +550,11 @@ class AeroelasticModel:
         section's height, ``w = V(z) + v_ind - v``, so d/dx = d/dy = 0 and
         ``d/dz = -(d/dv) dV/dz`` with ``dV/dz = a V(z) / z`` (power-law shear); the outputs are
         linear in f (lift and separation rate, module docstring), so one forward difference is
-        exact to round-off."""
+        exact to round-off. The rigid rotation turns the section and its no-pitch frame together,
+        so by the rotation equivariance of the loads a left rotation eps of both acts like the
+        opposite rotation of the relative air velocity W = V + v_ind - v:
+        ``d out / d eps = eps x out + (d out / d v) (eps x W)`` (no eps x term for df/dt), with
+        ``eps = J_l(rig) d rig`` (left Jacobian of the rotation group)."""
         h = self.perturbations
         steps = np.array([h["velocity"]] * 3 + [h["rotation"]] * 3)
         # perturbation k = 2 i (+) and 2 i + 1 (-) of input i (velocity 0-2, rotation 3-5)
@@ -502,7 +566,7 @@ class AeroelasticModel:
         if f is not None:  # one more input: f + h_f at the unperturbed velocity and rotation
             stacked = np.concatenate([stacked, np.concatenate([vel, rot], axis=-1)[None]])
             ff = np.concatenate([ff, f[None] + h["separation"]])
-        out = self._section_outputs(kin, induced, pos, stacked[..., :3], stacked[..., 3:], ff)[0]
+        out = self._section_outputs(kin, induced, pos, stacked[..., :3], stacked[..., 3:], ff, rig)[0]
         n_in = 10 if f is not None else 9
         d = np.zeros(pos.shape[:3] + (7, n_in))
         d[..., 3:9] = np.moveaxis((out[0:12:2] - out[1:12:2]) / (2 * steps[:, None, None, None, None]), 0, -1)
@@ -514,6 +578,13 @@ class AeroelasticModel:
             dwind = free_wind(z, c.wind_speed, c.shear_exponent, self.rotor.reference_height,
                               c.yaw_error) * (c.shear_exponent / z)[..., None]          # dV/dz
             d[..., 2] = -(d[..., 3:6] @ dwind[..., None])[..., 0]
+        # rigid rotation (docstring): e (P, B, S, 7, 3)
+        wind = free_wind(self.rotor.hub_height + pos[..., 2], c.wind_speed, c.shear_exponent,
+                         self.rotor.reference_height, c.yaw_error)
+        e = -d[..., 3:6] @ cross_matrix(wind + induced - vel)
+        e[..., 0:3, :] -= cross_matrix(base[..., 0:3])
+        e[..., 3:6, :] -= cross_matrix(base[..., 3:6])
+        e = (e @ _left_jacobian(rig)) @ rig_jac                                      # (P, B, S, 7, n)
         jac = kin.jacobian                                      # velocity input Jacobian for q'
         w = self.rotor.width
         yw = yproj * w[None, None, :, None, None]
@@ -521,7 +592,7 @@ class AeroelasticModel:
         d_f = d[..., :6, :9]
         n, nf = self.n, self.nf
         ywr = yw.reshape(p_n, -1, n).transpose(0, 2, 1)                              # (P, n, B S 6)
-        dq = ywr @ (d_f @ xq).reshape(p_n, -1, n)
+        dq = ywr @ (d_f @ xq + e[..., :6, :]).reshape(p_n, -1, n)
         dqd = ywr @ (d_f[..., 3:6] @ jac).reshape(p_n, -1, n)
         ds = self.ds_sections
         out = dict(d_force_q=dq, d_force_qdot=dqd)
@@ -529,7 +600,7 @@ class AeroelasticModel:
             col = (d[..., None, :6, 9] @ yw)[..., 0, :]                              # (P, B, S, n)
             dfo = col[:, :, ds, :].reshape(p_n, nf, n)
             out["d_force_f"] = np.swapaxes(dfo, 1, 2)
-            rq = (d[..., None, 6, :9] @ xq)[..., 0, :][:, :, ds, :].reshape(p_n, nf, n)
+            rq = ((d[..., None, 6, :9] @ xq)[..., 0, :] + e[..., 6, :])[:, :, ds, :].reshape(p_n, nf, n)
             rqd = (d[..., None, 6, 3:6] @ jac)[..., 0, :][:, :, ds, :].reshape(p_n, nf, n)
             rf = d[..., 6, 9][:, :, ds].reshape(p_n, nf)
             out.update(d_rate_q=rq, d_rate_qdot=rqd, d_rate_f=rf[:, :, None] * np.eye(nf)[None])

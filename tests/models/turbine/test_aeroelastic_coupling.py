@@ -74,10 +74,12 @@ def test_rotation_jacobian_consistent_with_slope(rated):
     assert err < 1e-2 * np.abs(dj[0][:, blade]).max()    # secant over 4 m vs mean slope: O(h^2)
 
 
-def test_linearisation_matches_brute_force_differences(rated):
+@pytest.mark.parametrize("axes", ["exact", "aerodyn"])
+def test_linearisation_matches_brute_force_differences(rated, axes):
     """A from the chained local-input differences = central differences of the full nonlinear
-    right-hand side in every state."""
-    am = rated.aeroelastic
+    right-hand side in every state (the rigid rotation's columns by the equivariance of the
+    loads), with either section axes."""
+    am = rated.aeroelastic if axes == "exact" else _model(rated, section_axes=axes)
     st = isotropic_steady_state(am)
     psi = np.array([0.4])
     y = st.at(psi)

@@ -63,17 +63,48 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
      is an effect of the OpenFAST run (flexible ElastoDyn blades, AeroDyn's unsteady-airfoil and
      skewed-wake models in steady operation) that a steady BEM of the rigid geometry lacks, not a
      fault of this BEM alone.
+
+4. The section kinematics of the deflected blade, checked against ElastoDyn + AeroDyn 15
+   (OpenFAST modules/elastodyn/src/ElastoDyn.f90: SetCoordSy turns each blade element by its
+   bending slopes with SmllRotTrans, one finite rotation; ED_CalcOutput passes that frame as the
+   BladeMotion orientation; modules/aerodyn/src/AeroDyn.f90, SetInputsForBEMT: the node
+   orientation relative to the blade's no-pitch root frame as 1-2-3 Euler angles, the twist from
+   the third, the inflow V_x, V_y and the loads (SetOutputsFromBEMT) in the frame that keeps the
+   out-of-plane "curve" and drops the in-plane "live sweep"; rotor loads from the displaced
+   positions). Two differences were found (engine.models.turbine.aero.geometry):
+
+   - the model turned each section axis by the linearised rotation e + (G q) x e and
+     re-orthogonalised the chord: at the steady slopes (up to 0.08 rad at the tip) the chord was
+     off a rigid rotation at second order. Fixed: the section frame is turned by one finite
+     rotation as ElastoDyn's (the default model): thrust -0.1 ... -0.35 %, MODEL_ABOVE_RATED
+     (before: MODEL_ABOVE_RATED_LINEAR_TURN).
+   - AeroDyn drops the in-plane live sweep but keeps the Euler twist, so with both slopes its
+     inflow differs from the exact section plane by about the product of the in-plane and
+     out-of-plane slopes (0.02 x 0.08 rad at the tip), amplified by the tip-speed ratio. This is
+     AeroDyn's convention, not an error of the model's geometry, and it is the sign of the
+     flexibility: with AeroDyn's axes (AeroConditions.section_axes = "aerodyn") the flexible rotor
+     carries 1.4 % (12 m/s), 0.7 % (16 m/s) less thrust than the rigid one and 0.1 % (20 m/s),
+     as in welib's OpenFAST rigid and flexible runs (1.9 %, 0.8 %, 0.1-0.4 %), where the exact
+     section plane gives 0.1-0.5 % more. With AeroDyn's axes the model is within 3 % of the
+     reference from 12 to 16 m/s (thrust +0.1 ... +2.6 %, torque +0.1 ... +0.4 %), and the
+     torque to 21 m/s; thrust stays 3.3-4.6 % high from 17 m/s, where the rigid BEM already is
+     (+4.3 % at 20 m/s). It is not the model's default because it raises the 1st edge FW damping
+     at 8 m/s to 10.9 % above OpenFAST's linearisation, past the 10 % kept there
+     (tests/models/turbine/test_openfast_linearization.py).
 """
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from engine.models.turbine.aero import load_aero_rotor, steady_bem
+from engine.models.turbine.aero import integrate_rotor_loads, load_aero_rotor, steady_bem
+from engine.models.turbine.aeroelastic import AeroelasticModel
 from engine.models.turbine.aero.inputs import load_aero_blade
 from engine.models.turbine.definition import DATA_DIR, load_turbine
 from engine.models.turbine.model import TurbineModel
+from engine.models.turbine.steady_state import solve_steady_state
 from oracles import aerodyn_tower_influence as tower_oracle
 
 DATA = Path(__file__).parent / "data" / "nrel5mw_openfast_steady.csv"
@@ -91,18 +122,34 @@ UNIFORM_INFLOW = {
     20: (332.66, 4339.8, 328.92, 4306.4), 22: (311.40, 4363.8, 308.29, 4342.0),
 }
 
-#: the model at the reference's (uniform) inflow above rated: thrust kN, torque kN m
+#: the model at the reference's (uniform) inflow above rated: thrust kN, torque kN m, sections
+#: turned by one finite rotation (docstring, 4)
 MODEL_ABOVE_RATED = {
+    12: (606.46, 4268.3), 13: (520.39, 4260.2), 14: (467.41, 4255.3), 15: (428.94, 4251.5),
+    16: (398.88, 4247.4), 17: (374.49, 4242.5), 18: (356.54, 4264.8), 19: (341.58, 4286.0),
+    20: (328.74, 4303.7), 21: (317.68, 4321.1), 22: (308.18, 4340.2), 23: (299.94, 4359.5),
+    24: (292.73, 4378.4), 25: (286.32, 4395.6),
+}
+#: before, each section axis turned by the linearised rotation e + (G q) x e
+MODEL_ABOVE_RATED_LINEAR_TURN = {
     12: (608.60, 4284.5), 13: (521.75, 4272.4), 14: (468.36, 4265.0), 15: (429.64, 4259.2),
     16: (399.39, 4253.7), 17: (374.88, 4247.6), 18: (356.86, 4269.2), 19: (341.83, 4289.7),
     20: (328.92, 4306.4), 21: (317.81, 4323.2), 22: (308.29, 4342.0), 23: (300.03, 4361.1),
     24: (292.80, 4379.6), 25: (286.38, 4396.6),
 }
+#: with AeroDyn 15's section axes (section_axes="aerodyn")
+MODEL_AERODYN_AXES = {
+    12: (597.03, 4197.5), 13: (512.15, 4187.6), 14: (460.38, 4185.4), 15: (423.03, 4186.7),
+    16: (393.97, 4188.9), 17: (370.47, 4190.8), 18: (353.20, 4218.5), 19: (338.90, 4246.2),
+    20: (326.71, 4271.8), 21: (316.19, 4296.5), 22: (307.09, 4321.4), 23: (299.18, 4345.8),
+    24: (292.25, 4369.5), 25: (286.05, 4390.5),
+}
 
-#: above rated, the model meets the 3 % in thrust and torque only at these wind speeds (at 14 m/s
-#: thrust is +3.01 %, on the limit)
-WITHIN_3_PERCENT = (12.0, 13.0)
-ON_THE_LIMIT = (14.0,)
+#: above rated, the model meets the 3 % in thrust and torque only at these wind speeds (before the
+#: finite rotation: 12 and 13 m/s, 14 m/s on the limit at +3.01 %; with AeroDyn's axes 12-16 m/s)
+WITHIN_3_PERCENT = (12.0, 13.0, 14.0)
+ON_THE_LIMIT = ()
+AERODYN_AXES_WITHIN_3_PERCENT = (12.0, 13.0, 14.0, 15.0, 16.0)
 
 
 def _row(ws):
@@ -113,6 +160,19 @@ def _steady(ws, **kw):
     ref = _row(ws)
     return TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"]),
                         **kw).steady()
+
+
+def _aerodyn_axes_loads(ws):
+    """Thrust and torque (kN, kN m) of the steady state with AeroDyn 15's section axes."""
+    ref = _row(ws)
+    m = TurbineModel(wind_speed=ws, rpm=float(ref["rotor_speed_rpm"]), pitch=float(ref["pitch_deg"]))
+    base = m.aeroelastic
+    am = AeroelasticModel(base.structure, base.rotor, dataclasses.replace(base.conditions, section_axes="aerodyn"))
+    st = solve_steady_state(am, m.is_isotropic, n_intervals=m.n_intervals)
+    t = am.aero_terms(st.azimuths, st.states)
+    loads = [integrate_rotor_loads(am.rotor, t.section_force[i], t.section_position[i], np.zeros(3),
+                                   am.kinematics.shaft) for i in range(st.azimuths.size)]
+    return np.mean([x.thrust for x in loads]) / 1e3, np.mean([x.torque for x in loads]) / 1e3, am.bem
 
 
 @pytest.fixture(scope="module")
@@ -178,13 +238,15 @@ def test_loads_below_rated_within_3_percent_of_openfast(ws):
 @pytest.mark.parametrize("ws", ABOVE_RATED)
 def test_loads_above_rated_at_the_reference_inflow(ws):
     """The model's values at uniform inflow, and their deviation from OpenFAST: high, thrust from
-    +2 % to +5 %, torque from +1.5 % to +5.5 %."""
+    +1.7 % to +4.9 % (before the finite rotation +2.1 ... +5.0 %), torque from +1.5 % to +5.3 %."""
     ref, s = _row(ws), _steady(ws)
     thrust, torque = MODEL_ABOVE_RATED[int(ws)]
     assert s.thrust / 1e3 == pytest.approx(thrust, rel=2e-3)
     assert s.torque / 1e3 == pytest.approx(torque, rel=2e-3)
-    assert 0.02 < thrust / ref["thrust_kN"] - 1 < 0.051
-    assert 0.015 < torque / ref["torque_kNm"] - 1 < 0.055
+    assert 0.017 < thrust / ref["thrust_kN"] - 1 < 0.05
+    assert 0.014 < torque / ref["torque_kNm"] - 1 < 0.053
+    old_t, old_q = MODEL_ABOVE_RATED_LINEAR_TURN[int(ws)]
+    assert -0.0040 < thrust / old_t - 1 < -0.0001 and -0.0040 < torque / old_q - 1 < 0.0
 
 
 @pytest.mark.parametrize("ws", [
@@ -245,3 +307,31 @@ def test_uniform_inflow_values_old_and_new(ws):
     assert s.torque / 1e3 == pytest.approx(new_q, rel=2e-3)
     assert new_t / old_t - 1 == pytest.approx(-0.014, abs=0.002)
     assert new_q / old_q - 1 == pytest.approx(-0.012, abs=0.002)
+
+
+@pytest.mark.parametrize("ws", [12.0, 16.0, 20.0])
+def test_aerodyn_section_axes_give_openfast_sign_of_flexibility(ws):
+    """With AeroDyn's section axes the flexible rotor carries less thrust and torque than the
+    rigid BEM at the same pitch, as in welib's rigid and flexible OpenFAST runs of this turbine
+    (1.9 % and 2.4 % at 12 m/s, 0.8 % and 1.1 % at 16 m/s, 0.1-0.4 % and 0.3-0.7 % from 20 m/s);
+    the exact section plane (the default) gives 0.1-0.5 % more."""
+    thrust, torque, bem = _aerodyn_axes_loads(ws)
+    assert (thrust, torque) == pytest.approx(MODEL_AERODYN_AXES[int(ws)], rel=2e-3)
+    flex_t, flex_q = thrust / (bem.thrust / 1e3) - 1, torque / (bem.torque / 1e3) - 1
+    exact_t = MODEL_ABOVE_RATED[int(ws)][0] / (bem.thrust / 1e3) - 1
+    expected = {12: (-0.0144, -0.0146, 0.0012), 16: (-0.0072, -0.0083, 0.0052), 20: (-0.0012, -0.0020, 0.0050)}
+    et, eq, ee = expected[int(ws)]
+    assert flex_t == pytest.approx(et, abs=5e-4) and flex_q == pytest.approx(eq, abs=5e-4)
+    assert exact_t == pytest.approx(ee, abs=5e-4)
+
+
+@pytest.mark.parametrize("ws", [12.0, 16.0, 17.0, 22.0])
+def test_aerodyn_section_axes_within_3_percent_to_16_m_s(ws):
+    ref = _row(ws)
+    thrust, torque, _ = _aerodyn_axes_loads(ws)
+    assert (thrust, torque) == pytest.approx(MODEL_AERODYN_AXES[int(ws)], rel=2e-3)
+    dev_t, dev_q = thrust / ref["thrust_kN"] - 1, torque / ref["torque_kNm"] - 1
+    if ws in AERODYN_AXES_WITHIN_3_PERCENT:
+        assert abs(dev_t) < 0.03 and abs(dev_q) < 0.03
+    else:                      # thrust 3.3-4.6 % high from 17 m/s, like the rigid BEM
+        assert 0.03 < dev_t < 0.047 and abs(dev_q) < 0.034
