@@ -33,7 +33,8 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
    lowers the rigid-rotor thrust by 0.15-0.95 % and the torque by 0.17-0.84 % above rated
    (quantified below through steady_bem's extra_inflow), far less than the model's excess.
 
-3. What is left: above rated the model is high at the reference's inflow, in thrust by +2.1 %
+3. What is left (figures before the finite rotation of item 4, which lowers the thrust by 0.1-0.35 %):
+   above rated the model is high at the reference's inflow, in thrust by +2.1 %
    (12 m/s) rising to +5.0 % (19 m/s), in torque +1.6 % to +5.3 % (25 m/s); with the tower
    influence taken off, thrust is still +3.3 % (15 m/s) to +4.5 % (19 m/s). The issue's 3 % is met
    only at 12 and 13 m/s; the cause is not in the inflow. (A shear of 0.13, fitted to RtVAvgxh,
@@ -53,8 +54,9 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
      flexible OpenFAST power curves (NREL5MW_Oper_Onshore_Rigid_Discon.csv and ..._Flexible_Discon.csv,
      the same decks, their pitch difference removed with the model's pitch sensitivity) show
      flexibility lowering thrust by 1.9 % (12 m/s), 0.8 % (16 m/s), 0.1-0.4 % (20-25 m/s) and
-     torque by 2.4 %, 1.1 %, 0.3-0.7 %: the section kinematics of the deflected blade are the
-     candidate to check next (the second-order shortening of the bent blade, absent from the
+     torque by 2.4 %, 1.1 %, 0.3-0.7 % (both runs at 12.1 rpm above rated, pitch 11.52 and
+     11.63 deg at 16 m/s): the section kinematics of the deflected blade, checked in item 4
+     (the second-order shortening of the bent blade, absent from the
      aerodynamic positions, was checked: at most -0.24 % at 10 m/s, under 0.05 % above 16 m/s).
    - A steady BEM at the reference's rotor speed and pitch is high above rated whoever writes it:
      welib's own steady BEM example on this csv (ebranlard/welib,
