@@ -77,7 +77,8 @@ def _clear_caches():
 
 
 def _shown(result):
-    return [[m.eigenvalue.real, m.eigenvalue.imag] for m in result.modes if m.label != "aero lag"]
+    """Eigenvalues of the modes the page shows (not the aero lag modes, whatever their detail)."""
+    return [[m.eigenvalue.real, m.eigenvalue.imag] for m in result.modes if not m.label.startswith("aero lag")]
 
 
 def _compact(result):
@@ -197,19 +198,22 @@ def startup(pythonpath: str, repeat: int) -> dict:
 
 
 def _rel(a, b):
+    """Largest relative distance of an eigenvalue of ``a`` to the nearest one of ``b`` (the engines
+    label and filter their modes differently)."""
     a = np.array([complex(*x) for x in a])
     b = np.array([complex(*x) for x in b])
-    if a.shape != b.shape:
+    if not a.size or not b.size:
         return float("nan")
-    return float(np.max(np.abs(a - b) / np.abs(b)))
+    return float(np.max(np.min(np.abs(a[:, None] - b[None, :]), axis=1) / np.abs(a)))
 
 
-def _engine(commit: str, repeat: int, sweep_repeat: int, tmp: str) -> tuple:
-    """(rows, sweep, start-up) of the engine of ``commit``, extracted into ``tmp``."""
+def _engine(commit: str, repeat: int, sweep_repeat: int, tmp: str, mode: str = "old") -> tuple:
+    """(rows, sweep, start-up) of the engine of ``commit``, extracted into ``tmp``; ``mode`` "old":
+    the paths of the first baseline (and the exact references), "new": the model's own analyses."""
     archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit], capture_output=True, check=True)
     subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
     env = dict(os.environ, PYTHONPATH=tmp, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", "old", "--repeat",
+    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", mode, "--repeat",
                           str(repeat)], env=env, capture_output=True, text=True, cwd=tmp)
     if out.returncode != 0:
         raise RuntimeError(out.stderr)
@@ -222,10 +226,10 @@ def main():
     ap.add_argument("--baseline", default=BASELINE)
     ap.add_argument("--previous", default=PREVIOUS, help="a second, later baseline ('' for none)")
     ap.add_argument("--sweep-repeat", type=int, default=2)
-    ap.add_argument("--worker", choices=["old"], help=argparse.SUPPRESS)
+    ap.add_argument("--worker", choices=["old", "new"], help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        print(json.dumps(measure(args.repeat, new=False)))
+        print(json.dumps(measure(args.repeat, new=args.worker == "new")))
         return
     try:
         from threadpoolctl import threadpool_limits
@@ -237,7 +241,7 @@ def main():
     prev = None
     if args.previous:
         with tempfile.TemporaryDirectory() as tmp:
-            prev = _engine(args.previous, args.repeat, args.sweep_repeat, tmp)
+            prev = _engine(args.previous, args.repeat, args.sweep_repeat, tmp, mode="new")
     sys.path.insert(0, str(ROOT))
     after = measure(args.repeat, new=True)
     sweep_after = sweep(str(ROOT), args.sweep_repeat)
