@@ -45,6 +45,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "4aed2ab"
 PREVIOUS = "4ce5383"
+#: rotor speed of the 11.4 m/s rows (schedule: 12.1 rpm), rad/s
+OMEGA = 12.1 * np.pi / 30
 STARTUP = ("import importlib.util\n"
            "for name in ('engine.cli.main', 'engine.cli.campbell', 'engine.sweep.campbell'):\n"
            "    if importlib.util.find_spec(name):\n"
@@ -197,14 +199,17 @@ def startup(pythonpath: str, repeat: int) -> dict:
     return best
 
 
-def _rel(a, b):
-    """Largest relative distance of an eigenvalue of ``a`` to the nearest one of ``b`` (the engines
-    label and filter their modes differently)."""
+def _rel(a, b, omega: float = OMEGA):
+    """Largest relative distance of an eigenvalue of ``a`` to the nearest one of ``b`` on the same
+    multiplier (the imaginary difference taken modulo the rotor speed ``omega``, rad/s: the engines
+    label, filter and identify their modes differently)."""
     a = np.array([complex(*x) for x in a])
     b = np.array([complex(*x) for x in b])
     if not a.size or not b.size:
         return float("nan")
-    return float(np.max(np.min(np.abs(a[:, None] - b[None, :]), axis=1) / np.abs(a)))
+    d = a[:, None] - b[None, :]
+    d = d.real + 1j * ((d.imag + omega / 2) % omega - omega / 2)
+    return float(np.max(np.min(np.abs(d), axis=1) / np.abs(a)))
 
 
 def _engine(commit: str, repeat: int, sweep_repeat: int, tmp: str, mode: str = "old") -> tuple:
