@@ -45,8 +45,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "4aed2ab"
 PREVIOUS = "4ce5383"
-#: rotor speed of the 11.4 m/s rows (schedule: 12.1 rpm), rad/s
-OMEGA = 12.1 * np.pi / 30
+#: rotor speed of the 11.4 m/s rows (NREL 5-MW schedule: 11.964 rpm), rad/s
+OMEGA = 11.96398 * np.pi / 30
 STARTUP = ("import importlib.util\n"
            "for name in ('engine.cli.main', 'engine.cli.campbell', 'engine.sweep.campbell'):\n"
            "    if importlib.util.find_spec(name):\n"
