@@ -17,15 +17,24 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 
+#: pytest-xdist groups of the browser test files (the other browser files: "browser-page"): the
+#: tests of the other tabs (lessons, map, response, identification; the lesson files also share the
+#: lessons' comparisons, :func:`lesson_checks`), about half of the browser tests' time
+BROWSER_TAB_FILES = {"test_lessons_browser.py", "test_lesson_run_browser.py", "test_map_browser.py",
+                     "test_response_browser.py", "test_sysid_browser.py"}
+
+
 def pytest_collection_modifyitems(config, items):
-    """With pytest-xdist (``-n 2 --dist loadgroup``, .ci/run): the browser tests run in one worker,
-    one after another, so one served app and one Chromium serve them all (the session fixtures
-    below); the other worker runs the engine and app-state tests meanwhile."""
+    """With pytest-xdist (``-n 2 --dist loadgroup``, .ci/run): the browser tests run in two groups,
+    each in one worker, one test after another, so one served app and one Chromium per worker serve
+    the group (the session fixtures below, on ports of their own); the two groups start first
+    (the largest units) and the other tests fill both workers as they finish."""
     if not config.pluginmanager.hasplugin("xdist"):
         return
     for item in items:
         if item.get_closest_marker("browser") is not None:
-            item.add_marker(pytest.mark.xdist_group("browser"))
+            tabs = item.path.name in BROWSER_TAB_FILES
+            item.add_marker(pytest.mark.xdist_group("browser-tabs" if tabs else "browser-page"))
 
 
 def _free_port() -> int:
