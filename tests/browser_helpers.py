@@ -5,6 +5,8 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from playwright.sync_api import Error as PlaywrightError
+
 #: screenshots of the browser tests (git-ignored)
 ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
 #: the window of a browser test
@@ -45,7 +47,9 @@ def open_page(chromium, url, name, ready=None, timeout=60.0, viewport=None):
         yield page, errors
     finally:
         try:
-            page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
+            page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True, timeout=15_000)
+        except PlaywrightError as exc:  # a failed screenshot must not hide the block's own failure
+            print(f"screenshot {name}.png not taken: {exc}".splitlines()[0])
         finally:
             context.close()
     assert errors == [], errors
