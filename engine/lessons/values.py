@@ -246,20 +246,22 @@ def _edgewise_damping_trend(lesson: Lesson, result=None) -> dict:
             "amplitude_ratio": Computed(float(track.amplitude[0] / track.amplitude[-1]), 20.0)}
 
 
-def _edgewise_stiffness_trend(lesson: Lesson, result=None) -> dict:
+def _frequency_trend(lesson: Lesson, result, first_factor: float) -> dict:
+    """First and last moving-window frequencies of the backward-whirl track, against
+    ``first_factor`` times the linear frequency and the linear frequency itself."""
     study = result if result is not None else _study(lesson, window=True)
     track, lin = _bw_track(study)
     f = lin.frequency_hz
-    return {"f_first": Computed(float(track.frequency_hz[0]), 1.003 * f),
+    return {"f_first": Computed(float(track.frequency_hz[0]), first_factor * f),
             "f_last": Computed(float(track.frequency_hz[-1]), f)}
+
+
+def _edgewise_stiffness_trend(lesson: Lesson, result=None) -> dict:
+    return _frequency_trend(lesson, result, 1.003)
 
 
 def _edgewise_softening_trend(lesson: Lesson, result=None) -> dict:
-    study = result if result is not None else _study(lesson, window=True)
-    track, lin = _bw_track(study)
-    f = lin.frequency_hz
-    return {"f_first": Computed(float(track.frequency_hz[0]), 0.997 * f),
-            "f_last": Computed(float(track.frequency_hz[-1]), f)}
+    return _frequency_trend(lesson, result, 0.997)
 
 
 def _nrel5mw_standstill(lesson: Lesson) -> dict:

@@ -16,21 +16,14 @@ from app.state import AppState
 from app.sysid_state import SysIdState
 from app.url_sync import sync_settings, sync_url
 from engine.lessons import LESSONS, lesson
-
-
-class NullRunner:
-    def submit(self, kind, job, on_done, on_progress=None):
-        pass
-
-    def shutdown(self):
-        pass
+from recording_runner import RecordingRunner
 
 
 def _page(search=""):
     loc = Location(search=search)
-    app = AppState(runner=NullRunner(), autorun=False)
+    app = AppState(runner=RecordingRunner(), autorun=False)
     sync_url(loc, app)
-    page = LessonsState(app, runner=NullRunner(), location=loc)
+    page = LessonsState(app, runner=RecordingRunner(), location=loc)
     loc.sync(page, {n: n for n in LessonsState.SETTINGS})
     return loc, app, page
 
@@ -53,7 +46,7 @@ def _url_misses(loc, x) -> dict:
 @pytest.mark.parametrize("order", ["forward", "backward"])
 def test_every_lesson_after_another_sets_exactly_its_settings(order):
     loc, app, page = _page()
-    sysid, smap, response = SysIdState(runner=NullRunner()), MapState(app), ResponseState(app)
+    sysid, smap, response = SysIdState(runner=RecordingRunner()), MapState(app), ResponseState(app)
     states = {"identification": sysid, "map": smap, "response": response}
     for name, state in states.items():
         sync_settings(loc, state)

@@ -11,21 +11,9 @@ from app.lessons_view import LessonsView, comparison_frame
 from app.models import MODELS
 from app.state import AppState
 from engine.lessons import LESSONS, check_lesson, lesson
+from recording_runner import RecordingRunner
 
 IDS = [x.id for x in LESSONS]
-
-
-class NullRunner:
-    """Records the jobs instead of running them (the point and sweep jobs are not needed here)."""
-
-    def __init__(self):
-        self.jobs = []
-
-    def submit(self, kind, job, on_done, on_progress=None):
-        self.jobs.append((kind, job, on_done))
-
-    def shutdown(self):
-        pass
 
 
 def test_page_models_of_the_lessons():
@@ -55,8 +43,8 @@ def test_query_names_page_and_model_settings_only(lesson_id):
 @pytest.mark.parametrize("lesson_id", IDS)
 def test_loading_sets_the_lessons_engine_model_and_leaves_controls_free(lesson_id):
     x = lesson(lesson_id)
-    app = AppState(runner=NullRunner(), autorun=False)
-    page = LessonsState(app, runner=NullRunner())
+    app = AppState(runner=RecordingRunner(), autorun=False)
+    page = LessonsState(app, runner=RecordingRunner())
     page.load(lesson_id)
     assert page.view == x.view and page.lesson == x.id and page.loaded == x.id
     assert settings_match(app, x) == {}
@@ -84,9 +72,9 @@ def test_loading_sets_the_lessons_engine_model_and_leaves_controls_free(lesson_i
 def test_loading_after_other_changes_gives_the_same_page():
     """A full query: settings changed before (another model, display) do not leak into the lesson."""
     x = lesson("anisotropic-mode-shapes")
-    app = AppState(runner=NullRunner(), autorun=False, model="edgewise", max_harmonic=12)
+    app = AppState(runner=RecordingRunner(), autorun=False, model="edgewise", max_harmonic=12)
     app.models["flapwise"].param.update(rotor_speed_rpm=25.0, c_b=3e5)
-    page = LessonsState(app, runner=NullRunner())
+    page = LessonsState(app, runner=RecordingRunner())
     page.load(x.id)
     assert app.max_harmonic == AppState.param.max_harmonic.default
     assert app.models["flapwise"].c_b == 1e5
@@ -94,7 +82,7 @@ def test_loading_after_other_changes_gives_the_same_page():
 
 
 def test_choosing_a_lesson_submits_its_comparison_job():
-    runner = NullRunner()
+    runner = RecordingRunner()
     page = LessonsState(None, runner=runner)
     assert runner.jobs == []
     page.lesson = "nrel5mw-standstill"
@@ -127,7 +115,7 @@ def test_comparison_table_before_and_after_the_computation():
 
 
 def test_view_shows_narrative_and_table_and_loads(monkeypatch):
-    app = AppState(runner=NullRunner(), autorun=False)
+    app = AppState(runner=RecordingRunner(), autorun=False)
     from app.runners import SyncRunner
     page = LessonsState(app, runner=SyncRunner())
     view = LessonsView(page)
@@ -157,9 +145,9 @@ def test_view_settings_of_the_identification_and_map_lessons():
     assert q["map_y_points"] == "5" and q["map_x_axis"] == "rotor_speed"
     assert VIEW_URL_KEYS["identification"] == {n: "id_" + n for n in SysIdState.SETTINGS}
     # loading without a location sets the registered view states too
-    app = AppState(runner=NullRunner(), autorun=False)
-    page = LessonsState(app, runner=NullRunner())
-    sysid, smap = SysIdState(runner=NullRunner()), MapState(app)
+    app = AppState(runner=RecordingRunner(), autorun=False)
+    page = LessonsState(app, runner=RecordingRunner())
+    sysid, smap = SysIdState(runner=RecordingRunner()), MapState(app)
     page.view_states.update(identification=sysid, map=smap)
     page.load("edgewise-damping-trend")
     assert sysid.case == "damping+" and sysid.method == "pfa-cpp" and sysid.window_revolutions == 1.0

@@ -19,28 +19,13 @@ from app.state import AppState
 from app.sysid_state import SysIdState
 from app.url_sync import sync_settings, sync_url, url_keys, url_notes
 from engine.lessons import lesson
-
-
-class Recorder:
-    """Records the jobs instead of running them."""
-
-    def __init__(self):
-        self.jobs = []
-
-    def submit(self, kind, job, on_done, on_progress=None):
-        self.jobs.append((kind, job, on_done))
-
-    def shutdown(self):
-        pass
-
-    def kinds(self):
-        return [k for k, _, _ in self.jobs]
+from recording_runner import RecordingRunner
 
 
 def _page(search="", runner=None):
     """The served page's synchronisation: page and model settings, the lessons' keys, then the
     three views' states (as their tabs are opened)."""
-    runner = runner or Recorder()
+    runner = runner or RecordingRunner()
     loc = Location(search=search)
     app = AppState(runner=runner, autorun=False)
     sync_url(loc, app)
@@ -155,7 +140,7 @@ def test_loading_the_response_lesson_restores_every_response_setting():
 
 
 def test_loading_a_lesson_of_a_view_computed_on_request_starts_its_run():
-    runner = Recorder()
+    runner = RecordingRunner()
     loc, app, lessons, views = _page("", runner)
     lessons.load("stability-map")
     assert "map" in runner.kinds() and views["map"].running
@@ -174,7 +159,7 @@ def test_loading_a_lesson_of_a_view_computed_on_request_starts_its_run():
 
 def test_a_link_with_run_starts_its_lessons_view_once_its_tab_exists():
     x = lesson("edgewise-damping-trend")
-    runner = Recorder()
+    runner = RecordingRunner()
     loc = Location(search="?" + urllib.parse.urlencode(lesson_query(x)))
     app = AppState(runner=runner, autorun=False)
     sync_url(loc, app)
@@ -187,7 +172,7 @@ def test_a_link_with_run_starts_its_lessons_view_once_its_tab_exists():
     assert runner.kinds()[-1] == "sysid" and sysid.case == "damping+"
     # the same link without run: nothing starts
     plain = {k: v for k, v in lesson_query(x).items() if k != "run"}
-    runner2 = Recorder()
+    runner2 = RecordingRunner()
     loc2 = Location(search="?" + urllib.parse.urlencode(plain))
     app2 = AppState(runner=runner2, autorun=False)
     sync_url(loc2, app2)
