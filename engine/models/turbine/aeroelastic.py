@@ -30,10 +30,10 @@ length, ElastoDyn's SmllRotTrans), the blade's no-pitch frame by the rigid rotat
 aerodynamic axes are those of the deflected section (default) or AeroDyn 15's
 (``AeroConditions.section_axes = "aerodyn"``: out-of-plane curve kept, in-plane live sweep
 dropped, twist from the 1-2-3 Euler angles,
-:func:`engine.models.turbine.aero.geometry.aerodyn_section_axes`). (Before, each axis was turned
-by the linearised rotation ``e + (G q) x e`` and the chord re-orthogonalised, off a rigid rotation
-at second order in the slopes: the NREL 5-MW's thrust above rated was 0.1-0.35 % higher. With
-AeroDyn's axes the flexible rotor carries less thrust than the rigid one, as in OpenFAST:
+:func:`engine.models.turbine.aero.geometry.aerodyn_section_axes`). (Turning each axis by the
+linearised rotation ``e + (G q) x e`` and re-orthogonalising the chord would be off a rigid
+rotation at second order in the slopes, and the NREL 5-MW's thrust above rated 0.1-0.35 % higher.
+With AeroDyn's axes the flexible rotor carries less thrust than the rigid one, as in OpenFAST:
 tests/models/turbine/test_openfast_steady_loads.py.)
 
 Section loads (force f and pitching moment m e_s per unit length, separation rate) come from

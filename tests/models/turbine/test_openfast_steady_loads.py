@@ -36,7 +36,7 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
 3. What is left (figures before the finite rotation of item 4, which lowers the thrust by 0.1-0.35 %):
    above rated the model is high at the reference's inflow, in thrust by +2.1 %
    (12 m/s) rising to +5.0 % (19 m/s), in torque +1.6 % to +5.3 % (25 m/s); with the tower
-   influence taken off, thrust is still +3.3 % (15 m/s) to +4.5 % (19 m/s). The issue's 3 % is met
+   influence taken off, thrust is still +3.3 % (15 m/s) to +4.5 % (19 m/s). The 3 % bound is met
    only at 12 and 13 m/s; the cause is not in the inflow. (A shear of 0.13, fitted to RtVAvgxh,
    happens to bring thrust to +0.1...+2.2 % and torque to -1.3...+0.1 %; it is not the reference's
    inflow and is not used.) Two leads, measured:
