@@ -42,6 +42,24 @@ def _threshold(key, name, unit, source, relation):
     return Expected(key, name, unit, source, None, 0.0, "absolute", relation)
 
 
+def _moving_window(d_t: float, d_b: float) -> dict:
+    """Identification settings of the moving-window lessons: cubic stiffness (d_t, d_b), no
+    damping nonlinearity, one-revolution windows over a 16-revolution decay."""
+    return {"method": "pfa-cpp", "rank": 8, "g_t": 0.0, "g_b": 0.0, "d_t": d_t, "d_b": d_b,
+            "window_revolutions": 1.0, "decay_revolutions": 16.0}
+
+
+def _frequency_trend(direction: str, relation: str) -> tuple:
+    """Compared values of a moving-window frequency trend: the first window ``direction``
+    ("above"/"below") the linear frequency, the last window on it."""
+    return (
+        _threshold("f_first", "1st BW edge frequency in the first window", "Hz",
+                   f"0.3 % {direction} the linear frequency (tests/sysid/test_moving_window.py)", relation),
+        _same("f_last", "1st BW edge frequency in the last window", "Hz",
+              source="linear modes of the edgewise model (Coleman)", tol=1e-4),
+    )
+
+
 _LESSONS = (
     Lesson(
         id="isotropic-flapwise",
@@ -210,14 +228,7 @@ _LESSONS = (
         question="With cubic stiffness the frequency depends on the vibration amplitude. Does the identified "
                  "frequency rise at large amplitude for a stiffening spring, and does it return to the linear value?",
         model="edgewise", parameters={"rotor_speed": 1.0}, method="coleman", view="identification",
-        view_settings={"method": "pfa-cpp", "rank": 8, "g_t": 0.0, "g_b": 0.0, "d_t": 0.01, "d_b": 0.04,
-                       "window_revolutions": 1.0, "decay_revolutions": 16.0},
-        expected=(
-            _threshold("f_first", "1st BW edge frequency in the first window", "Hz",
-                       "0.3 % above the linear frequency (tests/sysid/test_moving_window.py)", "at_least"),
-            _same("f_last", "1st BW edge frequency in the last window", "Hz",
-                  source="linear modes of the edgewise model (Coleman)", tol=1e-4),
-        ),
+        view_settings=_moving_window(0.01, 0.04), expected=_frequency_trend("above", "at_least"),
         notice="Stiffening (d_t, d_b) = (0.01, 0.04) raises the frequency at large amplitude; along the decay the "
                "window estimates fall back onto the linear frequency.",
         try_next="Load the softening lesson (-0.01, -0.03): the frequency starts below the linear value and rises "
@@ -230,14 +241,7 @@ _LESSONS = (
                  "identified frequency start below the linear value, and does it rise back to it as the decay "
                  "dies out?",
         model="edgewise", parameters={"rotor_speed": 1.0}, method="coleman", view="identification",
-        view_settings={"method": "pfa-cpp", "rank": 8, "g_t": 0.0, "g_b": 0.0, "d_t": -0.01, "d_b": -0.03,
-                       "window_revolutions": 1.0, "decay_revolutions": 16.0},
-        expected=(
-            _threshold("f_first", "1st BW edge frequency in the first window", "Hz",
-                       "0.3 % below the linear frequency (tests/sysid/test_moving_window.py)", "at_most"),
-            _same("f_last", "1st BW edge frequency in the last window", "Hz",
-                  source="linear modes of the edgewise model (Coleman)", tol=1e-4),
-        ),
+        view_settings=_moving_window(-0.01, -0.03), expected=_frequency_trend("below", "at_most"),
         notice="Softening lowers the frequency at large amplitude, the mirror image of stiffening; the window "
                "estimates rise back onto the linear frequency as the amplitude decays. Frequency plotted against "
                "amplitude tells a softening from a stiffening nonlinearity.",
