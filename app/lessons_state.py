@@ -46,7 +46,7 @@ from .runners import SyncRunner
 from .settings import SCHEDULED_SUFFIX
 from .state import AppState
 from .sysid_state import SysIdState
-from .url_sync import url_keys
+from .url_sync import apply_query, url_keys
 
 __all__ = ["LessonsState", "LessonJob", "LessonOutcome", "VIEW_TITLES", "PAGE_VIEWS", "VIEW_URL_KEYS", "VIEW_STATES",
            "VIEW_RUNS",
@@ -329,7 +329,7 @@ class LessonsState(param.Parameterized):
             # keys leave it, and the models share some names), so they are applied once it is current
             if self.app_state is not None and self.app_state.model != query["model"]:
                 self.location.update_query(model=query["model"])
-            self.location.search = "?" + urllib.parse.urlencode(query)
+            apply_query(self.location, query)
         else:
             self._apply_settings(lesson)
         self._settle(lesson)

@@ -16,6 +16,7 @@ values of the link are applied.
 from __future__ import annotations
 
 import json
+import urllib.parse
 import weakref
 
 import param
@@ -116,7 +117,6 @@ def sync_settings(location, obj, keys: dict | None = None):
 def apply_query(location, query: dict):
     """Set the page address to ``query`` (name -> string), as opening that link does: every
     synchronised object takes its values from it."""
-    import urllib.parse
     location.search = "?" + urllib.parse.urlencode(query)
 
 
