@@ -132,6 +132,13 @@ class ColemanTransform:
         """Index arrays (blade 1..B order) of each blade state group."""
         return self._layout[0]
 
+    @cached_property
+    def blade_blocks(self) -> tuple:
+        """The blade groups as contiguous blade-major blocks ``(start, k)``: states
+        ``start + (j - 1) k + i`` (i < k) are group i of blade j, so T acts on a block as
+        ``B(psi)`` on its (B, k) reshape; None when the blade states are laid out otherwise."""
+        return _blade_blocks(self.blade_groups, self.system.n_blades)
+
     def matrix(self, psi, derivative: int = 0) -> np.ndarray:
         """T(psi) (or d^k T / dpsi^k) of shape (P, N, N) for azimuths ``psi`` of shape (P,)."""
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
@@ -162,15 +169,65 @@ class ColemanTransform:
         return np.einsum("pij,...pj->...pi", tinv, x)
 
 
+def _blade_blocks(groups, n_blades: int):
+    """``((start, k), ...)`` of :attr:`ColemanTransform.blade_blocks`, or None."""
+    first = sorted(int(g[0]) for g in groups)
+    by_first = {int(g[0]): np.asarray(g) for g in groups}
+    blocks, i = [], 0
+    while i < len(first):
+        start = first[i]
+        k = 1
+        while i + k < len(first) and first[i + k] == start + k:
+            k += 1
+        # the run of groups starting at consecutive states: blade j of group i at start + (j-1) k + i?
+        run = np.array([by_first[start + m] for m in range(k)])                 # (k, B)
+        expected = start + np.arange(n_blades)[None, :] * k + np.arange(k)[:, None]
+        if k * n_blades > 0 and not np.array_equal(run, expected):
+            return None
+        blocks.append((start, k))
+        i += k
+    return tuple(blocks)
+
+
 def coleman_state_matrix(system: PeriodicSystem, psi) -> np.ndarray:
-    """Multi-blade system matrix ``A_B(psi) = T^-1 A T - Omega T^-1 dT/dpsi`` (1/s), shape (P, N, N)."""
+    """Multi-blade system matrix ``A_B(psi) = T^-1 A T - Omega T^-1 dT/dpsi`` (1/s), shape (P, N, N).
+
+    T is the identity but for the B x B Coleman matrix B(psi) on each blade state group, so only
+    the rows (B^-1) and columns (B) of the groups change, and the derivative term
+    ``B^-1 dB/dpsi`` sits on the groups' diagonal blocks: O(P N^2 B) work instead of two dense
+    N x N products per azimuth (the dense formula's matrix to round-off, tests/core/test_coleman.py).
+    """
     tr = ColemanTransform(system)
     psi = np.atleast_1d(np.asarray(psi, dtype=float))
-    t = tr.matrix(psi)
-    dt = tr.matrix(psi, derivative=1)
-    a = system.state_matrix(psi)
-    tinv = tr.inverse(psi)
-    return tinv @ a @ t - system.rotor_speed * (tinv @ dt)
+    a = np.array(system.state_matrix(psi), dtype=float)
+    if not tr.blade_groups:
+        return a
+    b = system.n_blades
+    bm = multiblade_matrix(psi, b)                                              # (P, B, B)
+    binv = multiblade_inverse(psi, b)
+    drift = system.rotor_speed * (binv @ multiblade_matrix(psi, b, derivative=1))
+    p_n, n = a.shape[:2]
+    if tr.blade_blocks is None:  # any layout: the rows and columns of every group by index
+        groups = np.array(tr.blade_groups)                                      # (G, B)
+        a[:, groups, :] = binv[:, None] @ a[:, groups, :]
+        a[:, :, groups] = np.moveaxis(np.moveaxis(a[:, :, groups], 1, 2) @ bm[:, None], 2, 1)
+        a[:, groups[:, :, None], groups[:, None, :]] -= drift[:, None]
+        return a
+    def left(x, mat):  # x -> diag(mat on the blade blocks) x, on contiguous blade-major rows
+        for start, k in tr.blade_blocks:
+            stop = start + b * k
+            x[:, start:stop, :] = (mat @ x[:, start:stop, :].reshape(p_n, b, k * n)).reshape(p_n, b * k, n)
+        return x
+
+    # A T = (T^T A^T)^T: the columns as the rows of the transpose (contiguous copies)
+    a = np.swapaxes(left(np.swapaxes(a, 1, 2).copy(), np.swapaxes(bm, 1, 2)), 1, 2).copy()
+    a = left(a, binv)
+    for start, k in tr.blade_blocks:
+        stop = start + b * k
+        diag = a[:, start:stop, start:stop].reshape(p_n, b, k, b, k)           # a view of a
+        g = np.arange(k)
+        diag[:, :, g, :, g] -= drift[None]
+    return a
 
 
 def time_invariance_error(a_b: np.ndarray) -> float:

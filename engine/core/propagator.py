@@ -238,25 +238,42 @@ class Propagator:
         """The Magnus exponents of all steps (computed once per propagator)."""
         return self._exponents
 
-    def step_matrices(self) -> np.ndarray:
-        """exp(Omega_n) for every step, (n, N, N): vectorised exponentials of blocks of
-        :data:`BLOCK_STEPS` steps (each block with its own scaling)."""
+    def step_matrices(self, fraction: float = 1.0) -> np.ndarray:
+        """exp(fraction Omega_n) for every step, (n, N, N): vectorised exponentials of blocks of
+        :data:`BLOCK_STEPS` steps (each block with its own scaling); ``fraction`` 1 (default):
+        the step matrices."""
         x = self.exponents()
+        if fraction != 1.0:
+            x = fraction * x
         if x.shape[0] <= BLOCK_STEPS:
             return batched_expm(x)
         return np.concatenate([batched_expm(x[i:i + BLOCK_STEPS]) for i in range(0, x.shape[0], BLOCK_STEPS)])
 
     def fundamental_solution(self, n_samples: int | None = None):
         """Fundamental matrix phi(t_m) (phi(0) = I) at ``n_samples`` equally spaced times of the
-        period (a divisor of n_steps; default all steps) and the monodromy phi(T).
+        period and the monodromy phi(T).
+
+        ``n_samples`` (default: all steps) divides n_steps, or is n_steps times a power of two k:
+        then the samples inside step n are ``exp((j/k) Omega_n) phi(t_n)``, j < k (exact at the
+        steps' ends, the monodromy is the same product of the step matrices; in between, of first
+        order in the variation of A over the step: for mode shapes of fast dynamics at a slow
+        rotor, whose harmonics need more samples than the integration needs steps).
 
         Returns ``(phi_samples (S, N, N), monodromy (N, N))``.
         """
-        e = self.step_matrices()
-        n = e.shape[-1]
         n_samples = n_samples or self.n_steps
-        require(self.n_steps % n_samples == 0, "n_samples must divide n_steps")
-        stride = self.n_steps // n_samples
+        if n_samples > self.n_steps:
+            sub = n_samples // self.n_steps
+            require(sub * self.n_steps == n_samples and (sub & (sub - 1)) == 0,
+                    f"n_samples must divide n_steps ({self.n_steps}) or be a power-of-two multiple of it, "
+                    f"got {n_samples}")
+            e = np.repeat(self.step_matrices(1.0 / sub), sub, axis=0)
+            stride = 1
+        else:
+            require(self.n_steps % n_samples == 0, "n_samples must divide n_steps")
+            e = self.step_matrices()
+            stride = self.n_steps // n_samples
+        n = e.shape[-1]
         # products of the `stride` steps between samples by pairwise (tree) reduction, vectorised
         # over the blocks: log2(stride) batched products instead of n_steps sequential ones
         blocks = e.reshape(n_samples, stride, n, n)

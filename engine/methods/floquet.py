@@ -13,15 +13,26 @@ Coleman transformation T, so C = T(0) exp(A_B T) T(0)^-1, rho_k = exp(mu_k T) fo
 mu_k of A_B, v_k = T(0) w_k and u_k(t) = T(psi(t)) w_k exp((mu_k - lambda_k) t). No integration is
 needed (opt-in ``closed_form=True``; the result equals the integrated one to the propagator's
 accuracy, tests/methods/test_floquet_fast_paths.py; ``diagnostics.closed_form``).
+
+Multi-blade integration (opt-in ``multiblade=True``): the same factorisation without isotropy.
+The fundamental solution of ``z' = A_B(psi) z`` (:func:`engine.core.coleman.coleman_state_matrix`)
+gives ``phi(t) = T(psi(t)) phi_B(t) T(0)^-1``, so C = T(0) phi_B(T) T(0)^-1 has the same
+multipliers, v_k = T(0) w_k for the eigenvectors w_k of phi_B(T), and the multi-blade shapes are
+``z_k(t) = phi_B(t) w_k exp(-lambda_k t)``. For a nearly isotropic rotor A_B varies only by the
+anisotropy, while A varies at 1P to 3P by the blade-tower coupling itself; the Magnus error,
+which vanishes for constant A, is then 10 to 1000 times smaller for the same steps (the
+turbine's step count, :func:`engine.models.turbine.model.floquet_step_count`).
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
-from engine.core.coleman import ColemanTransform, isotropy_check, multiblade_inverse, multiblade_matrix
+from engine.core.coleman import (ColemanTransform, coleman_state_matrix, isotropy_check, multiblade_inverse,
+                                 multiblade_matrix)
 from engine.modal.diagnostics import FloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
@@ -92,12 +103,20 @@ def _closed_form(system: PeriodicSystem, iso, n_samples: int, first_order: bool)
 
 
 def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
-                     order: int = DEFAULT_ORDER, closed_form: bool = False) -> ModalResult:
+                     order: int = DEFAULT_ORDER, closed_form: bool = False, multiblade: bool = False,
+                     n_samples: int | None = None) -> ModalResult:
     """Floquet analysis with ``n_steps`` Magnus steps of ``order`` (4 or 6) per period (default:
     automatic, :func:`engine.core.propagator.step_count`). With ``closed_form`` an isotropic rotor
-    uses the closed-form factorisation (module docstring) instead of the integration."""
+    uses the closed-form factorisation (module docstring) instead of the integration; with
+    ``multiblade`` the integration runs in multi-blade coordinates (module docstring).
+    ``n_samples``: azimuth samples of the mode shapes, a power of two (default
+    :func:`engine.core.propagator.shape_sample_count`; more than ``n_steps``: see
+    :meth:`engine.core.propagator.Propagator.fundamental_solution`)."""
     require(system.rotor_speed > 0,
             f"rotor_speed must be > 0 rad/s for the floquet method, got {system.rotor_speed!r}")
+    if n_samples is not None:
+        require(isinstance(n_samples, (int, np.integer)) and n_samples >= 1 and (n_samples & (n_samples - 1)) == 0,
+                f"n_samples must be a power of two >= 1, got {n_samples!r}")
     first_order = bool(first_order_mask(system).any())
     period = system.period
     iso = isotropy_check(system)
@@ -108,8 +127,10 @@ def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
                            diagnostics=FloquetDiagnostics(closed_form=True, order=order, multipliers=rho,
                                                           n_integrations=0))
     n = n_steps or step_count(system, order=order)
+    n_samples = n_samples or shape_sample_count(system, n)
+    if multiblade and ColemanTransform(system).blade_groups:
+        return _multiblade(system, n, order, n_samples, first_order, iso)
     prop = Propagator(system, n, order)
-    n_samples = shape_sample_count(system, n)
     phi, mono = prop.fundamental_solution(n_samples)
     fe = floquet_exponents(mono, period, left=first_order)
     rho, lam, vec = fe.multipliers, fe.exponents, fe.right
@@ -119,3 +140,43 @@ def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
     return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
                        diagnostics=FloquetDiagnostics(n_steps=n, order=order, step_size=prop.step_size,
                                                       multipliers=rho, n_integrations=system.n_states))
+
+
+def _multiblade(system: PeriodicSystem, n: int, order: int, n_samples: int, first_order: bool, iso) -> ModalResult:
+    """Floquet analysis integrated in multi-blade coordinates (module docstring)."""
+    tr = ColemanTransform(system)
+    period = system.period
+    coleman = dataclasses.replace(system, name=system.name + " (multi-blade)",
+                                  state_matrix_function=_ColemanMatrix(system), mck_function=None,
+                                  mass_function=None)
+    prop = Propagator(coleman, n, order)
+    phi_b, mono_b = prop.fundamental_solution(n_samples)
+    fe = floquet_exponents(mono_b, period, left=first_order)
+    rho, lam, w = fe.multipliers, fe.exponents, fe.right
+    part = None
+    if first_order:  # of the monodromy's eigenvectors T(0) w and T(0)^-T w_l
+        part = participation_factors(tr.matrix(0.0)[0] @ w, tr.inverse(0.0)[0].T @ fe.left)
+    t = period * np.arange(n_samples) / n_samples
+    decay = np.exp(-np.outer(t, lam))[:, None, :]                        # (P, 1, K)
+    flat = phi_b.reshape(n_samples * system.n_states, system.n_states)
+    z = ((flat @ w.real) + 1j * (flat @ w.imag)).reshape(n_samples, system.n_states, -1) * decay   # (P, N, K)
+    u = z.copy()                                                         # u = T(psi) z, blade groups only
+    bm = multiblade_matrix(system.rotor_speed * t, system.n_blades)     # (P, B, B), real
+    for idx in tr.blade_groups:
+        u[:, idx, :] = (bm @ z[:, idx, :].real) + 1j * (bm @ z[:, idx, :].imag)
+    u = np.ascontiguousarray(u.transpose(2, 0, 1))
+    z = np.ascontiguousarray(z.transpose(2, 0, 1))
+    return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
+                       diagnostics=FloquetDiagnostics(n_steps=n, order=order, step_size=prop.step_size,
+                                                      multipliers=rho, n_integrations=system.n_states,
+                                                      multiblade=True))
+
+
+@dataclass(frozen=True)
+class _ColemanMatrix:
+    """Picklable ``psi -> A_B(psi)`` of a system (:func:`engine.core.coleman.coleman_state_matrix`)."""
+
+    system: PeriodicSystem
+
+    def __call__(self, psi) -> np.ndarray:
+        return coleman_state_matrix(self.system, psi)

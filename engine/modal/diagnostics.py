@@ -33,7 +33,7 @@ class FloquetDiagnostics(Diagnostics):
     """Classical Floquet analysis: ``n_steps`` Magnus steps of ``order`` per period (None for the
     closed-form factorisation of an isotropic rotor), ``step_size`` in s, the monodromy's
     ``multipliers`` rho_k, ``n_integrations`` (N integrations of the fundamental solution, 0 in
-    closed form)."""
+    closed form), ``multiblade``: integrated in multi-blade coordinates."""
 
     n_steps: int | None = None
     order: int = 6
@@ -41,6 +41,7 @@ class FloquetDiagnostics(Diagnostics):
     multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex))
     n_integrations: int = 0
     closed_form: bool = False
+    multiblade: bool = False
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -313,8 +313,9 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     tr = ColemanTransform(system)
     z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
     # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega, in FFT order;
-    # ``order`` sorts them by harmonic (only the rows a mode keeps are gathered)
-    uf, zf = fourier_coefficients(u, axis=1), fourier_coefficients(z, axis=1)
+    # ``order`` sorts them by harmonic (only the rows a mode keeps are gathered). The harmonic of
+    # every mode is identified from the weighted (position) states alone; the full spectra are
+    # transformed only for the modes kept (one of each conjugate pair)
     order = np.argsort(harmonic_indices(p), kind="stable")
     j_all = harmonic_indices(p)[order]
     if max_harmonics is None:
@@ -323,20 +324,26 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     fo = first_order_mask(system)
     shares = (np.zeros(k_modes) if participation is None or not fo.any()
               else np.asarray(participation)[:, fo].sum(axis=1))
-    modes = []
     scale = max(abs(exponents).max() if k_modes else 0.0, om, 1e-300)
+    weighted = np.flatnonzero(w)
+    zw = fourier_coefficients(z[:, :, weighted], axis=1) if om > 0 else None
+    kept = []
     for k in range(k_modes):
-        lam_in = exponents[k]
         if om > 0:
-            energy = (np.abs(zf[k]) ** 2 * w[None, :]).sum(axis=1)[order]
+            energy = (np.abs(zw[k]) ** 2 * w[None, weighted]).sum(axis=1)[order]
             # ignore the Nyquist bin (ambiguous sign) when choosing
             energy[np.abs(j_all) >= p // 2] = -1.0
             j_k = int(j_all[int(np.argmax(energy))])
         else:
             j_k = 0
-        lam = lam_in + 1j * j_k * om
+        lam = exponents[k] + 1j * j_k * om
         if lam.imag <= 1e-7 * scale:
             continue  # the conjugate member, or a non-oscillating mode
+        kept.append((k, j_k, lam))
+    sel_k = [k for k, _, _ in kept]
+    uf_kept, zf_kept = fourier_coefficients(u[sel_k], axis=1), fourier_coefficients(z[sel_k], axis=1)
+    modes = []
+    for i, (k, j_k, lam) in enumerate(kept):
         principal = reduce_to_principal(lam, om)
         lam_p, j_total = principal.exponent, principal.harmonic_index
         # shift spectra: identified shape u_k = u_p exp(-i j_k Omega t)  ->  U'_j = U_{j + j_k}
@@ -345,8 +352,8 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
         sel = np.abs(hj) <= max_harmonics
         hj = hj[sel]
         rows = order[keep][sel]
-        uk = uf[k][rows]
-        zk = zf[k][rows]
+        uk = uf_kept[i][rows]
+        zk = zf_kept[i][rows]
         # normalise: largest j = 0 multi-blade position component real and 1
         z0 = zk[hj == 0][0] if np.any(hj == 0) else zk[np.argmin(np.abs(hj))]
         idx = int(np.argmax(np.abs(z0) * w))

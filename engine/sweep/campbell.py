@@ -31,6 +31,8 @@ __all__ = ["CampbellResult", "campbell_sweep", "model_campbell", "budgeted_sweep
 
 #: largest estimated computing time of one sweep, s of one core (engine.methods.cost)
 MAX_SWEEP_SECONDS = 1800.0
+#: share of a mode in the first-order states above which it is tracked as a lag mode
+LAG_SHARE = 0.5
 #: points submitted to an executor before the first one is back (its estimate may refuse the sweep):
 #: one more than the CLI's usual two workers, so the second worker does not wait for the first point
 FIRST_IN_FLIGHT = 3
@@ -65,16 +67,22 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05) 
     """Assign the modes of successive results to tracks by MAC (:class:`ModeTracks`).
 
     The cost of an assignment is ``1 - MAC`` plus ``frequency_weight`` times the relative
-    frequency change, which only breaks near-ties (e.g. degenerate modes at standstill).
+    frequency change, which only breaks near-ties (e.g. degenerate modes at standstill). Modes
+    are assigned within their class: lag modes (mostly in the first-order states,
+    ``Mode.first_order_share > 1/2``, e.g. the turbine's heavily damped aerodynamic lag modes,
+    how many of which come out oscillating depends on round-off) and the others, so the
+    tracks of the structural modes do not depend on the lag modes.
     """
     n_points = len(results)
     tracks = []
     macs = []
     prev_vec = None
     prev_freq = None
+    prev_lag = None
     for s, res in enumerate(results):
         vec = tracking_vectors(res)
         freq = res.frequencies_hz
+        lag = np.array([m.first_order_share > LAG_SHARE for m in res.modes], dtype=bool)
         if s == 0 or len(prev_vec) == 0:
             start = len(tracks)
             for i in range(len(res.modes)):
@@ -85,7 +93,7 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05) 
             mac = mac_matrix(prev_vec, vec)
             scale = np.maximum(np.abs(prev_freq)[:, None], 1e-12)
             cost = (1 - mac) + frequency_weight * np.abs(prev_freq[:, None] - freq[None, :]) / scale
-            rows, cols = linear_sum_assignment(cost)
+            rows, cols = _assign_by_class(cost, prev_lag, lag)
             # the track of each previous mode
             prev_track = {tracks[t][s - 1]: t for t in range(len(tracks)) if tracks[t][s - 1] >= 0}
             assigned = set()
@@ -99,8 +107,20 @@ def track_modes(results: Sequence[ModalResult], frequency_weight: float = 0.05) 
                     tracks.append([-1] * n_points)
                     macs.append([np.nan] * n_points)
                     tracks[-1][s] = c
-        prev_vec, prev_freq = vec, freq
+        prev_vec, prev_freq, prev_lag = vec, freq, lag
     return ModeTracks(tracks=tracks, mac=macs)
+
+
+def _assign_by_class(cost: np.ndarray, prev_lag: np.ndarray, lag: np.ndarray):
+    """Optimal one-to-one assignment (rows, cols) of ``cost`` within each class (lag or not)."""
+    rows, cols = [], []
+    for cls in (False, True):
+        r_idx, c_idx = np.flatnonzero(prev_lag == cls), np.flatnonzero(lag == cls)
+        if r_idx.size and c_idx.size:
+            r, c = linear_sum_assignment(cost[np.ix_(r_idx, c_idx)])
+            rows.extend(r_idx[r])
+            cols.extend(c_idx[c])
+    return np.array(rows, dtype=int), np.array(cols, dtype=int)
 
 
 class TrackedExponents:

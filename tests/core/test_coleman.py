@@ -212,3 +212,21 @@ def test_pure_rotor_whirl_gives_constant_multiblade_coordinates(b):
     zw = tr.to_multiblade(xw, psi)
     np.testing.assert_allclose(zw[:, names.index("flap:a1")] + 1j * zw[:, names.index("flap:b1")],
                                np.exp(1j * omega_ratio * psi), atol=1e-14)
+
+
+def test_coleman_state_matrix_equals_the_dense_transformation():
+    """The blade-block form of A_B (rows B^-1, columns B, drift on the diagonal blocks), for a
+    blade-major layout and for any layout (states permuted), against T^-1 A T - Omega T^-1 T'."""
+    import dataclasses
+    base = FlapwiseModel(blade_stiffness_factors=(1.1, 0.9, 1.0)).system(1.3)
+    perm = np.random.default_rng(3).permutation(base.n_states)
+    shuffled = dataclasses.replace(
+        base, states=tuple(base.states[i] for i in perm), mck_function=None,
+        state_matrix_function=lambda psi: base.state_matrix(psi)[:, perm][:, :, perm])
+    for system in (base, shuffled):
+        tr = ColemanTransform(system)
+        dense = (tr.inverse(PSI) @ system.state_matrix(PSI) @ tr.matrix(PSI)
+                 - system.rotor_speed * tr.inverse(PSI) @ tr.matrix(PSI, derivative=1))
+        np.testing.assert_allclose(coleman_state_matrix(system, PSI), dense, rtol=0, atol=1e-12 * np.abs(dense).max())
+    assert ColemanTransform(base).blade_blocks is not None
+    assert ColemanTransform(shuffled).blade_blocks is None

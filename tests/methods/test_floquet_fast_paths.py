@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from engine.core.system import Coordinate, second_order_system
+from engine.core.validation import InputError
 from engine.methods.hill import harmonic_step
 from engine.methods.registry import analyze
 from engine.models import FlapwiseModel
@@ -86,3 +87,50 @@ def test_hill_of_a_time_invariant_expansion_is_the_coleman_result():
     res = analyze(system, "hill")
     assert res.diagnostics.hypermatrix_size == system.n_states
     assert _rel(res.eigenvalues, analyze(system, "coleman").eigenvalues) < 1e-10
+
+
+@pytest.mark.parametrize("system", [FlapwiseModel(blade_stiffness_factors=ANISOTROPIC).system(1.4),
+                                    _own_azimuth_system()], ids=["flapwise", "own-azimuth"])
+def test_multiblade_integration_equals_the_blade_frame_one(system):
+    """phi(t) = T(psi) phi_B(t) T(0)^-1: the same multipliers, identified modes and shapes from
+    the integration in multi-blade coordinates as in the blade frame (converged step counts)."""
+    mb = analyze(system, "floquet", n_steps=1024, multiblade=True)
+    bl = analyze(system, "floquet", n_steps=1024)
+    assert mb.diagnostics.multiblade and not bl.diagnostics.multiblade
+    assert [m.label for m in mb.modes] == [m.label for m in bl.modes]
+    assert [m.harmonic_index for m in mb.modes] == [m.harmonic_index for m in bl.modes]
+    assert _rel(mb.eigenvalues, bl.eigenvalues) < 1e-9
+    for a, b in zip(mb.modes, bl.modes):
+        np.testing.assert_allclose(a.multiblade_spectrum, b.multiblade_spectrum, atol=1e-7)
+        np.testing.assert_allclose(a.physical_spectrum, b.physical_spectrum, atol=1e-7)
+        assert a.first_order_share == pytest.approx(b.first_order_share, abs=1e-9)
+
+
+def test_multiblade_integration_is_more_accurate_for_the_same_steps():
+    """A_B varies only by the anisotropy (here +-10 % stiffness): 32 steps in multi-blade
+    coordinates beat 32 in the blade frame against 2048 (measured 1e3 times)."""
+    system = FlapwiseModel(blade_stiffness_factors=ANISOTROPIC).system(1.4)
+    ref = analyze(system, "floquet", n_steps=2048).eigenvalues
+    err_mb = _rel(analyze(system, "floquet", n_steps=32, multiblade=True).eigenvalues, ref)
+    err_bl = _rel(analyze(system, "floquet", n_steps=32).eigenvalues, ref)
+    assert err_mb < err_bl / 10
+
+
+def test_shape_samples_between_the_steps():
+    """More shape samples than steps: the step ends are the plain samples, the monodromy is the
+    same, and the samples between are those of a finer integration to the first order of the
+    variation of A over a step."""
+    from engine.core.propagator import Propagator
+    system = FlapwiseModel(blade_stiffness_factors=ANISOTROPIC).system(1.4)
+    prop = Propagator(system, 64)
+    plain, mono = prop.fundamental_solution(64)
+    sub, mono_sub = prop.fundamental_solution(256)
+    np.testing.assert_allclose(mono_sub, mono, rtol=0, atol=1e-11 * np.abs(mono).max())
+    np.testing.assert_allclose(sub[::4], plain, rtol=0, atol=1e-11 * np.abs(plain).max())
+    fine, _ = Propagator(system, 256).fundamental_solution(256)
+    err = np.abs(sub - fine).max() / np.abs(fine).max()
+    assert 1e-12 < err < (2 * np.pi / 64) * 0.3   # h Omega times the stiffness variation (measured 5e-3)
+    res = analyze(system, "floquet", n_steps=64, n_samples=256)
+    assert _rel(res.eigenvalues, analyze(system, "floquet", n_steps=64).eigenvalues) < 1e-10
+    with pytest.raises(InputError, match="n_samples must be a power of two"):
+        analyze(system, "floquet", n_steps=64, n_samples=96)

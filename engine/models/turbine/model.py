@@ -34,6 +34,7 @@ import numpy as np
 from engine.modal.labels import Labelling, label_modes
 from engine.modal.results import ModalResult
 from engine.modal.openfast_labels import openfast_labeler
+from engine.core.propagator import shape_sample_count
 from engine.core.system import PeriodicSystem
 from engine.core.units import rpm_to_rad_s
 from engine.core.validation import check_range, require
@@ -48,7 +49,7 @@ from engine.models.turbine.steady_state import SteadyState, solve_steady_state
 from engine.models.turbine.structure import StructuralParameters, TurbineStructure
 
 __all__ = ["TurbineModel", "SteadyResult", "label_aerodynamic_modes",
-           "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule", "floquet_step_count"]
+           "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule", "floquet_step_count", "multiblade_step_count"]
 
 AERO_LAG_LABEL = "aero lag"
 #: declared upper bound of the ice mass, kg; each turbine accepts up to about its blade mass
@@ -361,17 +362,25 @@ class TurbineModel(ModelBase):
     def modes(self, method: str = "floquet", **options) -> ModalResult:
         """Modal analysis of :meth:`system` (engine method ``method``) with the turbine labels.
 
-        The Floquet methods use :func:`floquet_step_count` Magnus steps unless ``n_steps`` is
-        given; an isotropic model's classical Floquet analysis uses the closed-form factorisation
-        (engine.methods.floquet, no integration) unless ``closed_form=False``.
+        The classical Floquet analysis integrates in multi-blade coordinates (unless
+        ``multiblade=False``) with :func:`multiblade_step_count` Magnus steps and the shape
+        samples of :func:`floquet_step_count`, the implicit one with :func:`floquet_step_count`
+        steps, unless ``n_steps`` is given; an isotropic model's classical Floquet analysis uses
+        the closed-form factorisation (engine.methods.floquet, no integration) unless
+        ``closed_form=False``.
         """
         from engine.methods.registry import analyze
         system = self.system()
-        if method in ("floquet", "implicit-floquet"):
+        if method == "floquet":
+            options.setdefault("closed_form", True)
+            options.setdefault("multiblade", True)
             if "n_steps" not in options:
-                options["n_steps"] = floquet_step_count(system)
-            if method == "floquet":
-                options.setdefault("closed_form", True)
+                options["n_steps"] = (multiblade_step_count(system) if options["multiblade"]
+                                      else floquet_step_count(system))
+                # the shapes keep the samples of the blade-frame step count (harmonics of fast modes)
+                options.setdefault("n_samples", shape_sample_count(system, floquet_step_count(system)))
+        elif method == "implicit-floquet" and "n_steps" not in options:
+            options["n_steps"] = floquet_step_count(system)
         return analyze(system, method=method, labelling=self.labelling(), **options)
 
     def steady(self) -> SteadyResult:
@@ -451,6 +460,45 @@ def floquet_step_count(system: PeriodicSystem) -> int:
     while n < MAX_STEPS:
         hr = system.period / n * rho
         if hr <= FLOQUET_MAX_STEP_RADIUS and hr ** 6 * (om / rho) ** 2 <= FLOQUET_ERROR_MEASURE:
+            break
+        n *= 2
+    return n
+
+
+#: relaxed bounds of the multi-blade integration (measure, h rho, largest variation of A_B)
+MULTIBLADE_ERROR_MEASURE = 1.5
+MULTIBLADE_MAX_STEP_RADIUS = 5.0
+MULTIBLADE_MAX_VARIATION = 1e-2
+
+
+def multiblade_step_count(system: PeriodicSystem) -> int:
+    """Sixth-order Magnus steps per period for the turbine's Floquet analysis in multi-blade
+    coordinates (engine.methods.floquet, ``multiblade=True``): the smallest power of two n >= 64
+    with ``(h rho)^6 (Omega/rho)^2 <= 1.5`` and ``h rho <= 5`` when the relative variation of
+    A_B over azimuth (:func:`engine.core.coleman.isotropy_check`) is at most 1e-2, else
+    :func:`floquet_step_count`.
+
+    In multi-blade coordinates the Magnus error follows the variation of A_B, the anisotropy,
+    instead of the 1P-3P blade-tower coupling of A, so the bounds of :func:`floquet_step_count`
+    relax tenfold (the step radius to 5: at a slow rotor A_B changes little over a step even
+    where the structural modes turn several radians in it). Measured against 4096 blade-frame
+    steps (eigenvalues of the shown modes, relative; shear 0.3, 500 kg ice + gravity + tilt,
+    shear 0.6 + 20 deg yaw): 4 m/s (2.4 rpm), 128 steps: 2.3e-8 to 3.3e-8 (the blade frame: 256
+    steps); 6 and 8 m/s, 64 steps: 1.4e-9 to 2.9e-8 (blade frame: 128); rated to 25 m/s, 64 steps:
+    1.5e-9 to 9e-8 (blade frame 64 steps: up to 9.8e-7 at 18 m/s). With more anisotropy (5 t
+    of ice, stiffness factors 1.3/0.8/1) the halved counts reach 2e-6, hence the variation bound
+    (tests/models/turbine/test_fast_paths.py).
+    """
+    from engine.core.coleman import isotropy_check
+    from engine.core.propagator import MAX_STEPS, spectral_radius
+    if isotropy_check(system).variation > MULTIBLADE_MAX_VARIATION:
+        return floquet_step_count(system)
+    om = system.rotor_speed
+    rho = max(spectral_radius(system), om)
+    n = FLOQUET_MIN_STEPS
+    while n < MAX_STEPS:
+        hr = system.period / n * rho
+        if hr <= MULTIBLADE_MAX_STEP_RADIUS and hr ** 6 * (om / rho) ** 2 <= MULTIBLADE_ERROR_MEASURE:
             break
         n *= 2
     return n

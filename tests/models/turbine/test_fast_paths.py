@@ -14,13 +14,17 @@ import scipy.sparse.linalg
 from engine.core.propagator import step_count
 from engine.modal.labels import label_family
 from engine.models.turbine.aeroelastic import AeroelasticModel
-from engine.models.turbine.model import TurbineModel, floquet_step_count
+from engine.models.turbine.model import TurbineModel, floquet_step_count, multiblade_step_count
 from engine.models.turbine.steady_state import CyclicTrapezoidSolver, isotropic_steady_state, periodic_steady_state
 
 
 def _structural(result):
     """Eigenvalues of the modes the page shows (not the aero lag modes), by frequency."""
     return np.array([m.eigenvalue for m in result.modes if label_family(m.label) != "aero lag"])
+
+
+def _shown_modes(result):
+    return [m for m in result.modes if label_family(m.label) != "aero lag"]
 
 
 def _labels(result):
@@ -43,18 +47,42 @@ def shear():
     (11.4, dict(shear_exponent=0.3)),
     (4.0, dict(shear_exponent=0.3)),
     (6.0, dict(shear_exponent=0.3)),
+    (8.0, dict(shear_exponent=0.3)),
+    (4.0, dict(ice_mass=500.0, gravity=True, tilt=True)),
     (11.4, dict(ice_mass=500.0, gravity=True, tilt=True)),
 ])
 def test_turbine_step_count_keeps_modes_within_1e6_of_2048_steps(wind_speed, conditions):
+    """The page's Floquet analysis (multi-blade coordinates, :func:`multiblade_step_count`) and
+    the blade-frame one (:func:`floquet_step_count`) against 2048 blade-frame steps: the same
+    labels, the shown eigenvalues within 1e-6 (measured: multi-blade 1.4e-9 to 3.3e-8 with half
+    the blade-frame steps at 4 to 8 m/s; blade frame 2e-8 to 4e-7)."""
     model = TurbineModel.operating_point(wind_speed, **conditions)
     n = floquet_step_count(model.system())
-    assert n == {11.4: 64, 6.0: 128, 4.0: 256}[wind_speed]  # 4 m/s: 2.4 rpm on the schedule, T = 25 s
+    assert n == {11.4: 64, 8.0: 128, 6.0: 128, 4.0: 256}[wind_speed]  # 4 m/s: 2.4 rpm on the schedule, T = 25 s
+    n_mb = multiblade_step_count(model.system())
+    assert n_mb == {11.4: 64, 8.0: 64, 6.0: 64, 4.0: 128}[wind_speed]
     fast = model.modes("floquet")
-    ref = model.modes("floquet", n_steps=2048)
-    assert fast.diagnostics.n_steps == n
-    assert _labels(fast) == _labels(ref) and len(_labels(ref)) >= 14
-    assert _rel(_structural(fast), _structural(ref)) < 1e-6
+    blade = model.modes("floquet", multiblade=False)
+    ref = model.modes("floquet", n_steps=2048, multiblade=False)
+    assert fast.diagnostics.n_steps == n_mb and fast.diagnostics.multiblade
+    assert blade.diagnostics.n_steps == n and not blade.diagnostics.multiblade
+    assert _labels(fast) == _labels(ref) == _labels(blade) and len(_labels(ref)) >= 14
+    assert _rel(_structural(fast), _structural(ref)) < 1e-7
+    assert _rel(_structural(blade), _structural(ref)) < 1e-6
+    # the mean multi-blade shapes (what Campbell sweeps track) agree with the reference's
+    for a, b in zip(_shown_modes(fast), _shown_modes(ref)):
+        va, vb = a.mean_shape(multiblade=True), b.mean_shape(multiblade=True)
+        assert abs(np.vdot(va, vb)) ** 2 / (np.vdot(va, va).real * np.vdot(vb, vb).real) > 1 - 1e-6
     assert step_count(model.system()) >= 4 * n   # the generic rule (calibrated to ~1e-9)
+
+
+def test_multiblade_step_count_falls_back_to_the_blade_frame_count_with_strong_anisotropy():
+    """Above a variation of A_B of 1e-2 (here 5 t of ice: 3.8e-2) the halved counts are not
+    accurate enough (2e-6 at 4 m/s): the multi-blade integration keeps the blade-frame count."""
+    from engine.core.coleman import isotropy_check
+    model = TurbineModel.operating_point(4.0, ice_mass=5000.0)
+    assert isotropy_check(model.system()).variation > 1e-2
+    assert multiblade_step_count(model.system()) == floquet_step_count(model.system()) == 256
 
 
 @pytest.mark.parametrize("conditions", [dict(shear_exponent=0.3), dict(shear_exponent=0.2, yaw_error=np.radians(10.0))])
@@ -156,14 +184,17 @@ def _reference_exponents(model, n_steps=1024):
 @pytest.mark.parametrize("wind_speed, conditions", [
     (11.4, dict(shear_exponent=0.3)),
     (4.0, dict(shear_exponent=0.3)),
+    (6.0, dict(shear_exponent=0.3)),
+    (8.0, dict(shear_exponent=0.3)),
 ])
 def test_operating_point_eigenvalues_within_1e6_of_a_tight_reference(wind_speed, conditions):
     """The page's point (``model.modes()``: steady state, linearisation, Floquet with the turbine's
     step count) against the tight reference path: every shown mode (not the aero lag modes) has a
     reference multiplier within 1e-6 of its eigenvalue, relative (the identified eigenvalue
     lambda = ln(rho)/T + i k Omega, compared on the multiplier rho = exp(lambda T) and mapped back
-    on the same branch). Measured: 4.0e-7 at rated (64 steps), 7e-8 at 4 m/s (256 steps), as
-    before the fast paths of the steady state, the exponentials and the sweep."""
+    on the same branch). Measured with the multi-blade integration: 1.5e-9 at rated (64 steps),
+    3e-8 at 4 m/s (128 steps), 1.4e-9 and 7e-9 at 6 and 8 m/s (64 steps); in the blade frame it
+    was 4.0e-7 at rated (64 steps) and 7e-8 at 4 m/s (256 steps)."""
     model = TurbineModel.operating_point(wind_speed, **conditions)
     fast = model.modes()
     shown = _structural(fast)
