@@ -250,7 +250,7 @@ class AeroelasticTurbine:
         nb, ns = self.turbine.n_blades, self.rotor.n_sections
         sep = None
         if self.conditions.dynamic_stall:
-            sep = np.ones(x.shape[:2] + (nb, ns))
+            sep = np.full(x.shape[:2] + (nb, ns), np.nan)      # NaN: quasi-steady sections
             sep[..., self.ds_sections] = f.reshape(x.shape[:2] + (nb, self.ds_sections.size))
             sep = sep.reshape(x.shape[:2] + (nb * ns,))
         loads = section_loads(self.rotor, self.wind[:, None], self.induced[:, None], vel, chord, span,
@@ -344,7 +344,7 @@ class AeroelasticTurbine:
         span = self.span0[:, None] + np.cross(dth[:, :, None, :], self.span0[:, None])
         sep = None
         if self.conditions.dynamic_stall:
-            sep = np.ones((self.m, 1, nb, ns))
+            sep = np.full((self.m, 1, nb, ns), np.nan)
             sep[..., self.ds_sections] = f.reshape(self.m, 1, nb, self.ds_sections.size)
             sep = sep.reshape(self.m, 1, nb * ns)
         loads = section_loads(self.rotor, self.wind[:, None], self.induced[:, None], vel, chord, span,

@@ -14,8 +14,9 @@ coned blade axis), first order in q like the structural model:
     E_{jk} = R(G^r q)\\, S(G^e_{jk} q)\\, E^0_{jk}
 
 ``J`` and ``J_psi = dJ/dpsi`` are the structure's point Jacobians of the blade mass points
-(:meth:`TurbineStructure.point_kinematics`) interpolated linearly in radius to the sections (exact
-for the rigid-body columns, which are linear in r). ``G`` is the Jacobian of the small rotation of
+(:meth:`TurbineStructure.point_kinematics`) interpolated linearly in radius to the sections,
+continued linearly to the root and tip nodes beyond the first and last mass points (exact for
+the rigid-body columns, which are linear in r). ``G`` is the Jacobian of the small rotation of
 the section frame: tower-top rotations about the inertial x and y axes, the drivetrain twist
 about the shaft axis n, and the blade bending slopes, ``omega_b = -u_y' x_p + u_x' y_p`` in the
 pitched blade frame (x_p out of plane, y_p towards the trailing edge); consistency
@@ -200,8 +201,9 @@ class SectionKinematics:
         ng = z0.size
         require(structure.pt_mass.size >= nb * ng, "unexpected point layout of the structural model")
         r = np.asarray(rotor.radius, dtype=float)
-        # linear interpolation matrix from the blade points to the sections (rows sum to 1)
-        self.interp = np.stack([np.interp(r, z0, e) for e in np.eye(ng)], axis=1)     # (S, ng)
+        # linear interpolation matrix from the blade points to the sections (rows sum to 1),
+        # extrapolated linearly to the root and tip nodes outside the first and last points
+        self.interp = _linear_interpolation_matrix(z0, r)                             # (S, ng)
         self.radius = r
         # bending slopes of the blade modes at the sections (pitched frame x, y), per unit q
         mesh = b.blade_beam.mesh
@@ -278,6 +280,20 @@ class SectionKinematics:
                                 tangential=tang, blade_azimuth=psij,
                                 section_frame=np.stack([np.cross(e_c, e_s), e_c, e_s], axis=-2),
                                 nopitch_frame=np.stack([e_x, -tang, e_s], axis=-2))
+
+
+def _linear_interpolation_matrix(x, xi):
+    """Matrix W (len(xi), len(x)) with W @ f = the piecewise-linear interpolant of f(x) at xi,
+    continued linearly beyond the first and last intervals (rows sum to 1; exact for f linear)."""
+    x = np.asarray(x, dtype=float)
+    xi = np.asarray(xi, dtype=float)
+    k = np.clip(np.searchsorted(x, xi) - 1, 0, x.size - 2)
+    t = (xi - x[k]) / (x[k + 1] - x[k])
+    w = np.zeros((xi.size, x.size))
+    rows = np.arange(xi.size)
+    w[rows, k] = 1.0 - t
+    w[rows, k + 1] = t
+    return w
 
 
 def _left_jacobian(phi):
@@ -524,7 +540,7 @@ class AeroelasticModel:
         rig = rig[:, None, None, :]
         pos, vel, rot = inputs[..., :3], inputs[..., 3:6], inputs[..., 6:]
         if self.conditions.dynamic_stall:
-            f = np.ones((psi.size, nb, s_n))
+            f = np.full((psi.size, nb, s_n), np.nan)          # NaN: quasi-steady, no state
             f[:, :, self.ds_sections] = fs.reshape(psi.size, nb, self.n_ds)
         else:
             f = None

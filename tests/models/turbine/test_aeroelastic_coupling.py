@@ -114,6 +114,6 @@ def test_quasi_steady_has_no_separation_states(rated):
     assert sys_.mck_function is not None
     full = rated.system()
     seps = [s for s in full.states if s.order is None]
-    assert len(seps) == 3 * 14
+    assert len(seps) == 3 * 14          # the 14 interior nodes with lift (the tip node is quasi-steady)
     assert {s.coordinate.blade for s in seps} == {1, 2, 3}
     assert "f_s07" in {s.coordinate.local for s in seps}

@@ -35,7 +35,8 @@ def test_aeroelastic_modes_agree(pair):
     for lab in ("1st tower SS", "1st edge BW", "1st edge FW", "drivetrain", "2nd flap BW"):
         assert da[lab].frequency_hz == pytest.approx(db[lab].frequency_hz, rel=0.02), lab
         assert da[lab].damping_ratio == pytest.approx(db[lab].damping_ratio, rel=0.15), lab
-    # the heavily damped 1st flap modes differ most (measured 3.5-7 % in frequency): the reference
+    # the heavily damped 1st flap modes differ most (measured 4.2 % FW, 8.4 % BW in frequency; 3.5 %
+    # and 6.7 % before the loaded tip node, the section with the largest slopes): the reference
     # turns the section frames with tower-top and drivetrain rotation only, not with blade slopes
-    for lab in ("1st flap BW", "1st flap FW"):
-        assert da[lab].frequency_hz == pytest.approx(db[lab].frequency_hz, rel=0.08), lab
+    for lab, rel in (("1st flap BW", 0.09), ("1st flap FW", 0.05)):
+        assert da[lab].frequency_hz == pytest.approx(db[lab].frequency_hz, rel=rel), lab

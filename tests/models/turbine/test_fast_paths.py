@@ -172,8 +172,10 @@ def _reference_exponents(model, n_steps=1024):
     from engine.core.propagator import magnus_exponents
     from engine.models.turbine.linearization import linearize
     am = model.aeroelastic
+    # the isotropic start to 1e-12 (at 1e-13 its residual floor, 2.3e-10 in the ~1e6 N generalised
+    # forces, is above the 1e3 tol the Newton test asks)
     steady = periodic_steady_state(am, n_intervals=model.n_intervals, tol=1e-12,
-                                   initial=isotropic_steady_state(am, tol=1e-13), jacobian_nodes=None)
+                                   initial=isotropic_steady_state(am, tol=1e-12), jacobian_nodes=None)
     system = linearize(am, steady)
     mono = np.eye(system.n_states)
     for omega in magnus_exponents(system, n_steps):

@@ -57,10 +57,12 @@ def test_aerodynamic_rotor_of_the_deck():
     r = m.aeroelastic.rotor
     assert r.air_density == 1.225                       # AirDens "default"
     assert r.reference_height == 150.0 and r.shear_exponent == 0.12
-    # trapezoidal weights of the 48 interior nodes sum to less than the 117 m blade (half the end intervals)
-    ends = np.concatenate([[r.hub_radius], r.radius, [r.tip_radius]])
-    assert r.n_sections == 48 and r.width.sum() == pytest.approx(0.5 * (ends[-1] + ends[-2] - ends[0] - ends[1]))
-    assert r.width.sum() < 117.0
+    # trapezoidal weights of all 50 nodes, root and tip included, sum to the 117 m blade (before:
+    # the 48 interior nodes alone, less than the blade by half the end intervals)
+    assert r.n_sections == 50 and r.width.sum() == pytest.approx(r.radius[-1] - r.radius[0], rel=1e-12)
+    assert r.radius[0] == r.hub_radius and r.radius[-1] == pytest.approx(r.tip_radius, abs=1e-3)
+    assert r.width.sum() == pytest.approx(117.0, abs=1e-3)
+    assert np.flatnonzero(r.fixed_induction).tolist() == [0, 49]
     assert r.drag_in_axial_induction and r.drag_in_tangential_induction
     assert [p.has_lift for p in r.polars[:3]] == [False, False, True]   # cylinders with C_L = 1e-4
 

@@ -2,10 +2,15 @@
 tower, AeroDyn v15 BEM): RtAeroFxh (thrust along the shaft) and RtAeroMxh (torque) at the
 scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its provenance).
 
+With the loaded root and tip nodes of item 5 the model is within 3 % of the reference at every
+wind speed from 5 to 25 m/s: above rated thrust +0.8 ... +1.8 %, torque +0.6 ... +2.0 % (before:
++1.7 ... +4.9 % and +1.4 ... +5.3 %, the 3 % met only at 12-14 m/s); below rated +0.4 ... +2.1 %.
+Items 1-4 are the record of what was checked before; their figures are those before item 5.
+
 1. Node-to-node integration (engine.models.turbine.aero.rotor): AeroDyn v15 integrates its nodal
-   loads trapezoidally with zero load at the root and tip nodes; the model used the v13 element
-   strips on the same nodes. At 16 m/s, 12.1 rpm, 11.89 deg: 405.03 kN -> 399.39 kN, 4307.1 kN m
-   -> 4253.7 kN m (OpenFAST 383.88 kN, 4181.35 kN m).
+   loads trapezoidally; the model used the v13 element strips on the same nodes (this step took
+   the root and tip nodes as unloaded, corrected in item 5). At 16 m/s, 12.1 rpm, 11.89 deg:
+   405.03 kN -> 399.39 kN, 4307.1 kN m -> 4253.7 kN m (OpenFAST 383.88 kN, 4181.35 kN m).
 
 2. The inflow of the reference run. Its disk-averaged inflow along the shaft, RtVAvgxh, is 0.9906
    of the hub-height wind at every rotating wind speed, below the cos(5 deg) = 0.9962 of a uniform
@@ -33,7 +38,7 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
    lowers the rigid-rotor thrust by 0.15-0.95 % and the torque by 0.17-0.84 % above rated
    (quantified below through steady_bem's extra_inflow), far less than the model's excess.
 
-3. What is left (figures before the finite rotation of item 4, which lowers the thrust by 0.1-0.35 %):
+3. The excess before item 5 (figures before the finite rotation of item 4, which lowers the thrust by 0.1-0.35 %):
    above rated the model is high at the reference's inflow, in thrust by +2.1 %
    (12 m/s) rising to +5.0 % (19 m/s), in torque +1.6 % to +5.3 % (25 m/s); with the tower
    influence taken off, thrust is still +3.3 % (15 m/s) to +4.5 % (19 m/s). The 3 % bound is met
@@ -93,6 +98,33 @@ scheduled rotor speed and pitch (data/nrel5mw_openfast_steady.csv, with its prov
      (+4.3 % at 20 m/s). It is not the model's default because it raises the 1st edge FW damping
      at 8 m/s to 10.9 % above OpenFAST's linearisation, past the 10 % kept there
      (tests/models/turbine/test_openfast_linearization.py).
+
+5. The cause: the root and tip nodes carry load in AeroDyn (engine.models.turbine.aero.rotor,
+   tests/oracles/aerodyn_end_nodes.py). Where the tip (hub) loss constant is zero, the last node
+   and the node at the blade root, AeroDyn fixes the inductions at a = 1, a' = 0 (BEMT.f90,
+   FixedInductions) and computes the node's loads like every node's: phi = 0, angle of attack
+   -(twist + pitch), relative speed V_y, C_x = C_l, C_y = -C_d. The model took the two end nodes as
+   unloaded. At zero pitch the tip node's C_l is +0.43 (NACA64 at -0.1 deg): +0.5 ... +0.7 % of
+   thrust below rated. Above rated its angle of attack is -(0.1 deg + pitch), -12 deg at 16 m/s,
+   -23 deg at 25 m/s, on the negative-lift, high-drag side of the polar, at the full tip speed:
+   -10.2 kN and -9.6 kN m at 16 m/s, -11.9 kN and -82 kN m at 20 m/s, -10.1 kN and -184 kN m at
+   25 m/s, i.e. -2.7 %, -3.8 %, -3.5 % of the thrust and -0.2 %, -2.0 %, -4.4 % of the torque,
+   growing with the pitch as the excess did. The rigid BEM with the end nodes loaded is within
+   2.0 % of the reference at every rotating wind speed (5-25 m/s) in thrust and torque; it is also
+   the BEM's own limit (as r approaches the tip, F -> 0 drives phi -> 0 and a -> 1), so the nodal
+   load is continuous, not zero, at the tip.
+
+   The pitch offset of item 3 shrinks to +0.19 deg (12 m/s), +0.07 deg (16 m/s), +0.03 deg
+   (22 m/s); with AeroDyn's section axes (item 4) the model is within 0.9 % in thrust and 0.6 % in
+   torque from 12 to 25 m/s, and its flexible rotor carries 1.5 % (12 m/s), 0.6 % (16 m/s), 0.0 %
+   (20 m/s) less thrust than the rigid one, OpenFAST's sign; with the exact section plane (the
+   default) 0.1 %, 0.5 %, 0.4 % more.
+
+   The linearised modes at 8 m/s / 9 rpm (tests/models/turbine/test_openfast_linearization.py)
+   move with the loaded tip node: within 3.44 % of OpenFAST's in frequency (2nd flap BW; 3.0 %
+   before) and 1.9-3.7 % in 1st flap damping (7.9 % before); the 2nd flap and 1st edge dampings
+   rise to 7.6-11.7 % above OpenFAST's (1st edge FW 11.7 %, 7.2 % before), past the 10 % there
+   for the 1st edge FW alone. The end nodes are AeroDyn's and the BEM's, so the model keeps them.
 """
 import dataclasses
 from pathlib import Path
@@ -103,10 +135,11 @@ from scipy.optimize import brentq
 
 from engine.models.turbine.aero import integrate_rotor_loads, load_aero_rotor, steady_bem
 from engine.models.turbine.aeroelastic import AeroelasticModel
-from engine.models.turbine.aero.inputs import load_aero_blade
+from engine.models.turbine.aero.inputs import load_aero_blade, load_airfoil
 from engine.models.turbine.definition import DATA_DIR, load_turbine
 from engine.models.turbine.model import TurbineModel
 from engine.models.turbine.steady_state import solve_steady_state
+from oracles import aerodyn_end_nodes as end_nodes
 from oracles import aerodyn_tower_influence as tower_oracle
 
 DATA = Path(__file__).parent / "data" / "nrel5mw_openfast_steady.csv"
@@ -124,34 +157,44 @@ UNIFORM_INFLOW = {
     20: (332.66, 4339.8, 328.92, 4306.4), 22: (311.40, 4363.8, 308.29, 4342.0),
 }
 
-#: the model at the reference's (uniform) inflow above rated: thrust kN, torque kN m, sections
-#: turned by one finite rotation (docstring, 4)
+#: the model at the reference's (uniform) inflow above rated: thrust kN, torque kN m, root and tip
+#: nodes loaded (docstring, 5), sections turned by one finite rotation (docstring, 4)
 MODEL_ABOVE_RATED = {
+    12: (606.89, 4263.4), 13: (517.05, 4254.6), 14: (461.44, 4248.9), 15: (420.57, 4243.3),
+    16: (388.66, 4237.2), 17: (362.49, 4229.7), 18: (343.89, 4227.2), 19: (328.77, 4224.1),
+    20: (316.56, 4218.5), 21: (306.19, 4214.0), 22: (296.98, 4211.8), 23: (289.02, 4209.7),
+    24: (282.06, 4207.6), 25: (275.87, 4204.2),
+}
+#: before, the root and tip nodes taken as unloaded (thrust +1.7 ... +4.9 %, torque +1.4 ... +5.3 %)
+MODEL_ABOVE_RATED_UNLOADED_ENDS = {
     12: (606.46, 4268.3), 13: (520.39, 4260.2), 14: (467.41, 4255.3), 15: (428.94, 4251.5),
     16: (398.88, 4247.4), 17: (374.49, 4242.5), 18: (356.54, 4264.8), 19: (341.58, 4286.0),
     20: (328.74, 4303.7), 21: (317.68, 4321.1), 22: (308.18, 4340.2), 23: (299.94, 4359.5),
     24: (292.73, 4378.4), 25: (286.32, 4395.6),
 }
-#: before, each section axis turned by the linearised rotation e + (G q) x e
+#: before that, each section axis turned by the linearised rotation e + (G q) x e
 MODEL_ABOVE_RATED_LINEAR_TURN = {
     12: (608.60, 4284.5), 13: (521.75, 4272.4), 14: (468.36, 4265.0), 15: (429.64, 4259.2),
     16: (399.39, 4253.7), 17: (374.88, 4247.6), 18: (356.86, 4269.2), 19: (341.83, 4289.7),
     20: (328.92, 4306.4), 21: (317.81, 4323.2), 22: (308.29, 4342.0), 23: (300.03, 4361.1),
     24: (292.80, 4379.6), 25: (286.38, 4396.6),
 }
-#: with AeroDyn 15's section axes (section_axes="aerodyn")
+#: with AeroDyn 15's section axes (section_axes="aerodyn"), root and tip nodes loaded
 MODEL_AERODYN_AXES = {
+    12: (597.20, 4192.4), 13: (508.88, 4184.7), 14: (454.74, 4184.1), 15: (415.23, 4186.1),
+    16: (384.46, 4188.2), 17: (359.29, 4188.9), 18: (341.41, 4192.3), 19: (326.90, 4195.9),
+    20: (315.23, 4197.0), 21: (305.24, 4198.2), 22: (296.34, 4200.7), 23: (288.62, 4202.6),
+    24: (281.83, 4203.6), 25: (275.74, 4201.8),
+}
+#: before, with AeroDyn's axes and the root and tip nodes unloaded (within 3 % to 16 m/s only)
+MODEL_AERODYN_AXES_UNLOADED_ENDS = {
     12: (597.03, 4197.5), 13: (512.15, 4187.6), 14: (460.38, 4185.4), 15: (423.03, 4186.7),
     16: (393.97, 4188.9), 17: (370.47, 4190.8), 18: (353.20, 4218.5), 19: (338.90, 4246.2),
     20: (326.71, 4271.8), 21: (316.19, 4296.5), 22: (307.09, 4321.4), 23: (299.18, 4345.8),
     24: (292.25, 4369.5), 25: (286.05, 4390.5),
 }
 
-#: above rated, the model meets the 3 % in thrust and torque only at these wind speeds (before the
-#: finite rotation: 12 and 13 m/s, 14 m/s on the limit at +3.01 %; with AeroDyn's axes 12-16 m/s)
-WITHIN_3_PERCENT = (12.0, 13.0, 14.0)
-ON_THE_LIMIT = ()
-AERODYN_AXES_WITHIN_3_PERCENT = (12.0, 13.0, 14.0, 15.0, 16.0)
+ROTATING = [w for w in REFERENCE["wind_speed_m_s"] if w >= 5]
 
 
 def _row(ws):
@@ -239,34 +282,98 @@ def test_loads_below_rated_within_3_percent_of_openfast(ws):
 
 @pytest.mark.parametrize("ws", ABOVE_RATED)
 def test_loads_above_rated_at_the_reference_inflow(ws):
-    """The model's values at uniform inflow, and their deviation from OpenFAST: high, thrust from
-    +1.7 % to +4.9 % (before the finite rotation +2.1 ... +5.0 %), torque from +1.5 % to +5.3 %."""
+    """The model's values at uniform inflow and their deviation from OpenFAST: thrust +0.8 ...
+    +1.8 %, torque +0.6 ... +2.0 % (before, the root and tip nodes unloaded: +1.7 ... +4.9 % and
+    +1.4 ... +5.3 %); the loaded end nodes change the thrust by +0.1 % (12 m/s) to -3.7 % (20 m/s)
+    and the torque by -0.1 % to -4.4 % (25 m/s)."""
     ref, s = _row(ws), _steady(ws)
     thrust, torque = MODEL_ABOVE_RATED[int(ws)]
     assert s.thrust / 1e3 == pytest.approx(thrust, rel=2e-3)
     assert s.torque / 1e3 == pytest.approx(torque, rel=2e-3)
-    assert 0.017 < thrust / ref["thrust_kN"] - 1 < 0.05
-    assert 0.014 < torque / ref["torque_kNm"] - 1 < 0.053
-    old_t, old_q = MODEL_ABOVE_RATED_LINEAR_TURN[int(ws)]
-    assert -0.0040 < thrust / old_t - 1 < -0.0001 and -0.0040 < torque / old_q - 1 < 0.0
+    assert 0.008 < thrust / ref["thrust_kN"] - 1 < 0.018
+    assert 0.006 < torque / ref["torque_kNm"] - 1 < 0.020
+    old_t, old_q = MODEL_ABOVE_RATED_UNLOADED_ENDS[int(ws)]
+    assert 0.017 < old_t / ref["thrust_kN"] - 1 < 0.05 and 0.014 < old_q / ref["torque_kNm"] - 1 < 0.053
+    assert -0.038 < thrust / old_t - 1 < 0.001 and -0.044 < torque / old_q - 1 < -0.001
+    # the finite rotation of the sections (docstring, 4), before the end nodes
+    lin_t, lin_q = MODEL_ABOVE_RATED_LINEAR_TURN[int(ws)]
+    assert -0.0040 < old_t / lin_t - 1 < -0.0001 and -0.0040 < old_q / lin_q - 1 < 0.0
 
 
-@pytest.mark.parametrize("ws", [
-    pytest.param(w, marks=() if w in WITHIN_3_PERCENT else pytest.mark.xfail(
-        strict=w not in ON_THE_LIMIT, reason="open: above rated the model is 3-5 % high in thrust "
-                                             "(and from 20 m/s in torque) at the reference's inflow"))
-    for w in ABOVE_RATED])
+@pytest.mark.parametrize("ws", ABOVE_RATED)
 def test_loads_above_rated_within_3_percent_of_openfast(ws):
     ref, s = _row(ws), _steady(ws)
     assert s.thrust / 1e3 == pytest.approx(ref["thrust_kN"], rel=0.03)
     assert s.torque / 1e3 == pytest.approx(ref["torque_kNm"], rel=0.03)
 
 
+def _end_node_oracle(node, ws, rpm, pitch, psi):
+    turbine = load_turbine()
+    blade = load_aero_blade(DATA_DIR / "NRELOffshrBsline5MW_AeroDyn_blade.dat")
+    table = {"root": "Cylinder1.dat", "tip": "NACA64_A17.dat"}[node]
+    af = load_airfoil(DATA_DIR / "Airfoils" / table)
+    return end_nodes.end_node_loads(node, ws, rpm, pitch, span=blade.span, twist_deg=blade.twist_deg,
+                                    chord=blade.chord, airfoil_alpha_deg=af.alpha_deg, airfoil_cl=af.cl,
+                                    airfoil_cd=af.cd, hub_radius=turbine.hub_radius,
+                                    precone=turbine.precone, shaft_tilt=turbine.shaft_tilt, azimuths=psi)
+
+
+@pytest.mark.parametrize("ws, thrust_kN, torque_kNm", [
+    (8.0, 2.77, -2.1), (12.0, 0.33, -4.9), (16.0, -10.23, -9.6), (20.0, -11.88, -81.6), (25.0, -10.06, -183.6)])
+def test_root_and_tip_nodes_carry_aerodyns_fixed_induction_loads(ws, thrust_kN, torque_kNm):
+    """The end nodes (a = 1, a' = 0: phi = 0, alpha = -(twist + pitch), W = V_y) in the rigid BEM
+    against AeroDyn's equations (tests/oracles/aerodyn_end_nodes.py), and their share of the rotor
+    loads: the BEM with the end-node weights set to zero (the model before) minus the BEM with them
+    is the oracle's contribution of the two nodes (cylinder root: drag only, at 1.9 m/s)."""
+    ref = _row(ws)
+    rotor = load_aero_rotor()
+    psi = 2 * np.pi * np.arange(72) / 72
+    args = (ws, float(ref["rotor_speed_rpm"]), float(ref["pitch_deg"]))
+    bem = steady_bem(rotor, *args, shear_exponent=0.0, azimuths=psi)
+    tip, root = (_end_node_oracle(n, *args, psi) for n in ("tip", "root"))
+    assert np.flatnonzero(rotor.fixed_induction).tolist() == [0, rotor.n_sections - 1]
+    assert np.all(bem.axial_induction[:, [0, -1]] == 1.0) and np.all(bem.tangential_induction[:, [0, -1]] == 0.0)
+    assert np.degrees(bem.angle_of_attack[:, -1]) == pytest.approx(tip.angle_of_attack_deg, abs=1e-9)
+    scale = np.max(np.abs(tip.normal_force))
+    # AeroDyn interpolates the table linearly, the model with a PCHIP: equal on table angles
+    np.testing.assert_allclose(bem.normal_force[:, -1], tip.normal_force, atol=0.03 * scale)
+    np.testing.assert_allclose(bem.tangential_force[:, -1], tip.tangential_force,
+                               atol=0.01 * np.max(np.abs(tip.tangential_force)))
+    unloaded = dataclasses.replace(rotor, width=np.where(rotor.fixed_induction, 0.0, rotor.width))
+    before = steady_bem(unloaded, *args, shear_exponent=0.0, azimuths=psi)
+    d_thrust, d_torque = bem.thrust - before.thrust, bem.torque - before.torque
+    assert d_thrust == pytest.approx(tip.thrust + root.thrust, abs=0.03 * abs(tip.thrust) + 20.0)
+    assert d_torque == pytest.approx(tip.torque + root.torque, rel=0.003)
+    assert (d_thrust / 1e3, d_torque / 1e3) == pytest.approx((thrust_kN, torque_kNm), abs=0.05)
+    assert abs(root.thrust) < 1.0 and abs(root.torque) < 50.0
+
+
+def test_rigid_bem_within_2_percent_at_every_rotating_wind_speed():
+    """The rigid-rotor BEM with the end nodes loaded against the reference, 5-25 m/s: within
+    2.0 % in thrust and torque (before: -1.1 ... +4.6 % and +0.2 ... +5.2 %)."""
+    rotor = load_aero_rotor()
+    unloaded = dataclasses.replace(rotor, width=np.where(rotor.fixed_induction, 0.0, rotor.width))
+    worst_new, worst_old = 0.0, 0.0
+    for ws in ROTATING:
+        ref = _row(ws)
+        args = (ws, float(ref["rotor_speed_rpm"]), float(ref["pitch_deg"]))
+        for r, worst in ((rotor, "new"), (unloaded, "old")):
+            b = steady_bem(r, *args, shear_exponent=0.0, n_azimuths=12)
+            dev = max(abs(b.thrust / 1e3 / ref["thrust_kN"] - 1), abs(b.torque / 1e3 / ref["torque_kNm"] - 1))
+            if worst == "new":
+                worst_new = max(worst_new, dev)
+            else:
+                worst_old = max(worst_old, dev)
+    assert worst_new < 0.0205
+    assert 0.05 < worst_old < 0.053
+
+
 @pytest.mark.parametrize("ws, thrust_drop, torque_drop", [
-    (12.0, 0.0015, 0.0017), (16.0, 0.0034, 0.0029), (20.0, 0.0058, 0.0048), (25.0, 0.0095, 0.0084)])
+    (12.0, 0.0015, 0.0017), (16.0, 0.0034, 0.0029), (20.0, 0.0060, 0.0049), (25.0, 0.0098, 0.0087)])
 def test_tower_potential_flow_lowers_the_loads_by_under_one_percent(geometry, ws, thrust_drop, torque_drop):
-    """Rigid-rotor BEM with and without the tower's potential flow at the sections (the model's
-    interior nodes): the tower accounts for a fifth at most of the model's excess above rated."""
+    """Rigid-rotor BEM with and without the tower's potential flow at the sections (all the
+    model's nodes): applied to the aeroelastic model's thrust, the model stays within 1.7 % of
+    the reference (before the loaded end nodes: 3 % high from 16 m/s even with the tower)."""
     turbine, _, apex, tower = geometry
     rotor = load_aero_rotor()
     ref = _row(ws)
@@ -278,16 +385,18 @@ def test_tower_potential_flow_lowers_the_loads_by_under_one_percent(geometry, ws
                            extra_inflow=tower_oracle.tower_disturbance(pts, ws, tower))
     assert 1 - disturbed.thrust / free.thrust == pytest.approx(thrust_drop, abs=3e-4)
     assert 1 - disturbed.torque / free.torque == pytest.approx(torque_drop, abs=3e-4)
-    # applied to the aeroelastic model's thrust, the excess above rated stays above 3 % from 16 m/s
     model_thrust = MODEL_ABOVE_RATED[int(ws)][0] * (1 - thrust_drop)
+    assert abs(model_thrust / ref["thrust_kN"] - 1) < 0.017
+    old_thrust = MODEL_ABOVE_RATED_UNLOADED_ENDS[int(ws)][0] * (1 - thrust_drop)
     if ws >= 16:
-        assert model_thrust / ref["thrust_kN"] - 1 > 0.03
+        assert old_thrust / ref["thrust_kN"] - 1 > 0.03
 
 
-@pytest.mark.parametrize("ws", [12.0, 16.0, 22.0])
-def test_excess_above_rated_is_that_of_a_pitch_about_0_2_deg_too_low(ws):
-    """The pitch at which the model gives the reference thrust is 0.16-0.24 deg above the
-    reference pitch at every wind speed (the torque's offset is smaller and less regular)."""
+@pytest.mark.parametrize("ws, low, high", [(12.0, 0.15, 0.22), (16.0, 0.04, 0.10), (22.0, 0.01, 0.06)])
+def test_pitch_offset_to_the_reference_thrust(ws, low, high):
+    """The pitch at which the model gives the reference thrust: +0.19 deg (12 m/s), +0.07 deg
+    (16 m/s), +0.03 deg (22 m/s) above the reference pitch (before the loaded end nodes
+    +0.16 ... +0.24 deg at every wind speed)."""
     ref = _row(ws)
 
     def thrust_error(pitch):
@@ -296,44 +405,48 @@ def test_excess_above_rated_is_that_of_a_pitch_about_0_2_deg_too_low(ws):
 
     p0 = float(ref["pitch_deg"])
     offset = brentq(thrust_error, p0 - 1.0, p0 + 1.0, xtol=2e-3) - p0
-    assert 0.15 < offset < 0.25
+    assert low < offset < high
 
 
 @pytest.mark.parametrize("ws", [16.0])
 def test_uniform_inflow_values_old_and_new(ws):
-    """Node-to-node integration at uniform inflow: the new values, 1.4 % (thrust) and 1.2 %
-    (torque) below the old strip-rule ones, which stay in UNIFORM_INFLOW for the record."""
+    """Node-to-node integration at uniform inflow (the end nodes then unloaded): 1.4 % (thrust)
+    and 1.2 % (torque) below the old strip-rule values; the finite rotation and the loaded end
+    nodes followed (MODEL_ABOVE_RATED_UNLOADED_ENDS, MODEL_ABOVE_RATED)."""
     old_t, old_q, new_t, new_q = UNIFORM_INFLOW[int(ws)]
-    s = _steady(ws)
-    assert s.thrust / 1e3 == pytest.approx(new_t, rel=2e-3)
-    assert s.torque / 1e3 == pytest.approx(new_q, rel=2e-3)
     assert new_t / old_t - 1 == pytest.approx(-0.014, abs=0.002)
     assert new_q / old_q - 1 == pytest.approx(-0.012, abs=0.002)
+    assert MODEL_ABOVE_RATED_LINEAR_TURN[int(ws)] == (new_t, new_q)
+    s = _steady(ws)
+    assert (s.thrust / 1e3, s.torque / 1e3) == pytest.approx(MODEL_ABOVE_RATED[int(ws)], rel=2e-3)
 
 
-@pytest.mark.parametrize("ws", [12.0, 16.0, 20.0])
-def test_aerodyn_section_axes_give_openfast_sign_of_flexibility(ws):
+@pytest.mark.parametrize("ws, flex_t, flex_q, exact_t", [
+    (12.0, -0.0147, -0.0146, 0.0013), (16.0, -0.0055, -0.0063, 0.0054), (20.0, 0.0000, -0.0005, 0.0042)])
+def test_aerodyn_section_axes_give_openfast_sign_of_flexibility(ws, flex_t, flex_q, exact_t):
     """With AeroDyn's section axes the flexible rotor carries less thrust and torque than the
     rigid BEM at the same pitch, as in welib's rigid and flexible OpenFAST runs of this turbine
     (1.9 % and 2.4 % at 12 m/s, 0.8 % and 1.1 % at 16 m/s, 0.1-0.4 % and 0.3-0.7 % from 20 m/s);
-    the exact section plane (the default) gives 0.1-0.5 % more."""
+    the exact section plane (the default) gives 0.1-0.5 % more. (Before the loaded end nodes:
+    -1.44, -0.72, -0.12 % in thrust with AeroDyn's axes, +0.12, +0.52, +0.50 % with the exact
+    plane.)"""
     thrust, torque, bem = _aerodyn_axes_loads(ws)
     assert (thrust, torque) == pytest.approx(MODEL_AERODYN_AXES[int(ws)], rel=2e-3)
-    flex_t, flex_q = thrust / (bem.thrust / 1e3) - 1, torque / (bem.torque / 1e3) - 1
-    exact_t = MODEL_ABOVE_RATED[int(ws)][0] / (bem.thrust / 1e3) - 1
-    expected = {12: (-0.0144, -0.0146, 0.0012), 16: (-0.0072, -0.0083, 0.0052), 20: (-0.0012, -0.0020, 0.0050)}
-    et, eq, ee = expected[int(ws)]
-    assert flex_t == pytest.approx(et, abs=5e-4) and flex_q == pytest.approx(eq, abs=5e-4)
-    assert exact_t == pytest.approx(ee, abs=5e-4)
+    got_t, got_q = thrust / (bem.thrust / 1e3) - 1, torque / (bem.torque / 1e3) - 1
+    exact = MODEL_ABOVE_RATED[int(ws)][0] / (bem.thrust / 1e3) - 1
+    assert got_t == pytest.approx(flex_t, abs=5e-4) and got_q == pytest.approx(flex_q, abs=5e-4)
+    assert exact == pytest.approx(exact_t, abs=5e-4)
 
 
-@pytest.mark.parametrize("ws", [12.0, 16.0, 17.0, 22.0])
-def test_aerodyn_section_axes_within_3_percent_to_16_m_s(ws):
+@pytest.mark.parametrize("ws", [12.0, 16.0, 17.0, 22.0, 25.0])
+def test_aerodyn_section_axes_within_1_percent(ws):
+    """With AeroDyn's axes and the loaded end nodes: thrust +0.02 ... +0.8 %, torque +0.07 ...
+    +0.6 % from 12 to 25 m/s (before the end nodes: within 3 % only to 16 m/s, thrust 3.3-4.6 %
+    high from 17 m/s)."""
     ref = _row(ws)
     thrust, torque, _ = _aerodyn_axes_loads(ws)
     assert (thrust, torque) == pytest.approx(MODEL_AERODYN_AXES[int(ws)], rel=2e-3)
-    dev_t, dev_q = thrust / ref["thrust_kN"] - 1, torque / ref["torque_kNm"] - 1
-    if ws in AERODYN_AXES_WITHIN_3_PERCENT:
-        assert abs(dev_t) < 0.03 and abs(dev_q) < 0.03
-    else:                      # thrust 3.3-4.6 % high from 17 m/s, like the rigid BEM
-        assert 0.03 < dev_t < 0.047 and abs(dev_q) < 0.034
+    assert 0.0 < thrust / ref["thrust_kN"] - 1 < 0.009 and 0.0 < torque / ref["torque_kNm"] - 1 < 0.007
+    old_t, old_q = MODEL_AERODYN_AXES_UNLOADED_ENDS[int(ws)]
+    if ws >= 17:
+        assert 0.03 < old_t / ref["thrust_kN"] - 1 < 0.047

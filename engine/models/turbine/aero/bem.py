@@ -39,6 +39,11 @@ mean over the sampled azimuths and Delta r_k the trapezoidal weights of the noda
 Not modelled: the skewed-wake correction of yawed/tilted inflow (AeroDyn's Pitt/Peters
 ``SkewMod = 2``); each section is solved as an annulus of its local V_x, V_y (as in CCBlade).
 
+Sections whose hub or tip loss constant is zero (``rotor.fixed_induction``: the tip node, the
+node at the hub radius) are not solved: as in AeroDyn 15 (BEMT.f90, ``FixedInductions``) their
+inductions are a = 1, a' = 0, so phi = 0, alpha = -(theta_tw + theta_p), W = V_y, and their loads
+enter the rotor loads like those of every node (:mod:`engine.models.turbine.aero.rotor`).
+
 Where the rotor is parked (Omega = 0) or the local flow is not a windmill flow (V_x <= 0 or
 V_y <= 0) the induction is set to zero and ``converged`` is False.
 """
@@ -174,7 +179,7 @@ def _loss_factor(rotor: AeroRotor, phi, sec):
     abs_s = np.maximum(np.abs(np.sin(phi)), 1e-12)
     F = np.ones_like(phi)
     if rotor.tip_loss:
-        ftip = B / 2.0 * (rotor.tip_radius - r) / (r * abs_s)
+        ftip = B / 2.0 * np.maximum(rotor.loss_tip_radius - r, 0.0) / (r * abs_s)
         F = F * 2.0 / np.pi * np.arccos(np.clip(np.exp(-ftip), 0.0, 1.0))
     if rotor.hub_loss:
         fhub = B / 2.0 * (r - rotor.hub_radius) / (rotor.hub_radius * abs_s)
@@ -286,6 +291,12 @@ def steady_bem(rotor: AeroRotor, wind_speed: float, rpm: float, pitch_deg: float
     converged = np.zeros((P, n), dtype=bool)
     # a parked rotor (or reversed local flow) has no momentum balance: zero induction there
     active = (vx > _EPS) & (vy > _EPS) & (omega > 0.0)
+    # AeroDyn's fixed inductions hold whatever the local flow (zero residual at every phi)
+    fixed = np.broadcast_to(rotor.fixed_induction[None, :] & (omega > 0.0), (P, n))
+    active = active & ~fixed
+    a[fixed] = 1.0
+    phi[fixed] = np.arctan2(0.0, vy[fixed])
+    converged[fixed] = True
     if np.any(active):
         idx = np.flatnonzero(active)
         args = (sec.ravel()[idx], vx.ravel()[idx], vy.ravel()[idx], theta.ravel()[idx])

@@ -1,23 +1,33 @@
 """Aerodynamic rotor: blade sections (radius, quadrature weight, chord, twist, polar), geometry.
 
 AeroDyn v15 is node based: the blade file lists nodes (BlSpn from the blade root, the first node at
-the root, r = HubRad, the last at the tip, r = TipRad), the section loads are computed at the nodes
-and carried between them on a line mesh with linear shape functions, so the rotor loads are the
-node-to-node (trapezoidal) integral of the nodal loads per unit length. The aerodynamic *sections*
-used here are the interior nodes; the root and tip nodes carry no load (Prandtl's hub and tip loss
-factors are zero there, so the load per unit length falls linearly to zero over the first and last
-intervals). The quadrature weight of interior node k is therefore the trapezoidal weight
+the root, r = HubRad, the last at the tip), the section loads are computed at the nodes and carried
+between them on a line mesh with linear shape functions, so the rotor loads are the node-to-node
+(trapezoidal) integral of the nodal loads per unit length. The aerodynamic *sections* used here
+are all the nodes, root and tip included, with the trapezoidal weights
 
-.. math:: w_k = \\tfrac12 (r_{k+1} - r_{k-1}), \\qquad r_0 = \\mathrm{HubRad},\\; r_{n+1} = \\mathrm{TipRad},
+.. math:: w_k = \\tfrac12 (r_{k+1} - r_{k-1}), \\qquad w_0 = \\tfrac12 (r_1 - r_0), \\qquad
+    w_N = \\tfrac12 (r_N - r_{N-1}),
 
-and :math:`\\int f\\,dr = \\sum_k f_k w_k` for every load f that vanishes at the root and tip.
-The weights sum to :math:`\\tfrac12 (r_n + r_{n+1} - r_0 - r_1)`, less than the blade length: the
-half intervals next to the root and tip nodes carry half the load of a strip that ends there.
+so that :math:`\\int f\\,dr = \\sum_k f_k w_k` for a load linear between nodes; the weights sum to
+the blade length.
 
-(AeroDyn v13 was element based: a constant load over each element ``DRNodes`` around its centre.
-The NREL 5-MW's v15 nodes are the v13 element centres plus the root and tip nodes, and the v13
-strip rule on them over-predicts the rotor loads, most at the tip: by 1.4 % in thrust and 1.2 % in
-torque at 16 m/s, 12.1 rpm, 11.89 deg pitch.)
+The root and tip nodes are not unloaded. Where Prandtl's hub or tip loss constant is zero (the
+node at the hub radius with HubLoss, the last node with TipLoss: AeroDyn's tip radius for the
+loss is the last node, ``zTip``), AeroDyn fixes the inductions at a = 1, a' = 0
+(OpenFAST modules/aerodyn/src/BEMT.f90, ``FixedInductions``; BEMTUncoupled.f90,
+``BEMTU_InductionWithResidual``) and computes the node's loads as at every node: inflow angle
+phi = atan2(V_x (1 - a), V_y (1 + a')) = 0, angle of attack -(twist + pitch), relative speed
+V_y (``SetInputs_for_UA_AllNodes``, ``BEMT_CalcOutput``). This is also the limit of the BEM
+solution as r approaches the tip (F -> 0 forces phi -> 0 and a -> 1), so the nodal load is
+continuous there, not zero. Such sections have ``fixed_induction`` True. Above rated the tip node
+is pitched to a strongly negative angle of attack: for the NREL 5-MW at 20 m/s it carries about
+-12 kN of thrust and -82 kN m of torque (3.8 % and 2 % of the rotor's).
+
+(Earlier versions of this model took the root and tip nodes as unloaded, with the interior
+weights only; AeroDyn v13 was element based, a constant load over each element ``DRNodes``
+around its centre, which over-predicted the loads by 1.4 % in thrust and 1.2 % in torque at
+16 m/s, 12.1 rpm, 11.89 deg pitch.)
 """
 from __future__ import annotations
 
@@ -33,7 +43,7 @@ from engine.models.turbine.aero.inputs import (AeroBladeFile, AeroDynSettings, l
                      load_aerodyn, load_airfoil, load_inflow_wind)
 from engine.models.turbine.aero.polar import DEFAULT_TAU_F, AirfoilPolar
 
-__all__ = ["AeroRotor", "load_aero_rotor", "DATA_DIR"]
+__all__ = ["AeroRotor", "load_aero_rotor", "sections_from_blade", "fixed_induction_sections", "DATA_DIR"]
 
 from engine.models.turbine.definition import DATA_DIR  # noqa: E402
 
@@ -54,10 +64,10 @@ class AeroRotor:
     hub_height : float
         Height of the rotor apex above ground, m.
     radius : ndarray, shape (n,)
-        Section positions along the blade axis from the rotor apex, m.
+        Section (AeroDyn node) positions along the blade axis from the rotor apex, m.
     width : ndarray, shape (n,)
         Quadrature weights along the blade axis, m: the trapezoidal weights of the nodal loads
-        (see the module docstring; they sum to less than tip_radius - hub_radius).
+        (see the module docstring; they sum to the span of the nodes).
     chord : ndarray, shape (n,)
         m.
     twist : ndarray, shape (n,)
@@ -78,6 +88,9 @@ class AeroRotor:
     tau_f : float
         Oye separation time constant (non-dimensional, semi-chord time).
     source : str
+    fixed_induction : ndarray of bool, shape (n,), optional
+        Sections whose hub or tip loss constant is zero: inductions fixed at a = 1, a' = 0
+        (module docstring). Default: none.
     """
 
     n_blades: int
@@ -102,6 +115,21 @@ class AeroRotor:
     drag_in_tangential_induction: bool = False
     tau_f: float = DEFAULT_TAU_F
     source: str = ""
+    fixed_induction: Optional[np.ndarray] = None
+
+    def __post_init__(self):
+        fixed = (np.zeros(self.radius.shape, dtype=bool) if self.fixed_induction is None
+                 else np.asarray(self.fixed_induction, dtype=bool))
+        if fixed.shape != self.radius.shape:
+            raise InputError(f"fixed_induction must have one entry per section "
+                             f"({self.radius.size}), got shape {fixed.shape}")
+        object.__setattr__(self, "fixed_induction", fixed)
+
+    @property
+    def loss_tip_radius(self) -> float:
+        """Tip radius of Prandtl's tip loss, m: the last section (AeroDyn's ``zTip``, the last
+        blade node)."""
+        return float(self.radius[-1])
 
     @property
     def n_sections(self) -> int:
@@ -109,8 +137,11 @@ class AeroRotor:
 
     @property
     def has_dynamic_stall(self) -> np.ndarray:
-        """Per section: True where the polar has lift (f affects the loads); False on cylinders."""
-        return np.array([self.polars[i].has_lift for i in self.airfoil_index])
+        """Per section: True where the polar has lift (f affects the loads) and the inductions are
+        not fixed; False on cylinders and at the root and tip nodes, which are quasi-steady (the tip
+        node's separation time c tau_f / (2 W), small chord at the full tip speed, is about 1 % of
+        a rotor period or less: the state would be a stiff, nearly instantaneous one)."""
+        return np.array([self.polars[i].has_lift for i in self.airfoil_index]) & ~self.fixed_induction
 
     @property
     def swept_area(self) -> float:
@@ -133,23 +164,36 @@ def _resolve_airfoil(settings: AeroDynSettings, name: str, k: int, airfoil_dir: 
 
 
 def sections_from_blade(blade: AeroBladeFile, hub_radius: float, tip_radius: float):
-    """Interior nodes and their trapezoidal quadrature weights (see the module docstring).
+    """The blade nodes between the hub and tip radius and their trapezoidal weights (module docstring).
 
-    Returns ``(index of interior nodes, radius, weight)``.
+    Returns ``(index of the nodes, radius, weight)``.
     """
     r = hub_radius + blade.span
     tol = 1e-3
-    interior = np.flatnonzero((r > hub_radius + tol) & (r < tip_radius - tol))
-    if interior.size < 2:
-        raise InputError(f"{blade.path}: need at least two blade nodes strictly between the hub "
+    nodes = np.flatnonzero((r > hub_radius - tol) & (r < tip_radius + tol))
+    if nodes.size < 2:
+        raise InputError(f"{blade.path}: need at least two blade nodes between the hub "
                          f"radius {hub_radius:g} m and the tip radius {tip_radius:g} m")
-    ri = r[interior]
+    ri = r[nodes]
     if not np.all(np.diff(ri) > 0):
         k = int(np.argmax(np.diff(ri) <= 0)) + 1
         raise InputError(f"{blade.path}, field BlSpn: blade nodes must increase along the span, "
                          f"got {ri[k - 1] - hub_radius:g} m then {ri[k] - hub_radius:g} m")
-    ends = np.concatenate([[hub_radius], ri, [tip_radius]])
-    return interior, ri, 0.5 * (ends[2:] - ends[:-2])
+    ends = np.concatenate([[ri[0]], ri, [ri[-1]]])
+    return nodes, ri, 0.5 * (ends[2:] - ends[:-2])
+
+
+def fixed_induction_sections(radius, hub_radius: float, tip_loss: bool, hub_loss: bool):
+    """AeroDyn's ``FixedInductions``: the last node with the tip loss (its tip loss constant
+    B (zTip - z)/(2 z) is zero, zTip being the last node), the node at the hub radius with the hub
+    loss (B (z - zHub)/(2 zHub) zero); bool array, one per section."""
+    r = np.asarray(radius, dtype=float)
+    fixed = np.zeros(r.shape, dtype=bool)
+    if tip_loss:
+        fixed[-1] = True
+    if hub_loss:
+        fixed |= np.abs(r - hub_radius) < 1e-3
+    return fixed
 
 
 def load_aero_rotor(aerodyn_file=None, inflow_file=None, turbine=None, airfoil_dir=None,
@@ -206,4 +250,6 @@ def load_aero_rotor(aerodyn_file=None, inflow_file=None, turbine=None, airfoil_d
         tangential_induction=settings.tangential_induction,
         drag_in_axial_induction=settings.drag_in_axial_induction,
         drag_in_tangential_induction=settings.drag_in_tangential_induction,
-        tau_f=float(tau_f), source=settings.path.name)
+        tau_f=float(tau_f), source=settings.path.name,
+        fixed_induction=fixed_induction_sections(radius, turbine.hub_radius, settings.tip_loss,
+                                                 settings.hub_loss))

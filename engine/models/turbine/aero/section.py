@@ -118,7 +118,7 @@ def section_loads(rotor: AeroRotor, wind, induced, velocity, chord_axis, span_ax
         Unit (or nearly unit) vectors: leading edge -> trailing edge, root -> tip.
     separation : array (..., n), optional
         Oye separation state f in [0, 1]; None gives the quasi-steady model (f = f_st(alpha)) and
-        zero separation rate.
+        zero separation rate, and so does NaN for a single entry (a section without a state).
     sections : int array (n,), optional
         Rotor section index of each entry of the last scalar axis (default ``arange(n_sections)``).
 
@@ -165,7 +165,8 @@ def section_loads(rotor: AeroRotor, wind, induced, velocity, chord_axis, span_ax
         c_l, c_d, c_m = p.static(a_k)
         f_st, cl_fa, cl_fs = p.separation(a_k)
         if f_in is not None and p.has_lift:
-            c_l = c_l + (cl_fa - cl_fs) * (f_in[..., cols] - f_st)
+            f_k = f_in[..., cols]
+            c_l = c_l + (cl_fa - cl_fs) * np.where(np.isnan(f_k), 0.0, f_k - f_st)
         cl[..., cols], cd[..., cols], cm[..., cols], fst[..., cols] = c_l, c_d, c_m, f_st
 
     chord = rotor.chord[sec]
@@ -176,7 +177,7 @@ def section_loads(rotor: AeroRotor, wind, induced, velocity, chord_axis, span_ax
     if f_in is None:
         rate = np.zeros(sshape)
     else:
-        rate = 2.0 * speed / (rotor.tau_f * chord) * (fst - f_in)
+        rate = np.where(np.isnan(f_in), 0.0, 2.0 * speed / (rotor.tau_f * chord) * (fst - f_in))
     return SectionLoads(angle_of_attack=alpha, relative_speed=speed, relative_velocity=w_p,
                         cl=cl, cd=cd, cm=cm, f_static=fst, lift=lift, drag=drag, moment=moment,
                         force=force, chordwise_force=_dot(force, e_c), normal_force=_dot(force, e_n),

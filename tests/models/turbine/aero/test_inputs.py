@@ -99,21 +99,28 @@ def test_rotor_missing_airfoil_and_bad_airfoil_id(tmp_path):
     with pytest.raises(InputError, match=r"field blade table row 18 column BlAFID: must be in 1\.\.8"):
         load_aero_rotor(tmp_path / "AeroDyn.dat")
     rot = load_aero_rotor()
-    # trapezoidal weights of the interior nodes (AeroDyn v15's node-to-node integration; the v13
-    # element strips, 2.7333, 4.1, 2.7333 m summing to 61.5 m, were the weights before)
-    assert rot.n_sections == 17 and rot.width.sum() == pytest.approx(0.5 * (61.6333 + 63 - 1.5 - 2.8667))
-    np.testing.assert_allclose(rot.width[[0, 3, 5, 16]], [2.05, 3.7583, 4.1, 2.05], atol=2e-4)
+    # trapezoidal weights of all 19 nodes, root and tip included (AeroDyn v15's node-to-node
+    # integration), summing to the 61.5 m blade. Before: the 17 interior nodes alone, summing to
+    # 0.5 (61.6333 + 63 - 1.5 - 2.8667) = 60.13 m with the root and tip nodes taken as unloaded;
+    # before that the v13 element strips, 2.7333, 4.1, 2.7333 m
+    assert rot.n_sections == 19 and rot.width.sum() == pytest.approx(61.5, abs=2e-4)
+    np.testing.assert_allclose(rot.width[[0, 1, 4, 6, 17, 18]], [0.68335, 2.05, 3.7583, 4.1, 2.05, 0.6833],
+                               atol=2e-4)
+    # AeroDyn's FixedInductions: the root node (hub loss) and the tip node (tip loss)
+    assert np.flatnonzero(rot.fixed_induction).tolist() == [0, 18]
+    assert rot.loss_tip_radius == pytest.approx(62.9999)
 
 
 def test_quadrature_weights_of_the_blade_nodes(tmp_path):
-    """Trapezoidal weights of the interior nodes (zero load at the root and tip nodes); nodes that
-    do not increase along the span are refused with the file, line and field."""
+    """Trapezoidal weights of all the nodes, root and tip included (their loads are not zero:
+    AeroDyn's fixed inductions there); nodes that do not increase along the span are refused with
+    the file, line and field."""
     b = load_aero_blade(BLADE)
     nodes, radius, weight = sections_from_blade(b, 1.5, 63.0)
-    ends = np.concatenate([[1.5], radius, [63.0]])
-    f = np.sin(np.pi * (ends - 1.5) / 61.5)        # any load vanishing at root and tip
-    assert np.sum(f[1:-1] * weight) == pytest.approx(np.trapezoid(f, ends), rel=1e-12)
-    assert nodes[0] == 1 and nodes[-1] == 17 and weight[0] == pytest.approx(0.5 * (5.6 - 1.5))
+    f = np.cos(np.pi * (radius - 1.5) / 61.5) + 2.0        # any load, nonzero at root and tip
+    assert np.sum(f * weight) == pytest.approx(np.trapezoid(f, radius), rel=1e-12)
+    assert nodes[0] == 0 and nodes[-1] == 18 and radius[0] == 1.5
+    assert weight[0] == pytest.approx(0.5 * 1.3667) and weight[1] == pytest.approx(0.5 * (5.6 - 1.5))
     bad = _corrupt(tmp_path, BLADE, "1.0250000E+01 -1.0909141E-01", "6.0000000E+00 -1.0909141E-01")
     with pytest.raises(InputError, match=r"line 11, field blade table row 5 column BlSpn: must increase"):
         load_aero_blade(bad)

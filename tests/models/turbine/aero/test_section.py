@@ -125,7 +125,7 @@ def test_derivatives_insensitive_to_perturbation_size(rotor, alpha_deg, tol):
     (relative to the largest derivative; the truncation error of the 10x step); on a table
     angle (9 deg) the PCHIP interpolant's second derivative jumps and they agree to ~1e-4.
     """
-    k = 11
+    k = 12                  # the node at 44.55 m (rotor sections: all the AeroDyn nodes from the root)
     s = _single_section(rotor, k, alpha_deg)
     f0 = float(rotor.polars[rotor.airfoil_index[k]].separation(np.deg2rad(alpha_deg))[0])
 
