@@ -28,11 +28,13 @@ def scalar_bem_power(rotor, ws, rpm, pitch_deg):
     for k in range(rotor.n_sections):
         vx, vy, th = ws, omega * rotor.radius[k], rotor.twist[k] + pitch
         args = (np.array([k]), np.array([vx]), np.array([vy]), np.array([th]))
-
-        def res(x):
-            return float(induction(rotor, np.array([x]), *args)[0][0])
-        phi = brentq(res, 1e-6, np.pi / 2, xtol=1e-12)
-        _, a, ap, _, alpha = induction(rotor, np.array([phi]), *args)
+        if rotor.fixed_induction[k]:          # root and tip nodes: a = 1, a' = 0, phi = 0
+            phi, a, ap, alpha = 0.0, 1.0, 0.0, np.array([-th])
+        else:
+            def res(x):
+                return float(induction(rotor, np.array([x]), *args)[0][0])
+            phi = brentq(res, 1e-6, np.pi / 2, xtol=1e-12)
+            _, a, ap, _, alpha = induction(rotor, np.array([phi]), *args)
         cl, cd = rotor.polars[rotor.airfoil_index[k]].static(alpha)[:2]
         w2 = (vx * (1 - a)) ** 2 + (vy * (1 + ap)) ** 2
         ft = 0.5 * rotor.air_density * w2 * rotor.chord[k] * (cl * np.sin(phi) - cd * np.cos(phi))
@@ -54,7 +56,7 @@ def main(argv=None):
     rows = {}
     t_base, p_base = best_of(lambda: scalar_bem_power(flat, 11.4, 12.1, 0.0), args.repeat)
     t_flat, r_flat = best_of(lambda: steady_bem(flat, 11.4, 12.1, 0.0), args.repeat)
-    rows["baseline brentq loop, 1 azimuth, 17 sections"] = t_base
+    rows[f"baseline brentq loop, 1 azimuth, {rotor.n_sections} sections"] = t_base
     rows["steady_bem, 1 azimuth (axisymmetric)"] = t_flat
     t_one, _ = best_of(lambda: steady_bem(rotor, 11.4, 12.1, 0.0), args.repeat)
     rows["steady_bem, 12 azimuths (tilt + cone)"] = t_one
@@ -66,7 +68,7 @@ def main(argv=None):
     bem36 = steady_bem(rotor, 11.4, 12.1, 0.0, n_azimuths=36)
     inp = rigid_section_inputs(rotor, bem36)
     t_sec, _ = best_of(lambda: inp.loads(rotor, separation=bem36.f_static), args.repeat)
-    rows["section_loads, 36 azimuths x 17 sections (Oye)"] = t_sec
+    rows[f"section_loads, 36 azimuths x {rotor.n_sections} sections (Oye)"] = t_sec
 
     assert abs(p_base - r_flat.power) < 1e-6 * abs(p_base), (p_base, r_flat.power)
     width = max(len(k) for k in rows)

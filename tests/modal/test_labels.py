@@ -192,7 +192,7 @@ def test_coordinate_words_of_the_turbine_states_and_inputs():
     from engine.modal.labels import coordinate_label, coordinate_words
     words = coordinate_words(TurbineModel().system())
     assert words["flap1_2"] == "1st flap, blade 2" and words["tower_fa1_dot"] == "1st tower FA rate"
-    assert words["edge1:b1"] == "1st edge sine-cyclic" and words["f_s04_1"] == "stall separation, section 4, blade 1"
+    assert words["edge1:b1"] == "1st edge sine-cyclic" and words["f_s05_1"] == "stall separation, section 5, blade 1"
     assert words["f_s12:a0"] == "stall separation, section 12 collective"
     assert len(set(words.values())) == len(words)  # one name per state
     assert coordinate_label("tip_edge_3") == "tip edge force, blade 3"
