@@ -14,6 +14,7 @@ Sweeps run through :func:`engine.sweep.runner.sweep` (serial, a ``ProcessPoolExe
 """
 from __future__ import annotations
 
+import concurrent.futures
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
@@ -228,10 +229,14 @@ def model_campbell(model, values: Sequence[float], axis: Optional[str] = None, m
     """Campbell sweep of a model along ``axis`` (default: the model's first ``SWEEP_AXES``; rotor
     speed in rad/s, else the parameter's unit) with :class:`~engine.sweep.points.ModelPoint`:
     every point is the model's own analysis at ``model.at(axis, value)``, its spectra cut to
-    ``|j| <= max_harmonic`` in the worker (default 0: the mean shapes the tracking uses)."""
+    ``|j| <= max_harmonic`` in the worker (default 0: the mean shapes the tracking uses). On a
+    local process pool the model's ``preload()`` (when it has one) runs first, in this process,
+    so the forked workers share what every point loads (a turbine's deck, polars, mode basis)."""
     axis = axis or model.SWEEP_AXES[0].name
     vals = _checked_values(values, axis)
     point = ModelPoint(model, axis, method, dict(options), max_harmonic)
+    if isinstance(executor, concurrent.futures.ProcessPoolExecutor) and callable(getattr(model, "preload", None)):
+        model.preload()  # before the workers start: forked workers inherit the model's shared data
     results = budgeted_sweep(point, [float(v) for v in vals], executor, max_in_flight, progress, should_stop)
     return tracked_campbell(results, method, axis, vals, keep_results=keep_results)
 

@@ -46,7 +46,7 @@ from engine.models.turbine.catalog import BUILT_IN_TURBINES, DEFAULT_TURBINE, Tu
 from engine.models.turbine.linearization import linearize
 from engine.models.turbine.schedule import load_operating_schedule
 from engine.models.turbine.steady_state import SteadyState, solve_steady_state
-from engine.models.turbine.structure import StructuralParameters, TurbineStructure
+from engine.models.turbine.structure import StructuralParameters, TurbineStructure, structural_basis
 
 __all__ = ["TurbineModel", "SteadyResult", "label_aerodynamic_modes",
            "AERO_LAG_LABEL", "AeroLagClassifier", "default_schedule", "floquet_step_count", "multiblade_step_count"]
@@ -247,6 +247,14 @@ class TurbineModel(ModelBase):
     def deck(self) -> TurbineDeck:
         """The turbine (:func:`engine.models.turbine.catalog.turbine_deck`, cached per process)."""
         return turbine_deck(self.turbine, self.schedule or None)
+
+    def preload(self) -> None:
+        """Load what every operating point of this turbine shares within a process (the deck,
+        the structural mode basis, the aerodynamic rotor with its polars), so worker processes
+        forked afterwards (a sweep's process pool) inherit it instead of each loading it again."""
+        structural_basis(_turbine(self.deck, self.tilt))
+        if self.aero:
+            _aero_rotor(self.deck, self.tilt)
 
     def interface_bounds(self) -> dict:
         """Slider ranges of this turbine: the ice mass up to about its blade mass, the rotor speed

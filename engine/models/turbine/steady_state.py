@@ -147,7 +147,12 @@ def _newton(residual_jacobian, x0, tol, max_iter, what):
             fresh = True
             continue
         x = x_new
-        if step <= tol * (1.0 + np.abs(x).max()) and n_new <= 1e3 * tol * (1 + norm):
+        bound = tol * (1.0 + np.abs(x).max())
+        if step <= bound and n_new <= 1e3 * tol * (1 + norm):
+            return x, float(n_new), it
+        # the next (chord) step shrinks like the residual: when it is predicted below the
+        # tolerance and the residual is already below it, x is converged without taking it
+        if n_new <= tol and step * n_new / max(norm, 1e-300) <= bound:
             return x, float(n_new), it
         r, norm, fresh = r_new, n_new, False
     raise SteadyStateError(f"{what}: Newton iteration did not converge in {max_iter} iterations "

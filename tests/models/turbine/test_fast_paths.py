@@ -209,3 +209,15 @@ def test_operating_point_eigenvalues_within_1e6_of_a_tight_reference(wind_speed,
         shift = np.log(np.exp((ref - lam) * period)) / period
         worst = max(worst, float(np.min(np.abs(shift))) / abs(lam))
     assert worst < 1e-6
+
+
+def test_preload_fills_the_per_process_caches_a_forked_sweep_worker_inherits():
+    from engine.models.turbine import model as turbine_model
+    from engine.models.turbine.structure import structural_basis
+    structural_basis.cache_clear()
+    turbine_model._aero_rotor.cache_clear()
+    TurbineModel(shear_exponent=0.3).preload()
+    assert structural_basis.cache_info().currsize == 1
+    assert turbine_model._aero_rotor.cache_info().currsize == 1
+    TurbineModel(aero=False, rpm=10.0, pitch=0.0).preload()   # structure only: no aerodynamic rotor
+    assert turbine_model._aero_rotor.cache_info().currsize == 1
