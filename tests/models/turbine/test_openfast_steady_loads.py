@@ -125,6 +125,11 @@ Items 1-4 are the record of what was checked before; their figures are those bef
    before) and 1.9-3.7 % in 1st flap damping (7.9 % before); the 2nd flap and 1st edge dampings
    rise to 7.6-11.7 % above OpenFAST's (1st edge FW 11.7 %, 7.2 % before), past the 10 % there
    for the 1st edge FW alone. The end nodes are AeroDyn's and the BEM's, so the model keeps them.
+
+   Rigid against rigid (tests/models/turbine/test_openfast_rigid_power_curve.py): welib's rigid
+   OpenFAST power curve runs unsteady airfoils, whose steady state is not the static polar for
+   this deck's DU21 and DU25; with it the rigid BEM meets that run within 1 % in thrust and 1.8 %
+   in torque at every wind speed, while this reference behaves as a static-polar run.
 """
 import dataclasses
 from pathlib import Path
