@@ -10,10 +10,13 @@ the worst is 3.44 % in frequency (2nd flap BW) and, in damping, 3.7 % for the 1s
 7.6-9.3 % for the 2nd flap and 1st edge BW, and 11.7 % for the 1st edge FW, past the 10 % kept
 for the others (expected failure below). The tip node, at the largest modal amplitude and the
 full tip speed, adds aerodynamic damping: 1st flap +5.2 ... +6.5 %, 2nd flap +10.5 %, 1st edge
-+4 %. Before (end nodes unloaded, sections turned by one finite rotation as ElastoDyn turns
-them): worst 3.0 % in frequency (2nd flap BW) and 7.9 % in damping (1st flap S, 1st edge FW
-7.2 %); 3.1 % and 7.9 % with the former linearised turn of each section axis; 3.3 % and 9.3 %
-(1st edge FW) with the former strip rule. With AeroDyn 15's section axes
++4 %. The excess is not the model's flexible tower: with the tower 100 times stiffer (closer to
+OpenFAST's linearisation, which has no tower) the edge and 2nd flap frequencies come within
+0.8-1.8 % of OpenFAST's but their dampings stay 10-13 % above (measured, not a test). Before
+(end nodes unloaded, sections turned by one finite rotation as ElastoDyn turns them): worst
+3.0 % in frequency (2nd flap BW) and 7.9 % in damping (1st flap S, 1st edge FW 7.2 %); 3.1 % and
+7.9 % with the former linearised turn of each section axis; 3.3 % and 9.3 % (1st edge FW) with
+the former strip rule. With AeroDyn 15's section axes
 (``section_axes="aerodyn"``: in-plane live sweep dropped) the 1st edge damping rises further
 (test below), which is why the model's default axes are the exact section plane.
 """
