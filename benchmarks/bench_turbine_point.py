@@ -27,6 +27,12 @@ the baseline's exact result, Floquet with 1024 steps, max relative difference.
 
 Run: ``.venv/bin/python benchmarks/bench_turbine_point.py [--repeat N] [--baseline COMMIT]
 [--previous COMMIT]``.
+
+``--sweep-only [--sweep-baseline COMMIT_OR_DIRECTORY]``: only the CLI sweep and its start-up, the
+baseline engine (default: the commit before the multi-blade Floquet sweep work; or an engine tree,
+e.g. this checkout with some commits reverted) and this checkout
+alternating, best of ``--sweep-repeat`` with the load average of every run, and the CPU seconds
+of each point of the sweep (one process, warm, the point's own structure) with its Floquet steps.
 """
 from __future__ import annotations
 
@@ -199,6 +205,74 @@ def startup(pythonpath: str, repeat: int) -> dict:
     return best
 
 
+SWEEP_BASELINE = "791d069"
+
+
+def sweep_points(repeat: int) -> list:
+    """CPU seconds (best of ``repeat``) and Floquet steps of every point of the CLI sweep, in one
+    warm process (each point builds its own structure: its rotor speed and pitch differ)."""
+    from engine.models.turbine.model import TurbineModel
+    from engine.sweep.points import ModelPoint
+    point = ModelPoint(TurbineModel(shear_exponent=0.3), "wind_speed", "floquet", {}, 0)
+    point(11.4)
+    rows = []
+    for v in np.linspace(4.0, 24.0, 11):
+        best, steps = np.inf, None
+        for rep in range(repeat):
+            c = time.process_time()
+            res = point(float(v) + 1e-9 * rep)  # a fresh model and structure every repetition
+            best = min(best, time.process_time() - c)
+            steps = res.diagnostics.n_steps
+        rows.append({"wind_speed": float(v), "cpu": best, "n_steps": steps})
+    return rows
+
+
+def _points(pythonpath: str, repeat: int) -> list:
+    """:func:`sweep_points` of the engine at ``pythonpath``, in a process with one BLAS thread."""
+    env = dict(os.environ, PYTHONPATH=pythonpath, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", "points", "--repeat",
+                          str(repeat)], env=env, capture_output=True, text=True, cwd=pythonpath)
+    if out.returncode != 0:
+        raise RuntimeError(out.stderr)
+    return json.loads(out.stdout)
+
+
+def sweep_only(baseline: str, repeat: int) -> None:
+    """The ``--sweep-only`` rows (module docstring)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        if Path(baseline).is_dir():  # an engine tree (e.g. this checkout with some commits reverted)
+            tmp = baseline
+        else:
+            archive = subprocess.run(["git", "-C", str(ROOT), "archive", baseline], capture_output=True, check=True)
+            subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
+        runs = {"before": [], "after": []}
+        for _ in range(repeat):
+            for name, path in (("before", tmp), ("after", str(ROOT))):
+                load = os.getloadavg()[0]
+                runs[name].append(dict(sweep(path, 1), load=load, startup=startup(path, 1)))
+        points_before, points_after = (_points(path, repeat) for path in (tmp, str(ROOT)))
+    print(f"CLI sweep ({' '.join(SWEEP[1:])}), baseline {baseline} vs this checkout, alternating; "
+          f"wall / CPU (children) seconds, 1-minute load average before the run\n")
+    print("| run | before wall | before CPU | before load | after wall | after CPU | after load |")
+    print("|---|---|---|---|---|---|---|")
+    for i, (b, a) in enumerate(zip(runs["before"], runs["after"])):
+        print(f"| {i + 1} | {b['wall']:.2f} | {b['cpu']:.2f} | {b['load']:.1f} | {a['wall']:.2f} | {a['cpu']:.2f} "
+              f"| {a['load']:.1f} |")
+    best = {k: {x: min(r[x] for r in v) for x in ("wall", "cpu")} for k, v in runs.items()}
+    st = {k: {x: min(r["startup"][x] for r in v) for x in ("wall", "cpu")} for k, v in runs.items()}
+    print(f"| best | {best['before']['wall']:.2f} | {best['before']['cpu']:.2f} | | {best['after']['wall']:.2f} "
+          f"| {best['after']['cpu']:.2f} | |")
+    print(f"| start-up (best) | {st['before']['wall']:.2f} | {st['before']['cpu']:.2f} | | {st['after']['wall']:.2f} "
+          f"| {st['after']['cpu']:.2f} | |")
+    print("\n| wind speed, m/s | before CPU, s | before steps | after CPU, s | after steps |")
+    print("|---|---|---|---|---|")
+    for b, a in zip(points_before, points_after):
+        print(f"| {a['wind_speed']:.0f} | {b['cpu']:.3f} | {b['n_steps']} | {a['cpu']:.3f} | {a['n_steps']} |")
+    print(f"| sum | {sum(b['cpu'] for b in points_before):.3f} | | {sum(a['cpu'] for a in points_after):.3f} | |")
+    print("\n" + json.dumps({"baseline": baseline, "runs": runs, "points_before": points_before,
+                             "points_after": points_after}, default=float))
+
+
 def _rel(a, b, omega: float = OMEGA):
     """Largest relative distance of an eigenvalue of ``a`` to the nearest one of ``b`` on the same
     multiplier (the imaginary difference taken modulo the rotor speed ``omega``, rad/s: the engines
@@ -231,10 +305,18 @@ def main():
     ap.add_argument("--baseline", default=BASELINE)
     ap.add_argument("--previous", default=PREVIOUS, help="a second, later baseline ('' for none)")
     ap.add_argument("--sweep-repeat", type=int, default=2)
-    ap.add_argument("--worker", choices=["old", "new"], help=argparse.SUPPRESS)
+    ap.add_argument("--sweep-only", action="store_true", help="only the CLI sweep, its start-up and its points")
+    ap.add_argument("--sweep-baseline", default=SWEEP_BASELINE)
+    ap.add_argument("--worker", choices=["old", "new", "points"], help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.worker == "points":
+        print(json.dumps(sweep_points(args.repeat)))
+        return
     if args.worker:
         print(json.dumps(measure(args.repeat, new=args.worker == "new")))
+        return
+    if args.sweep_only:
+        sweep_only(args.sweep_baseline, args.sweep_repeat)
         return
     try:
         from threadpoolctl import threadpool_limits

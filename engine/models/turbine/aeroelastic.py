@@ -227,7 +227,7 @@ class SectionKinematics:
         psi_s = 2 * np.pi * np.arange(self.n_samples) / self.n_samples
         js, j1s = [], []
         for ps in psi_s:
-            jac, jac_psi = structure.point_kinematics(float(ps))[:2]
+            jac, jac_psi = structure.point_kinematics(float(ps), hessian=False)[:2]
             js.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac[j * ng:(j + 1) * ng])
                                 for j in range(nb)]))
             j1s.append(np.stack([np.einsum("sp,pxk->sxk", self.interp, jac_psi[j * ng:(j + 1) * ng])

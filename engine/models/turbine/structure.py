@@ -255,6 +255,50 @@ def structural_basis(turbine: TurbineDefinition) -> StructuralBasis:
 
 
 # ==================================================================================================
+@dataclass(frozen=True, eq=False)
+class _PointHessians:
+    """Second derivatives ``p_kl[p, x] = d^2 p_x / dq_k dq_l`` of the point positions, kept
+    factored: ``L^T H[..., x] L`` of the local-variable Hessians ``local`` H (P, V, V, 3) and
+    their mapping L (P, V, n), minus ``e_z s_top`` (tower-top shortening, n x n) and, for points
+    with a blade shortening Hessian ``shortening`` S_p (P, n, n), ``axial[p, x] S_p`` (the
+    blade-axis direction ``axial`` (P, 3))."""
+
+    local: np.ndarray
+    mapping: np.ndarray
+    s_top: np.ndarray
+    shortening: np.ndarray
+    axial: np.ndarray
+
+    def matrices(self) -> np.ndarray:
+        """p_kl, (P, 3, n, n)."""
+        ls = self.mapping
+        pkl = np.swapaxes(ls, 1, 2)[:, None] @ np.moveaxis(self.local, 3, 1) @ ls[:, None]
+        pkl[:, 2] -= self.s_top                                  # _EZ s_top: the z component only
+        p_n, n = ls.shape[0], ls.shape[-1]
+        bent = np.flatnonzero(np.any(self.shortening, axis=(1, 2)))   # points with a shortening Hessian
+        if bent.size:  # only the (few) non-zero entries of the shortening Hessians
+            sb = self.shortening.reshape(p_n, n * n)[bent]
+            cols = np.flatnonzero(np.any(sb, axis=0))
+            flat = pkl.reshape(p_n, 3, n * n)
+            sel = (bent[:, None, None], np.arange(3)[None, :, None], cols[None, None, :])
+            flat[sel] -= self.axial[bent][:, :, None] * sb[:, None, cols]
+        return pkl
+
+    def contracted(self, weights: np.ndarray) -> np.ndarray:
+        """``sum_p sum_x weights[p, x] p_kl[p, x]`` (n, n) without forming p_kl: the local
+        Hessians are contracted first, ``sum_p L_p^T (sum_x w_px H_px) L_p`` as one product."""
+        ls = self.mapping
+        n = ls.shape[-1]
+        g = np.einsum("pabx,px->pab", self.local, weights) @ ls       # (P, V, n)
+        k = ls.reshape(-1, n).T @ g.reshape(-1, n)
+        k -= weights[:, 2].sum() * self.s_top
+        bent = np.flatnonzero(np.any(self.shortening, axis=(1, 2)))
+        if bent.size:
+            k -= np.tensordot(np.einsum("px,px->p", weights[bent], self.axial[bent]), self.shortening[bent], 1)
+        return k
+
+
+# ==================================================================================================
 class TurbineStructure:
     """Linear periodic structural model of the turbine at one operating point (module docstring).
 
@@ -434,13 +478,18 @@ class TurbineStructure:
         pts["sb"] = np.zeros((nr * t.n_blades, n, n))
         return pts
 
-    def point_kinematics(self, psi: float, points: dict | None = None):
+    def point_kinematics(self, psi: float, points: dict | None = None, hessian: bool = True):
         """Closed-form derivatives of point positions at q = 0, blade-1 azimuth ``psi``.
 
         ``points``: arrays of :meth:`blade_points` (default: the model's own mass points).
-        Returns ``J``, ``J_psi``, ``J_psipsi`` (P, 3, n), ``p_kl`` (P, 3, n, n), ``y0`` (P, 3)
-        (position relative to the apex), ``y0_psipsi`` (P, 3).
+        Returns ``J``, ``J_psi``, ``J_psipsi`` (P, 3, n), ``p_kl`` (P, 3, n, n; None with
+        ``hessian=False``), ``y0`` (P, 3) (position relative to the apex), ``y0_psipsi`` (P, 3).
         """
+        J, J1, J2, hess, y0, y2 = self._kinematics(psi, points, hessian)
+        return J, J1, J2, (None if hess is None else hess.matrices()), y0, y2
+
+    def _kinematics(self, psi: float, points: dict | None = None, hessian: bool = True):
+        """:meth:`point_kinematics` with the second derivatives as a :class:`_PointHessians`."""
         b = self.basis
         if points is None:
             points = {"a": self.pt_a, "offset": self.pt_offset, "v0": self.pt_v0, "l": self.pt_l,
@@ -476,6 +525,8 @@ class TurbineStructure:
         J = jw0 @ pt_l
         J1 = jw1 @ pt_l
         J2 = jw2 @ pt_l
+        if not hessian:
+            return J, J1, J2, None, y0, y2
         # Hessian of p in the local variables (only the non-zero blocks)
         hw = np.zeros((P, 9, 9, 3))
         hw[:, 2, 2] = b0 @ (_AX @ _AX).T
@@ -489,21 +540,12 @@ class TurbineStructure:
         hw[:, 5, 5] = y0 @ (sx @ sx).T
         for c_idx, col in ((6, 0), (7, 1)):
             hw[:, 5, c_idx] = hw[:, c_idx, 5] = q[:, :, col] @ sx.T
-        # p_kl[p, x] = L^T hw[..., x] L (batched products), over the local variables that have
-        # second derivatives (the other rows and columns of hw are zero)
+        # over the local variables that have second derivatives (the other rows and columns of
+        # hw are zero)
         sub = _HESSIAN_VARIABLES
-        ls = pt_l[:, sub, :]
-        pkl = np.swapaxes(ls, 1, 2)[:, None] @ np.moveaxis(hw[:, sub][:, :, sub], 3, 1) @ ls[:, None]
-        pkl[:, 2] -= self.s_top                                  # _EZ s_top: the z component only
-        bent = np.flatnonzero(np.any(pt_sb, axis=(1, 2)))          # points with a shortening Hessian
-        if bent.size:  # only the (few) non-zero entries of the shortening Hessians
-            n = pt_l.shape[-1]
-            sb = pt_sb.reshape(P, n * n)[bent]
-            cols = np.flatnonzero(np.any(sb, axis=0))
-            flat = pkl.reshape(P, 3, n * n)
-            sel = (bent[:, None, None], np.arange(3)[None, :, None], cols[None, None, :])
-            flat[sel] -= q[bent, :, 2][:, :, None] * sb[:, None, cols]
-        return J, J1, J2, pkl, y0, y2
+        hess = _PointHessians(local=hw[:, sub][:, :, sub], mapping=pt_l[:, sub, :], s_top=self.s_top,
+                              shortening=pt_sb, axial=q[:, :, 2])
+        return J, J1, J2, hess, y0, y2
 
     def point_matrices(self, psi: float, points=None):
         """Contribution of the point masses ``points`` (indices, default all) to M, C, K, F at one
@@ -511,7 +553,7 @@ class TurbineStructure:
         ``K = sum m (Omega^2 J^T J_psipsi + p_kl . (p_tt + g e_z))``, ``F = -sum m J^T (p_tt + g e_z)``."""
         om = self.params.rotor_speed
         g = GRAVITY if self.params.gravity else 0.0
-        J, J1, J2, pkl, y0, y2 = self.point_kinematics(psi)
+        J, J1, J2, hess, y0, y2 = self._kinematics(psi)
         w = self.pt_mass.copy()
         if points is not None:
             keep = np.zeros(w.size, dtype=bool)
@@ -523,7 +565,7 @@ class TurbineStructure:
         wacc = (acc * w[:, None]).reshape(-1)
         m = jw @ J.reshape(-1, n)
         c = 2 * om * (jw @ J1.reshape(-1, n))
-        k = om ** 2 * (jw @ J2.reshape(-1, n)) + (wacc @ pkl.reshape(-1, n * n)).reshape(n, n)
+        k = om ** 2 * (jw @ J2.reshape(-1, n)) + hess.contracted(acc * w[:, None])
         f = -(wacc @ J.reshape(-1, n))
         return m, c, k, f
 

@@ -221,3 +221,16 @@ def test_preload_fills_the_per_process_caches_a_forked_sweep_worker_inherits():
     assert turbine_model._aero_rotor.cache_info().currsize == 1
     TurbineModel(aero=False, rpm=10.0, pitch=0.0).preload()   # structure only: no aerodynamic rotor
     assert turbine_model._aero_rotor.cache_info().currsize == 1
+
+
+def test_contracted_point_hessians_equal_the_full_second_derivatives(shear):
+    """K's second-derivative term sum_p sum_x w_px p_kl[p, x] from the factored Hessians (one
+    product) equals the contraction of the full p_kl (P, 3, n, n), shortening terms included."""
+    st = dataclasses.replace(shear, ice_mass=800.0).structure
+    hess = st._kinematics(0.7)[3]
+    pkl = st.point_kinematics(0.7)[3]
+    assert np.any(hess.shortening)
+    w = np.random.default_rng(1).normal(size=(pkl.shape[0], 3))
+    full = np.einsum("px,pxkl->kl", w, pkl)
+    np.testing.assert_allclose(hess.contracted(w), full, rtol=0, atol=1e-13 * np.abs(full).max())
+    assert st.point_kinematics(0.7, hessian=False)[3] is None
