@@ -122,7 +122,9 @@ def _newton(residual_jacobian, x0, tol, max_iter, what):
     """Newton's method with backtracking on the residual max-norm. The factorised Jacobian is
     kept while the residual falls by at least 10x per step (chord steps: the Jacobian of the
     aerodynamic loads is the expensive part), and refreshed otherwise (at the new iterate when it
-    still lowered the residual)."""
+    still lowered the residual). ``residual_jacobian(x, want_jac[, known])`` returns the residual
+    (``known`` when given: the residual at x, already evaluated) and, with ``want_jac``, the
+    Jacobian or a solver of it."""
     x = x0.copy()
     r, jac = residual_jacobian(x, True)
     norm = np.abs(r).max()
@@ -139,10 +141,11 @@ def _newton(residual_jacobian, x0, tol, max_iter, what):
             lam *= 0.5
         step = lam * np.abs(dx).max()
         if not fresh and n_new > 0.1 * norm:
-            # slow progress with an old Jacobian: refresh it at the better of x and x_new, retry
+            # slow progress with an old Jacobian: refresh it at the better of x and x_new (whose
+            # residuals are known), retry
             if n_new < norm:
-                x = x_new
-            r, jac = residual_jacobian(x, True)
+                x, r = x_new, r_new
+            r, jac = residual_jacobian(x, True, r)
             norm = np.abs(r).max()
             fresh = True
             continue
@@ -177,7 +180,7 @@ def isotropic_steady_state(model: AeroelasticModel, psi: float = 0.0, tol: float
         y[0, 2 * n:] = x[n:]
         return y
 
-    def res_jac(x, want_jac):
+    def res_jac(x, want_jac, known=None):  # one call gives the residual and its Jacobian
         t = model.aero_terms(p, full(x), derivatives=want_jac)
         r = np.concatenate([k0 @ x[:n] - fs - t.force[0], t.separation_rate[0]])
         if not want_jac:
@@ -210,10 +213,13 @@ def periodic_steady_state(model: AeroelasticModel, n_intervals: int = 48, tol: f
     prev = np.roll(np.arange(mi), 1)                      # node i-1 (cyclic)
     stride = mi // jacobian_nodes if jacobian_nodes and mi % jacobian_nodes == 0 else 1
 
-    def res_jac(x, want_jac):
+    def res_jac(x, want_jac, known=None):  # known: the residual at x, when already evaluated
         y = x.reshape(mi, nstate)
-        f = model.derivative(psi, y)
-        r = (y - y[prev]) - 0.5 * h * (f + f[prev])
+        if known is None:
+            f = model.derivative(psi, y)
+            r = (y - y[prev]) - 0.5 * h * (f + f[prev])
+        else:
+            r = known.reshape(mi, nstate)
         if not want_jac:
             return r.ravel(), None
         if stride > 1:  # Newton matrix from the Jacobian at every stride-th node, interpolated
