@@ -199,28 +199,31 @@ def coleman_state_matrix(system: PeriodicSystem, psi) -> np.ndarray:
     """
     tr = ColemanTransform(system)
     psi = np.atleast_1d(np.asarray(psi, dtype=float))
-    a = np.array(system.state_matrix(psi), dtype=float)
+    a = system.state_matrix(psi)
     if not tr.blade_groups:
-        return a
+        return np.array(a, dtype=float)
     b = system.n_blades
     bm = multiblade_matrix(psi, b)                                              # (P, B, B)
     binv = multiblade_inverse(psi, b)
     drift = system.rotor_speed * (binv @ multiblade_matrix(psi, b, derivative=1))
     p_n, n = a.shape[:2]
     if tr.blade_blocks is None:  # any layout: the rows and columns of every group by index
+        a = np.array(a, dtype=float)
         groups = np.array(tr.blade_groups)                                      # (G, B)
         a[:, groups, :] = binv[:, None] @ a[:, groups, :]
         a[:, :, groups] = np.moveaxis(np.moveaxis(a[:, :, groups], 1, 2) @ bm[:, None], 2, 1)
         a[:, groups[:, :, None], groups[:, None, :]] -= drift[:, None]
         return a
+
     def left(x, mat):  # x -> diag(mat on the blade blocks) x, on contiguous blade-major rows
         for start, k in tr.blade_blocks:
             stop = start + b * k
             x[:, start:stop, :] = (mat @ x[:, start:stop, :].reshape(p_n, b, k * n)).reshape(p_n, b * k, n)
         return x
 
-    # A T = (T^T A^T)^T: the columns as the rows of the transpose (contiguous copies)
-    a = np.swapaxes(left(np.swapaxes(a, 1, 2).copy(), np.swapaxes(bm, 1, 2)), 1, 2).copy()
+    # A T = (T^T A^T)^T: the columns as the rows of the transpose (contiguous copies; A itself,
+    # the system's, is not written)
+    a = np.swapaxes(left(np.ascontiguousarray(np.swapaxes(a, 1, 2), dtype=float), np.swapaxes(bm, 1, 2)), 1, 2).copy()
     a = left(a, binv)
     for start, k in tr.blade_blocks:
         stop = start + b * k
