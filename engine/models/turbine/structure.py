@@ -161,18 +161,33 @@ class StructuralBasis:
     their dominant direction (so q is a tip deflection in m). Tower modes: the first two fore-aft and
     side-side modes of :class:`TowerBeam` with the rigid rotor-nacelle assembly on top (its mass
     matrix from the same point masses), scaled to unit tower-top displacement.
+
+    ``blade_shapes`` (optional, (n_free, 3) DOF vectors of the blade beam's mesh, columns flap1,
+    edge1, flap2) replaces the beam's modes by other assumed shapes, e.g. ElastoDyn's polynomial
+    shapes turned by the structural twist for a like-for-like comparison with OpenFAST; their
+    stiffness and mass come from the same beam (``S^T K S``, ``S^T M S``, coupled where the shapes
+    are not its modes), ``blade_frequencies_hz`` are then the Rayleigh quotients of the diagonal.
     """
 
-    def __init__(self, turbine: TurbineDefinition, n_blade_elements: int = 40, n_tower_elements: int = 30):
+    def __init__(self, turbine: TurbineDefinition, n_blade_elements: int = 40, n_tower_elements: int = 30,
+                 blade_shapes: np.ndarray | None = None):
         self.turbine = t = turbine
         require(len(set(map(id, t.blades))) == 1 or all(
             np.array_equal(b.mass_per_length, t.blades[0].mass_per_length) for b in t.blades),
             "blades with different structural data are not supported; use blade_stiffness_factors/ice_mass")
         self.blade_beam = bb = BladeBeam(t.blades[0], t.blade_length, t.hub_radius, t.precone, n_blade_elements)
-        modes = bb.modes(0.0, 0.0, 6)
-        idx = [modes.names.index(n) for n in BLADE_MODE_NAMES]
-        self.blade_shapes = modes.shapes[idx].T                         # (n_free, 3)
-        self.blade_frequencies_hz = modes.frequencies_hz[idx]
+        if blade_shapes is None:
+            modes = bb.modes(0.0, 0.0, 6)
+            idx = [modes.names.index(n) for n in BLADE_MODE_NAMES]
+            self.blade_shapes = modes.shapes[idx].T                     # (n_free, 3)
+            self.blade_frequencies_hz = modes.frequencies_hz[idx]
+        else:
+            shapes = np.asarray(blade_shapes, dtype=float)
+            require(shapes.shape == (bb.mesh.n_free, len(BLADE_MODE_NAMES)),
+                    f"blade_shapes must have shape ({bb.mesh.n_free}, {len(BLADE_MODE_NAMES)}), got {shapes.shape}")
+            self.blade_shapes = shapes
+            self.blade_frequencies_hz = np.sqrt(np.einsum("fk,fg,gk->k", shapes, bb.stiffness, shapes)
+                                                / np.einsum("fk,fg,gk->k", shapes, bb.mass, shapes)) / (2 * np.pi)
         phi = np.einsum("pif,fk->pik", bb.displacement_basis, self.blade_shapes)  # (ng, 3, 3) pitched frame
         self.blade_phi = phi
         self.blade_point_mass = bb.point_mass

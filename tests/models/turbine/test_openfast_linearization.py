@@ -10,10 +10,27 @@ the worst is 3.44 % in frequency (2nd flap BW) and, in damping, 3.7 % for the 1s
 7.6-9.3 % for the 2nd flap and 1st edge BW, and 11.7 % for the 1st edge FW, past the 10 % kept
 for the others (expected failure below). The tip node, at the largest modal amplitude and the
 full tip speed, adds aerodynamic damping: 1st flap +5.2 ... +6.5 %, 2nd flap +10.5 %, 1st edge
-+4 %. The excess is not the model's flexible tower: with the tower 100 times stiffer (closer to
-OpenFAST's linearisation, which has no tower) the edge and 2nd flap frequencies come within
-0.8-1.8 % of OpenFAST's but their dampings stay 10-13 % above (measured, not a test). Before
-(end nodes unloaded, sections turned by one finite rotation as ElastoDyn turns them): worst
++4 %.
+
+Where the damping excess comes from (measured, numbers per mode against OpenFAST's):
+
+- 2nd flap: the blade's assumed shapes. OpenFAST linearises ElastoDyn's polynomial shapes turned
+  by the structural twist (tests/oracles/elastodyn_blade_shapes.py); the model uses the coupled
+  modes of its twisted beam, whose 2nd flap mode moves in plane the other way at the tip (-0.078
+  against +0.042 per unit flap). With ElastoDyn's shapes the 2nd flap dampings are 2.7-4.5 % high
+  (test below), the 1st flap -2.8 ... +2.8 %, the frequencies within 2.5 %.
+- 1st edge: not the shapes (ElastoDyn's: BW 7.8 %, FW 11.1 %), not the tower (100 times stiffer:
+  12.4 % / 14.2 % with the beam's modes, 11.7 % / 13.7 % with ElastoDyn's shapes), not dynamic stall
+  (quasi-steady: unchanged to 0.01 %), not the finite-difference steps (x 1000: unchanged), not
+  the averaged-MBC reduction (the model's Coleman average is within 0.05 points of its Floquet
+  result). The tip node carries 4-5 points of it (ElastoDyn's shapes, its derivatives dropped:
+  BW 3.4 %, FW 6.5 %, but the 1st flap S 8.9 % and the 2nd flap 5.6-7.3 % low), and AeroDyn loads
+  the tip node in its
+  frozen-wake linearisation as the model does (BEMT.f90 ``computeFrozenWake``: induced velocities
+  ``-a V_x`` and ``a' V_y`` held, so the tip node's inflow angle follows the perturbed V_x), so it
+  is no error to remove. The edge excess stays unexplained.
+
+Before (end nodes unloaded, sections turned by one finite rotation as ElastoDyn turns them): worst
 3.0 % in frequency (2nd flap BW) and 7.9 % in damping (1st flap S, 1st edge FW 7.2 %); 3.1 % and
 7.9 % with the former linearised turn of each section axis; 3.3 % and 9.3 % (1st edge FW) with
 the former strip rule. With AeroDyn 15's section axes
@@ -34,8 +51,12 @@ from engine.models.turbine.aeroelastic import AeroelasticModel
 from engine.models.turbine.linearization import linearize
 from engine.models.turbine.model import TurbineModel, floquet_step_count
 from engine.models.turbine.steady_state import solve_steady_state
+from engine.models.turbine.structure import StructuralBasis, TurbineStructure
+from oracles.elastodyn_blade_shapes import hermite_dofs
 
-DATA = Path(__file__).resolve().parents[3] / "engine" / "data" / "openfast-lin" / "5MW_Land_Lin_Rotating"
+ROOT = Path(__file__).resolve().parents[3]
+DATA = ROOT / "engine" / "data" / "openfast-lin" / "5MW_Land_Lin_Rotating"
+BLADE = ROOT / "engine" / "data" / "nrel5mw" / "NRELOffshrBsline5MW_Blade.dat"
 #: OpenFAST's modes in ascending frequency, named as the model names them
 NAMES = ["1st flap BW", "1st flap S", "1st flap FW", "1st edge BW", "1st edge FW",
          "2nd flap BW", "2nd flap S", "2nd flap FW"]
@@ -62,6 +83,14 @@ def openfast():
     r = mbc_average(load_lin_set([DATA / f"Main.{i}.lin" for i in (1, 12, 24)]))
     order = np.argsort(r.natural_frequencies_hz)[:len(NAMES)]
     return {n: (r.natural_frequencies_hz[k], r.damping_ratios[k]) for n, k in zip(NAMES, order)}
+
+
+def _modes(aeroelastic: AeroelasticModel, m: TurbineModel) -> dict:
+    system = linearize(aeroelastic, solve_steady_state(aeroelastic, m.is_isotropic, n_intervals=m.n_intervals),
+                       name="turbine")
+    res = analyze(system, method="floquet", labelling=m.labelling(), n_steps=floquet_step_count(system),
+                  closed_form=True)
+    return {x.label: (abs(x.eigenvalue) / (2 * np.pi), x.damping_ratio) for x in res.modes if x.label in NAMES}
 
 
 @pytest.fixture(scope="module")
@@ -94,8 +123,9 @@ def test_rotor_modes_agree_with_openfast_linearisation(model, openfast):
     assert model["1st edge FW"][1] / openfast["1st edge FW"][1] - 1 == pytest.approx(0.117, abs=0.005)
 
 
-@pytest.mark.xfail(strict=True, reason="the 1st edge FW damping is 11.7 % above OpenFAST's with the loaded "
-                                       "tip node (7.2 % before); the other modes are within 10 %")
+@pytest.mark.xfail(strict=True, reason="the 1st edge FW damping is 11.7 % above OpenFAST's (7.2 % with the tip "
+                                       "node unloaded, which AeroDyn loads); not the blade shapes (11.1 % with "
+                                       "ElastoDyn's), the tower, dynamic stall or the step sizes (module docstring)")
 def test_first_edge_forward_whirl_damping_within_10_percent(model, openfast):
     assert model["1st edge FW"][1] == pytest.approx(openfast["1st edge FW"][1], rel=0.10)
 
@@ -116,3 +146,34 @@ def test_aerodyn_section_axes_move_the_edge_damping_past_the_bound(openfast):
     assert got["1st edge BW"][1] / openfast["1st edge BW"][1] - 1 == pytest.approx(0.120, abs=0.005)
     for name in NAMES:                                   # frequencies stay within 3.5 %
         assert got[name][0] == pytest.approx(openfast[name][0], rel=0.035), name
+
+
+#: the model with ElastoDyn's blade shapes (oracles.elastodyn_blade_shapes) instead of the beam's modes
+MODEL_ELASTODYN_SHAPES = {"1st flap BW": (0.5920, 0.6402), "1st flap S": (0.7363, 0.5106),
+                          "1st flap FW": (0.8455, 0.4526), "1st edge BW": (0.9598, 0.0176),
+                          "1st edge FW": (1.2636, 0.0137), "2nd flap BW": (1.8078, 0.1624),
+                          "2nd flap S": (2.0266, 0.1468), "2nd flap FW": (2.1060, 0.1398)}
+
+
+def test_elastodyn_blade_shapes_explain_the_second_flap_damping_not_the_edge(model, openfast):
+    """With ElastoDyn's assumed blade shapes (polynomials of the blade file turned by the structural
+    twist, what OpenFAST's linearisation uses) in place of the beam's coupled modes, the 2nd flap
+    dampings come within 2.7-4.5 % of OpenFAST's (beam modes 7.6-9.3 %): their in-plane tip part
+    is +0.042 against the beam mode's -0.078 (tests/oracles/test_elastodyn_blade_shapes.py). The
+    1st edge dampings stay 7.8 % (BW) and 11.1 % (FW) above, so the edge excess is not the shapes."""
+    m = TurbineModel(wind_speed=8.0, rpm=9.0, pitch=0.0)
+    am = m.aeroelastic
+    turbine = am.structure.turbine
+    basis = StructuralBasis(turbine, blade_shapes=hermite_dofs(BLADE, am.structure.basis.blade_beam.mesh.nodes))
+    got = _modes(AeroelasticModel(TurbineStructure(turbine, am.structure.params, basis), am.rotor, am.conditions), m)
+    for name, (f, zeta) in MODEL_ELASTODYN_SHAPES.items():
+        assert got[name][0] == pytest.approx(f, abs=2e-4), name
+        assert got[name][1] == pytest.approx(zeta, abs=2e-4), name
+        assert got[name][0] == pytest.approx(openfast[name][0], rel=0.035), name
+    for name in ("2nd flap BW", "2nd flap S", "2nd flap FW"):
+        assert abs(got[name][1] / openfast[name][1] - 1) < 0.05, name
+        assert model[name][1] / openfast[name][1] - 1 > 0.075, name          # the beam's modes
+    for name in NAMES[:3]:                                                   # 1st flap: within 3 %
+        assert abs(got[name][1] / openfast[name][1] - 1) < 0.03, name
+    assert got["1st edge FW"][1] / openfast["1st edge FW"][1] - 1 == pytest.approx(0.111, abs=0.005)
+    assert got["1st edge BW"][1] / openfast["1st edge BW"][1] - 1 == pytest.approx(0.078, abs=0.005)

@@ -228,3 +228,9 @@ def test_hub_and_nacelle_points_match_sympy_lagrange(general_structure):
 def test_blade_point_matches_sympy_lagrange(general_structure):
     """A pitched, coned blade point with tower, drivetrain and blade coordinates (about 15 s)."""
     _compare_with_sympy(general_structure, 100, [0, 1, 11, 13])
+
+
+def test_blade_shapes_of_the_wrong_shape_are_refused(turbine):
+    from engine.models.turbine.structure import StructuralBasis
+    with pytest.raises(InputError, match=r"blade_shapes must have shape \(160, 3\)"):
+        StructuralBasis(turbine, blade_shapes=np.zeros((10, 3)))
