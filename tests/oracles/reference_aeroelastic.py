@@ -179,6 +179,7 @@ class AeroelasticTurbine:
         self._m, self._c, self._k = mck
         self._f = s.steady_load(self.azimuth)
         self._minv = np.linalg.inv(self._m)
+        self._coriolis_setup()
         self.aero = bool(c.aero)
         self.n_f = 0
         if not self.aero:
@@ -262,11 +263,54 @@ class AeroelasticTurbine:
             rate = rate.reshape(x.shape[:2] + (self.n_f,))
         return qa, rate
 
+    def _coriolis_setup(self):
+        """Rotor-frame displacement of the blade points per mode (beam convention: rotation about
+        +x, blade along z before cone and pitch), span axes and point masses, for
+        :meth:`_shortening_coriolis`."""
+        b = self.structure.basis
+        t = self.turbine
+        c = self.conditions
+        pitch = np.radians(c.pitch_deg + np.asarray(c.pitch_offsets_deg))
+        self._cor_p, self._cor_es = [], []
+        for j in range(t.n_blades):
+            cp, sp = math.cos(pitch[j]), math.sin(pitch[j])
+            cc, sc = math.cos(t.precone), math.sin(t.precone)
+            rcp = np.array([[cc, 0, sc], [0, 1, 0], [-sc, 0, cc]]) @ np.array([[cp, sp, 0], [-sp, cp, 0], [0, 0, 1]])
+            self._cor_p.append(np.einsum("ij,pjk->pik", rcp, b.blade_phi))        # (ng, 3, K)
+            self._cor_es.append(rcp[:, 2])
+        self._cor_mass = b.blade_point_mass
+        self._cor_slopes = b.blade_slope_integrals                                 # (ng, K, K)
+
+    def _shortening_coriolis(self, q, v):
+        """Coriolis force of the radially shortened blades beyond the structure's linear Coriolis
+        matrix, (..., n): each blade point moves by ``P q - s(q) e_s`` with the shortening
+        ``s = q^T S_p q / 2``, so its Jacobian is ``J(q) = P - e_s (S_p q)^T`` and the Coriolis
+        force ``-2 Omega sum_p m_p J^T (e_x x J q')``; minus the same at q = 0."""
+        om = self.conditions.rotor_speed
+        k = self._cor_slopes.shape[1]
+        out = np.zeros(q.shape)
+        ex = np.array([1.0, 0.0, 0.0])
+        for j, (p, es) in enumerate(zip(self._cor_p, self._cor_es)):
+            sl = slice(k * j, k * (j + 1))
+            bq = np.einsum("pkl,...l->...pk", self._cor_slopes, q[..., sl])       # (..., ng, K)
+            u0 = np.einsum("pik,...k->...pi", p, v[..., sl])                        # P q'
+            ds = np.einsum("...pk,...k->...p", bq, v[..., sl])                      # s'
+            full = u0 - ds[..., None] * es                                          # J q'
+            f_full = np.cross(ex, full)
+            f_lin = np.cross(ex, u0)
+            m = self._cor_mass[:, None]
+            gen = (np.einsum("pik,...pi->...k", p * m[..., None], f_full - f_lin)
+                   - np.einsum("...pk,...p->...k", bq * m, f_full @ es))
+            out[..., sl] = -2 * om * gen
+        return out
+
     def rhs(self, x):
-        """x' for states (m, K, N) at the grid points (nonlinear aerodynamics)."""
+        """x' for states (m, K, N) at the grid points (nonlinear aerodynamics and the Coriolis force
+        of the shortened blades)."""
         q, v, f = self._split(x)
         qa, rate = self.aero_terms(x)
         force = self._f[:, None] + qa - np.einsum("mij,mKj->mKi", self._c, v) - np.einsum("mij,mKj->mKi", self._k, q)
+        force = force + self._shortening_coriolis(q, v)
         acc = np.einsum("mij,mKj->mKi", self._minv, force)
         return np.concatenate([v, acc, rate], axis=-1)
 

@@ -8,7 +8,9 @@ and the steady state y*(psi) of :mod:`engine.models.turbine.steady_state`:
         M^{-1}(Q_q - K) & M^{-1}(Q_{\\dot q} - C) & M^{-1} Q_f \\\\
         g_q & g_{\\dot q} & g_f \\end{bmatrix}
 
-M, C, K from the structural model (analytic, at any azimuth); the aerodynamic matrices
+M, C, K from the structural model (analytic, at any azimuth), C with the Coriolis coupling of
+the steady blade deflection (:meth:`TurbineStructure.deflection_coriolis`, carried in the
+``Q_q'`` samples); the aerodynamic matrices
 ``Q_q, Q_q', Q_f, g_q, g_q', g_f`` by central differences of the section inputs
 (:meth:`AeroelasticModel.aero_terms`), sampled on a uniform azimuth grid and represented by their
 truncated Fourier series, so ``A(psi)`` is available at arbitrary azimuths, vectorised over psi.
@@ -103,7 +105,9 @@ def linearize(model: AeroelasticModel, steady: SteadyState, name: str = "turbine
         tower = [i for i, c in enumerate(model.structure.coordinates) if not c.is_blade]
         tower_ref[tower] = steady.states[:, tower].mean(axis=0)
     t = model.aero_terms(psi, y, derivatives=True, tower_reference=tower_ref)
-    force = np.concatenate([t.d_force_q, t.d_force_qdot, t.d_force_f], axis=2)
+    # the Coriolis coupling of the deflected blades (structural, but of the steady state)
+    coriolis = model.structure.deflection_coriolis(y[:, :model.n])
+    force = np.concatenate([t.d_force_q, t.d_force_qdot - coriolis, t.d_force_f], axis=2)
     rate = np.concatenate([t.d_rate_q, t.d_rate_qdot, t.d_rate_f], axis=2)
     lin = AeroelasticLinearization(structure=model.structure, n=model.n, nf=model.nf, n_samples=psi.size,
                                    force_coef=real_fourier_coefficients(force),

@@ -612,6 +612,42 @@ class TurbineStructure:
         """(M, C, K) at blade-1 azimuths psi (rad, shape (P,)), each (P, n, n), SI units."""
         return self._evaluate("m", psi), self._evaluate("c", psi), self._evaluate("k", psi)
 
+    def deflection_coriolis(self, q) -> np.ndarray:
+        r"""Coriolis coupling of the blade coordinates about deflected blades ``q`` (P, n), (P, n, n),
+        N s/m: the gyroscopic damping matrix to add to C when linearising about a deflected state.
+
+        A blade point p shortens radially by ``s_p = q_j^T S_p q_j / 2`` (S_p the slope integrals
+        of the foreshortening, :meth:`HermiteBeamMesh.modal_slope_integrals`); about a deflection
+        q0 its radial velocity is ``-(b_p . q') e_s``, ``b_p = S_p q0``, and the Coriolis force
+        ``2 m_p Omega (b_p . q') t`` (t = n x e_s, the direction of rotation) does work on the
+        blade's modes through their displacement along t, ``a_p = t . P_p``; the reciprocal force
+        of the tangential velocity acts through the shortening. Both together:
+
+        .. math:: C_d = C_1 - C_1^T, \qquad C_1 = -2\Omega \sum_p m_p\, a_p b_p^T
+
+        per blade (rotor frame of the beam, precone and pitch included), zero about the undeformed
+        blade; the linear Coriolis matrix of :meth:`BladeBeam.rotating_matrices` is the part
+        independent of q0. The flap deflection of the NREL 5-MW at 8 m/s (about 3.2 m at the tip)
+        makes it a flap-edge coupling of the order of the aerodynamic one. Not included: its work
+        on the drivetrain and tower coordinates (the tangential motion of the whole rotor) and
+        the stiffness terms linear in q0 (higher order in the slopes)."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        b = self.basis
+        bb = b.blade_beam
+        t = self.turbine
+        om = self.params.rotor_speed
+        k = b.blade_shapes.shape[1]
+        out = np.zeros((q.shape[0], self.n, self.n))
+        for j in range(t.n_blades):
+            rcp = rot_y(t.precone) @ rot_z(-self.params.blade_pitch[j])     # pitched -> rotor frame
+            tang = np.cross([1.0, 0.0, 0.0], rcp @ np.array([0.0, 0.0, 1.0]))
+            a = np.einsum("i,ij,pjk->pk", tang, rcp, b.blade_phi)                   # (ng, K)
+            sl = slice(k * j, k * (j + 1))
+            bq = np.einsum("pkl,ql->qpk", b.blade_slope_integrals, q[:, sl])          # (P, ng, K)
+            c1 = -2 * om * np.einsum("p,pk,qpl->qkl", bb.point_mass, a, bq)
+            out[:, sl, sl] = c1 - np.swapaxes(c1, 1, 2)
+        return out
+
     def steady_load(self, psi) -> np.ndarray:
         """Generalised steady structural load F(psi) (gravity and centrifugal), (P, n)."""
         return self._evaluate("f", psi)

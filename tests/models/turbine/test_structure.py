@@ -234,3 +234,32 @@ def test_blade_shapes_of_the_wrong_shape_are_refused(turbine):
     from engine.models.turbine.structure import StructuralBasis
     with pytest.raises(InputError, match=r"blade_shapes must have shape \(160, 3\)"):
         StructuralBasis(turbine, blade_shapes=np.zeros((10, 3)))
+
+
+def test_deflection_coriolis_is_the_coriolis_matrix_of_the_shortened_blade(turbine):
+    """C(q0) - C(0) of the Coriolis damping ``2 Omega sum m J^T [e_x x] J`` with the Jacobian of the
+    shortened blade ``J = P - e_s (S_p q0)^T`` (rotor frame of the beam, the convention of its
+    linear Coriolis matrix) equals :meth:`TurbineStructure.deflection_coriolis`; skew, zero about
+    the undeformed blade, and its flap-edge entry changes sign with the flap deflection."""
+    from engine.models.turbine.beam import rot_y, rot_z
+    om, pitch = 1.2, 0.1
+    st = TurbineStructure(turbine, StructuralParameters(rotor_speed=om, pitch=pitch))
+    b = st.basis
+    q0 = np.zeros(st.n)
+    q0[:3] = [3.0, 0.4, -0.2]                                   # blade 1: flap1, edge1, flap2
+    got = st.deflection_coriolis(q0)[0]
+    rcp = rot_y(turbine.precone) @ rot_z(-pitch)
+    p = np.einsum("ij,pjk->pik", rcp, b.blade_phi)              # (ng, 3, K) rotor frame
+    e_s = rcp @ np.array([0.0, 0.0, 1.0])
+    bq = b.blade_slope_integrals @ q0[:3]                        # (ng, K)
+
+    def coriolis(jac):
+        ex_j = np.cross(np.array([1.0, 0.0, 0.0])[None, :, None], jac, axis=1)   # [e_x x] J
+        return 2 * om * np.einsum("p,pik,pil->kl", b.blade_point_mass, jac, ex_j)
+
+    want = coriolis(p - e_s[None, :, None] * bq[:, None, :]) - coriolis(p)
+    np.testing.assert_allclose(got[:3, :3], want, rtol=1e-10, atol=1e-9 * np.abs(want).max())
+    np.testing.assert_allclose(got, -got.T, atol=1e-12)
+    assert np.all(got[3:, :] == 0) and np.all(got[:, 3:] == 0)
+    assert np.all(st.deflection_coriolis(np.zeros(st.n)) == 0)
+    assert abs(got[0, 1]) > 10 and np.sign(st.deflection_coriolis(-q0)[0][0, 1]) == -np.sign(got[0, 1])
