@@ -95,9 +95,10 @@ Items 1-4 are the record of what was checked before; their figures are those bef
      section plane gives 0.1-0.5 % more. With AeroDyn's axes the model is within 3 % of the
      reference from 12 to 16 m/s (thrust +0.1 ... +2.6 %, torque +0.1 ... +0.4 %), and the
      torque to 21 m/s; thrust stays 3.3-4.6 % high from 17 m/s, where the rigid BEM already is
-     (+4.3 % at 20 m/s). It is not the model's default because it raises the 1st edge FW damping
-     at 8 m/s to 10.9 % above OpenFAST's linearisation, past the 10 % kept there
-     (tests/models/turbine/test_openfast_linearization.py).
+     (+4.3 % at 20 m/s). It was not made the model's default because it raised the 1st edge FW
+     damping at 8 m/s to 10.9 % above OpenFAST's linearisation (15.3 % with the loaded end nodes),
+     past the 10 % kept there (tests/models/turbine/test_openfast_linearization.py); with the
+     Coriolis coupling of the deflected blades that is 2.6 % (default axes -0.2 %).
 
 5. The cause: the root and tip nodes carry load in AeroDyn (engine.models.turbine.aero.rotor,
    tests/oracles/aerodyn_end_nodes.py). Where the tip (hub) loss constant is zero, the last node
@@ -121,10 +122,12 @@ Items 1-4 are the record of what was checked before; their figures are those bef
    default) 0.1 %, 0.5 %, 0.4 % more.
 
    The linearised modes at 8 m/s / 9 rpm (tests/models/turbine/test_openfast_linearization.py)
-   move with the loaded tip node: within 3.44 % of OpenFAST's in frequency (2nd flap BW; 3.0 %
+   moved with the loaded tip node: within 3.44 % of OpenFAST's in frequency (2nd flap BW; 3.0 %
    before) and 1.9-3.7 % in 1st flap damping (7.9 % before); the 2nd flap and 1st edge dampings
-   rise to 7.6-11.7 % above OpenFAST's (1st edge FW 11.7 %, 7.2 % before), past the 10 % there
-   for the 1st edge FW alone. The end nodes are AeroDyn's and the BEM's, so the model keeps them.
+   rose to 7.6-11.7 % above OpenFAST's (1st edge FW 11.7 %, 7.2 % before). The end nodes are
+   AeroDyn's and the BEM's, so the model keeps them; the 1st edge excess was the missing Coriolis
+   coupling of the deflected blades (now -3.3 % and -0.2 %), the 2nd flap's (7.7-9.2 %) is the
+   blades' assumed shapes (ElastoDyn's polynomials against the beam's modes).
 
    Rigid against rigid (tests/models/turbine/test_openfast_rigid_power_curve.py): welib's rigid
    OpenFAST power curve runs unsteady airfoils, whose steady state is not the static polar for
