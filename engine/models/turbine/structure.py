@@ -27,6 +27,11 @@ the rotation chain at q = 0), checked against a sympy derivation in the tests.
 
 The matrices are trigonometric polynomials of degree <= 2 in the azimuth; they are evaluated at 8
 azimuths once and interpolated exactly by their Fourier coefficients.
+
+About a deflected state q0 (the aeroelastic steady state) the Jacobian of the shortened blade,
+``J = P - e_s (S q0)^T``, adds a Coriolis coupling of flap and edge that is linear in q0
+(:meth:`TurbineStructure.deflection_coriolis`, added by the aeroelastic linearisation); the other
+terms of the linearisation about q0 are not included.
 """
 from __future__ import annotations
 
@@ -629,8 +634,10 @@ class TurbineStructure:
         blade; the linear Coriolis matrix of :meth:`BladeBeam.rotating_matrices` is the part
         independent of q0. The flap deflection of the NREL 5-MW at 8 m/s (about 3.2 m at the tip)
         makes it a flap-edge coupling of the order of the aerodynamic one. Not included: its work
-        on the drivetrain and tower coordinates (the tangential motion of the whole rotor) and
-        the stiffness terms linear in q0 (higher order in the slopes)."""
+        on the drivetrain and tower coordinates (the tangential motion of the whole rotor), the
+        stiffness terms linear in q0 (higher order in the slopes), and in a periodic steady state
+        the Coriolis force of the steady motion itself (``-C_d(q0) q0'``, quadratic in it) and its
+        derivative in q (the reference coupling of the tests includes both: the dampings agree)."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         b = self.basis
         bb = b.blade_beam
