@@ -80,9 +80,12 @@ class MapView(pn.viewable.Viewer):
             self._refresh()
         else:
             with set_curdoc(doc):
-                pn.state.execute(self._refresh, schedule=True)
+                pn.state.execute(self._refresh_in_order, schedule=True)
 
-    @in_order()
+    def _refresh_in_order(self):
+        with in_order():  # (a queued refresh; the first one is part of the tab's own rendering)
+            self._refresh()
+
     def _refresh(self):
         self._dirty = False
         s, a = self.state, self.app_state

@@ -14,7 +14,6 @@ from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.plotting import figure
 
 from . import response_plots as rp
-from .session import in_order
 from .export import add_export_tools
 from .plots import track_color
 from .response_state import MAX_OUTPUTS_SHOWN, ResponseState
@@ -131,7 +130,6 @@ class ResponseView(pn.viewable.Viewer):
         if self.state.result is None and not self.state.running:
             self.state.request()
 
-    @in_order()
     def _refresh_result(self, *events):
         r = self.state.result
         # the outputs in words, as the choices show them (ResponseState: {words: name})
@@ -139,7 +137,6 @@ class ResponseView(pn.viewable.Viewer):
         self.figure.update(r, words)
         self.table.value = rp.peak_table(r, words)
 
-    @in_order()
     def _refresh_status(self, *events):
         s = self.state
         last = "  \nThe plot shows the last result." if s.error and s.result is not None else ""

@@ -14,7 +14,7 @@ import panel as pn
 import param
 
 from . import sysid_plots as plots
-from .session import in_order, is_served, session_runner
+from .session import is_served, session_runner
 from .sysid_state import CASES, DECAY_REVOLUTIONS, METHODS, SysIdState
 from .text import plain
 
@@ -176,7 +176,6 @@ class SysIdView(pn.viewable.Viewer):
         self._refresh_status()
 
     # ---- refreshers -----------------------------------------------------------------------------
-    @in_order()
     def _refresh_results(self, *events):
         s = self.state
         figs = s.rendered if s.rendered is not None else render_figures(s.study)
