@@ -76,22 +76,30 @@ def in_order():
             doc.unhold()  # (the other events, e.g. callbacks added, as Bokeh handles them)
 
 
-def _resume_queue_later(doc, tries: int = 200):
+#: how often (s) and how long at most (s) a session's queued messages are looked after
+QUEUE_CHECK_INTERVAL, QUEUE_CHECK_LIMIT = 0.02, 120.0
+
+
+def _resume_queue_later(doc):
     """Make sure Panel's queue of messages for ``doc`` is written. Its writer task ends, once the
     messages it took are written, by marking the queue idle; messages queued meanwhile then wait
     for the next message anyone sends (a page whose last change was queued so showed nothing more).
-    Every 20 ms, while messages wait and no writer runs, a writer is started (``tries`` times)."""
-    def resume(left):
-        if doc not in document_io._WRITE_MSGS:
+    Every :data:`QUEUE_CHECK_INTERVAL` s, while messages wait and no writer runs, a writer is
+    started, until the queue is empty (or the session closed, or :data:`QUEUE_CHECK_LIMIT`)."""
+    loop = asyncio.get_event_loop()
+    deadline = loop.time() + QUEUE_CHECK_LIMIT
+
+    def resume():
+        if doc.session_context is None or loop.time() > deadline:
             return
-        if doc not in document_io._WRITE_BLOCK:
+        waiting = doc in document_io._WRITE_MSGS
+        if waiting and doc not in document_io._WRITE_BLOCK:
             document_io._WRITE_BLOCK[doc] = True
             document_io._dispatch_write_task(doc, document_io._dispatch_msgs, doc)
-        if left > 1:
-            loop.call_later(0.02, resume, left - 1)
+        if waiting or doc in document_io._WRITE_BLOCK:
+            loop.call_later(QUEUE_CHECK_INTERVAL, resume)
 
-    loop = asyncio.get_event_loop()
-    loop.call_later(0.02, resume, tries)
+    loop.call_later(QUEUE_CHECK_INTERVAL, resume)
 
 
 def _socket_busy(doc, connections) -> bool:
