@@ -461,13 +461,20 @@ def floquet_step_count(system: PeriodicSystem) -> int:
     the same with ice + gravity + tilt. So the bound keeps the shown modes within 1e-6 relative
     of the converged values along the schedule (tests/models/turbine/test_fast_paths.py).
     """
+    return _doubled_step_count(system, FLOQUET_MAX_STEP_RADIUS, FLOQUET_ERROR_MEASURE)
+
+
+def _doubled_step_count(system: PeriodicSystem, max_step_radius: float, error_measure: float) -> int:
+    """The smallest power of two n >= FLOQUET_MIN_STEPS (at most MAX_STEPS) with the step's
+    h rho <= ``max_step_radius`` and (h rho)^6 (Omega/rho)^2 <= ``error_measure`` (rho: the
+    spectral radius of A(psi), at least Omega; h = T/n)."""
     from engine.core.propagator import MAX_STEPS, spectral_radius
     om = system.rotor_speed
     rho = max(spectral_radius(system), om)
     n = FLOQUET_MIN_STEPS
     while n < MAX_STEPS:
         hr = system.period / n * rho
-        if hr <= FLOQUET_MAX_STEP_RADIUS and hr ** 6 * (om / rho) ** 2 <= FLOQUET_ERROR_MEASURE:
+        if hr <= max_step_radius and hr ** 6 * (om / rho) ** 2 <= error_measure:
             break
         n *= 2
     return n
@@ -498,18 +505,9 @@ def multiblade_step_count(system: PeriodicSystem) -> int:
     (tests/models/turbine/test_fast_paths.py).
     """
     from engine.core.coleman import isotropy_check
-    from engine.core.propagator import MAX_STEPS, spectral_radius
     if isotropy_check(system).variation > MULTIBLADE_MAX_VARIATION:
         return floquet_step_count(system)
-    om = system.rotor_speed
-    rho = max(spectral_radius(system), om)
-    n = FLOQUET_MIN_STEPS
-    while n < MAX_STEPS:
-        hr = system.period / n * rho
-        if hr <= MULTIBLADE_MAX_STEP_RADIUS and hr ** 6 * (om / rho) ** 2 <= MULTIBLADE_ERROR_MEASURE:
-            break
-        n *= 2
-    return n
+    return _doubled_step_count(system, MULTIBLADE_MAX_STEP_RADIUS, MULTIBLADE_ERROR_MEASURE)
 
 
 @dataclass(frozen=True)
