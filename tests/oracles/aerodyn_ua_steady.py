@@ -23,7 +23,7 @@ relative speed the rates and the shed-wake deficiencies vanish (``ComputeKelvinC
 Where neither limit is reached this is the static polar exactly. It is not for the NREL 5-MW's
 DU21 and DU25 airfoils, whose C_nalpha (6.20 and 6.45 1/rad) is below their tables' slope: there
 the steady C_l is up to 0.1 lower than the table's at the angles of attack of operation, the
-inconsistency reported in OpenFAST/r-test issue 20 (the mean lift of DU25 changed by UA).
+inconsistency reported at github.com/OpenFAST/r-test/issues/20 (the mean lift of DU25 changed by UA).
 """
 from __future__ import annotations
 

@@ -9,9 +9,10 @@ high in thrust and 3.2-7.3 % in torque from 5 to 23 m/s, below rated too (+1.4 %
 thrust at 24 and 25 m/s). The run is not a static-polar run: AeroDyn solves the induction with the
 static polars but takes the loads from the unsteady-airfoil model (BEMT.f90, BEMT_CalcOutput),
 whose steady state (tests/oracles/aerodyn_ua_steady.py) is not the static polar for the DU21 and
-DU25 airfoils of this deck, their C_nalpha being below their tables' slope (OpenFAST/r-test
-issue 20). With the loads from that steady state the BEM is within 1 % in thrust and 1.8 % in
-torque of the run at every wind speed from 5 to 25 m/s (-0.33 ... -0.96 % and -0.49 ... -1.79 %).
+DU25 airfoils of this deck, their C_nalpha being below their tables' slope
+(github.com/OpenFAST/r-test/issues/20). With the loads from that steady state the BEM is within
+1 % in thrust and 1.8 % in torque of the run at every wind speed from 5 to 25 m/s (-0.33 ... -0.96 %
+and -0.49 ... -1.79 %).
 
 So welib's rigid and flexible power curves are UA runs, while the reference of
 test_openfast_steady_loads.py agrees with the static-polar BEM within 2 % at every wind speed,
