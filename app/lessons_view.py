@@ -17,7 +17,7 @@ from engine.lessons import lesson as find_lesson
 
 from .lessons_state import (PAGE_VIEWS, VIEW_TITLES, VIEW_URL_KEYS, LessonsState, lesson_link, model_settings,
                             page_settings, view_settings)
-from .session import in_order
+from .page_order import in_order
 from .text import plain
 from .url_sync import sync_settings, url_notes
 

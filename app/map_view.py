@@ -14,7 +14,7 @@ from panel.io.state import set_curdoc
 
 from .map_plots import heat_map, map_grid
 from .map_state import DAMPING_COLOUR, LEAST_DAMPED, MapState, model_or_none, page_values, axis_choices, track_names
-from .session import in_order
+from .page_order import in_order
 from .state import METHOD_TITLES
 from .text import plain, with_unit
 

@@ -20,7 +20,7 @@ from .figures import SpectrumFigures, TrackFigure
 from .models import axis_title
 from .notes import NOTES
 from .report import report_download
-from .session import in_order
+from .page_order import in_order
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_FILES, MAX_UPLOAD_TOTAL_BYTES

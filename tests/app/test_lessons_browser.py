@@ -120,7 +120,7 @@ def _assert_view(page, x):
         if x.selected_mode:
             # the mode selector shows the lesson's mode once the point is computed (the Modal
             # analysis tab is built when the lesson opens it, while the new model's results arrive:
-            # app.session.in_order keeps the page's messages in order, so the new table is shown)
+            # app.page_order.in_order keeps the page's messages in order, so the new table is shown)
             wait_until(page, lambda: x.selected_mode in _shown_selects(page), 90)
             wait_until(page, lambda: x.selected_mode in _table_modes(page), 30)   # and the mode table
     if x.view == "identification":

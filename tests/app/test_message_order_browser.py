@@ -1,4 +1,4 @@
-"""The page's messages reach the browser in the order the server made them (app.session.in_order),
+"""The page's messages reach the browser in the order the server made them (app.page_order.in_order),
 in real Chromium: the server records every document patch it writes (tests/app/message_order_setup.py)
 while a lesson that switches the model and the tab is loaded into the page and .lin files are
 uploaded. Before the page's refreshes shared one path, Panel's queued messages were written after
