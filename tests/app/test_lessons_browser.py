@@ -156,7 +156,10 @@ def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium,
             for row, v in zip(rows, check.values):
                 cells = row.split("\t")
                 assert cells[0] == v.expected.name
-                assert cells[2].split(" ")[0] == f"{v.computed:.6g}", (x.id, cells, v.computed)
+                shown = cells[2].split(" ")[0]
+                # (round-off values, e.g. a share of 1e-31, differ between processes below 1e-20)
+                assert (shown == f"{v.computed:.6g}"
+                        or math.isclose(float(shown), v.computed, rel_tol=0, abs_tol=1e-20)), (x.id, cells, v.computed)
             link = lesson_link(x)
             assert page.locator(f"a[href='{link}']").count() > 0
             if x.id not in LOADED:
