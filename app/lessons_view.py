@@ -17,6 +17,7 @@ from engine.lessons import lesson as find_lesson
 
 from .lessons_state import (PAGE_VIEWS, VIEW_TITLES, VIEW_URL_KEYS, LessonsState, lesson_link, model_settings,
                             page_settings, view_settings)
+from .page_order import in_order
 from .text import plain
 from .url_sync import sync_settings, url_notes
 
@@ -107,11 +108,15 @@ class LessonsView(pn.viewable.Viewer):
         self.notice = pn.pane.Markdown("", name="lesson_notice")
         self.loaded_note = pn.pane.Markdown("", name="lesson_loaded")
         self.choice.param.watch(self._on_choice, "value")
-        self.load_button.on_click(lambda event: self.state.load(self.choice.value))
+        self.load_button.on_click(self._on_load)
         state.param.watch(self._refresh, ["lesson", "outcome", "running", "loaded"])
         if state.lesson is None:
             state.lesson = self.choice.value
         self._refresh()
+
+    @in_order()
+    def _on_load(self, event):
+        self.state.load(self.choice.value)  # (a switch of model and tab: many changes at once)
 
     def _on_choice(self, event):
         self.state.lesson = event.new

@@ -14,6 +14,7 @@ from panel.io.state import set_curdoc
 
 from .map_plots import heat_map, map_grid
 from .map_state import DAMPING_COLOUR, LEAST_DAMPED, MapState, model_or_none, page_values, axis_choices, track_names
+from .page_order import in_order
 from .state import METHOD_TITLES
 from .text import plain, with_unit
 
@@ -79,7 +80,11 @@ class MapView(pn.viewable.Viewer):
             self._refresh()
         else:
             with set_curdoc(doc):
-                pn.state.execute(self._refresh, schedule=True)
+                pn.state.execute(self._refresh_in_order, schedule=True)
+
+    def _refresh_in_order(self):
+        with in_order():  # (a queued refresh; the first one is part of the tab's own rendering)
+            self._refresh()
 
     def _refresh(self):
         self._dirty = False

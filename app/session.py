@@ -8,6 +8,7 @@ import time
 import panel as pn
 from panel.io.state import set_curdoc
 
+from .page_order import in_order
 from .pool import shared_scheduler
 from .runners import ProcessRunner, SyncRunner, ThreadRunner
 from .timing import timing_log
@@ -16,7 +17,8 @@ __all__ = ["deliver_to", "is_served", "serve_stylesheets_locally", "session_runn
 
 
 def deliver_to(doc):
-    """A ``deliver`` for the runners: run the callback on ``doc``'s event loop (document locked)."""
+    """A ``deliver`` for the runners: run the callback on ``doc``'s event loop (document locked),
+    its page changes sent in order (:func:`in_order`)."""
 
     def deliver(callback):
         if doc is None or doc.session_context is None:
@@ -26,11 +28,19 @@ def deliver_to(doc):
             callback = _timed(callback)
         try:
             with set_curdoc(doc):
-                pn.state.execute(callback, schedule=True)
+                pn.state.execute(_in_order(callback), schedule=True)
         except Exception:  # session already closed
             pass
 
     return deliver
+
+
+def _in_order(callback):
+    def run():
+        with in_order():
+            callback()
+
+    return run
 
 
 def _timed(callback):

@@ -20,6 +20,7 @@ from .figures import SpectrumFigures, TrackFigure
 from .models import axis_title
 from .notes import NOTES
 from .report import report_download
+from .page_order import in_order
 from .settings import ordered_controls
 from .state import METHOD_TITLES, AppState
 from .model_openfast import MAX_UPLOAD_FILE_BYTES, MAX_UPLOAD_FILES, MAX_UPLOAD_TOTAL_BYTES
@@ -340,6 +341,10 @@ class Dashboard(pn.viewable.Viewer):
                 pn.state.execute(self._flush, schedule=True)
 
     def _flush(self):
+        with in_order():
+            self._flush_queued()
+
+    def _flush_queued(self):
         dirty, self._dirty = self._dirty, set()
         if "model" in dirty:
             self._refresh_model()

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 import urllib.request
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -43,18 +44,19 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="session")
-def app_url():
-    """URL of the served app: the Dockerfile's start command, bound to 127.0.0.1 and a free port
-    (a wildcard websocket origin with an explicit port is rejected, TESTING.md)."""
+@contextmanager
+def served_app(setup: str = "app/warmup.py", log_name: str = "server", env: dict | None = None):
+    """``with served_app() as url:`` the Dockerfile's start command, bound to 127.0.0.1 and a free
+    port (a wildcard websocket origin with an explicit port is rejected, TESTING.md), with the
+    server start-up script ``setup``; its output goes to tests/artifacts/<log_name>.log when that
+    directory exists."""
     port = _free_port()
     cmd = [sys.executable, "-m", "panel", "serve", "app/main.py", "--address", "127.0.0.1", "--port", str(port),
-           f"--allow-websocket-origin=127.0.0.1:{port}", "--setup", "app/warmup.py", "--liveness", "--num-procs", "1"]
+           f"--allow-websocket-origin=127.0.0.1:{port}", "--setup", setup, "--liveness", "--num-procs", "1"]
     artifacts = ROOT / "tests" / "artifacts"
-    worker = os.environ.get("PYTEST_XDIST_WORKER")  # (pytest-xdist: one log per worker process)
-    log = open(artifacts / (f"server-{worker}.log" if worker else "server.log"), "w") if artifacts.is_dir() \
-        else subprocess.DEVNULL
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    log = open(artifacts / f"{log_name}.log", "w") if artifacts.is_dir() else subprocess.DEVNULL
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                            env={**os.environ, **(env or {})})
     url = f"http://127.0.0.1:{port}/main"
     deadline = time.time() + 180
     try:
@@ -76,6 +78,14 @@ def app_url():
         except subprocess.TimeoutExpired:  # a loaded machine: the server's clean-up is not the test
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=15)
+
+
+@pytest.fixture(scope="session")
+def app_url():
+    """URL of the served app (:func:`served_app`; pytest-xdist: one log per worker process)."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    with served_app(log_name=f"server-{worker}" if worker else "server") as url:
+        yield url
 
 
 @pytest.fixture

@@ -97,6 +97,12 @@ def _shown_selects(page) -> list:
     return out
 
 
+def _table_modes(page) -> list:
+    """The modes of the visible mode table."""
+    cells = page.locator(".tabulator-cell[tabulator-field='mode']")
+    return [cells.nth(i).inner_text() for i in range(cells.count()) if cells.nth(i).is_visible()]
+
+
 def _choose(page, title: str):
     """Choose lesson ``title`` in the visible lesson drop-down, as a user does (a tab shown again is
     rendered anew; the earlier renderings stay in the document, hidden)."""
@@ -112,17 +118,11 @@ def _assert_view(page, x):
     if x.view == "modes":
         wait_until(page, lambda: page.get_by_text("Modes at the operating point").first.is_visible(), 60)
         if x.selected_mode:
-            # the mode selector shows the lesson's mode once the point is computed
-            try:
-                wait_until(page, lambda: x.selected_mode in _shown_selects(page), 90)
-            except AssertionError:
-                # A known bug, not yet found: when a lesson switches the page's model, the Modal
-                # analysis view can keep the previous model's mode table and status (its point
-                # refresh is lost) while the state holds the new point, whose spectrum is shown.
-                # Seen in two full runs under pytest-xdist, never in this file alone. Only this
-                # symptom is expected to fail; the page's screenshot is kept as evidence.
-                page.screenshot(path=str(ARTIFACTS / f"lesson_{x.id}.png"), full_page=True)
-                pytest.xfail("a lesson that switches the model can leave the previous model's mode table shown")
+            # the mode selector shows the lesson's mode once the point is computed (the Modal
+            # analysis tab is built when the lesson opens it, while the new model's results arrive:
+            # app.page_order.in_order keeps the page's messages in order, so the new table is shown)
+            wait_until(page, lambda: x.selected_mode in _shown_selects(page), 90)
+            wait_until(page, lambda: x.selected_mode in _table_modes(page), 30)   # and the mode table
     if x.view == "identification":
         case = lesson_query(x)["id_case"]
         wait_until(page, lambda: CASES[case].title in _shown_selects(page), 60)

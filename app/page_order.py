@@ -1,0 +1,114 @@
+"""Page updates in the order they were made (:func:`in_order`): Bokeh's and Panel's changes to a
+session's models written to the browser through one path.
+
+This works with Panel's message writing (``panel.io.document``, Panel 1.9: ``write_events``,
+``schedule_write_events`` and the queue behind them); where those are missing, :func:`in_order`
+does nothing special."""
+from __future__ import annotations
+
+import asyncio
+import threading
+from contextlib import contextmanager
+
+import panel as pn
+from bokeh.document.events import DocumentPatchedEvent
+from panel.io import document as document_io
+
+try:
+    from panel.io.model import monkeypatch_events
+except ImportError:  # pragma: no cover - another Panel
+    monkeypatch_events = None
+
+__all__ = ["in_order"]
+
+#: Panel's message writing as :func:`in_order` uses it
+_PANEL_QUEUE = monkeypatch_events is not None and all(
+    hasattr(document_io, name) for name in ("write_events", "schedule_write_events", "_WRITE_MSGS", "_WRITE_BLOCK",
+                                            "_dispatch_write_task", "_dispatch_msgs"))
+
+
+@contextmanager
+def in_order():
+    """Every change the body makes to the page's models reaches the browser in the order it was
+    made, one message per change (on the session's event loop once the page has loaded; nothing
+    special elsewhere, and a nested use is part of the outer one).
+
+    Why by hand: Panel writes a widget's change at once to the websocket, or, while a message is
+    being written under the socket's write lock, makes the message at once and writes it when
+    the lock is free, polling every 10 ms (``panel.io.document.unlocked``). A Bokeh model changed
+    directly (a figure, a column data source) goes through Bokeh's session, which waits for that
+    lock and so goes first. Mixed in one callback, polled Panel messages reached the browser after
+    newer Bokeh ones: loading a lesson into the page sent 115 messages, 31 of them after newer
+    ones, and a polled message that introduces models (a tab shown) carries their state at the
+    time it was made, so the page could end with the previous model's mode table.
+
+    Here the document is held while the body runs (Bokeh's ``Document.hold``, "collect": every
+    event kept, in order), and each held change is then written at once, as Panel writes its
+    own (``write_events``), so Bokeh's and Panel's changes share one path in one order. Not
+    Panel's ``unlocked`` with a policy, which does the same in one message for the whole body:
+    that message failed to decode in the browser ("Offset is outside the bounds of the
+    DataView") when it held several column data sources. While the socket is busy (a reply to
+    the browser is being written) the changes join Panel's own queue instead, one message each,
+    as Panel's would, and the queue is kept going (:func:`_resume_queue_later`). Model-side
+    Python callbacks of the written changes are not called, as for Panel's widget updates (the
+    changes come from here)."""
+    doc = pn.state.curdoc
+    context = getattr(doc, "session_context", None)
+    session = getattr(context, "session", None)
+    if (not _PANEL_QUEUE or session is None or doc.callbacks.hold_value is not None or not pn.state.loaded
+            or threading.current_thread() is not threading.main_thread()):
+        yield
+        return
+    doc.hold("collect")
+    try:
+        yield
+    finally:
+        events = list(doc.callbacks._held_events)
+        monkeypatch_events(events)
+        changes = [e for e in events if isinstance(e, DocumentPatchedEvent)]
+        doc.callbacks._held_events = [e for e in events if not isinstance(e, DocumentPatchedEvent)]
+        connections = session._subscribed_connections
+        try:
+            if changes and _socket_busy(doc, connections):
+                for event in changes:
+                    document_io.schedule_write_events(doc, connections, [event])
+                _resume_queue_later(doc)
+            else:
+                for event in changes:
+                    document_io.write_events(doc, connections, [event])
+        finally:
+            doc.unhold()  # (the other events, e.g. callbacks added, as Bokeh handles them)
+
+
+#: how often (s) and how long at most (s) a session's queued messages are looked after
+QUEUE_CHECK_INTERVAL, QUEUE_CHECK_LIMIT = 0.02, 120.0
+
+
+def _resume_queue_later(doc):
+    """Make sure Panel's queue of messages for ``doc`` is written. Its writer task ends, once the
+    messages it took are written, by marking the queue idle; messages queued meanwhile then wait
+    for the next message anyone sends (a page whose last change was queued so showed nothing more).
+    Every :data:`QUEUE_CHECK_INTERVAL` s, while messages wait and no writer runs, a writer is
+    started, until the queue is empty (or the session closed, or :data:`QUEUE_CHECK_LIMIT`)."""
+    loop = asyncio.get_event_loop()
+    deadline = loop.time() + QUEUE_CHECK_LIMIT
+
+    def resume():
+        if doc.session_context is None or loop.time() > deadline:
+            return
+        waiting = doc in document_io._WRITE_MSGS
+        if waiting and doc not in document_io._WRITE_BLOCK:
+            document_io._WRITE_BLOCK[doc] = True
+            document_io._dispatch_write_task(doc, document_io._dispatch_msgs, doc)
+        if waiting or doc in document_io._WRITE_BLOCK:
+            loop.call_later(QUEUE_CHECK_INTERVAL, resume)
+
+    loop.call_later(QUEUE_CHECK_INTERVAL, resume)
+
+
+def _socket_busy(doc, connections) -> bool:
+    """Whether a message is being written to the page (the test of ``panel.io.document.unlocked``)."""
+    if doc in document_io._WRITE_MSGS or doc in document_io._WRITE_BLOCK:
+        return True
+    return any(getattr(getattr(c._socket, "write_lock", None), "_block", None) is not None
+               and c._socket.write_lock._block._value == 0 for c in connections)
