@@ -13,6 +13,8 @@ from contextlib import contextmanager
 import panel as pn
 from bokeh.document.events import DocumentPatchedEvent
 from panel.io import document as document_io
+from tornado.iostream import StreamClosedError
+from tornado.websocket import WebSocketClosedError
 
 try:
     from panel.io.model import monkeypatch_events
@@ -75,9 +77,20 @@ def in_order():
                 _resume_queue_later(doc)
             else:
                 for event in changes:
-                    document_io.write_events(doc, connections, [event])
+                    _write_now(doc, connections, event)
         finally:
             doc.unhold()  # (the other events, e.g. callbacks added, as Bokeh handles them)
+
+
+def _write_now(doc, connections, event) -> None:
+    """Write ``event`` to each connection now (Panel's ``write_events``); a page that closed
+    meanwhile is skipped (Tornado raises on a closed websocket at once, and its session is being
+    destroyed)."""
+    for connection in connections:
+        try:
+            document_io.write_events(doc, [connection], [event])
+        except (WebSocketClosedError, StreamClosedError):
+            continue
 
 
 #: how often (s) and how long at most (s) a session's queued messages are looked after

@@ -10,7 +10,6 @@ from __future__ import annotations
 import threading
 
 import holoviews as hv
-from bokeh.document import Document
 import panel as pn
 import param
 
@@ -94,13 +93,6 @@ def _note(key: str) -> pn.Card:
                    sizing_mode="stretch_width", name=f"sysid_note_{key}")
 
 
-def _render(element):
-    """The Bokeh figure of a HoloViews element, made in a document of its own: ``hv.render`` takes
-    the current document, which while a tab is being built could be a closed session's (the tab
-    then stayed empty: "'Document' object has no attribute '_theme'")."""
-    return hv.renderer("bokeh").get_plot(element, doc=Document()).state
-
-
 def render_figures(study) -> dict:
     """Bokeh figures of every plot of :data:`FIGURES` for ``study`` (None: placeholders), named by
     their key (thread-safe: one render at a time). A HoloViews layout (the signals) becomes a list of
@@ -111,13 +103,13 @@ def render_figures(study) -> dict:
         for name, fn in FIGURES.items():
             element = fn(study)
             if isinstance(element, hv.Layout):
-                figs = [_render(e) for e in element]
+                figs = [hv.render(e, backend="bokeh") for e in element]
                 for i, fig in enumerate(figs):
                     fig.name = f"{name}_{i}"
                     fig.x_range = figs[0].x_range
                 out[name] = figs
             else:
-                fig = _render(element)
+                fig = hv.render(element, backend="bokeh")
                 fig.name = name
                 out[name] = fig
     return out
