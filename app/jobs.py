@@ -42,7 +42,7 @@ from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
 from .outcomes import PooledJob, error_text, failed_outcome
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, run_sweep
 
-__all__ = ["PointOutcome", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
+__all__ = ["PointOutcome", "PointSuperseded", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
            "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_key",
            "model_sweep_plan", "steady_details", "clear_caches", "error_text"]
 
@@ -231,24 +231,41 @@ def _point_outcome(key: tuple, method: str, compute: Callable[[], dict]) -> Poin
     return out
 
 
-def compute_point(model, method: str, with_reference: bool = True, progress=None) -> PointOutcome:
+class PointSuperseded(Exception):
+    """A point stopped between its stages because a newer request replaced it (``should_stop``)."""
+
+
+def compute_point(model, method: str, with_reference: bool = True, progress=None,
+                  should_stop=None) -> PointOutcome:
     """Modal analysis of engine ``model`` at its operating point, and of its isotropic reference
-    (itself cached) when it is anisotropic. ``progress(fraction)`` after each stage: the point's
-    analysis (steady state, linearisation, method, labels), then its reference."""
+    (itself cached) when it is anisotropic. ``progress(fraction)`` after each stage: the steady
+    state and linear system, the point's method and labels, then its reference. ``should_stop()``
+    is asked before each stage: when true the point ends there (its outcome is an error the
+    caller drops), so a superseded point frees its worker after one stage (about 0.1 s of the
+    turbine's 0.3 s) instead of at its end."""
     report = progress or (lambda fraction: None)
+    stopped = should_stop or (lambda: False)
+
+    def stage(fraction):
+        if stopped():
+            raise PointSuperseded("superseded by a newer request")
+        report(fraction)
 
     def compute() -> dict:
+        stage(0.02)
         iso = model.isotropic_reference() if with_reference else None
-        report(0.02)
+        if callable(getattr(model, "modes", None)):
+            model.system()  # built once per model; modes() below uses it
+            stage(0.35)
         result = analyze_model(model, method).compact(MAX_HARMONIC)
-        report(0.6 if iso is not None else 0.95)
         reference = None
         if iso is not None:
+            stage(0.6)
             ref = compute_point(iso, method, with_reference=False)
             if ref.error:
                 raise RuntimeError(f"isotropic reference: {ref.error}")
             reference = ref.result
-            report(0.95)
+        stage(0.95)
         return dict(result=result, reference=reference, details=steady_details(model),
                     wind_speed=float(getattr(model, "wind_speed", math.nan)))
 
@@ -409,7 +426,7 @@ class PointJob(_CachedPointJob):
     method: str
 
     def __call__(self, should_stop=None, progress=None) -> PointOutcome:
-        return compute_point(self.model, self.method, progress=progress)
+        return compute_point(self.model, self.method, progress=progress, should_stop=should_stop)
 
     def _cache_key(self) -> tuple:
         return _point_key(self.model, self.method, True)

@@ -349,6 +349,25 @@ def test_point_progress_reaches_the_state_by_stage():
     PointJob(FlapwiseModel(rotor_speed=1.4), "floquet")(lambda: False, seen.append)
     assert seen == [0.02, 0.95]  # isotropic: no reference stage
 
+    clear_caches()
+    seen.clear()
+    asked = []
+
+    def superseded_after_the_first_stage():
+        asked.append(len(seen))
+        return len(seen) >= 1
+
+    outcome = job(superseded_after_the_first_stage, seen.append)
+    assert "superseded" in outcome.error and outcome.result is None
+    assert seen == [0.02] and asked == [0, 1]  # stopped before its reference
+    assert job.cached() is None  # a stopped point is not kept
+
+    from engine.models.turbine.model import TurbineModel
+    seen.clear()
+    turbine = PointJob(TurbineModel(wind_speed=11.4, shear_exponent=0.2), "floquet")
+    outcome = turbine(lambda: len(seen) >= 2, seen.append)
+    assert seen == [0.02, 0.35] and "superseded" in outcome.error  # steady state and linear system only
+
     from app.state import AppState
     s = AppState(model="flapwise", autorun=False)
     s.point_running = True
