@@ -21,7 +21,7 @@ RUN pip install ".[app]"
 USER app
 EXPOSE 5006
 # Computations run in worker processes shared by all sessions (app/pool.py, app/scheduler.py):
-# single points in CPUs - 1 of them by default (ROTORMODES_WORKERS=N; 0: in the server's threads
+# single points in one per CPU by default (ROTORMODES_WORKERS=N; 0: in the server's threads
 # instead), sweep points in one idle-priority process per CPU (ROTORMODES_BACKGROUND_WORKERS=N).
 # ROTORMODES_TIMING=1 logs where a slider step's time goes (queue waits, run times).
 # Browsers may only open the page's websocket from these origins (host:port as typed in the

@@ -42,7 +42,8 @@ from .model_openfast import SINGLE_SET_NOTE, upload_point, upload_sweep_plan
 from .outcomes import PooledJob, error_text, failed_outcome
 from .sweep import MAX_HARMONIC, SWEEP_HARMONIC, SweepPlan, analyze_model, run_sweep
 
-__all__ = ["PointOutcome", "PointSuperseded", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob", "UploadSweepJob",
+__all__ = ["PointOutcome", "PointSuperseded", "SweepOutcome", "SystemView", "PointJob", "SweepJob", "UploadPointJob",
+           "UploadSweepJob",
            "compute_point", "compute_sweep", "compute_upload_point", "compute_upload_sweep", "model_key",
            "model_sweep_plan", "steady_details", "clear_caches", "error_text"]
 

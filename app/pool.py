@@ -1,16 +1,19 @@
 """The server's worker processes: one :class:`app.scheduler.Scheduler` per server process, shared by
 all sessions (no panel).
 
-``ROTORMODES_WORKERS`` sets the number of worker processes (default: the number of CPUs minus
-one, at least one; ``0`` runs the computations in the sessions' threads instead, in the server
-process). ``ROTORMODES_BACKGROUND_WORKERS`` sets the number of idle-priority processes that run
-the sweep points (default: the number of CPUs; ``0``: the workers run sweep points too, after the
-single points). The older name ``ROTORMODES_SWEEP_WORKERS`` is still read. ``ROTORMODES_CANCEL_GRACE``
-is how long (s) a worker may keep running a superseded task before it is terminated and replaced
+``ROTORMODES_WORKERS`` sets the number of worker processes for single points (default: the number of
+CPUs; ``0`` runs the computations in the sessions' threads instead, in the server process). The
+server process itself needs little CPU (about 0.2 s per slider change, measured in
+benchmarks/bench_load.py), and with one worker fewer on a 2-core machine the single points of ten
+sessions waited in its queue (95th percentile 13 s against 2.7 s with two).
+``ROTORMODES_BACKGROUND_WORKERS`` sets the number of idle-priority processes that run the sweep
+points (default: the number of CPUs; ``0``: the workers run sweep points too, after the single
+points). The older name ``ROTORMODES_SWEEP_WORKERS`` is still read. ``ROTORMODES_CANCEL_GRACE`` is
+how long (s) a worker may keep running a superseded task before it is terminated and replaced
 (default 3, above a turbine point's time: measured in benchmarks/bench_scheduler.py, replacing a
-worker costs more than letting a short superseded point finish; ``inf``: never terminate, only
-drop the result). ``ROTORMODES_MAX_QUEUED`` bounds the
-sweep points one session may have queued (default 8).
+worker costs more than letting a short superseded point finish; ``inf``: never terminate, only drop
+the result). ``ROTORMODES_MAX_QUEUED`` bounds the sweep points one session may have queued (default
+8).
 """
 from __future__ import annotations
 
@@ -37,7 +40,7 @@ def pool_workers() -> int:
     env = _env("ROTORMODES_WORKERS", _env("ROTORMODES_SWEEP_WORKERS", ""))
     if env:
         return max(0, int(env))
-    return max(1, (os.cpu_count() or 2) - 1)
+    return max(1, os.cpu_count() or 2)
 
 
 def pool_background_workers() -> int:
