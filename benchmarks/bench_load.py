@@ -316,6 +316,15 @@ async def slider_handles(page) -> dict:
     return out
 
 
+async def slider_title(page, name: str) -> str:
+    """The title (with its value) of the slider whose title starts with ``name``."""
+    try:
+        titles = await page.locator(".bk-slider-title").all_inner_texts()
+    except Exception:
+        return ""
+    return next((t.strip() for t in titles if t.strip().lower().startswith(name.lower())), "")
+
+
 async def change(page, handle, presses: int, key: str, timeout: float):
     """Press ``key`` ``presses`` times on ``handle``; seconds from the last press to a changed table."""
     before = await table_text(page)
@@ -363,14 +372,18 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
             if values[name] - presses * step < lo:
                 up = True
             values[name] += (1 if up else -1) * presses * step
+            title_before = await slider_title(page, name)
             try:
                 latency = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout)
             except Exception as exc:  # the browser did not take the key presses in time
                 record["failures"].append(f"{type(exc).__name__}: {str(exc).splitlines()[0]}")
                 await asyncio.sleep(1.0)
                 continue
-            if latency is None:
+            if latency is None:  # what the slider showed: a press at its end changes nothing
                 record["timeouts"] += 1
+                record.setdefault("timeout_details", []).append(
+                    {"control": name, "presses": presses, "up": up, "walk_value": round(values[name], 4),
+                     "slider_before": title_before, "slider_after": await slider_title(page, name)})
             else:
                 record["latencies"].append(latency)
             await asyncio.sleep(rng.uniform(1.0, 3.0))
@@ -496,7 +509,8 @@ async def run(args) -> dict:
                    "max_s": max(r["latencies"]) if r["latencies"] else None,
                    "first_table_s": r["first_table_s"], "page_errors": len(r["errors"]),
                    "main_thread_s": r.get("main_thread_s"),
-                   "controls": r.get("controls", []), "browser_failures": r.get("failures", [])}
+                   "controls": r.get("controls", []), "browser_failures": r.get("failures", []),
+                   "timeout_details": r.get("timeout_details", [])}
                for i, r in stats.items()}
         starved = [i for i, r in per.items() if r["changes"] == 0 or r["timeouts"] > 0]
         out["load"] = {"sessions": args.sessions, "duration_s": args.duration, "changes": len(lat),
@@ -524,6 +538,9 @@ async def run(args) -> dict:
                   f"max {num(r['max_s']):.2f} s, timeouts {r['timeouts']}, first table "
                   f"{num(r['first_table_s']):.1f} s, page errors {r['page_errors']}, browser main thread "
                   f"{num(r['main_thread_s']):.1f} s")
+            for t in r["timeout_details"]:
+                print(f"    timed out: {t['presses']} x {'up' if t['up'] else 'down'} on {t['control']} "
+                      f"(walk {t['walk_value']}), slider {t['slider_before']!r} -> {t['slider_after']!r}")
     finally:
         server.stop()
     return out
