@@ -145,25 +145,15 @@ class ProcessRunner:
     (queued tasks never start; a running one's result is dropped and its worker stopped or
     replaced, see the scheduler), including the points of a superseded sweep. ``debounce``: kind ->
     seconds a job of that kind waits in the queue before it may start, so the steps of one slider
-    movement (key presses, drag steps) cost one computation, not one each. ``burst_debounce``: kind
-    -> the longer wait of a job submitted within :attr:`burst_window` s of the previous one of its
-    kind: the later presses of a burst of arrow-key presses, which a loaded browser sends 0.2 to
-    0.4 s apart, replace each other before they start instead of each starting and being stopped.
+    movement (key presses, drag steps) cost one computation, not one each.
     """
-
-    #: seconds after a submission within which the next one of its kind counts as the same burst
-    burst_window = 1.0
 
     COORDINATING = frozenset({"sweep", "map"})
 
-    def __init__(self, scheduler, deliver: Callable, progress_interval: float = 0.1, debounce: dict | None = None,
-                 burst_debounce: dict | None = None):
+    def __init__(self, scheduler, deliver: Callable, progress_interval: float = 0.1, debounce: dict | None = None):
         self.scheduler = scheduler
         #: kind -> seconds a job waits before it starts (a newer one of the same kind replaces it)
         self.debounce = dict(debounce or {})
-        #: kind -> seconds a job of a burst waits (submitted within burst_window of the previous one)
-        self.burst_debounce = dict(burst_debounce or {})
-        self._last_submit: dict = {}
         self.sid = scheduler.open_session()
         self.deliver = deliver
         self.progress_interval = progress_interval
@@ -179,18 +169,10 @@ class ProcessRunner:
         """A ``concurrent.futures``-like executor for the points of this session's ``kind`` jobs."""
         return SessionExecutor(self, kind)
 
-    def delay(self, kind: str, now: float) -> float:
-        """Seconds a ``kind`` job submitted at ``now`` (monotonic) waits before it may start."""
-        last, self._last_submit[kind] = self._last_submit.get(kind), now
-        if kind in self.burst_debounce and last is not None and now - last < self.burst_window:
-            return self.burst_debounce[kind]
-        return self.debounce.get(kind, 0.0)
-
     def submit(self, kind: str, job: Callable, on_done: Callable, on_progress: Callable | None = None):
         with self._lock:
             gen = self._generation.get(kind, 0) + 1
             self._generation[kind] = gen
-            delay = self.delay(kind, time.monotonic())
         self.scheduler.cancel(self.sid, kind, gen)
 
         def superseded():
@@ -210,9 +192,9 @@ class ProcessRunner:
         if kind in self.COORDINATING:
             _COORDINATORS.submit(self._coordinate, kind, gen, job, progress, finish, superseded)
             return
-        self._remote(kind, gen, job, progress, finish, superseded, on_progress, delay)
+        self._remote(kind, gen, job, progress, finish, superseded, on_progress)
 
-    def _remote(self, kind, gen, job, progress, finish, superseded, on_progress, delay=0.0):
+    def _remote(self, kind, gen, job, progress, finish, superseded, on_progress):
         """Run ``job`` in a worker; an equal job already queued or running for another session is
         joined instead of computed twice (when that session moves on first, it is submitted anew)."""
         key = _share_key(job)
@@ -222,7 +204,7 @@ class ProcessRunner:
         if not joined:
             try:
                 future = self.scheduler.submit(self.sid, kind, gen, job, with_context=True, priority=POINT,
-                                               on_progress=progress, delay=delay)
+                                               on_progress=progress, delay=self.debounce.get(kind, 0.0))
             except NotPicklable as exc:
                 log.warning("a %r job (%s) cannot be sent to a worker process (%s); it runs in a server thread",
                             kind, type(job).__name__, exc)

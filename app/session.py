@@ -84,8 +84,6 @@ PAGE_PROGRESS_INTERVAL = 0.5
 #: seconds a point waits before it starts: the next step of the same slider movement within this
 #: time (an arrow key held or pressed again, a drag step) replaces it before it costs anything
 POINT_DEBOUNCE = 0.12
-#: the wait of a point requested within a second of the previous one (a burst of key presses)
-POINT_BURST_DEBOUNCE = 0.4
 
 
 def session_runner():
@@ -97,8 +95,7 @@ def session_runner():
     scheduler = shared_scheduler()
     if scheduler is not None:
         return ProcessRunner(scheduler, deliver, progress_interval=PAGE_PROGRESS_INTERVAL,
-                             debounce={"point": POINT_DEBOUNCE, "response": POINT_DEBOUNCE},
-                             burst_debounce={"point": POINT_BURST_DEBOUNCE})
+                             debounce={"point": POINT_DEBOUNCE, "response": POINT_DEBOUNCE})
     return ThreadRunner(deliver, progress_interval=PAGE_PROGRESS_INTERVAL)
 
 

@@ -291,18 +291,3 @@ def test_a_debounced_point_replaced_within_its_delay_never_starts(tmp_path):
         assert delivered[1] == "other kind"
     finally:
         s.shutdown()
-
-
-def test_a_point_submitted_within_a_second_of_the_previous_waits_longer():
-    """The first press of a burst waits the short debounce, its successors the burst one."""
-    s = Scheduler(1, warm_up=None)
-    try:
-        runner = ProcessRunner(s, deliver=lambda cb: cb(), debounce={"point": 0.12}, burst_debounce={"point": 0.4})
-        assert runner.delay("point", 100.0) == 0.12  # the first request
-        assert runner.delay("point", 100.3) == 0.4  # the next key press
-        assert runner.delay("point", 100.6) == 0.4
-        assert runner.delay("point", 101.7) == 0.12  # a pause of more than a second: a new change
-        assert runner.delay("sweep", 101.8) == 0.0  # other kinds: no wait
-        assert runner.delay("sweep", 101.9) == 0.0
-    finally:
-        s.shutdown()
