@@ -249,8 +249,11 @@ def test_a_member_above_the_file_limit_is_refused():
 
 def test_total_uncompressed_size_is_limited(monkeypatch):
     monkeypatch.setattr(deck_zip, "MAX_TOTAL_BYTES", 1_000_000)
+    # bytes of their own: an equal archive another test zipped in the same two seconds (zip time
+    # stamps) and still held by a loaded turbine would be returned without being read again
+    files = {**iea_files(), "deck/this_test.txt": b"total size limit"}
     with pytest.raises(InputError, match=r"the files of the archive total more than the limit of 977 KiB"):
-        read_deck_zip(zipped(iea_files()), "iea.zip")
+        read_deck_zip(zipped(files), "iea.zip")
 
 
 def test_too_many_members_are_refused():
