@@ -80,11 +80,8 @@ class MapView(pn.viewable.Viewer):
             self._refresh()
         else:
             with set_curdoc(doc):
-                pn.state.execute(self._refresh_in_order, schedule=True)
-
-    def _refresh_in_order(self):
-        with in_order():  # (a queued refresh; the first one is part of the tab's own rendering)
-            self._refresh()
+                # (a queued refresh in order; the first one is part of the tab's own rendering)
+                pn.state.execute(in_order()(self._refresh), schedule=True)
 
     def _refresh(self):
         self._dirty = False

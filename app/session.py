@@ -28,19 +28,11 @@ def deliver_to(doc):
             callback = _timed(callback)
         try:
             with set_curdoc(doc):
-                pn.state.execute(_in_order(callback), schedule=True)
+                pn.state.execute(in_order()(callback), schedule=True)
         except Exception:  # session already closed
             pass
 
     return deliver
-
-
-def _in_order(callback):
-    def run():
-        with in_order():
-            callback()
-
-    return run
 
 
 def _timed(callback):

@@ -340,11 +340,8 @@ class Dashboard(pn.viewable.Viewer):
             with set_curdoc(doc):
                 pn.state.execute(self._flush, schedule=True)
 
+    @in_order()
     def _flush(self):
-        with in_order():
-            self._flush_queued()
-
-    def _flush_queued(self):
         dirty, self._dirty = self._dirty, set()
         if "model" in dirty:
             self._refresh_model()
