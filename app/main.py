@@ -15,6 +15,7 @@ if __package__ in (None, ""):  # `panel serve app/main.py` runs this file as a s
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from app.curdoc_guard import install as install_curdoc_guard  # noqa: E402
+from app.page_order import install as install_page_order  # noqa: E402
 from app.pool import sweep_in_flight  # noqa: E402
 from app.session import is_served, serve_stylesheets_locally, session_runner, sweep_executor  # noqa: E402
 from app.state import AppState  # noqa: E402
@@ -22,6 +23,7 @@ from app.url_sync import sync_url  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
 install_curdoc_guard()
+install_page_order()
 # sliders change their setting when released (or per arrow key press), not at every drag step
 pn.extension("tabulator", notifications=False, sizing_mode="stretch_width", throttled=True)
 

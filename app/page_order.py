@@ -6,7 +6,6 @@ This works with Panel's message writing (``panel.io.document``, Panel 1.9: ``wri
 does nothing special."""
 from __future__ import annotations
 
-import asyncio
 import threading
 from contextlib import contextmanager
 
@@ -21,7 +20,7 @@ try:
 except ImportError:  # pragma: no cover - another Panel
     monkeypatch_events = None
 
-__all__ = ["in_order"]
+__all__ = ["in_order", "install"]
 
 #: Panel's message writing as :func:`in_order` uses it
 _PANEL_QUEUE = monkeypatch_events is not None and all(
@@ -51,7 +50,7 @@ def in_order():
     that message failed to decode in the browser ("Offset is outside the bounds of the
     DataView") when it held several column data sources. While the socket is busy (a reply to
     the browser is being written) the changes join Panel's own queue instead, one message each,
-    as Panel's would, and the queue is kept going (:func:`_resume_queue_later`). Model-side
+    as Panel's would, and the queue is written to its end (:func:`install`). Model-side
     Python callbacks of the written changes are not called, as for Panel's widget updates (the
     changes come from here)."""
     doc = pn.state.curdoc
@@ -74,7 +73,6 @@ def in_order():
             if changes and _socket_busy(doc, connections):
                 for event in changes:
                     document_io.schedule_write_events(doc, connections, [event])
-                _resume_queue_later(doc)
             else:
                 for event in changes:
                     _write_now(doc, connections, event)
@@ -93,30 +91,30 @@ def _write_now(doc, connections, event) -> None:
             continue
 
 
-#: how often (s) and how long at most (s) a session's queued messages are looked after
-QUEUE_CHECK_INTERVAL, QUEUE_CHECK_LIMIT = 0.02, 120.0
+def _write_until_empty(panel_writer):
+    """Panel's queue writer (``panel.io.document._dispatch_msgs``), which also writes the messages
+    queued while it was writing. Panel's own ends, once the messages it took are written, by
+    marking the queue idle; messages queued meanwhile then waited for the next message anyone
+    sent (a page whose last change was queued so showed nothing more). Written by hand because
+    Panel has no option for it: Panel's writer, then, if messages wait and no writer runs, a new
+    one (Panel's writer re-schedules itself through the module's name, so that is this one too)."""
 
-
-def _resume_queue_later(doc):
-    """Make sure Panel's queue of messages for ``doc`` is written. Its writer task ends, once the
-    messages it took are written, by marking the queue idle; messages queued meanwhile then wait
-    for the next message anyone sends (a page whose last change was queued so showed nothing more).
-    Every :data:`QUEUE_CHECK_INTERVAL` s, while messages wait and no writer runs, a writer is
-    started, until the queue is empty (or the session closed, or :data:`QUEUE_CHECK_LIMIT`)."""
-    loop = asyncio.get_event_loop()
-    deadline = loop.time() + QUEUE_CHECK_LIMIT
-
-    def resume():
-        if doc.session_context is None or loop.time() > deadline:
-            return
-        waiting = doc in document_io._WRITE_MSGS
-        if waiting and doc not in document_io._WRITE_BLOCK:
+    async def write(doc):
+        await panel_writer(doc)
+        if (doc in document_io._WRITE_MSGS and doc not in document_io._WRITE_BLOCK
+                and doc.session_context is not None):
             document_io._WRITE_BLOCK[doc] = True
-            document_io._dispatch_write_task(doc, document_io._dispatch_msgs, doc)
-        if waiting or doc in document_io._WRITE_BLOCK:
-            loop.call_later(QUEUE_CHECK_INTERVAL, resume)
+            document_io._dispatch_write_task(doc, write, doc)
 
-    loop.call_later(QUEUE_CHECK_INTERVAL, resume)
+    write.panel_writer = panel_writer
+    return write
+
+
+def install() -> None:
+    """Make Panel's queue writer :func:`_write_until_empty` (idempotent; nothing with another
+    Panel). Also the widget messages Panel queues itself are so written."""
+    if _PANEL_QUEUE and not hasattr(document_io._dispatch_msgs, "panel_writer"):
+        document_io._dispatch_msgs = _write_until_empty(document_io._dispatch_msgs)
 
 
 def _socket_busy(doc, connections) -> bool:

@@ -16,3 +16,49 @@ def test_a_closed_page_is_skipped_and_the_others_still_get_the_change(monkeypatc
     monkeypatch.setattr(page_order.document_io, "write_events", write_events)
     page_order._write_now("doc", ["closed", "open"], "event")
     assert written == [("open", ["event"])]
+
+
+def test_messages_queued_while_panels_writer_wrote_are_written_too(monkeypatch):
+    """Panel's writer marks its queue idle after the messages it took; the mended writer starts
+    again for those queued meanwhile, and stops once the queue is empty."""
+    import asyncio
+
+    class Doc:  # a served page's document, as the writer sees it
+        session_context = object()
+
+    doc = Doc()
+    queue, block, written, started = {}, {}, [], []
+    io = page_order.document_io
+    monkeypatch.setattr(io, "_WRITE_MSGS", queue)
+    monkeypatch.setattr(io, "_WRITE_BLOCK", block)
+
+    async def panels_writer(d):  # takes the queue, writes it; a message arrives meanwhile
+        taken = queue.pop(d, [])
+        if taken == ["first"]:
+            queue[d] = ["second"]
+        written.extend(taken)
+        block.pop(d, None)  # idle, though "second" waits
+
+    tasks = []
+    monkeypatch.setattr(io, "_dispatch_write_task",
+                        lambda d, fn, *a: (started.append(fn), tasks.append(asyncio.ensure_future(fn(*a)))))
+    write = page_order._write_until_empty(panels_writer)
+
+    async def run():
+        queue[doc], block[doc] = ["first"], True
+        await write(doc)
+        while tasks:
+            await tasks.pop(0)
+
+    asyncio.run(run())
+    assert written == ["first", "second"]
+    assert started == [write] and doc not in block and doc not in queue
+
+
+def test_install_wraps_panels_writer_once(monkeypatch):
+    io = page_order.document_io
+    original = getattr(io._dispatch_msgs, "panel_writer", io._dispatch_msgs)  # (Panel's own)
+    monkeypatch.setattr(io, "_dispatch_msgs", original)
+    page_order.install()
+    page_order.install()
+    assert io._dispatch_msgs.panel_writer is original
