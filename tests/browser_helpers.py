@@ -53,3 +53,10 @@ def open_page(chromium, url, name, ready=None, timeout=60.0, viewport=None):
         finally:
             context.close()
     assert errors == [], errors
+
+
+def visible_table_modes(page) -> list:
+    """The modes of the visible mode tables (a tab shown again is rendered anew; the earlier
+    renderings stay in the document, hidden)."""
+    cells = page.locator(".tabulator-cell[tabulator-field='mode']")
+    return [cells.nth(i).inner_text() for i in range(cells.count()) if cells.nth(i).is_visible()]

@@ -17,7 +17,7 @@ import pytest
 
 from app.lessons_state import VIEW_TITLES, app_model_key, lesson_link, lesson_query
 from app.sysid_state import CASES
-from browser_helpers import wait_until
+from browser_helpers import visible_table_modes, wait_until
 from engine.lessons import LESSONS, lesson
 
 pytestmark = pytest.mark.browser
@@ -97,12 +97,6 @@ def _shown_selects(page) -> list:
     return out
 
 
-def _table_modes(page) -> list:
-    """The modes of the visible mode table."""
-    cells = page.locator(".tabulator-cell[tabulator-field='mode']")
-    return [cells.nth(i).inner_text() for i in range(cells.count()) if cells.nth(i).is_visible()]
-
-
 def _choose(page, title: str):
     """Choose lesson ``title`` in the visible lesson drop-down, as a user does (a tab shown again is
     rendered anew; the earlier renderings stay in the document, hidden)."""
@@ -122,7 +116,7 @@ def _assert_view(page, x):
             # analysis tab is built when the lesson opens it, while the new model's results arrive:
             # app.page_order.in_order keeps the page's messages in order, so the new table is shown)
             wait_until(page, lambda: x.selected_mode in _shown_selects(page), 90)
-            wait_until(page, lambda: x.selected_mode in _table_modes(page), 30)   # and the mode table
+            wait_until(page, lambda: x.selected_mode in visible_table_modes(page), 30)   # and the mode table
     if x.view == "identification":
         case = lesson_query(x)["id_case"]
         wait_until(page, lambda: CASES[case].title in _shown_selects(page), 60)

@@ -8,17 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from browser_helpers import open_page, wait_until
+from browser_helpers import open_page, visible_table_modes, wait_until
 from conftest import served_app
 
 pytestmark = pytest.mark.browser
 
 LIN_DIR = Path(__file__).resolve().parents[2] / "engine" / "data" / "openfast-lin" / "ws00_ws03"
-
-
-def _table_modes(page) -> list:
-    cells = page.locator(".tabulator-cell[tabulator-field='mode']")
-    return [cells.nth(i).inner_text() for i in range(cells.count()) if cells.nth(i).is_visible()]
 
 
 def _out_of_order(path: Path) -> list:
@@ -40,10 +35,10 @@ def test_lesson_load_and_upload_messages_arrive_in_order(chromium, tmp_path):
         ready = lambda p: p.get_by_role("button", name="Load this lesson into the page").first.is_visible()  # noqa: E731
         with open_page(chromium, url + "?view=lessons", "message_order", ready=ready) as (page, errors):
             page.get_by_role("button", name="Load this lesson into the page").first.click()
-            wait_until(page, lambda: "1st BW flap" in _table_modes(page), 90)   # the first lesson: flapwise
+            wait_until(page, lambda: "1st BW flap" in visible_table_modes(page), 90)   # the first lesson: flapwise
             files = [str(LIN_DIR / f"ws03.0.{k}.lin") for k in (1, 13, 34)]
             page.locator("input[type=file][accept='.lin']").set_input_files(files)
-            wait_until(page, lambda: "1st tower SS" in _table_modes(page), 60)
+            wait_until(page, lambda: "1st tower SS" in visible_table_modes(page), 60)
     n = len(log.read_text().split())
     assert n > 50, n   # the record works: the load and the upload sent many messages
     assert _out_of_order(log) == [], f"{len(_out_of_order(log))} of {n} messages written after newer ones"
