@@ -22,6 +22,7 @@ def test_messages_queued_while_panels_writer_wrote_are_written_too(monkeypatch):
     """Panel's writer marks its queue idle after the messages it took; the mended writer starts
     again for those queued meanwhile, and stops once the queue is empty."""
     import asyncio
+    import threading
 
     class Doc:  # a served page's document, as the writer sees it
         session_context = object()
@@ -50,7 +51,10 @@ def test_messages_queued_while_panels_writer_wrote_are_written_too(monkeypatch):
         while tasks:
             await tasks.pop(0)
 
-    asyncio.run(run())
+    # (in a thread of its own: a browser test's event loop may be running in this one)
+    worker = threading.Thread(target=asyncio.run, args=(run(),))
+    worker.start()
+    worker.join(10)
     assert written == ["first", "second"]
     assert started == [write] and doc not in block and doc not in queue
 
