@@ -21,7 +21,7 @@ from bokeh.models import ColumnDataSource, CustomJS, Label, Range1d, Slider, Tog
 from bokeh.plotting import figure
 
 from .animation import AnimationFrames
-from .bokeh_sync import update_source
+from .bokeh_sync import held_render, update_source
 
 __all__ = ["ModeAnimation"]
 
@@ -102,6 +102,7 @@ class ModeAnimation:
             fig.axis.visible = False
             fig.grid.visible = False
             figs.append(fig)
+        self.figures = tuple(figs)
         self.play = Toggle(label="▶ Play", active=False, width=110, name="mode_play")
         self.speed = Slider(title="Speed (frames per tick)", start=0.1, end=4.0, step=0.1, value=1.0, width=200,
                             tooltips=False, name="mode_speed")
@@ -124,6 +125,10 @@ class ModeAnimation:
 
     def update(self, frames: AnimationFrames | None):
         """Send the frames of a new mode (one server message); frame 0 is drawn at once."""
+        with held_render(*self.figures):
+            self._update(frames)
+
+    def _update(self, frames: AnimationFrames | None):
         if frames is None:
             self.frames.data = {k: [] for k in self.frames.data}
             self.meta.data = {"psi": [], "time": []}

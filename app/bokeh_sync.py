@@ -5,6 +5,8 @@ renderer of the source, even when the values are the same as before (a Campbell 
 tracks did not change when only the operating point moved). :func:`update_source` compares the
 new columns with the ones the source holds and sends only the changed ones, in one message.
 
+:func:`held_render` makes a figure's changes of one update one repaint in the browser.
+
 Ragged columns (a multi-line's ``xs``/``ys``: one array per line) go as plain lists: Bokeh sends
 every array of a list as a binary buffer of its own, a websocket frame pair each that the browser
 handles one by one (a Campbell diagram of 20 tracks and its reference: some 80 frames per
@@ -12,9 +14,11 @@ update), while a short list of numbers is one JSON value of the message.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
 
-__all__ = ["same_values", "update_source", "wire_column"]
+__all__ = ["held_render", "same_values", "update_source", "wire_column"]
 
 #: ragged columns up to this many numbers go as JSON lists (above: one binary buffer per item)
 RAGGED_AS_LISTS = 50_000
@@ -74,3 +78,22 @@ def update_source(source, data: dict) -> bool:
     else:
         source.data.update(changed)
     return True
+
+
+@contextmanager
+def held_render(*figures):
+    """The browser repaints each of ``figures`` once, after all the changes made in the body.
+
+    BokehJS repaints a plot at most once per animation frame, but an update of several sources
+    reaches the page as several messages, which a loaded browser handles over several frames: a
+    Campbell diagram repainted 6 to 9 times per sweep. A plot's ``hold_render`` (a Bokeh
+    property) set before the changes and cleared after them defers its repaints until it is
+    cleared, which repaints it once. Cleared in any case, so a failing update cannot freeze a plot.
+    """
+    for fig in figures:
+        fig.hold_render = True
+    try:
+        yield
+    finally:
+        for fig in figures:
+            fig.hold_render = False

@@ -9,7 +9,7 @@ from bokeh.events import Tap
 from bokeh.models import BoxAnnotation, ColumnDataSource, HoverTool, Label, Legend, Range1d, Span, TapTool, Title
 from bokeh.plotting import figure
 
-from .bokeh_sync import update_source
+from .bokeh_sync import held_render, update_source
 from .plots import RAY_COLOR
 
 #: font of the line labels (app.label_layout.LABEL_GAP_PX is the line height it needs)
@@ -34,6 +34,9 @@ class TrackFigure:
 
     #: pixels of a figure's height outside its plot area (title, x axis and its title)
     AXES_PX = 70
+    #: the key of the isotropic reference, and its text while none is drawn (a blank line)
+    KEY = "grey dashed lines: isotropic reference"
+    NO_KEY = " "
 
     def __init__(self, name: str, title: str, y_title: str, height: int = 360, rays: bool = False,
                  unstable: bool = False):
@@ -62,14 +65,15 @@ class TrackFigure:
             self.fig.text("x", "y", "text", source=src("ray_labels", "x", "y", "text"), text_font_size=LABEL_FONT,
                           text_color=RAY_COLOR, text_baseline="top", text_align="right", x_offset=-2,
                           name=f"{name}_ray_label_glyph")
-        # the key of the isotropic reference above the plot area (it never covers a line)
-        self.key = Legend(location="top_right", orientation="horizontal", label_text_font_size="8pt",
-                          glyph_height=10, padding=2, margin=0, border_line_alpha=0, visible=False,
-                          name=f"{name}_legend")
+        # the key of the isotropic reference above the plot area (it never covers a line): a title
+        # drawn on the canvas whose text is a blank while no reference is drawn, so the plot's
+        # layout never changes with it (a Bokeh Legend is page markup: showing or hiding it re-laid
+        # out the whole page in the browser, and it was measured on every repaint)
+        self.key = Title(text=self.NO_KEY, align="right", text_font_size=LABEL_FONT, text_font_style="normal",
+                         text_color="#666666", name=f"{name}_key")
         self.fig.add_layout(self.key, "above")
         reference = self.fig.multi_line("xs", "ys", source=src("reference", "xs", "ys", "color", "mode"),
-                                        line_color="#888888", line_dash="dashed", line_width=1.5,
-                                        legend_label="isotropic reference", legend_name=f"{name}_legend")
+                                        line_color="#888888", line_dash="dashed", line_width=1.5)
         hovers.append(HoverTool(renderers=[reference], tooltips=[("isotropic reference", "@mode")],
                                 line_policy="nearest"))
         lines = self.fig.multi_line("xs", "ys", source=src("lines", "xs", "ys", "color", "mode"), line_color="color",
@@ -102,6 +106,10 @@ class TrackFigure:
         self.fig.on_event(Tap, lambda event: callback(event.x, event.y))
 
     def update(self, data: dict):
+        with held_render(self.fig):
+            self._update(data)
+
+    def _update(self, data: dict):
         for key, s in self.sources.items():
             if key in data:
                 update_source(s, data[key])
@@ -115,7 +123,9 @@ class TrackFigure:
             self.fig.yaxis.axis_label = data["y_title"]
         if "x_title" in data:
             self.fig.xaxis.axis_label = data["x_title"]
-        self.key.visible = bool(data.get("reference", {}).get("xs"))
+        key = self.KEY if data.get("reference", {}).get("xs") else self.NO_KEY
+        if self.key.text != key:
+            self.key.text = key
         note = data.get("note", "")
         if self.note.text != note:
             self.note.update(text=note, visible=bool(note))
@@ -159,6 +169,10 @@ class SpectrumFigures:
         self.amp.add_layout(self.note)
 
     def update(self, data: dict):
+        with held_render(self.amp, self.phase):
+            self._update(data)
+
+    def _update(self, data: dict):
         update_source(self.source, data["rows"])
         self.amp.title.text = "Harmonic spectrum: " + data["title"]
         for f in (self.amp, self.phase):
