@@ -408,13 +408,23 @@ class AppState(param.Parameterized):
     def _partial_sweep_receiver(self, request: int):
         """``partial(diagram)`` for sweep request number ``request``: the diagram of the points so far
         reaches the page (through the runner's ``deliver``, on the session's event loop) while that
-        request is the current one and still running."""
+        request is the current one and still running.
+
+        The gap between two partial diagrams is at least :attr:`PARTIAL_SWEEP_INTERVAL` and at least
+        the time the sweep has run (about 1, 2, 4, 8 s after its start): a quick sweep shows its
+        points as they come, and a sweep slowed down by a busy server does not redraw the page of
+        every second (each redraw costs the server and the browser; under load the page's own
+        updates wait for them)."""
         deliver = getattr(self.runner, "deliver", None)
+        start = time.monotonic()
         last = [-math.inf]
 
         def receive(diagram):
             now = time.monotonic()
-            if now - last[0] < self.PARTIAL_SWEEP_INTERVAL:  # each redraw costs the server's page time
+            gap = self.PARTIAL_SWEEP_INTERVAL
+            if gap > 0:
+                gap = max(gap, last[0] - start)
+            if now - last[0] < gap:
                 return
             last[0] = now
             campbell = diagram()

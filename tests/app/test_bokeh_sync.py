@@ -72,3 +72,42 @@ def test_wire_column_keeps_large_ragged_columns_and_non_numeric_lists():
     assert wire_column([np.array(["a"])])[0].dtype.kind == "U"
     assert same_values([[1.0, float("nan")]], [[1.0, float("nan")]])
     assert not same_values([[1.0, float("nan")]], [[1.0, 2.0]])
+
+
+def _held_events(update):
+    """The document events of ``update()`` on a Campbell figure: (what changed, new value)."""
+    from bokeh.document.events import ModelChangedEvent
+
+    from app.figures import TrackFigure
+
+    fig = TrackFigure("campbell", "Campbell diagram", "frequency (Hz)")
+    doc = Document()
+    doc.add_root(fig.fig)
+    events = []
+    doc.on_change(lambda event: events.append(
+        (event.attr, event.new) if isinstance(event, ModelChangedEvent) else (type(event).__name__, None)))
+    update(fig)
+    return fig, events
+
+
+def test_a_figure_update_is_one_repaint_in_the_browser():
+    """hold_render is set before the update's changes and cleared after them (the browser
+    repaints the plot once, when it is cleared)."""
+    data = {"lines": {"xs": [[0.0, 1.0]], "ys": [[1.0, 2.0]], "color": ["red"], "mode": ["a"]},
+            "points": {"x": [0.5], "y": [1.5], "mode": ["a"]}, "marker": 0.5, "x_range": (0, 1), "y_range": (0, 2)}
+    fig, events = _held_events(lambda f: f.update(data))
+    assert events[0] == ("hold_render", True) and events[-1] == ("hold_render", False)
+    assert sum(1 for e in events if e[0] in ("data", "ColumnDataChangedEvent")) == 2 and len(events) > 4
+    assert fig.fig.hold_render is False
+
+
+def test_a_failing_figure_update_does_not_freeze_the_plot():
+    def failing(f):
+        try:
+            f.update({"marker": 1.0})  # no ranges: KeyError inside the held update
+        except KeyError:
+            pass
+
+    fig, events = _held_events(failing)
+    assert events[0] == ("hold_render", True) and events[-1] == ("hold_render", False)
+    assert fig.fig.hold_render is False

@@ -90,5 +90,8 @@ def test_isotropic_reference_key_above_the_plot_area():
     d = Dashboard(s)
     fig = d.campbell_fig
     assert fig.key in fig.fig.above and fig.key not in fig.fig.center
-    assert s.campbell_reference is not None and fig.key.visible
-    assert [item.label.value for item in fig.key.items] == ["isotropic reference"]
+    assert s.campbell_reference is not None and fig.key.text == fig.KEY and "isotropic reference" in fig.KEY
+    # an isotropic rotor has no reference: the key's line stays (a blank), so the layout stays
+    s.current.blade_stiffness_factors_1 = 1.0
+    d._flush()
+    assert s.campbell_reference is None and fig.key.text == fig.NO_KEY and fig.key.visible

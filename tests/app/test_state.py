@@ -398,3 +398,20 @@ def test_sweep_points_reach_the_page_as_they_arrive():
         row = full.labels.index(label)
         np.testing.assert_allclose(part.frequency_hz[t], full.frequency_hz[row, :4], rtol=1e-12)
     assert not s.sweep_running and s.campbell is full
+
+
+def test_partial_sweep_diagrams_come_less_often_as_a_sweep_runs_long(monkeypatch):
+    """Partial diagrams at least PARTIAL_SWEEP_INTERVAL apart and at least as far apart as the
+    sweep has run: a point every 0.25 s for 12 s shows the first point, then diagrams at about
+    1.25, 2.5, 5 and 10 s (5 redraws, not the 12 of a fixed 1 s gap)."""
+    import app.state as state_module
+
+    clock = [100.0]
+    monkeypatch.setattr(state_module.time, "monotonic", lambda: clock[0])
+    s = AppState(model="flapwise", autorun=False)
+    receive = s._partial_sweep_receiver(request=1)
+    shown = []
+    for k in range(1, 49):
+        clock[0] = 100.0 + 0.25 * k
+        receive(lambda: shown.append(clock[0] - 100.0))
+    assert shown == [0.25, 1.25, 2.5, 5.0, 10.0]
