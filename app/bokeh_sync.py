@@ -18,7 +18,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-__all__ = ["held_render", "same_values", "update_source", "wire_column"]
+__all__ = ["apply_changes", "held_render", "same_values", "source_changes", "update_source", "wire_column"]
 
 #: ragged columns up to this many numbers go as JSON lists (above: one binary buffer per item)
 RAGGED_AS_LISTS = 50_000
@@ -58,6 +58,32 @@ def same_values(a, b) -> bool:
         return False
 
 
+def source_changes(source, data: dict):
+    """What :func:`update_source` would send for ``data``: None when nothing changed, else
+    ``(columns, whole)``: the columns to send (in wire form) and whether they replace the whole
+    data (the column set changed, or every column did)."""
+    data = {k: wire_column(v) for k, v in data.items()}
+    old = source.data
+    if set(old) != set(data):
+        return data, True
+    changed = {k: v for k, v in data.items() if not same_values(wire_column(old[k]), v)}
+    if not changed:
+        return None
+    return (data, True) if len(changed) == len(data) else (changed, False)
+
+
+def apply_changes(source, changes) -> bool:
+    """Send ``changes`` (from :func:`source_changes`) to ``source``; True if anything was sent."""
+    if changes is None:
+        return False
+    columns, whole = changes
+    if whole:
+        source.data = dict(columns)
+    else:
+        source.data.update(columns)
+    return True
+
+
 def update_source(source, data: dict) -> bool:
     """Set ``source.data`` to ``data``, sending only the changed columns; True if anything was sent.
 
@@ -65,19 +91,7 @@ def update_source(source, data: dict) -> bool:
     replaces the whole data, and changed columns are sent together (one ``data.update``). Ragged
     columns are sent as lists (:func:`wire_column`).
     """
-    data = {k: wire_column(v) for k, v in data.items()}
-    old = source.data
-    if set(old) != set(data):
-        source.data = dict(data)
-        return True
-    changed = {k: v for k, v in data.items() if not same_values(wire_column(old[k]), v)}
-    if not changed:
-        return False
-    if len(changed) == len(data):
-        source.data = dict(data)
-    else:
-        source.data.update(changed)
-    return True
+    return apply_changes(source, source_changes(source, data))
 
 
 @contextmanager

@@ -9,7 +9,9 @@ from bokeh.events import Tap
 from bokeh.models import BoxAnnotation, ColumnDataSource, HoverTool, Label, Legend, Range1d, Span, TapTool, Title
 from bokeh.plotting import figure
 
-from .bokeh_sync import held_render, update_source
+from contextlib import nullcontext
+
+from .bokeh_sync import apply_changes, held_render, source_changes, update_source
 from .plots import RAY_COLOR
 
 #: font of the line labels (app.label_layout.LABEL_GAP_PX is the line height it needs)
@@ -87,12 +89,14 @@ class TrackFigure:
         if unstable:
             self.fig.scatter("x", "y", source=src("unstable", "x", "y", "mode"), marker="x", size=10,
                              line_color="red", line_width=2)
+        # the operating point on the overlay canvas (see update)
         self.marker = Span(location=0, dimension="height", line_color="black", line_dash="dashed", line_width=1.5,
-                           name=f"{name}_marker")
+                           name=f"{name}_marker", level="overlay")
         self.fig.add_layout(self.marker)
-        pts = self.fig.scatter("x", "y", source=src("points", "x", "y", "mode"), size=7, color="black")
+        pts = self.fig.scatter("x", "y", source=src("points", "x", "y", "mode"), size=7, color="black",
+                               level="overlay")
         self.fig.scatter("x", "y", source=src("selected", "x", "y", "mode"), size=17, fill_alpha=0,
-                         line_color="red", line_width=3)
+                         line_color="red", line_width=3, level="overlay")
         self.fig.add_tools(*hovers,
                            HoverTool(renderers=[lines], tooltips=[("mode", "@mode")], line_policy="nearest"),
                            HoverTool(renderers=[pts], tooltips=[("mode", "@mode"), ("value", "@y{0.0000}")]),
@@ -106,13 +110,32 @@ class TrackFigure:
         self.fig.on_event(Tap, lambda event: callback(event.x, event.y))
 
     def update(self, data: dict):
-        with held_render(self.fig):
-            self._update(data)
+        """Show ``data`` (:func:`app.plots.campbell_data` or :func:`app.plots.damping_data`).
 
-    def _update(self, data: dict):
-        for key, s in self.sources.items():
-            if key in data:
-                update_source(s, data[key])
+        The operating point's renderers (its marker, modes and selected mode) are drawn on the
+        plot's overlay canvas (Bokeh level "overlay"): when only they change (a new operating point
+        along the sweep's schedule) the browser repaints just that layer, not the tracks. Any other
+        change repaints the plot once (:func:`app.bokeh_sync.held_render`)."""
+        changes = {key: source_changes(s, data[key]) for key, s in self.sources.items() if key in data}
+        (x0, x1), (y0, y1) = data["x_range"], data["y_range"]
+        xr, yr = self.fig.x_range, self.fig.y_range
+        primary = (any(c is not None for key, c in changes.items() if key not in self.OVERLAY)
+                   or (xr.start, xr.end, yr.start, yr.end) != (x0, x1, y0, y1)
+                   or data.get("y_title", self.fig.yaxis[0].axis_label) != self.fig.yaxis[0].axis_label
+                   or data.get("x_title", self.fig.xaxis[0].axis_label) != self.fig.xaxis[0].axis_label
+                   or self._key_text(data) != self.key.text or data.get("note", "") != self.note.text)
+        with held_render(self.fig) if primary else nullcontext():
+            self._update(data, changes)
+
+    #: sources of the overlay-level renderers (the operating point)
+    OVERLAY = ("points", "selected")
+
+    def _key_text(self, data: dict) -> str:
+        return self.KEY if data.get("reference", {}).get("xs") else self.NO_KEY
+
+    def _update(self, data: dict, changes: dict):
+        for key, c in changes.items():
+            apply_changes(self.sources[key], c)
         m = data.get("marker")
         self.marker.location = float(m) if m is not None and m == m else None
         self.marker.visible = m is not None and m == m
@@ -123,7 +146,7 @@ class TrackFigure:
             self.fig.yaxis.axis_label = data["y_title"]
         if "x_title" in data:
             self.fig.xaxis.axis_label = data["x_title"]
-        key = self.KEY if data.get("reference", {}).get("xs") else self.NO_KEY
+        key = self._key_text(data)
         if self.key.text != key:
             self.key.text = key
         note = data.get("note", "")

@@ -101,13 +101,48 @@ def test_a_figure_update_is_one_repaint_in_the_browser():
     assert fig.fig.hold_render is False
 
 
+def test_a_new_operating_point_alone_repaints_only_the_overlay():
+    """When only the operating point moves (marker, modes, selected mode), nothing holds the
+    plot: its renderers are on the overlay canvas, which the browser repaints alone."""
+    data = {"lines": {"xs": [[0.0, 1.0]], "ys": [[1.0, 2.0]], "color": ["red"], "mode": ["a"]},
+            "points": {"x": [0.5], "y": [1.5], "mode": ["a"]}, "marker": 0.5, "x_range": (0, 1), "y_range": (0, 2)}
+    moved = {**data, "points": {"x": [0.7], "y": [1.6], "mode": ["a"]}, "marker": 0.7}
+
+    def update(f):
+        f.update(data)
+        n = len(events)
+        f.update(moved)
+        del events[:n]
+
+    events = []
+    from app import figures
+
+    fig = figures.TrackFigure("campbell", "Campbell diagram", "frequency (Hz)")
+    doc = Document()
+    doc.add_root(fig.fig)
+    doc.on_change(lambda event: events.append(getattr(event, "attr", type(event).__name__)))
+    update(fig)
+    assert "hold_render" not in events and events.count("location") == 1 and len(events) == 2
+    for renderer in (fig.marker, *[r for r in fig.fig.renderers if getattr(r, "data_source", None) in
+                                   (fig.sources["points"], fig.sources["selected"])]):
+        assert renderer.level == "overlay"
+    assert all(r.level == "glyph" for r in fig.fig.renderers if getattr(r, "data_source", None) is fig.sources["lines"])
+
+
 def test_a_failing_figure_update_does_not_freeze_the_plot():
+    data = {"lines": {"xs": [[0.0, 1.0]], "ys": [[1.0, 2.0]], "color": ["red"], "mode": ["a"]},
+            "marker": 0.5, "x_range": (0, 1), "y_range": (0, 2)}
+
     def failing(f):
+        def broken(*args):
+            raise RuntimeError("broken update")
+
+        f._update = broken
         try:
-            f.update({"marker": 1.0})  # no ranges: KeyError inside the held update
-        except KeyError:
+            f.update(data)
+        except RuntimeError:
             pass
 
     fig, events = _held_events(failing)
-    assert events[0] == ("hold_render", True) and events[-1] == ("hold_render", False)
+    assert events == [("hold_render", True), ("hold_render", False)]
     assert fig.fig.hold_render is False
