@@ -344,7 +344,7 @@ async def _main_thread_seconds(cdp) -> float:
 async def session_loop(browser, url: str, index: int, duration: float, stats: dict, timeout: float,
                        opened: asyncio.Barrier | None = None, on_all_open=None):
     rng = random.Random(index)
-    record = {"latencies": [], "timeouts": 0, "first_table_s": None, "errors": []}
+    record = {"latencies": [], "timeouts": 0, "first_table_s": None, "errors": [], "changes": []}
     stats[index] = record
     context, page, t_table, _, errors = await open_session(browser, url, campbell=False)
     record["first_table_s"] = t_table
@@ -386,11 +386,22 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                      "slider_before": title_before, "slider_after": await slider_title(page, name)})
             else:
                 record["latencies"].append(latency)
+                record["changes"].append({"control": name, "presses": presses, "latency_s": latency})
             await asyncio.sleep(rng.uniform(1.0, 3.0))
         record["main_thread_s"] = await _main_thread_seconds(cdp) - busy0
     finally:
         record["errors"] = errors
         await context.close()
+
+
+def change_summary(changes: list) -> dict:
+    """Median and 95th percentile of the latencies per control and per number of key presses."""
+    groups: dict = {}
+    for c in changes:
+        groups.setdefault(c["control"], []).append(c["latency_s"])
+        groups.setdefault("1 press" if c["presses"] == 1 else "2-5 presses", []).append(c["latency_s"])
+    return {k: {"n": len(v), "median_s": statistics.median(v), "p95_s": pct(v, 0.95)}
+            for k, v in sorted(groups.items())}
 
 
 def timing_summary(log_path: Path, since: float) -> dict:
@@ -519,6 +530,7 @@ async def run(args) -> dict:
                        "server_rss_max_mb": max((s["server_mb"] for s in rss_samples), default=None),
                        "workers_rss_max_mb": max((s["children_mb"] for s in rss_samples), default=None)}
         ld = out["load"]
+        ld["by_change"] = change_summary([c for r in stats.values() for c in r["changes"]])
         ld["server_timing"] = timing_summary(log_path, load_start[0])
         ld["cpu_s"] = meter.totals()
         ld["cpu_s_per_change"] = {k: v / max(1, len(lat)) for k, v in ld["cpu_s"].items()}
@@ -531,6 +543,8 @@ async def run(args) -> dict:
         print(f"  {args.sessions} pages opened together: first table median {ld['first_table_s']['median']:.1f} s, "
               f"max {ld['first_table_s']['max']:.1f} s; CPU s per change while changing: " +
               ", ".join(f"{k} {v:.2f}" for k, v in ld["cpu_s_per_change"].items()))
+        for k, v in ld["by_change"].items():
+            print(f"  {k}: n {v['n']}, median {num(v['median_s']):.2f} s, p95 {num(v['p95_s']):.2f} s")
         for k, v in ld["server_timing"].items():
             print(f"  server {k}: n {v['n']}, median {v['median_s']:.3f} s, p95 {v['p95_s']:.3f} s")
         for i, r in per.items():
