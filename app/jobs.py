@@ -421,10 +421,12 @@ class _CachedPointJob:
 
 @dataclass(frozen=True)
 class PointJob(_CachedPointJob):
-    """:func:`compute_point` of an engine model."""
+    """:func:`compute_point` of an engine model. Interruptible (:mod:`app.scheduler`): a
+    superseded point stops where it is, not only between its stages; nothing of it is cached."""
 
     model: object
     method: str
+    interruptible = True  # a class attribute, not a field
 
     def __call__(self, should_stop=None, progress=None) -> PointOutcome:
         return compute_point(self.model, self.method, progress=progress, should_stop=should_stop)

@@ -25,7 +25,10 @@ and a worker still busy with a cancelled task after ``cancel_grace`` seconds is 
 replaced by a fresh process. A short superseded task (a single point of the turbine: about 1 s)
 thus finishes and its worker is reused, which is cheaper than starting a process (the imports and
 the warm-up: about 1 s of CPU, measured in benchmarks/bench_scheduler.py), while a long one does
-not hold a worker for more than the grace time.
+not hold a worker for more than the grace time. A job that declares itself ``interruptible`` (a
+class attribute) is stopped at once instead: the server signals the worker (``SIGUSR1``), whose
+handler raises :class:`TaskInterrupted` in the running job, so the worker is free for the newer
+task without waiting for the job's next ``should_stop()``.
 
 Tasks are pickled when submitted (:class:`NotPicklable` if they cannot be, so the caller can run
 them elsewhere). Workers are started with ``spawn`` (forking a threaded Tornado server is unsafe)
@@ -41,6 +44,7 @@ import math
 import multiprocessing
 import os
 import pickle
+import signal
 import threading
 import time
 import traceback
@@ -96,12 +100,35 @@ def lower_priority():
         return ""
 
 
+#: the signal that stops an interruptible job in a worker (none where the platform has no SIGUSR1)
+STOP_SIGNAL = getattr(signal, "SIGUSR1", None)
+
+
+class TaskInterrupted(BaseException):
+    """Raised in a worker's interruptible job whose task was cancelled (a BaseException, like
+    KeyboardInterrupt, so that no ``except Exception`` of the job's own code swallows it)."""
+
+
 def _worker_main(conn, stop_flag, warm_up, background=False):
     """Loop of a worker process: receive ``(task_id, with_context, payload)``, run it, answer
     ``("done"|"error", task_id, ...)``; ``("progress", task_id, fraction)`` while it runs.
-    ``background``: at the idle priority (:func:`lower_priority`), before warming up."""
+    ``background``: at the idle priority (:func:`lower_priority`), before warming up.
+
+    While an interruptible job runs (``interruptible = True`` on its class), :data:`STOP_SIGNAL`
+    raises :class:`TaskInterrupted` in it if the stop flag names its task; at any other time (a
+    signal that arrives late, while a message is written to the server) it does nothing."""
     if background:
         lower_priority()
+    running = [None]  # the id of the task an interruption may stop now, else None
+
+    def on_stop_signal(signum, frame):
+        task_id = running[0]
+        if task_id is not None and stop_flag.value == task_id:
+            running[0] = None  # once: the job's clean-up runs undisturbed
+            raise TaskInterrupted("superseded by a newer request")
+
+    if STOP_SIGNAL is not None:
+        signal.signal(STOP_SIGNAL, on_stop_signal)
     if warm_up:
         warm_up()
     conn.send(("ready", os.getpid()))
@@ -119,11 +146,22 @@ def _worker_main(conn, stop_flag, warm_up, background=False):
             now = time.monotonic()
             if now - last[0] >= 0.1 or fraction >= 1:
                 last[0] = now
-                conn.send(("progress", task_id, float(fraction)))
+                held, running[0] = running[0], None  # a message is never cut off half-written
+                try:
+                    conn.send(("progress", task_id, float(fraction)))
+                finally:
+                    running[0] = held
+                if held is not None and should_stop():  # a stop signal that came while writing
+                    running[0] = None
+                    raise TaskInterrupted("superseded by a newer request")
 
         try:
             fn, args = pickle.loads(payload)
-            outcome = fn(should_stop, progress) if with_context else fn(*args)
+            running[0] = task_id if getattr(fn, "interruptible", False) else None
+            try:
+                outcome = fn(should_stop, progress) if with_context else fn(*args)
+            finally:
+                running[0] = None
             answer = pickle.dumps(("done", task_id, outcome), protocol=pickle.HIGHEST_PROTOCOL)
         except BaseException as exc:  # reported to the server; the worker carries on
             answer = pickle.dumps(("error", task_id, f"{type(exc).__name__}: {exc}", traceback.format_exc()))
@@ -337,6 +375,11 @@ class Scheduler:
         worker.task = None
         worker.cancelled_task = task
         worker.stop_flag.value = task.id
+        if STOP_SIGNAL is not None:  # an interruptible job stops at once (the worker ignores it otherwise)
+            try:
+                os.kill(worker.pid, STOP_SIGNAL)
+            except (OSError, TypeError):  # the process has ended (it is being replaced)
+                pass
         # a background worker is never terminated for this: at idle priority a superseded point
         # may take long to finish, and a replacement would start (imports, warm-up) at normal priority
         worker.terminate_at = math.inf if worker.background else time.monotonic() + self.cancel_grace

@@ -386,7 +386,9 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                      "slider_before": title_before, "slider_after": await slider_title(page, name)})
             else:
                 record["latencies"].append(latency)
-                record["changes"].append({"control": name, "presses": presses, "latency_s": latency})
+                record["changes"].append({"control": name, "presses": presses, "latency_s": round(latency, 3),
+                                          "walk_value": round(values[name], 4),
+                                          "at_s": round(time.monotonic() - until + duration, 1)})
             await asyncio.sleep(rng.uniform(1.0, 3.0))
         record["main_thread_s"] = await _main_thread_seconds(cdp) - busy0
     finally:
@@ -521,7 +523,7 @@ async def run(args) -> dict:
                    "first_table_s": r["first_table_s"], "page_errors": len(r["errors"]),
                    "main_thread_s": r.get("main_thread_s"),
                    "controls": r.get("controls", []), "browser_failures": r.get("failures", []),
-                   "timeout_details": r.get("timeout_details", [])}
+                   "timeout_details": r.get("timeout_details", []), "changes_detail": r["changes"]}
                for i, r in stats.items()}
         starved = [i for i, r in per.items() if r["changes"] == 0 or r["timeouts"] > 0]
         out["load"] = {"sessions": args.sessions, "duration_s": args.duration, "changes": len(lat),

@@ -91,3 +91,24 @@ class Shareable(Sleep):
 
     def cached(self):
         return None
+
+
+@dataclass(frozen=True)
+class Busy:
+    """Computes for ``seconds`` in Python without ever asking ``should_stop`` (a long stage of
+    an engine computation) and declares itself interruptible; writes ``marker`` when it starts and
+    ``done_marker`` if it reaches its end."""
+
+    seconds: float
+    marker: str
+    done_marker: str
+    interruptible = True
+
+    def __call__(self, should_stop=None, progress=None):
+        open(self.marker, "w").close()
+        end = time.monotonic() + self.seconds
+        x = 0.0
+        while time.monotonic() < end:
+            x += sum(range(1000)) * 1e-9
+        open(self.done_marker, "w").close()
+        return x
