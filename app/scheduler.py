@@ -188,6 +188,7 @@ class _Task:
     submitted: float = field(default_factory=time.monotonic)
     started: float = math.nan
     not_before: float = 0.0  # monotonic time before which it is not started (a debounce)
+    cancelled: float = math.nan  # when it was cancelled while running
 
 
 class _Worker:
@@ -374,6 +375,7 @@ class Scheduler:
             return
         worker.task = None
         worker.cancelled_task = task
+        task.cancelled = time.monotonic()
         worker.stop_flag.value = task.id
         if STOP_SIGNAL is not None:  # an interruptible job stops at once (the worker ignores it otherwise)
             try:
@@ -521,8 +523,10 @@ class Scheduler:
             # done or error
             if worker.cancelled_task is not None and worker.cancelled_task.id == task_id:
                 if timing_log.isEnabledFor(logging.INFO):
-                    timing_log.info("task kind=%s session=%s dropped run=%.3f", worker.cancelled_task.kind,
-                                    worker.cancelled_task.session, time.monotonic() - worker.cancelled_task.started)
+                    now = time.monotonic()
+                    timing_log.info("task kind=%s session=%s dropped run=%.3f after_cancel=%.3f",
+                                    worker.cancelled_task.kind, worker.cancelled_task.session,
+                                    now - worker.cancelled_task.started, now - worker.cancelled_task.cancelled)
                 worker.cancelled_task = None
                 worker.terminate_at = math.inf
                 self.stats["dropped"] += 1

@@ -424,6 +424,9 @@ def timing_summary(log_path: Path, since: float) -> dict:
         if parts[2] == "task" and "dropped" in parts:
             groups.setdefault(f"task {fields.get('kind')} dropped (superseded while running) run", []).append(
                 float(fields["run"]))
+            if "after_cancel" in fields:  # from the cancellation to the worker's answer
+                groups.setdefault(f"task {fields.get('kind')} dropped: after its cancellation", []).append(
+                    float(fields["after_cancel"]))
         elif parts[2] == "task":
             name = f"{fields.get('kind')} ({fields.get('worker')})"
             for k in ("wait", "run"):
