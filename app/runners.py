@@ -25,7 +25,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 
-from .scheduler import POINT, SWEEP, NotPicklable
+from .scheduler import POINT, SWEEP, Interruptible, NotPicklable
 
 __all__ = ["ProcessRunner", "SessionExecutor", "SyncRunner", "ThreadRunner"]
 
@@ -284,7 +284,9 @@ class SessionExecutor:
         else:
             gen = self.runner.current(self.kind)
         try:
-            return self.runner.scheduler.submit(self.runner.sid, self.kind, gen, fn, args, priority=SWEEP, block=True)
+            # the points are pure computations: a superseded one is interrupted where it is
+            return self.runner.scheduler.submit(self.runner.sid, self.kind, gen, Interruptible(fn), args,
+                                                priority=SWEEP, block=True)
         except NotPicklable as exc:
             log.warning("a %r point (%s) cannot be sent to a worker process (%s); it runs in a server thread",
                         self.kind, type(fn).__name__, exc)

@@ -13,7 +13,8 @@ else nice 19), and the interactive workers take only single points. On a machine
 busy (a classroom of sessions, or the browsers of a small machine) the sweeps then use only the
 CPU that nothing else wants, instead of taking it from the slider steps of every session: a
 point never waits for a sweep point, neither in a queue nor for a core. A superseded sweep point
-in a background worker runs to its end (its result dropped) rather than being terminated. On an idle machine the
+in a background worker is never terminated: it is interrupted where it is (see Cancellation), or,
+if it is not interruptible, runs to its end (its result dropped). On an idle machine the
 background workers run at full speed, one point per core. Each session may have at most
 :attr:`Scheduler.max_queued` sweep points queued; further submissions wait (back pressure on the
 sweep, which only waits for its points).
@@ -56,7 +57,8 @@ from multiprocessing.connection import wait as wait_for
 
 from .timing import timing_log
 
-__all__ = ["POINT", "SWEEP", "NotPicklable", "Scheduler", "WorkerError"]
+__all__ = ["POINT", "STOP_SIGNAL", "SWEEP", "Interruptible", "NotPicklable", "Scheduler", "TaskInterrupted",
+           "WorkerError"]
 
 log = logging.getLogger("rotormodes.scheduler")
 
@@ -107,6 +109,18 @@ STOP_SIGNAL = getattr(signal, "SIGUSR1", None)
 class TaskInterrupted(BaseException):
     """Raised in a worker's interruptible job whose task was cancelled (a BaseException, like
     KeyboardInterrupt, so that no ``except Exception`` of the job's own code swallows it)."""
+
+
+@dataclass(frozen=True)
+class Interruptible:
+    """``fn`` declared interruptible (a pure computation, e.g. an engine sweep point: stopping it
+    anywhere leaves nothing half done that a later task could see)."""
+
+    fn: Callable
+    interruptible = True
+
+    def __call__(self, *args):
+        return self.fn(*args)
 
 
 def _worker_main(conn, stop_flag, warm_up, background=False):

@@ -94,15 +94,14 @@ class Shareable(Sleep):
 
 
 @dataclass(frozen=True)
-class Busy:
+class Computing:
     """Computes for ``seconds`` in Python without ever asking ``should_stop`` (a long stage of
-    an engine computation) and declares itself interruptible; writes ``marker`` when it starts and
-    ``done_marker`` if it reaches its end."""
+    an engine computation); writes ``marker`` when it starts and ``done_marker`` if it reaches its
+    end."""
 
     seconds: float
     marker: str
     done_marker: str
-    interruptible = True
 
     def __call__(self, should_stop=None, progress=None):
         open(self.marker, "w").close()
@@ -112,3 +111,10 @@ class Busy:
             x += sum(range(1000)) * 1e-9
         open(self.done_marker, "w").close()
         return x
+
+
+@dataclass(frozen=True)
+class Busy(Computing):
+    """:class:`Computing`, declared interruptible (as an engine point is)."""
+
+    interruptible = True

@@ -8,7 +8,7 @@ import threading
 import time
 
 import pytest
-from runner_jobs import Busy, Cached, Fails, Sleep, Stages, Value, pid_job, timed_point
+from runner_jobs import Busy, Cached, Computing, Fails, Sleep, Stages, Value, pid_job, timed_point
 
 from app.runners import ProcessRunner
 from app.scheduler import SWEEP, Scheduler
@@ -343,5 +343,32 @@ def test_a_debounced_point_replaced_within_its_delay_never_starts(tmp_path):
         runner.submit("sweep-less", Value("other kind"), delivered.append)  # other kinds start at once
         wait_for(lambda: len(delivered) == 2)
         assert delivered[1] == "other kind"
+    finally:
+        s.shutdown()
+
+
+def test_a_superseded_sweep_point_is_interrupted_in_its_background_worker(tmp_path):
+    """A session's sweep points go to the workers declared interruptible: cancelled, a long one
+    stops where it is (its end is never reached) and the same background worker, not terminated,
+    takes the next sweep's point."""
+    from app.runners import SessionExecutor
+    from app.scheduler import STOP_SIGNAL, Interruptible
+
+    if STOP_SIGNAL is None:
+        pytest.skip("no SIGUSR1 on this platform")
+    s = Scheduler(1, warm_up=None, background_workers=1, cancel_grace=float("inf"))
+    try:
+        runner = ProcessRunner(s, deliver=lambda cb: cb())
+        executor = SessionExecutor(runner)
+        pid = s.submit(runner.sid, "sweep", 0, os.getpid, priority=SWEEP).result(120)  # the worker is ready
+        started, finished = tmp_path / "started", tmp_path / "finished"
+        assert not getattr(Computing, "interruptible", False)  # the executor declares it so
+        executor.submit(Computing(60.0, str(started), str(finished)))
+        wait_for(started.exists)
+        s.cancel(runner.sid, "sweep", runner.current("sweep") + 1)
+        assert s.submit(runner.sid, "sweep", runner.current("sweep") + 1, os.getpid, priority=SWEEP).result(20) == pid
+        assert not finished.exists() and s.stats["terminated"] == 0 and s.stats["dropped"] == 1
+        assert Interruptible(os.getpid).interruptible and Interruptible(abs)(-2) == 2
+        runner.shutdown()
     finally:
         s.shutdown()
