@@ -288,6 +288,7 @@ async def open_session(browser, url: str, timeout: float = 120.0, campbell: bool
     page = await context.new_page()
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.on("console", lambda m: errors.append("console: " + m.text[:300]) if m.type == "error" else None)
     t0 = time.perf_counter()
     await page.goto(url, timeout=1000 * timeout, wait_until="commit")
     table = await wait_table(page, "", timeout)
@@ -524,7 +525,7 @@ async def run(args) -> dict:
                    "median_s": statistics.median(r["latencies"]) if r["latencies"] else None,
                    "max_s": max(r["latencies"]) if r["latencies"] else None,
                    "first_table_s": r["first_table_s"], "page_errors": len(r["errors"]),
-                   "main_thread_s": r.get("main_thread_s"),
+                   "main_thread_s": r.get("main_thread_s"), "page_error_texts": r["errors"][:5],
                    "controls": r.get("controls", []), "browser_failures": r.get("failures", []),
                    "timeout_details": r.get("timeout_details", []), "changes_detail": r["changes"]}
                for i, r in stats.items()}
