@@ -81,58 +81,58 @@ def test_a_cancelled_short_job_is_dropped_and_its_worker_kept(tmp_path):
         s.shutdown()
 
 
-def test_a_superseded_interruptible_job_stops_where_it_is_and_its_worker_is_kept(tmp_path):
+@pytest.fixture
+def patient():
+    """(scheduler, runner, delivered): one worker that is never terminated for a cancelled task,
+    and a session whose results are appended to ``delivered`` (skipped without a stop signal)."""
+    from app.scheduler import STOP_SIGNAL
+
+    if STOP_SIGNAL is None:
+        pytest.skip("no SIGUSR1 on this platform")
+    s = Scheduler(1, cancel_grace=float("inf"), warm_up=None)
+    delivered = []
+    runner = ProcessRunner(s, deliver=lambda cb: cb())
+    yield s, runner, delivered
+    s.shutdown()
+
+
+def test_a_superseded_interruptible_job_stops_where_it_is_and_its_worker_is_kept(patient, tmp_path):
     """An interruptible job (an engine point) that never asks should_stop is stopped by the stop
     signal: it does not reach its end (60 s of computing), the newer point is delivered by the
     same worker, nothing is terminated, and the worker goes on with later tasks."""
     from app.jobs import PointJob
-    from app.scheduler import STOP_SIGNAL
 
     assert PointJob.interruptible and not getattr(Sleep, "interruptible", False)
-    if STOP_SIGNAL is None:
-        pytest.skip("no SIGUSR1 on this platform")
-    s = Scheduler(1, cancel_grace=float("inf"), warm_up=None)
-    try:
-        delivered = []
-        runner = ProcessRunner(s, deliver=lambda cb: cb())
-        started, finished = tmp_path / "started", tmp_path / "finished"
-        pids = s.worker_pids()
-        runner.submit("point", Busy(60.0, str(started), str(finished)), delivered.append)
-        wait_for(started.exists)
-        runner.submit("point", Value("new"), delivered.append)
-        wait_for(lambda: delivered, timeout=20.0)  # far less than the old job's 60 s
-        assert delivered == ["new"] and not finished.exists()
-        assert s.stats["dropped"] == 1 and s.stats["terminated"] == 0 and s.worker_pids() == pids
-        runner.submit("point", pid_job, delivered.append)
-        wait_for(lambda: len(delivered) == 2)
-        assert delivered[1] == pids[0]
-    finally:
-        s.shutdown()
+    s, runner, delivered = patient
+    started, finished = tmp_path / "started", tmp_path / "finished"
+    pids = s.worker_pids()
+    runner.submit("point", Busy(60.0, str(started), str(finished)), delivered.append)
+    wait_for(started.exists)
+    runner.submit("point", Value("new"), delivered.append)
+    wait_for(lambda: delivered, timeout=20.0)  # far less than the old job's 60 s
+    assert delivered == ["new"] and not finished.exists()
+    assert s.stats["dropped"] == 1 and s.stats["terminated"] == 0 and s.worker_pids() == pids
+    runner.submit("point", pid_job, delivered.append)
+    wait_for(lambda: len(delivered) == 2)
+    assert delivered[1] == pids[0]
 
 
-def test_a_stop_signal_outside_an_interruptible_job_changes_nothing(tmp_path):
+def test_a_stop_signal_outside_an_interruptible_job_changes_nothing(patient, tmp_path):
     """The stop signal reaches a worker that is idle, or runs a job that is not interruptible (it
     then ends as it would): the worker carries on and the job's result is delivered."""
     from app.scheduler import STOP_SIGNAL
 
-    if STOP_SIGNAL is None:
-        pytest.skip("no SIGUSR1 on this platform")
-    s = Scheduler(1, cancel_grace=float("inf"), warm_up=None)
-    try:
-        delivered = []
-        runner = ProcessRunner(s, deliver=lambda cb: cb())
-        runner.submit("point", pid_job, delivered.append)
-        wait_for(lambda: delivered)  # the worker is ready (its handler is installed before that)
-        pid = delivered.pop()
-        os.kill(pid, STOP_SIGNAL)  # idle
-        started = tmp_path / "started"
-        runner.submit("point", Sleep(0.5, "slept", marker=str(started)), delivered.append)
-        wait_for(started.exists)
-        os.kill(pid, STOP_SIGNAL)  # a job that is not interruptible: its own stop flag is not raised
-        wait_for(lambda: delivered)
-        assert delivered[0][0] == "slept" and s.worker_pids() == [pid] and s.stats["crashed"] == 0
-    finally:
-        s.shutdown()
+    s, runner, delivered = patient
+    runner.submit("point", pid_job, delivered.append)
+    wait_for(lambda: delivered)  # the worker is ready (its handler is installed before that)
+    pid = delivered.pop()
+    os.kill(pid, STOP_SIGNAL)  # idle
+    started = tmp_path / "started"
+    runner.submit("point", Sleep(0.5, "slept", marker=str(started)), delivered.append)
+    wait_for(started.exists)
+    os.kill(pid, STOP_SIGNAL)  # a job that is not interruptible: its own stop flag is not raised
+    wait_for(lambda: delivered)
+    assert delivered[0][0] == "slept" and s.worker_pids() == [pid] and s.stats["crashed"] == 0
 
 
 def test_another_sessions_point_waits_for_at_most_one_sweep_point(scheduler, tmp_path):
