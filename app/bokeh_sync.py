@@ -99,10 +99,10 @@ def held_render(*figures):
     """The browser repaints each of ``figures`` once, after all the changes made in the body.
 
     BokehJS repaints a plot at most once per animation frame, but an update of several sources
-    reaches the page as several messages, which a loaded browser handles over several frames: a
-    Campbell diagram repainted 6 to 9 times per sweep. A plot's ``hold_render`` (a Bokeh
-    property) set before the changes and cleared after them defers its repaints until it is
-    cleared, which repaints it once. Cleared in any case, so a failing update cannot freeze a plot.
+    reaches the page as several messages, which a loaded browser may handle over several frames,
+    repainting the plot after each. A plot's ``hold_render`` (a Bokeh property) set before the
+    changes and cleared after them defers its repaints until it is cleared, which repaints it
+    once. Cleared in any case, so a failing update cannot freeze a plot.
     """
     for fig in figures:
         fig.hold_render = True

@@ -5,11 +5,11 @@ let the browser tests find sources and figures in ``Bokeh.documents[0]``.
 """
 from __future__ import annotations
 
+from contextlib import nullcontext
+
 from bokeh.events import Tap
 from bokeh.models import BoxAnnotation, ColumnDataSource, HoverTool, Label, Legend, Range1d, Span, TapTool, Title
 from bokeh.plotting import figure
-
-from contextlib import nullcontext
 
 from .bokeh_sync import apply_changes, held_render, source_changes, update_source
 from .plots import RAY_COLOR
