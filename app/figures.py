@@ -117,41 +117,33 @@ class TrackFigure:
         along the sweep's schedule) the browser repaints just that layer, not the tracks. Any other
         change repaints the plot once (:func:`app.bokeh_sync.held_render`)."""
         changes = {key: source_changes(s, data[key]) for key, s in self.sources.items() if key in data}
-        (x0, x1), (y0, y1) = data["x_range"], data["y_range"]
-        xr, yr = self.fig.x_range, self.fig.y_range
-        primary = (any(c is not None for key, c in changes.items() if key not in self.OVERLAY)
-                   or (xr.start, xr.end, yr.start, yr.end) != (x0, x1, y0, y1)
-                   or data.get("y_title", self.fig.yaxis[0].axis_label) != self.fig.yaxis[0].axis_label
-                   or data.get("x_title", self.fig.xaxis[0].axis_label) != self.fig.xaxis[0].axis_label
-                   or self._key_text(data) != self.key.text or data.get("note", "") != self.note.text)
+        settings = [(model, name, value) for model, name, value in self._settings(data)
+                    if getattr(model, name) != value]
+        primary = settings or any(c is not None for key, c in changes.items() if key not in self.OVERLAY)
         with held_render(self.fig) if primary else nullcontext():
-            self._update(data, changes)
+            for key, c in changes.items():
+                apply_changes(self.sources[key], c)
+            m = data.get("marker")
+            self.marker.location = float(m) if m is not None and m == m else None
+            self.marker.visible = m is not None and m == m
+            for model, name, value in settings:
+                setattr(model, name, value)
 
     #: sources of the overlay-level renderers (the operating point)
     OVERLAY = ("points", "selected")
 
-    def _key_text(self, data: dict) -> str:
-        return self.KEY if data.get("reference", {}).get("xs") else self.NO_KEY
-
-    def _update(self, data: dict, changes: dict):
-        for key, c in changes.items():
-            apply_changes(self.sources[key], c)
-        m = data.get("marker")
-        self.marker.location = float(m) if m is not None and m == m else None
-        self.marker.visible = m is not None and m == m
+    def _settings(self, data: dict) -> list:
+        """``(model, property, value)`` of the plot's ranges, axis titles, reference key and note."""
         (x0, x1), (y0, y1) = data["x_range"], data["y_range"]
-        self.fig.x_range.update(start=x0, end=x1)
-        self.fig.y_range.update(start=y0, end=y1)
-        if "y_title" in data:
-            self.fig.yaxis.axis_label = data["y_title"]
-        if "x_title" in data:
-            self.fig.xaxis.axis_label = data["x_title"]
-        key = self._key_text(data)
-        if self.key.text != key:
-            self.key.text = key
+        xr, yr = self.fig.x_range, self.fig.y_range
         note = data.get("note", "")
-        if self.note.text != note:
-            self.note.update(text=note, visible=bool(note))
+        out = [(xr, "start", x0), (xr, "end", x1), (yr, "start", y0), (yr, "end", y1),
+               (self.key, "text", self.KEY if data.get("reference", {}).get("xs") else self.NO_KEY),
+               (self.note, "text", note), (self.note, "visible", bool(note))]
+        for title, axes in (("y_title", self.fig.yaxis), ("x_title", self.fig.xaxis)):
+            if title in data:
+                out += [(axis, "axis_label", data[title]) for axis in axes]
+        return out
 
 
 class SpectrumFigures:

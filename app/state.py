@@ -410,8 +410,8 @@ class AppState(param.Parameterized):
         reaches the page (through the runner's ``deliver``, on the session's event loop) while that
         request is the current one and still running.
 
-        The gap between two partial diagrams is at least :attr:`PARTIAL_SWEEP_INTERVAL` and at least
-        the time the sweep has run (about 1, 2, 4, 8 s after its start): a quick sweep shows its
+        The gap after a partial diagram is at least :attr:`PARTIAL_SWEEP_INTERVAL` and at least the
+        time the sweep had run when it was shown (so about 1, 2, 4, 8 s after the start): a quick sweep shows its
         points as they come, and a sweep slowed down by a busy server does not redraw the page of
         every second (each redraw costs the server and the browser; under load the page's own
         updates wait for them)."""

@@ -134,14 +134,19 @@ def test_a_failing_figure_update_does_not_freeze_the_plot():
             "marker": 0.5, "x_range": (0, 1), "y_range": (0, 2)}
 
     def failing(f):
+        from app import figures
+
         def broken(*args):
             raise RuntimeError("broken update")
 
-        f._update = broken
+        apply = figures.apply_changes
+        figures.apply_changes = broken  # fails at the first source it sends, inside the hold
         try:
             f.update(data)
         except RuntimeError:
             pass
+        finally:
+            figures.apply_changes = apply
 
     fig, events = _held_events(failing)
     assert events == [("hold_render", True), ("hold_render", False)]
