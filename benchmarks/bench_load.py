@@ -345,7 +345,7 @@ async def _main_thread_seconds(cdp) -> float:
 async def session_loop(browser, url: str, index: int, duration: float, stats: dict, timeout: float,
                        opened: asyncio.Barrier | None = None, on_all_open=None):
     rng = random.Random(index)
-    record = {"latencies": [], "timeouts": 0, "first_table_s": None, "errors": [], "changes": []}
+    record = {"timeouts": 0, "first_table_s": None, "errors": [], "changes": []}
     stats[index] = record
     context, page, t_table, _, errors = await open_session(browser, url, campbell=False)
     record["first_table_s"] = t_table
@@ -386,8 +386,7 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                     {"control": name, "presses": presses, "up": up, "walk_value": round(values[name], 4),
                      "slider_before": title_before, "slider_after": await slider_title(page, name)})
             else:
-                record["latencies"].append(latency)
-                record["changes"].append({"control": name, "presses": presses, "latency_s": round(latency, 3),
+                record["changes"].append({"control": name, "presses": presses, "latency_s": latency,
                                           "walk_value": round(values[name], 4),
                                           "at_s": round(time.monotonic() - until + duration, 1)})
             await asyncio.sleep(rng.uniform(1.0, 3.0))
@@ -520,6 +519,8 @@ async def run(args) -> dict:
             running[0] = False
             await sampler
             await browser.close()
+        for r in stats.values():
+            r["latencies"] = [c["latency_s"] for c in r["changes"]]
         lat = [x for r in stats.values() for x in r["latencies"]]
         per = {i: {"changes": len(r["latencies"]), "timeouts": r["timeouts"],
                    "median_s": statistics.median(r["latencies"]) if r["latencies"] else None,
