@@ -185,7 +185,8 @@ def steady_details(model) -> dict:
     d = {"operating point": f"{model.wind_speed:.2f} m/s, {model.operating_rpm:.3f} rpm, "
                             f"pitch {model.operating_pitch:.2f} deg"}
     aero = bool(getattr(model, "aero", False))
-    if aero:
+    if aero:  # which inflow the shown result is for (it may lag the slider while a new one computes)
+        d["wind shear exponent"] = f"{model.shear_exponent:.2f}"
         d["aerodynamic thrust"] = f"{st.thrust / 1e3:.1f} kN"
         d["aerodynamic torque"] = f"{st.torque / 1e3:.1f} kN m"
         d["aerodynamic power"] = f"{st.power / 1e6:.3f} MW"

@@ -6,6 +6,7 @@ import pytest
 
 from app import plots, tables
 from engine.core.units import RAD_S_PER_RPM as RPM
+from app.jobs import steady_details
 from app.state import AppState, compute_sweep
 from app.sweep import MAX_HARMONIC
 from engine.models.turbine.model import TurbineModel, default_schedule
@@ -62,6 +63,7 @@ def test_steady_state_details(turbine):
     assert d["aerodynamic thrust"] == f"{st.thrust / 1e3:.1f} kN"
     assert d["aerodynamic power"] == f"{st.power / 1e6:.3f} MW"
     assert d["operating point"].startswith("11.40 m/s")
+    assert d["wind shear exponent"] == "0.00"
     assert "constant" in d["steady state"]
 
 
@@ -189,3 +191,12 @@ def test_compact_result_keeps_the_shown_harmonics():
         np.testing.assert_array_equal(a.physical_spectrum[k], b.physical_spectrum)
         assert b.eigenvalue == a.eigenvalue and b.label == a.label
         np.testing.assert_array_equal(a.mean_shape(), b.mean_shape())
+
+
+def test_details_name_the_inflow_of_the_shown_result():
+    """The shown operating state says which wind shear its result is for (the result lags the
+    slider while the next one computes)."""
+    d = steady_details(TurbineModel.operating_point(11.4, gravity=False, tilt=False, shear_exponent=0.25))
+    assert d["wind shear exponent"] == "0.25"
+    assert d["operating point"].startswith("11.40 m/s")
+    assert "periodic" in d["steady state"]
