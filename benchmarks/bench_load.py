@@ -53,6 +53,8 @@ FREQ = ".tabulator-cell[tabulator-field='frequency (Hz)']"
 TABLE = ".tabulator-cell[tabulator-field='damping ratio (%)']"
 #: slider title -> (low, high, step) of the random walk
 CONTROLS = {"Wind speed": (6.0, 20.0, 0.1), "Wind shear exponent": (0.0, 0.3, 0.01)}
+#: the controls' values on a new page
+START_VALUES = {"Wind speed": 11.4, "Wind shear exponent": 0.0}
 
 
 def browser_executable(nice: int) -> str:
@@ -231,7 +233,32 @@ WATCHER_JS = """
     return cells(TABLE, all).map(c => c.innerText).join("|") + "#" + freq.map(c => c.innerText).join("|");
   }
   window.__rmTableText = tableText;
-  window.__rmWaitTable = (before, timeoutMs) => new Promise(resolve => {
+  window.__rmModelTable = () => {  // the mode table as the page's Bokeh models hold it (diagnostics)
+    const out = [];
+    for (const doc of (window.Bokeh ? window.Bokeh.documents : [])) {
+      for (const m of doc._all_models.values()) {
+        const src = m.source, data = src && src.data;
+        if (!data || !(data instanceof Map ? data.has("frequency (Hz)") : "frequency (Hz)" in data)) continue;
+        const col = data instanceof Map ? data.get("frequency (Hz)") : data["frequency (Hz)"];
+        out.push(m.type + ":" + Array.from(col).slice(0, 6).map(v => Number(v).toFixed(5)).join(","));
+      }
+    }
+    return out.join(" / ");
+  };
+  const SHOWN = ["operating point:", "wind shear exponent:"];
+  function shownItems(all) {  // the "Operating state" list: what the shown result is for
+    const out = [];
+    for (const r of all) for (const li of r.querySelectorAll("li")) {
+      const t = li.textContent.trim();
+      if (SHOWN.some(p => t.startsWith(p))) out.push(t);
+    }
+    return out;
+  }
+  window.__rmShown = () => shownItems(roots(document, [])).join("; ");
+  // resolves true once the mode table differs from ``before`` (not empty) and, if ``shown`` is
+  // given, the operating state lists each of its lines' beginnings: the table is the result for
+  // the slider values, not a late result of an earlier change
+  window.__rmWaitTable = (before, timeoutMs, shown) => new Promise(resolve => {
     const observers = [];
     let done = false;
     function finish(ok) {
@@ -241,18 +268,26 @@ WATCHER_JS = """
       clearInterval(rescan); clearTimeout(timer);
       resolve(ok);
     }
-    let tables = [];  // the shadow roots that hold a table
+    let watched = [];  // the shadow roots that hold the table or the operating state
     function text(all) {
       const freq = cells(FREQ, all);
       if (!freq.length) return "";
       return cells(TABLE, all).map(c => c.innerText).join("|") + "#" + freq.map(c => c.innerText).join("|");
     }
-    function check() { const t = text(tables); if (t !== "" && t !== before) finish(true); }
+    function check() {
+      const t = text(watched);
+      if (t === "" || t === before) return;
+      if (shown) {
+        const items = shownItems(watched);
+        if (!shown.every(s => items.some(i => i.startsWith(s)))) return;
+      }
+      finish(true);
+    }
     function observe() {
       observers.forEach(o => o.disconnect());
       observers.length = 0;
-      tables = roots(document, []).filter(r => r.querySelector(".tabulator"));
-      for (const r of tables) {
+      watched = roots(document, []).filter(r => r.querySelector(".tabulator") || shownItems([r]).length);
+      for (const r of watched) {
         const o = new MutationObserver(check);
         o.observe(r, {subtree: true, childList: true, characterData: true});
         observers.push(o);
@@ -273,12 +308,50 @@ async def table_text(page) -> str:
         return ""
 
 
-async def wait_table(page, before: str, timeout: float) -> bool:
-    """True when the page's mode table differs from ``before`` (and is not empty) within ``timeout``."""
+async def model_table(page) -> str:
     try:
-        return bool(await page.evaluate("([b, t]) => window.__rmWaitTable(b, t)", [before, 1000 * timeout]))
-    except Exception:
-        return False
+        return await page.evaluate("window.__rmModelTable ? window.__rmModelTable() : ''")
+    except Exception as exc:
+        return f"error {exc}"
+
+
+async def shown_state(page) -> str:
+    try:
+        return await page.evaluate("window.__rmShown ? window.__rmShown() : ''")
+    except Exception as exc:
+        return f"error {exc}"
+
+
+def shown_lines(values: dict) -> list:
+    """The beginnings of the operating-state lines of a result for the control ``values``."""
+    return [f"operating point: {values['Wind speed']:.2f} m/s", f"wind shear exponent: {values['Wind shear exponent']:.2f}"]
+
+
+async def slider_values(page, fallback: dict) -> dict:
+    """The controls' values as their sliders show them (``fallback`` for one not read)."""
+    out = dict(fallback)
+    for name in CONTROLS:
+        try:
+            out[name] = float((await slider_title(page, name)).rsplit(":", 1)[1])
+        except (IndexError, ValueError):
+            pass
+    return out
+
+
+async def wait_table(page, before: str, timeout: float, shown: list | None = None) -> bool:
+    """True when, within ``timeout``, the page's mode table differs from ``before`` (and is not
+    empty) and its operating state begins with the lines ``shown`` (if given). A wait whose
+    promise Chromium collected ("Resulting promise was garbage collected": the promise of
+    Playwright's own wrapper is held weakly) is started again for the time left."""
+    until = time.monotonic() + timeout
+    while True:
+        try:
+            return bool(await page.evaluate("([b, t, s]) => window.__rmWaitTable(b, t, s)",
+                                            [before, 1000 * max(until - time.monotonic(), 0.0), shown]))
+        except Exception as exc:
+            page._rm_exc = f"{type(exc).__name__}: {exc}"[:300]
+            if "garbage collected" not in str(exc) or time.monotonic() >= until:
+                return False
 
 
 async def open_session(browser, url: str, timeout: float = 120.0, campbell: bool = True):
@@ -326,14 +399,22 @@ async def slider_title(page, name: str) -> str:
     return next((t.strip() for t in titles if t.strip().lower().startswith(name.lower())), "")
 
 
-async def change(page, handle, presses: int, key: str, timeout: float):
-    """Press ``key`` ``presses`` times on ``handle``; seconds from the last press to a changed table."""
+async def change(page, handle, presses: int, key: str, timeout: float, values: dict = START_VALUES):
+    """Press ``key`` ``presses`` times on ``handle``; seconds from the last press to the changed
+    table of the result for the values the sliders then show (``values`` where one is not read).
+    Not only a changed table: with the presses of one change reaching the server seconds apart,
+    the table changed first with an earlier, late result, and the next change then started from
+    values the page did not show yet (such a change can end where the table already is)."""
     before = await table_text(page)
+    page._rm_before = (before, await model_table(page))
     await handle.focus()
     for _ in range(presses):
         await handle.press(key)
     t0 = time.perf_counter()
-    ok = await wait_table(page, before, timeout)
+    page._rm_t0 = time.time()
+    page._rm_exc = None
+    ok = await wait_table(page, before, timeout, shown_lines(await slider_values(page, values)))
+    page._rm_waited = time.perf_counter() - t0
     return time.perf_counter() - t0 if ok else None
 
 
@@ -352,7 +433,7 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
     handles = await slider_handles(page)
     record["controls"] = sorted(handles)
     record["failures"] = []
-    values = {"Wind speed": 11.4, "Wind shear exponent": 0.0}
+    values = dict(START_VALUES)
     cdp = await page.context.new_cdp_session(page)  # the page's main-thread time (Performance metrics)
     await cdp.send("Performance.enable")
     if opened is not None:  # every session changes controls only once all pages are open
@@ -372,10 +453,11 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                 up = False
             if values[name] - presses * step < lo:
                 up = True
-            values[name] += (1 if up else -1) * presses * step
+            values[name] = round(values[name] + (1 if up else -1) * presses * step, 6)
             title_before = await slider_title(page, name)
             try:
-                latency = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout)
+                latency = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout,
+                                       values)
             except Exception as exc:  # the browser did not take the key presses in time
                 record["failures"].append(f"{type(exc).__name__}: {str(exc).splitlines()[0]}")
                 await asyncio.sleep(1.0)
@@ -384,11 +466,16 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                 record["timeouts"] += 1
                 record.setdefault("timeout_details", []).append(
                     {"control": name, "presses": presses, "up": up, "walk_value": round(values[name], 4),
-                     "slider_before": title_before, "slider_after": await slider_title(page, name)})
+                     "slider_before": title_before, "slider_after": await slider_title(page, name),
+                     "pressed_epoch": page._rm_t0, "waited": page._rm_waited, "exc": page._rm_exc,
+                     "dom_before": page._rm_before[0][:200], "model_before": page._rm_before[1][:300],
+                     "dom_after": (await table_text(page))[:200], "model_after": (await model_table(page))[:300],
+                     "shown_after": await shown_state(page)})
             else:
                 record["changes"].append({"control": name, "presses": presses, "latency_s": latency,
                                           "walk_value": round(values[name], 4),
                                           "at_s": round(time.monotonic() - until + duration, 1)})
+            values.update(await slider_values(page, values))  # the walk goes on from what the page shows
             await asyncio.sleep(rng.uniform(1.0, 3.0))
         record["main_thread_s"] = await _main_thread_seconds(cdp) - busy0
     finally:
