@@ -3,7 +3,10 @@
 All frames of the selected mode live in one ``ColumnDataSource`` (``mode_frames``); a
 ``setInterval`` timer started by the play toggle (CustomJS) copies frame k, scaled by the amplitude
 slider, into the drawn sources. The server only sends new frames when the mode or operating point
-changes: no round trip per frame.
+changes: no round trip per frame. The drawn frame stays in the browser (BokehJS ``setv`` with
+``sync: false``): synchronised, every tick of a playing animation sent the server two sources and
+the caption (75 messages a second per page), and every new mode or operating point two sources,
+each a message the server had to apply and answer before the page's next slider value.
 
 The frame caption is a label drawn in the front view's canvas, and the title a Panel pane outside
 the Bokeh layout: a text change of a Bokeh ``Div`` inside a Bokeh layout makes the browser
@@ -52,11 +55,11 @@ function draw(k) {
       xs.push(X); ys.push(Y); gx.push(GX); gy.push(GY);
       start += n;
     }
-    src.data = {xs: xs, ys: ys, color: segments.data.color};
-    ghost.data = {xs: gx, ys: gy};
+    src.setv({data: {xs: xs, ys: ys, color: segments.data.color}}, {sync: false});
+    ghost.setv({data: {xs: gx, ys: gy}}, {sync: false});
   }
-  label.text = `frame ${k + 1}/${F}   blade-1 azimuth ψ = ${meta.data.psi[k].toFixed(0)}°   ` +
-               `t = ${meta.data.time[k].toFixed(2)} s`;
+  label.setv({text: `frame ${k + 1}/${F}   blade-1 azimuth ψ = ${meta.data.psi[k].toFixed(0)}°   ` +
+                    `t = ${meta.data.time[k].toFixed(2)} s`}, {sync: false});
 }
 """
 

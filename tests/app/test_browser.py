@@ -29,6 +29,14 @@ JS_FRAMES = ("() => { const m = (" + JS_MODEL + ")('mode_frames'); "
 JS_FRONT = ("() => { const m = (" + JS_MODEL + ")('mode_front'); "
             "return m && m.data.xs.length ? Array.from(m.data.xs[2]).map(v => v.toFixed(5)).join(',') : null; }")
 JS_LABEL = "() => { const m = (" + JS_MODEL + ")('mode_frame_label'); return m ? m.text : null; }"
+# counts the page's changes sent to the server from now on (a message's content names its
+# events), and those naming one of the models given by name
+JS_COUNT_SENT = ("(names) => { const ids = names.map(n => (" + JS_MODEL + ")(n).id); "
+                 "window.__sent = {messages: 0, naming: 0}; const send = WebSocket.prototype.send; "
+                 "WebSocket.prototype.send = function (data) { if (typeof data === 'string' && "
+                 "data.includes('\"events\"')) { window.__sent.messages += 1; "
+                 "if (ids.some(id => data.includes(id))) window.__sent.naming += 1; } "
+                 "return send.call(this, data); }; }")
 
 
 def modal_page_ready(page) -> bool:
@@ -87,13 +95,16 @@ def test_select_mode_changes_animation(chromium, app_url):
         # the spectrum follows the selected mode
         js_spectrum_title = "() => (" + JS_MODEL + ")('spectrum_amplitude').title.text"
         wait_until(page, lambda: "1st yaw" in page.evaluate(js_spectrum_title))
-        # play: the drawn blade moves frame by frame in the browser
+        # play: the drawn blade moves frame by frame in the browser, and only there
+        page.evaluate(JS_COUNT_SENT, ["mode_front", "mode_side", "mode_frame_label"])
         front0 = page.evaluate(JS_FRONT)
         page.get_by_role("button", name="▶ Play").click()
         wait_until(page, lambda: page.evaluate(JS_FRONT) != front0, 5)
         label1 = page.evaluate(JS_LABEL)
         page.wait_for_timeout(400)
         assert page.evaluate(JS_LABEL) != label1  # still advancing
+        sent = page.evaluate("() => window.__sent")
+        assert sent["messages"] > 0 and sent["naming"] == 0, sent  # the toggle went to the server, no frame
         page.get_by_role("button", name="❚❚ Pause").click()
         page.wait_for_timeout(150)
         label2 = page.evaluate(JS_LABEL)
