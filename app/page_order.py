@@ -1,19 +1,22 @@
 """Page updates in the order they were made (:func:`in_order`): Bokeh's and Panel's changes to a
-session's models written to the browser through one path.
+session's models written to the browser through one path, and every message's frames handed to
+the socket at once (:func:`install`).
 
 This works with Panel's message writing (``panel.io.document``, Panel 1.9: ``write_events``,
 ``schedule_write_events`` and the queue behind them); where those are missing, :func:`in_order`
 does nothing special."""
 from __future__ import annotations
 
+import json
 import threading
 from contextlib import contextmanager
 
 import panel as pn
 from bokeh.document.events import DocumentPatchedEvent
+from bokeh.protocol.message import Message
 from panel.io import document as document_io
 from tornado.iostream import StreamClosedError
-from tornado.websocket import WebSocketClosedError
+from tornado.websocket import WebSocketClosedError, WebSocketHandler
 
 try:
     from panel.io.model import monkeypatch_events
@@ -26,6 +29,8 @@ __all__ = ["in_order", "install"]
 _PANEL_QUEUE = monkeypatch_events is not None and all(
     hasattr(document_io, name) for name in ("write_events", "schedule_write_events", "_WRITE_MSGS", "_WRITE_BLOCK",
                                             "_dispatch_write_task", "_dispatch_msgs"))
+#: Bokeh's message sending as :func:`_send_at_once` replaces it (Bokeh 3.x)
+_BOKEH_SEND = all(hasattr(Message, name) for name in ("send", "header_json", "metadata_json", "content_json"))
 
 
 @contextmanager
@@ -110,11 +115,45 @@ def _write_until_empty(panel_writer):
     return write
 
 
+def _send_at_once(bokeh_send):
+    """Bokeh's ``Message.send`` for a server's websocket: every frame of the message (header,
+    metadata, content, and a header and the bytes of each buffer) handed to the socket at once,
+    under the connection's write lock as before, and then waited for together.
+
+    Bokeh's own waits for each frame before the next. A Tornado write is a task of its own
+    (``WebSocketHandler.write_message``), so each frame took at least one turn of the server's
+    event loop, which on a busy server runs every session's callbacks in between: the reply
+    Bokeh sends to every change a page reports (a slider value, the page address, a plot's new
+    size) held the write lock for several turns, and Tornado reads a page's next message only
+    once the reply to the previous one is written. Frames handed over in one go stay in order and
+    together (nothing else runs between them); Panel writes its own messages the same way
+    (``panel.io.document.dispatch_tornado``). Written by hand because Bokeh has no option for it.
+    Anything that is not a server's websocket (Bokeh's client) is sent by Bokeh's own."""
+
+    async def send(message, conn) -> int:
+        if not isinstance(conn, WebSocketHandler):
+            return await bokeh_send(message, conn)
+        with await conn.write_lock.acquire():
+            frames = [(message.header_json, False), (message.metadata_json, False), (message.content_json, False)]
+            for buffer in message._buffers:
+                frames += [(json.dumps(buffer.ref), False), (buffer.to_bytes(), True)]
+            futures = [WebSocketHandler.write_message(conn, data, binary) for data, binary in frames]
+            for future in futures:
+                await future
+            return sum(len(data) for data, _ in frames)
+
+    send.bokeh_send = bokeh_send
+    return send
+
+
 def install() -> None:
-    """Make Panel's queue writer :func:`_write_until_empty` (idempotent; nothing with another
-    Panel). Also the widget messages Panel queues itself are so written."""
+    """Make Panel's queue writer :func:`_write_until_empty` and Bokeh's message sending
+    :func:`_send_at_once` (idempotent; nothing with another Panel or Bokeh). Also the widget
+    messages Panel queues itself are so written."""
     if _PANEL_QUEUE and not hasattr(document_io._dispatch_msgs, "panel_writer"):
         document_io._dispatch_msgs = _write_until_empty(document_io._dispatch_msgs)
+    if _BOKEH_SEND and not hasattr(Message.send, "bokeh_send"):
+        Message.send = _send_at_once(Message.send)
 
 
 def _socket_busy(doc, connections) -> bool:

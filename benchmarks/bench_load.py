@@ -324,7 +324,8 @@ async def shown_state(page) -> str:
 
 def shown_lines(values: dict) -> list:
     """The beginnings of the operating-state lines of a result for the control ``values``."""
-    return [f"operating point: {values['Wind speed']:.2f} m/s", f"wind shear exponent: {values['Wind shear exponent']:.2f}"]
+    return [f"operating point: {values['Wind speed']:.2f} m/s",
+            f"wind shear exponent: {values['Wind shear exponent']:.2f}"]
 
 
 async def slider_values(page, fallback: dict) -> dict:
