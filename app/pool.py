@@ -13,7 +13,11 @@ how long (s) a worker may keep running a superseded task before it is terminated
 (default 3, above a turbine point's time: measured in benchmarks/bench_scheduler.py, replacing a
 worker costs more than letting a short superseded point finish; ``inf``: never terminate, only drop
 the result). ``ROTORMODES_MAX_QUEUED`` bounds the sweep points one session may have queued (default
-8).
+8). ``ROTORMODES_WORKER_NICE`` is added to the nice value of the single-point workers (default 5;
+0: the server's own): the server's event loop, which every session's messages and page updates go
+through, then gets a core before a computation. With ten browser sessions on this 2-core machine
+it was busy all the time, half of it waiting for a core; at nice 5 the median time from a control
+change to the new mode table went from 2.8-3.4 s to 2.5 s (benchmarks/bench_load.py).
 """
 from __future__ import annotations
 
@@ -63,7 +67,8 @@ def shared_scheduler() -> Scheduler | None:
         if _SCHEDULER is None:
             _SCHEDULER = Scheduler(n, max_queued=int(_env("ROTORMODES_MAX_QUEUED", "8")),
                                    cancel_grace=float(_env("ROTORMODES_CANCEL_GRACE", "3")),
-                                   background_workers=pool_background_workers())
+                                   background_workers=pool_background_workers(),
+                                   worker_nice=int(_env("ROTORMODES_WORKER_NICE", "5")))
             atexit.register(shutdown_scheduler)
         return _SCHEDULER
 

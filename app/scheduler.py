@@ -123,16 +123,22 @@ class Interruptible:
         return self.fn(*args)
 
 
-def _worker_main(conn, stop_flag, warm_up, background=False):
+def _worker_main(conn, stop_flag, warm_up, background=False, nice=0):
     """Loop of a worker process: receive ``(task_id, with_context, payload)``, run it, answer
     ``("done"|"error", task_id, ...)``; ``("progress", task_id, fraction)`` while it runs.
-    ``background``: at the idle priority (:func:`lower_priority`), before warming up.
+    ``background``: at the idle priority (:func:`lower_priority`), else ``nice`` added to the
+    process's nice value (both before warming up).
 
     While an interruptible job runs (``interruptible = True`` on its class), :data:`STOP_SIGNAL`
     raises :class:`TaskInterrupted` in it if the stop flag names its task; at any other time (a
     signal that arrives late, while a message is written to the server) it does nothing."""
     if background:
         lower_priority()
+    elif nice > 0:
+        try:
+            os.nice(nice)
+        except (AttributeError, OSError):  # pragma: no cover - a platform without nice values
+            pass
     running = [None]  # the id of the task an interruption may stop now, else None
 
     def on_stop_signal(signum, frame):
@@ -206,13 +212,13 @@ class _Task:
 
 
 class _Worker:
-    def __init__(self, ctx, index: int, warm_up, background: bool = False):
+    def __init__(self, ctx, index: int, warm_up, background: bool = False, nice: int = 0):
         self.index = index
         self.background = background
         self.conn, child = ctx.Pipe()
         self.stop_flag = ctx.RawValue("q", -1)
         name = f"rotormodes-{'background' if background else 'worker'}-{index}"
-        self.process = ctx.Process(target=_worker_main, args=(child, self.stop_flag, warm_up, background),
+        self.process = ctx.Process(target=_worker_main, args=(child, self.stop_flag, warm_up, background, nice),
                                    daemon=True, name=name)
         self.process.start()
         child.close()
@@ -245,16 +251,21 @@ class Scheduler:
 
     ``cancel_grace``: seconds a worker may keep running a cancelled task before it is terminated
     and replaced (``math.inf``: never terminate, only drop the result; ``0``: terminate at once).
+    ``worker_nice``: added to the nice value of the ``workers`` (not the background ones), so
+    that the server's event loop, which every session's messages go through, gets a core before
+    a computation when both want one.
     """
 
     def __init__(self, workers: int, max_queued: int = 8, cancel_grace: float = 3.0,
-                 warm_up: Callable | None = _warm_up, start_method: str = "spawn", background_workers: int = 0):
+                 warm_up: Callable | None = _warm_up, start_method: str = "spawn", background_workers: int = 0,
+                 worker_nice: int = 0):
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers}")
         if background_workers < 0:
             raise ValueError(f"background_workers must be >= 0, got {background_workers}")
         self.n_workers = int(workers)
         self.n_background = int(background_workers)
+        self.worker_nice = max(0, int(worker_nice))
         self.max_queued = max(1, int(max_queued))
         self.cancel_grace = float(cancel_grace)
         self._warm_up = warm_up
@@ -419,7 +430,7 @@ class Scheduler:
             pass
 
     def _spawn(self, index: int, background: bool = False) -> _Worker:
-        return _Worker(self._ctx, index, self._warm_up, background)
+        return _Worker(self._ctx, index, self._warm_up, background, 0 if background else self.worker_nice)
 
     def _priorities(self, worker: _Worker) -> tuple:
         """The task classes ``worker`` takes, in order."""

@@ -297,6 +297,30 @@ def test_background_workers_run_only_sweep_points_at_idle_priority():
         s.shutdown()
 
 
+def test_worker_nice_lowers_the_single_point_workers_only():
+    """The server's event loop gets a core before a computation: the single-point workers run
+    ``worker_nice`` above the server's nice value, a replacement too; background workers idle."""
+    own = os.getpriority(os.PRIO_PROCESS, 0)
+    s = Scheduler(1, warm_up=None, background_workers=1, cancel_grace=0.0, worker_nice=5)
+    try:
+        sid = s.open_session()
+        (interactive,), (background,) = s.worker_pids(background=False), s.worker_pids(background=True)
+        assert s.submit(sid, "point", 0, os.getpid).result(60) == interactive  # ready: its priority is set
+        assert s.submit(sid, "sweep", 0, os.getpid, priority=SWEEP).result(60) == background
+        assert _process_priority(interactive) == (os.SCHED_OTHER, min(own + 5, 19))
+        policy, nice = _process_priority(background)
+        assert policy == os.SCHED_IDLE or nice == 19
+        s.submit(sid, "point", 1, time.sleep, (60,))
+        wait_for(lambda: s.stats["started"] == 3, 30)
+        s.cancel(sid, "point", 2)  # terminated at once (no grace): a new worker replaces it
+        wait_for(lambda: s.worker_pids(background=False) != [interactive], 30)
+        (replacement,) = s.worker_pids(background=False)
+        assert s.submit(sid, "point", 2, os.getpid).result(60) == replacement
+        assert _process_priority(replacement) == (os.SCHED_OTHER, min(own + 5, 19))
+    finally:
+        s.shutdown()
+
+
 def test_without_background_workers_the_workers_run_sweep_points_after_single_points():
     s = Scheduler(1, warm_up=None)
     try:
