@@ -41,6 +41,7 @@ import subprocess
 import sys
 import time
 import urllib.request
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -339,20 +340,29 @@ async def slider_values(page, fallback: dict) -> dict:
     return out
 
 
-async def wait_table(page, before: str, timeout: float, shown: list | None = None) -> bool:
-    """True when, within ``timeout``, the page's mode table differs from ``before`` (and is not
+@dataclass
+class Wait:
+    """A wait for the mode table: ``answered`` within the time, else the last ``error`` if the
+    page could not be asked."""
+
+    answered: bool
+    error: str | None = None
+
+
+async def wait_table(page, before: str, timeout: float, shown: list | None = None) -> Wait:
+    """Whether, within ``timeout``, the page's mode table differs from ``before`` (and is not
     empty) and its operating state begins with the lines ``shown`` (if given). A wait whose
     promise Chromium collected ("Resulting promise was garbage collected": the promise of
     Playwright's own wrapper is held weakly) is started again for the time left."""
     until = time.monotonic() + timeout
     while True:
         try:
-            return bool(await page.evaluate("([b, t, s]) => window.__rmWaitTable(b, t, s)",
-                                            [before, 1000 * max(until - time.monotonic(), 0.0), shown]))
+            return Wait(bool(await page.evaluate("([b, t, s]) => window.__rmWaitTable(b, t, s)",
+                                                 [before, 1000 * max(until - time.monotonic(), 0.0), shown])))
         except Exception as exc:
-            page._rm_exc = f"{type(exc).__name__}: {exc}"[:300]
+            error = f"{type(exc).__name__}: {exc}"[:300]
             if "garbage collected" not in str(exc) or time.monotonic() >= until:
-                return False
+                return Wait(False, error)
 
 
 async def open_session(browser, url: str, timeout: float = 120.0, campbell: bool = True):
@@ -365,7 +375,7 @@ async def open_session(browser, url: str, timeout: float = 120.0, campbell: bool
     page.on("console", lambda m: errors.append("console: " + m.text[:300]) if m.type == "error" else None)
     t0 = time.perf_counter()
     await page.goto(url, timeout=1000 * timeout, wait_until="commit")
-    table = await wait_table(page, "", timeout)
+    table = (await wait_table(page, "", timeout)).answered
     t_table = time.perf_counter() - t0 if table else float("nan")
     t_sweep = float("nan")
     if campbell:
@@ -400,23 +410,34 @@ async def slider_title(page, name: str) -> str:
     return next((t.strip() for t in titles if t.strip().lower().startswith(name.lower())), "")
 
 
-async def change(page, handle, presses: int, key: str, timeout: float, values: dict = START_VALUES):
-    """Press ``key`` ``presses`` times on ``handle``; seconds from the last press to the changed
-    table of the result for the values the sliders then show (``values`` where one is not read).
+@dataclass
+class Change:
+    """One change's answer: ``latency`` (s from the last key press; None if not answered in time)
+    and, to tell why one was not, the wait's ``error``, the table as shown and as the page's models
+    held it before the presses, and when they ended (epoch s, to find them in the server's log)."""
+
+    latency: float | None
+    waited: float
+    error: str | None
+    pressed_at: float
+    table_before: str
+    model_before: str
+
+
+async def change(page, handle, presses: int, key: str, timeout: float, values: dict = START_VALUES) -> Change:
+    """Press ``key`` ``presses`` times on ``handle``; time from the last press to the changed table
+    of the result for the values the sliders then show (``values`` where one is not read).
     Not only a changed table: with the presses of one change reaching the server seconds apart,
     the table changed first with an earlier, late result, and the next change then started from
     values the page did not show yet (such a change can end where the table already is)."""
-    before = await table_text(page)
-    page._rm_before = (before, await model_table(page))
+    before, model_before = await table_text(page), await model_table(page)
     await handle.focus()
     for _ in range(presses):
         await handle.press(key)
-    t0 = time.perf_counter()
-    page._rm_t0 = time.time()
-    page._rm_exc = None
-    ok = await wait_table(page, before, timeout, shown_lines(await slider_values(page, values)))
-    page._rm_waited = time.perf_counter() - t0
-    return time.perf_counter() - t0 if ok else None
+    t0, pressed_at = time.perf_counter(), time.time()
+    wait = await wait_table(page, before, timeout, shown_lines(await slider_values(page, values)))
+    waited = time.perf_counter() - t0
+    return Change(waited if wait.answered else None, waited, wait.error, pressed_at, before, model_before)
 
 
 async def _main_thread_seconds(cdp) -> float:
@@ -457,23 +478,23 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
             values[name] = round(values[name] + (1 if up else -1) * presses * step, 6)
             title_before = await slider_title(page, name)
             try:
-                latency = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout,
-                                       values)
+                answer = await change(page, handles[name], presses, "ArrowRight" if up else "ArrowLeft", timeout,
+                                      values)
             except Exception as exc:  # the browser did not take the key presses in time
                 record["failures"].append(f"{type(exc).__name__}: {str(exc).splitlines()[0]}")
                 await asyncio.sleep(1.0)
                 continue
-            if latency is None:  # what the slider showed: a press at its end changes nothing
+            if answer.latency is None:  # what the page showed then
                 record["timeouts"] += 1
                 record.setdefault("timeout_details", []).append(
                     {"control": name, "presses": presses, "up": up, "walk_value": round(values[name], 4),
                      "slider_before": title_before, "slider_after": await slider_title(page, name),
-                     "pressed_epoch": page._rm_t0, "waited": page._rm_waited, "exc": page._rm_exc,
-                     "dom_before": page._rm_before[0][:200], "model_before": page._rm_before[1][:300],
+                     "pressed_epoch": answer.pressed_at, "waited": answer.waited, "error": answer.error,
+                     "dom_before": answer.table_before[:200], "model_before": answer.model_before[:300],
                      "dom_after": (await table_text(page))[:200], "model_after": (await model_table(page))[:300],
                      "shown_after": await shown_state(page)})
             else:
-                record["changes"].append({"control": name, "presses": presses, "latency_s": latency,
+                record["changes"].append({"control": name, "presses": presses, "latency_s": answer.latency,
                                           "walk_value": round(values[name], 4),
                                           "at_s": round(time.monotonic() - until + duration, 1)})
             values.update(await slider_values(page, values))  # the walk goes on from what the page shows
