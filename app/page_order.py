@@ -36,8 +36,8 @@ _BOKEH_SEND = all(hasattr(Message, name) for name in ("send", "header_json", "me
 @contextmanager
 def in_order():
     """Every change the body makes to the page's models reaches the browser in the order it was
-    made, in one message (on the session's event loop once the page has loaded; nothing special
-    elsewhere, and a nested use is part of the outer one).
+    made, one message per change (on the session's event loop once the page has loaded; nothing
+    special elsewhere, and a nested use is part of the outer one).
 
     Why by hand: Panel writes a widget's change at once to the websocket, or, while a message is
     being written under the socket's write lock, makes the message at once and writes it when
@@ -49,17 +49,18 @@ def in_order():
     time it was made, so the page could end with the previous model's mode table.
 
     Here the document is held while the body runs (Bokeh's ``Document.hold``, "collect": every
-    event kept, in order), and the held changes are then written at once in one message, as
-    Panel writes its own (``write_events``), so Bokeh's and Panel's changes share one path in one
-    order. One message, not one per change: a page update of the turbine is some 25 changes,
-    which as separate messages cost the browser about a fifth more CPU (each is parsed, applied
-    and answered on its own; measured with one page and with ten, benchmarks/bench_load.py).
-    The events are collected, never combined: Panel's ``unlocked`` with its default policy
-    ("combine") merges events of one column data source, and such a message failed to decode
-    in the browser ("Offset is outside the bounds of the DataView"). While the socket is busy (a
-    reply to the browser is being written) the message joins Panel's own queue instead, and the
-    queue is written to its end (:func:`install`). Model-side Python callbacks of the written
-    changes are not called, as for Panel's widget updates (the changes come from here)."""
+    event kept, in order), and each held change is then written at once, as Panel writes its
+    own (``write_events``), so Bokeh's and Panel's changes share one path in one order. Not
+    Panel's ``unlocked`` with a policy, which does the same in one message for the whole body:
+    that message failed to decode in the browser ("Offset is outside the bounds of the
+    DataView") when it held several column data sources. Nor the collected changes in one
+    message: that cost the browser a fifth less CPU, but a page that got a new uploaded model in
+    one such message sometimes kept its renderer busy without end (a browser test uploading
+    files hung in 2 of 7 runs, none in 9 with one message per change); the cause is not found.
+    While the socket is busy (a reply to the browser is being written) the changes join Panel's
+    own queue instead, one message each, as Panel's would, and the queue is written to its end
+    (:func:`install`). Model-side Python callbacks of the written changes are not called, as for
+    Panel's widget updates (the changes come from here)."""
     doc = pn.state.curdoc
     context = getattr(doc, "session_context", None)
     session = getattr(context, "session", None)
@@ -78,20 +79,22 @@ def in_order():
         connections = session._subscribed_connections
         try:
             if changes and _socket_busy(doc, connections):
-                document_io.schedule_write_events(doc, connections, changes)
-            elif changes:
-                _write_now(doc, connections, changes)
+                for event in changes:
+                    document_io.schedule_write_events(doc, connections, [event])
+            else:
+                for event in changes:
+                    _write_now(doc, connections, event)
         finally:
             doc.unhold()  # (the other events, e.g. callbacks added, as Bokeh handles them)
 
 
-def _write_now(doc, connections, events) -> None:
-    """Write ``events`` (one message) to each connection now (Panel's ``write_events``); a page
-    that closed meanwhile is skipped (Tornado raises on a closed websocket at once, and its
-    session is being destroyed)."""
+def _write_now(doc, connections, event) -> None:
+    """Write ``event`` to each connection now (Panel's ``write_events``); a page that closed
+    meanwhile is skipped (Tornado raises on a closed websocket at once, and its session is being
+    destroyed)."""
     for connection in connections:
         try:
-            document_io.write_events(doc, [connection], events)
+            document_io.write_events(doc, [connection], [event])
         except (WebSocketClosedError, StreamClosedError):
             continue
 

@@ -40,7 +40,5 @@ def test_lesson_load_and_upload_messages_arrive_in_order(chromium, tmp_path):
             page.locator("input[type=file][accept='.lin']").set_input_files(files)
             wait_until(page, lambda: "1st tower SS" in visible_table_modes(page), 60)
     n = len(log.read_text().split())
-    # the record works: the load and the upload sent many messages (about 20: each refresh's
-    # changes go in one message; 115 when they went one message per change)
-    assert n > 10, n
+    assert n > 50, n   # the record works: the load and the upload sent many messages
     assert _out_of_order(log) == [], f"{len(_out_of_order(log))} of {n} messages written after newer ones"

@@ -14,8 +14,8 @@ def test_a_closed_page_is_skipped_and_the_others_still_get_the_change(monkeypatc
         written.append((connection, events))
 
     monkeypatch.setattr(page_order.document_io, "write_events", write_events)
-    page_order._write_now("doc", ["closed", "open"], ["event", "another"])
-    assert written == [("open", ["event", "another"])]  # one message of both
+    page_order._write_now("doc", ["closed", "open"], "event")
+    assert written == [("open", ["event"])]
 
 
 def test_messages_queued_while_panels_writer_wrote_are_written_too(monkeypatch):
