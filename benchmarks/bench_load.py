@@ -227,13 +227,12 @@ WATCHER_JS = """
     return out;
   }
   function cells(sel, all) { const out = []; for (const r of all) out.push(...r.querySelectorAll(sel)); return out; }
-  function tableText() {
-    const all = roots(document, []);
+  function text(all) {  // the mode table's damping and frequency cells in the roots ``all``
     const freq = cells(FREQ, all);
     if (!freq.length) return "";
     return cells(TABLE, all).map(c => c.innerText).join("|") + "#" + freq.map(c => c.innerText).join("|");
   }
-  window.__rmTableText = tableText;
+  window.__rmTableText = () => text(roots(document, []));
   window.__rmModelTable = () => {  // the mode table as the page's Bokeh models hold it (diagnostics)
     const out = [];
     for (const doc of (window.Bokeh ? window.Bokeh.documents : [])) {
@@ -270,11 +269,6 @@ WATCHER_JS = """
       resolve(ok);
     }
     let watched = [];  // the shadow roots that hold the table or the operating state
-    function text(all) {
-      const freq = cells(FREQ, all);
-      if (!freq.length) return "";
-      return cells(TABLE, all).map(c => c.innerText).join("|") + "#" + freq.map(c => c.innerText).join("|");
-    }
     function check() {
       const t = text(watched);
       if (t === "" || t === before) return;
@@ -412,16 +406,22 @@ async def slider_title(page, name: str) -> str:
 
 @dataclass
 class Change:
-    """One change's answer: ``latency`` (s from the last key press; None if not answered in time)
-    and, to tell why one was not, the wait's ``error``, the table as shown and as the page's models
-    held it before the presses, and when they ended (epoch s, to find them in the server's log)."""
+    """One change's answer: whether it was ``answered`` within the time, the s ``waited`` from the
+    last key press, the control ``values`` the sliders then showed and, to tell why a change was
+    not answered, the wait's ``error``, the table shown before the presses and when they ended
+    (epoch s, to find them in the server's log)."""
 
-    latency: float | None
+    answered: bool
     waited: float
+    values: dict
     error: str | None
     pressed_at: float
     table_before: str
-    model_before: str
+
+    @property
+    def latency(self) -> float | None:
+        """Seconds from the last key press to the answer (None if there was none in time)."""
+        return self.waited if self.answered else None
 
 
 async def change(page, handle, presses: int, key: str, timeout: float, values: dict = START_VALUES) -> Change:
@@ -430,14 +430,14 @@ async def change(page, handle, presses: int, key: str, timeout: float, values: d
     Not only a changed table: with the presses of one change reaching the server seconds apart,
     the table changed first with an earlier, late result, and the next change then started from
     values the page did not show yet (such a change can end where the table already is)."""
-    before, model_before = await table_text(page), await model_table(page)
+    before = await table_text(page)
     await handle.focus()
     for _ in range(presses):
         await handle.press(key)
     t0, pressed_at = time.perf_counter(), time.time()
-    wait = await wait_table(page, before, timeout, shown_lines(await slider_values(page, values)))
-    waited = time.perf_counter() - t0
-    return Change(waited if wait.answered else None, waited, wait.error, pressed_at, before, model_before)
+    shown = await slider_values(page, values)
+    wait = await wait_table(page, before, timeout, shown_lines(shown))
+    return Change(wait.answered, time.perf_counter() - t0, shown, wait.error, pressed_at, before)
 
 
 async def _main_thread_seconds(cdp) -> float:
@@ -490,14 +490,14 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                     {"control": name, "presses": presses, "up": up, "walk_value": round(values[name], 4),
                      "slider_before": title_before, "slider_after": await slider_title(page, name),
                      "pressed_epoch": answer.pressed_at, "waited": answer.waited, "error": answer.error,
-                     "dom_before": answer.table_before[:200], "model_before": answer.model_before[:300],
+                     "dom_before": answer.table_before[:200],
                      "dom_after": (await table_text(page))[:200], "model_after": (await model_table(page))[:300],
                      "shown_after": await shown_state(page)})
             else:
                 record["changes"].append({"control": name, "presses": presses, "latency_s": answer.latency,
                                           "walk_value": round(values[name], 4),
                                           "at_s": round(time.monotonic() - until + duration, 1)})
-            values.update(await slider_values(page, values))  # the walk goes on from what the page shows
+            values = dict(answer.values)  # the walk goes on from what the sliders show
             await asyncio.sleep(rng.uniform(1.0, 3.0))
         record["main_thread_s"] = await _main_thread_seconds(cdp) - busy0
     finally:
