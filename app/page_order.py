@@ -54,9 +54,9 @@ def in_order():
     Panel's ``unlocked`` with a policy, which does the same in one message for the whole body:
     that message failed to decode in the browser ("Offset is outside the bounds of the
     DataView") when it held several column data sources. Nor the collected changes in one
-    message: that cost the browser a fifth less CPU, but a page that got a new uploaded model in
-    one such message sometimes kept its renderer busy without end (a browser test uploading
-    files hung in 2 of 7 runs, none in 9 with one message per change); the cause is not found.
+    message: that cost the browser a fifth less CPU, but in a browser test that uploads files a
+    page sometimes kept its renderer busy without end (2 of 7 runs hung, none of 9 with one
+    message per change); which message did it, and why, is not found.
     While the socket is busy (a reply to the browser is being written) the changes join Panel's
     own queue instead, one message each, as Panel's would, and the queue is written to its end
     (:func:`install`). Model-side Python callbacks of the written changes are not called, as for

@@ -17,8 +17,9 @@ the result). ``ROTORMODES_MAX_QUEUED`` bounds the sweep points one session may h
 0: the server's own): the server's event loop, which every session's messages and page updates go
 through, then gets a core before a computation. With ten browser sessions on this 2-core machine
 it was busy all the time, about half of it waiting for a core. Measured with ten sessions
-(benchmarks/bench_load.py, three runs each): 95th percentile from a control change to the new mode
-table 6.8-7.0 s at nice 5 against 6.9-8.2 s at 0; median 2.5-3.2 s against 2.8-3.4 s.
+(benchmarks/bench_load.py, three runs each, page refreshes then sent as one message): 95th
+percentile from a control change to the new mode table 6.8-7.0 s at nice 5 against 6.9-8.2 s at
+0; median 2.5-3.2 s against 2.8-3.4 s.
 """
 from __future__ import annotations
 

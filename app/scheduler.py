@@ -430,7 +430,7 @@ class Scheduler:
             pass
 
     def _spawn(self, index: int, background: bool = False) -> _Worker:
-        return _Worker(self._ctx, index, self._warm_up, background, 0 if background else self.worker_nice)
+        return _Worker(self._ctx, index, self._warm_up, background, self.worker_nice)
 
     def _priorities(self, worker: _Worker) -> tuple:
         """The task classes ``worker`` takes, in order."""

@@ -411,10 +411,10 @@ class AppState(param.Parameterized):
         request is the current one and still running.
 
         The gap after a partial diagram is at least :attr:`PARTIAL_SWEEP_INTERVAL` and at least the
-        time the sweep had run when it was shown (so about 1, 2, 4, 8 s after the start): a quick sweep shows its
-        points as they come, and a sweep slowed down by a busy server does not redraw the page of
-        every second (each redraw costs the server and the browser; under load the page's own
-        updates wait for them)."""
+        time the sweep had run when it was shown (so about 1, 2, 4, 8 s after the start): a quick
+        sweep shows its points as they come, and a sweep slowed down by a busy server does not
+        redraw the page every second (each redraw costs the server and the browser; under load the
+        page's own updates wait for them)."""
         deliver = getattr(self.runner, "deliver", None)
         start = time.monotonic()
         last = [-math.inf]
