@@ -54,9 +54,20 @@ def in_order():
     Panel's ``unlocked`` with a policy, which does the same in one message for the whole body:
     that message failed to decode in the browser ("Offset is outside the bounds of the
     DataView") when it held several column data sources. Nor the collected changes in one
-    message: that cost the browser a fifth less CPU, but in a browser test that uploads files a
-    page sometimes kept its renderer busy without end (2 of 7 runs hung, none of 9 with one
-    message per change); which message did it, and why, is not found.
+    message, nor in a few: BokehJS does part of its work on a change asynchronously, and the
+    browser finishes that work only before it handles the next message. A refresh of the
+    turbine's page as one message raised a page error in 8 of 13 runs of a browser test that
+    uploads a ``.lin`` file (a glyph's new data is set asynchronously, ``GlyphRendererView.set_data``,
+    and the figure's repaint released in the same message could run first: the spectrum's legend
+    drew a row its glyph did not hold yet, the DataView error above, so most likely the same
+    cause), and some of those pages kept their renderer busy without end. Cut after each
+    figure's update, the messages passed that test 21 times, but loading a lesson raised
+    "Cannot read properties of undefined (reading 'parent_style')" in ``update_layout``: a
+    layout's new children get their views asynchronously, and a later change of the same
+    message laid the page out before they had them. The gain was small: with ten sessions the
+    browsers took 0.58 to 0.65 CPU s per change with one message against 0.65 to 0.77 with one
+    per change, and 0.65, 0.89 and 0.64 with the cut messages against 0.68 and 0.83 in runs
+    taken in turn (load benchmark, benchmarks/bench_load.py).
     While the socket is busy (a reply to the browser is being written) the changes join Panel's
     own queue instead, one message each, as Panel's would, and the queue is written to its end
     (:func:`install`). Model-side Python callbacks of the written changes are not called, as for
