@@ -4,7 +4,8 @@ Each session gets its own :class:`app.state.AppState` with a :class:`app.runners
 single points and the points of Campbell sweeps run in the server's worker processes
 (:mod:`app.pool`, :mod:`app.scheduler`: shared by all sessions, round-robin between them, single
 points first; ``ROTORMODES_WORKERS=0`` runs them in the session's threads instead), and newer
-requests cancel older ones. Settings are synchronised with the page URL (shareable links).
+requests cancel older ones. Settings are synchronised with the page URL (shareable links), which
+is written once a change has settled (:func:`app.url_sync.write_when_settled`).
 """
 import os
 import sys
@@ -19,7 +20,7 @@ from app.page_order import install as install_page_order  # noqa: E402
 from app.pool import sweep_in_flight  # noqa: E402
 from app.session import is_served, serve_stylesheets_locally, session_runner, sweep_executor  # noqa: E402
 from app.state import AppState  # noqa: E402
-from app.url_sync import sync_url  # noqa: E402
+from app.url_sync import sync_url, write_when_settled  # noqa: E402
 from app.views import Dashboard  # noqa: E402
 
 install_curdoc_guard()
@@ -36,6 +37,8 @@ def create_app():
     state = AppState(runner=runner, autorun=False, sweep_executor=sweep_executor(runner),
                      sweep_in_flight=sweep_in_flight())
     if served and pn.state.location is not None:
+        doc = pn.state.curdoc
+        write_when_settled(pn.state.location, lambda write, s: doc.add_timeout_callback(write, int(1000 * s)))
         sync_url(pn.state.location, state)
         pn.state.on_session_destroyed(lambda ctx: state.shutdown())
     dashboard = Dashboard(state)

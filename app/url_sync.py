@@ -8,6 +8,10 @@ blade), and each view's (``SETTINGS`` with the view's ``URL_PREFIX``: the freque
 :func:`sync_url` synchronises the page settings and the current model's; :func:`sync_settings`
 one more object (a view's state, built when its tab is first opened).
 
+With :func:`write_when_settled` (the served page) a setting's change reaches the address once the
+changes made within :data:`SETTLE_S` of it are made too: one address write for the key presses of
+one slider move, not one per press.
+
 A link value the page cannot apply (unknown choice, out of range, not a number) is not applied:
 the setting keeps its value, the address shows that value again, and the message
 (:func:`url_notes`, shown above the page's tabs) names the link key, the value and why; the other
@@ -23,7 +27,8 @@ import param
 
 from .state import AppState
 
-__all__ = ["sync_url", "sync_settings", "url_keys", "url_notes", "UrlNotes", "apply_query"]
+__all__ = ["sync_url", "sync_settings", "url_keys", "url_notes", "UrlNotes", "apply_query", "write_when_settled",
+           "SETTLE_S"]
 
 
 class UrlNotes(param.Parameterized):
@@ -116,8 +121,70 @@ def sync_settings(location, obj, keys: dict | None = None):
 
 def apply_query(location, query: dict):
     """Set the page address to ``query`` (name -> string), as opening that link does: every
-    synchronised object takes its values from it."""
+    synchronised object takes its values from it (after the changes waiting to be written)."""
+    _WAITING.get(location, lambda: None)()
     location.search = "?" + urllib.parse.urlencode(query)
+
+
+#: s from a setting's change to the address write that includes it and the changes made meanwhile
+SETTLE_S = 0.3
+
+#: location -> the function that writes its waiting changes now (:func:`write_when_settled`)
+_WAITING: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
+    """Write the changes of synchronised settings into ``location`` (a Panel ``Location``) once
+    per :data:`SETTLE_S`: the first change schedules a write (``schedule(callback, seconds)``, on
+    the session's event loop), which then writes every change made until it runs, in order.
+    Call it before the first :func:`sync_settings` of the location.
+
+    Why: the browser pushes a history entry for every address the server writes, and answers
+    each with the new address (Panel's ``Location``: ``history.pushState``, then ``href`` back to
+    the server), so a key press on a slider cost the server, besides the setting itself, one more
+    message out, one in and its reply; with ten busy pages the server's event loop is the
+    bottleneck. Written by hand because Panel's ``Location.sync`` has no option for it: its
+    watcher (``Location._update_query``) is replaced on this one location; a location's own
+    writes (a new synchronisation's values) go at once, after what is waiting."""
+    write = type(location)._update_query.__get__(location)  # Panel's own
+    waiting: list = []
+    due = [False]  # a write is scheduled
+
+    def written_later(*events, query=None):
+        if location._syncing:  # (Panel's own test: the address is being written)
+            return
+        if query is not None or not events:
+            write_waiting()
+            write(*events, query=query)
+            return
+        waiting.extend(events)
+        if not due[0]:
+            due[0] = True
+            schedule(scheduled_write, settle_s)
+
+    def write_waiting():
+        if waiting:
+            events = list(waiting)
+            waiting.clear()
+            write(*events)
+
+    def scheduled_write():
+        due[0] = False
+        write_waiting()
+
+    def after_waiting(own):
+        def call(*args, **kwargs):
+            write_waiting()
+            return own(*args, **kwargs)
+        return call
+
+    # what reads the address first writes what waits (Panel's sync and unsync apply the address to
+    # every synchronised object: an address without a waiting change would take it back)
+    for name in ("sync", "unsync", "update_query"):
+        setattr(location, name, after_waiting(getattr(type(location), name).__get__(location)))
+    _WAITING[location] = write_waiting
+
+    location._update_query = written_later
 
 
 def sync_url(location, state: AppState):

@@ -127,7 +127,7 @@ def test_click_campbell_line_selects_mode(chromium, app_url):
         px, py = page.evaluate(JS_PIXEL, [xs[s], ys[k][s]])
         page.mouse.click(px, py)
         wait_until(page, lambda: "1st yaw" in page.locator(".mode-title b").first.inner_text())
-        assert "selected_mode=1st+yaw" in page.url
+        wait_until(page, lambda: "selected_mode=1st+yaw" in page.url, 10)   # (written once settled)
 
 
 def test_method_switch_and_coleman_note_from_shared_url(chromium, app_url):
@@ -142,7 +142,7 @@ def test_method_switch_and_coleman_note_from_shared_url(chromium, app_url):
         page.get_by_role("button", name="Floquet", exact=True).click()
         wait_until(page, lambda: not note.is_visible())
         wait_until(page, lambda: first_frequency(page) != freq_coleman)
-        assert "method=floquet" in page.url
+        wait_until(page, lambda: "method=floquet" in page.url, 10)
 
 
 def test_error_shown_and_app_recovers(chromium, app_url):
@@ -212,7 +212,8 @@ def test_turbine_default_page_and_wind_speed(chromium, app_url):
             handle.press("ArrowRight")
         wait_until(page, lambda: page.evaluate(JS_MARKER) == pytest.approx(12.4) and first_frequency(page) != freq0, 30)
         print(f"\nturbine: 10 wind-speed steps to updated marker and table: {1000 * (time.time() - t0):.0f} ms")
-        assert float(re.search(r"wind_speed=([0-9.]+)", page.url).group(1)) == pytest.approx(12.4)
+        wind_in_url = lambda: float((re.search(r"wind_speed=([0-9.]+)", page.url) or [0, "nan"])[1])  # noqa: E731
+        wait_until(page, lambda: wind_in_url() == pytest.approx(12.4), 10)   # (written once settled)
         # rotor speed and pitch follow the schedule (12.1 rpm above rated)
         wait_until(page, lambda: page.get_by_text("12.40 m/s, 12.100 rpm").count() > 0, 10)
 
@@ -277,4 +278,4 @@ def test_turbine_anisotropy_switches_to_an_exact_method(chromium, app_url):
         assert not page.get_by_text("Coleman is only an approximation").is_visible()
         page.get_by_role("button", name="Coleman", exact=True).click()
         wait_until(page, lambda: page.get_by_text("Coleman is only an approximation").is_visible(), 60)
-        assert "method=coleman" in page.url
+        wait_until(page, lambda: "method=coleman" in page.url, 10)

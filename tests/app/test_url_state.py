@@ -218,3 +218,41 @@ def test_the_card_above_the_view_shows_the_comparison_of_its_run_and_marks_moved
     assert "settings moved since" in card.status.object
     lessons.load(x.id)
     assert "moved" not in card.status.object and r.f_max == 2.3
+
+
+def test_changes_made_together_reach_the_address_in_one_write_once_settled():
+    """The served page's address is written once per SETTLE_S: the changes made meanwhile go in
+    that write, in order (the last value stays); a new synchronisation (a model switch) writes at
+    once, and a change of the model left behind is not written; a link opened while a change
+    waits is applied over it."""
+    from app.url_sync import SETTLE_S, apply_query, write_when_settled
+
+    scheduled, searches = [], []
+    loc = Location(search="?model=flapwise")
+    write_when_settled(loc, lambda write, s: scheduled.append((write, s)))
+    app = AppState(runner=RecordingRunner(), autorun=False)
+    sync_url(loc, app)
+    assert parse_query(loc.search)["rotor_speed_rpm"] == app.current.rotor_speed_rpm  # synchronised at once
+    while scheduled:  # (the event loop's turn: the link's values applied to the settings)
+        scheduled.pop()[0]()
+    loc.param.watch(lambda e: searches.append(e.new), "search")
+    for rpm in (10.0, 11.0, 10.5):
+        app.current.rotor_speed_rpm = rpm
+    app.method = "hill"
+    assert searches == [] and [s for _, s in scheduled] == [SETTLE_S]   # one write, not yet made
+    scheduled.pop()[0]()
+    assert len(searches) == 1
+    assert {k: parse_query(loc.search)[k] for k in ("rotor_speed_rpm", "method")} == {"rotor_speed_rpm": 10.5,
+                                                                                     "method": "hill"}
+    app.current.rotor_speed_rpm = 9.0                  # waits ...
+    app.model = "turbine"                              # ... and its model leaves the address at once
+    query = parse_query(loc.search)
+    assert query["model"] == "turbine" and "rotor_speed_rpm" not in query and "wind_speed" in query
+    for write, _ in scheduled:
+        write()
+    assert "rotor_speed_rpm" not in parse_query(loc.search)
+    app.current.wind_speed = 12.0                      # waits; then a link is opened (a lesson's load)
+    apply_query(loc, {**parse_query(loc.search), "wind_speed": "9.0"})
+    while scheduled:
+        scheduled.pop()[0]()
+    assert app.current.wind_speed == 9.0 and parse_query(loc.search)["wind_speed"] == 9.0
