@@ -122,20 +122,16 @@ def sync_settings(location, obj, keys: dict | None = None):
 def apply_query(location, query: dict):
     """Set the page address to ``query`` (name -> string), as opening that link does: every
     synchronised object takes its values from it (after the changes waiting to be written)."""
-    _WAITING.get(location, lambda: None)()
+    getattr(location, "_write_waiting", lambda: None)()
     location.search = "?" + urllib.parse.urlencode(query)
 
 
 #: s from a setting's change to the address write that includes it and the changes made meanwhile
 SETTLE_S = 0.3
 
-#: location -> the function that writes its waiting changes now (:func:`write_when_settled`)
-_WAITING: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
 def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
-    """Write the changes of synchronised settings into ``location`` (a Panel ``Location``) once
-    per :data:`SETTLE_S`: the first change schedules a write (``schedule(callback, seconds)``, on
+    """Write the changes of synchronised settings into ``location`` (a Panel ``Location``) at most
+    once per :data:`SETTLE_S`: the first change schedules a write (``schedule(callback, seconds)``, on
     the session's event loop), which then writes every change made until it runs, in order.
     Call it before the first :func:`sync_settings` of the location.
 
@@ -145,7 +141,8 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     message out, one in and its reply; with ten busy pages the server's event loop is the
     bottleneck. Written by hand because Panel's ``Location.sync`` has no option for it: its
     watcher (``Location._update_query``) is replaced on this one location; a location's own
-    writes (a new synchronisation's values) go at once, after what is waiting."""
+    writes (a new synchronisation's values) go at once, after what is waiting. Everything is kept
+    on the location itself, so nothing outlives the session's page."""
     write = type(location)._update_query.__get__(location)  # Panel's own
     waiting: list = []
     due = [False]  # a write is scheduled
@@ -182,8 +179,7 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     # every synchronised object: an address without a waiting change would take it back)
     for name in ("sync", "unsync", "update_query"):
         setattr(location, name, after_waiting(getattr(type(location), name).__get__(location)))
-    _WAITING[location] = write_waiting
-
+    location._write_waiting = write_waiting  # (for apply_query)
     location._update_query = written_later
 
 

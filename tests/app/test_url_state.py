@@ -221,7 +221,7 @@ def test_the_card_above_the_view_shows_the_comparison_of_its_run_and_marks_moved
 
 
 def test_changes_made_together_reach_the_address_in_one_write_once_settled():
-    """The served page's address is written once per SETTLE_S: the changes made meanwhile go in
+    """The served page's address is written at most once per SETTLE_S: the changes made meanwhile go in
     that write, in order (the last value stays); a new synchronisation (a model switch) writes at
     once, and a change of the model left behind is not written; a link opened while a change
     waits is applied over it."""
@@ -248,11 +248,28 @@ def test_changes_made_together_reach_the_address_in_one_write_once_settled():
     app.model = "turbine"                              # ... and its model leaves the address at once
     query = parse_query(loc.search)
     assert query["model"] == "turbine" and "rotor_speed_rpm" not in query and "wind_speed" in query
-    for write, _ in scheduled:
-        write()
+    while scheduled:
+        scheduled.pop()[0]()
     assert "rotor_speed_rpm" not in parse_query(loc.search)
     app.current.wind_speed = 12.0                      # waits; then a link is opened (a lesson's load)
     apply_query(loc, {**parse_query(loc.search), "wind_speed": "9.0"})
     while scheduled:
         scheduled.pop()[0]()
     assert app.current.wind_speed == 9.0 and parse_query(loc.search)["wind_speed"] == 9.0
+
+
+def test_a_location_written_once_settled_is_freed_with_its_page():
+    import gc
+    import weakref
+
+    from app.url_sync import write_when_settled
+
+    loc = Location(search="?model=flapwise")
+    write_when_settled(loc, lambda write, s: None)
+    app = AppState(runner=RecordingRunner(), autorun=False)
+    sync_url(loc, app)
+    app.current.rotor_speed_rpm = 10.0                 # a write waits
+    freed = weakref.ref(loc)
+    del loc, app
+    gc.collect()
+    assert freed() is None
