@@ -55,13 +55,13 @@ def in_order():
     that message failed to decode in the browser ("Offset is outside the bounds of the
     DataView") when it held several column data sources. Nor the collected changes in one
     message, nor in a few: BokehJS does part of its work on a change asynchronously, and the
-    browser finishes that work only before it handles the next message. A refresh of the
-    turbine's page as one message raised a page error in 8 of 13 runs of a browser test that
+    browser finishes that work only before it handles the next message. A page refresh as one
+    message raised a page error in 5 of 8 runs of a browser test that
     uploads a ``.lin`` file (a glyph's new data is set asynchronously, ``GlyphRendererView.set_data``,
     and the figure's repaint released in the same message could run first: the spectrum's legend
     drew a row its glyph did not hold yet, the DataView error above, so most likely the same
     cause), and some of those pages kept their renderer busy without end. Cut after each
-    figure's update, the messages passed that test 21 times, but loading a lesson raised
+    figure's update, the messages passed that test 24 times, but loading a lesson raised
     "Cannot read properties of undefined (reading 'parent_style')" in ``update_layout``: a
     layout's new children get their views asynchronously, and a later change of the same
     message laid the page out before they had them. The gain was small: with ten sessions the
