@@ -138,11 +138,13 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     Why: the browser pushes a history entry for every address the server writes, and answers
     each with the new address (Panel's ``Location``: ``history.pushState``, then ``href`` back to
     the server), so a key press on a slider cost the server, besides the setting itself, one more
-    message out, one in and its reply; with ten busy pages the server's event loop is the
-    bottleneck. Written by hand because Panel's ``Location.sync`` has no option for it: its
-    watcher (``Location._update_query``) is replaced on this one location; a location's own
-    writes (a new synchronisation's values) go at once, after what is waiting. Everything is kept
-    on the location itself, so nothing outlives the session's page."""
+    message out, one in and its reply (on the turbine two of each: the setting, then the rotor
+    speed and pitch from the schedule), and Back stepped through every key press. With ten sessions the saving made no
+    latency difference within the load benchmark's spread (benchmarks/README.md). Written by
+    hand because Panel's ``Location.sync`` has no option for it: its watcher
+    (``Location._update_query``) is replaced on this one location; a location's own writes (a new
+    synchronisation's values) go at once, after what is waiting. Everything is kept on the
+    location itself, so nothing outlives the session's page."""
     write = type(location)._update_query.__get__(location)  # Panel's own
     waiting: list = []
     due = [False]  # a write is scheduled
