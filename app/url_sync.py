@@ -138,8 +138,9 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     Why: the browser pushes a history entry for every address the server writes, and answers
     each with the new address (Panel's ``Location``: ``history.pushState``, then ``href`` back to
     the server), so a key press on a slider cost the server, besides the setting itself, one more
-    message out, one in and its reply (on the turbine two of each: the setting, then the rotor
-    speed and pitch from the schedule), and Back stepped through every key press. With ten sessions the saving made no
+    message out, one in and its reply (two of each for a wind-speed step of the turbine: the
+    setting, then the rotor speed and pitch from the schedule), and Back stepped through every
+    key press. With ten sessions the saving made no
     latency difference within the load benchmark's spread (benchmarks/README.md). Written by
     hand because Panel's ``Location.sync`` has no option for it: its watcher
     (``Location._update_query``) is replaced on this one location; a location's own writes (a new
