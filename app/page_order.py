@@ -52,18 +52,17 @@ def in_order():
     event kept, in order), and each held change is then written at once, as Panel writes its
     own (``write_events``), so Bokeh's and Panel's changes share one path in one order. Not
     Panel's ``unlocked`` with a policy, which does the same in one message for the whole body:
-    that message failed to decode in the browser ("Offset is outside the bounds of the
-    DataView") when it held several column data sources. Nor the collected changes in one
-    message, nor in a few: BokehJS does part of its work on a change asynchronously, and the
-    browser finishes that work only before it handles the next message. A page refresh as one
-    message raised a page error in 5 of 8 runs of a browser test that
-    uploads a ``.lin`` file (a glyph's new data is set asynchronously, ``GlyphRendererView.set_data``,
-    and the figure's repaint released in the same message could run first: the spectrum's legend
-    drew a row its glyph did not hold yet, the DataView error above, so most likely the same
-    cause), and some of those pages kept their renderer busy without end. Cut after each
-    figure's update, the messages passed that test 24 times, but loading a lesson raised
-    "Cannot read properties of undefined (reading 'parent_style')" in ``update_layout``: a
-    layout's new children get their views asynchronously, and a later change of the same
+    with several column data sources in it the browser raised "Offset is outside the bounds of
+    the DataView". Nor the collected changes in one message, nor in a few: BokehJS does part of
+    its work on a change asynchronously, and the browser finishes that work only before it
+    handles the next message. A page refresh as one message raised that error in 5 of 8 runs of
+    a browser test that uploads a ``.lin`` file: a glyph's new data is set asynchronously
+    (``GlyphRendererView.set_data``), and the figure's repaint released in the same message could
+    run first, so the spectrum's legend drew a row its glyph did not hold yet (most likely the
+    cause with ``unlocked`` too); some of those pages kept their renderer busy without end. Cut
+    after each figure's update, the messages passed that test 24 times, but loading a lesson
+    raised "Cannot read properties of undefined (reading 'parent_style')" in ``update_layout``:
+    a layout's new children get their views asynchronously, and a later change of the same
     message laid the page out before they had them. The gain was small: with ten sessions the
     browsers took 0.58 to 0.65 CPU s per change with one message against 0.65 to 0.77 with one
     per change, and 0.65, 0.89 and 0.64 with the cut messages against 0.68 and 0.83 in runs

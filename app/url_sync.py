@@ -129,6 +129,7 @@ def apply_query(location, query: dict):
 #: s from a setting's change to the address write that includes it and the changes made meanwhile
 SETTLE_S = 0.3
 
+
 def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     """Write the changes of synchronised settings into ``location`` (a Panel ``Location``) at most
     once per :data:`SETTLE_S`: the first change schedules a write (``schedule(callback, seconds)``, on
@@ -140,17 +141,17 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     the server), so a key press on a slider cost the server, besides the setting itself, one more
     message out, one in and its reply (two of each for a wind-speed step of the turbine: the
     setting, then the rotor speed and pitch from the schedule), and Back stepped through every
-    key press. With ten sessions the saving made no
-    latency difference within the load benchmark's spread (benchmarks/README.md). Written by
-    hand because Panel's ``Location.sync`` has no option for it: its watcher
-    (``Location._update_query``) is replaced on this one location; a location's own writes (a new
-    synchronisation's values) go at once, after what is waiting. Everything is kept on the
-    location itself, so nothing outlives the session's page."""
+    key press. With ten sessions the saving made no latency difference within the load
+    benchmark's spread (benchmarks/README.md). Written by hand because Panel's ``Location.sync``
+    has no option for it: its watcher (``Location._update_query``) is replaced on this one
+    location; a location's own writes (a new synchronisation's values) go at once, after what is
+    waiting. Everything is kept on the location itself, so nothing outlives the session's page."""
     write = type(location)._update_query.__get__(location)  # Panel's own
     waiting: list = []
-    due = [False]  # a write is scheduled
+    due = False  # a write is scheduled
 
     def written_later(*events, query=None):
+        nonlocal due
         if location._syncing:  # (Panel's own test: the address is being written)
             return
         if query is not None or not events:
@@ -158,8 +159,8 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
             write(*events, query=query)
             return
         waiting.extend(events)
-        if not due[0]:
-            due[0] = True
+        if not due:
+            due = True
             schedule(scheduled_write, settle_s)
 
     def write_waiting():
@@ -169,7 +170,8 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
             write(*events)
 
     def scheduled_write():
-        due[0] = False
+        nonlocal due
+        due = False
         write_waiting()
 
     def after_waiting(own):

@@ -484,7 +484,7 @@ async def session_loop(browser, url: str, index: int, duration: float, stats: di
                 record["failures"].append(f"{type(exc).__name__}: {str(exc).splitlines()[0]}")
                 await asyncio.sleep(1.0)
                 continue
-            if answer.latency is None:  # what the page showed then
+            if not answer.answered:  # what the page showed then, to tell why
                 record["timeouts"] += 1
                 record.setdefault("timeout_details", []).append(
                     {"control": name, "presses": presses, "up": up, "walk_value": round(values[name], 4),
