@@ -145,7 +145,11 @@ def write_when_settled(location, schedule, settle_s: float = SETTLE_S):
     benchmark's spread (benchmarks/README.md). Written by hand because Panel's ``Location.sync``
     has no option for it: its watcher (``Location._update_query``) is replaced on this one
     location; a location's own writes (a new synchronisation's values) go at once, after what is
-    waiting. Everything is kept on the location itself, so nothing outlives the session's page."""
+    waiting. Everything is kept on the location itself, so nothing outlives the session's page.
+    With a Panel whose ``Location`` lacks these internals the address is written at every change,
+    as Panel does."""
+    if not (hasattr(type(location), "_update_query") and hasattr(location, "_syncing")):
+        return  # pragma: no cover - another Panel
     write = type(location)._update_query.__get__(location)  # Panel's own
     waiting: list = []
     due = False  # a write is scheduled
