@@ -48,8 +48,15 @@ ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-#: server-side session clean-up (ms): closed sessions are discarded within a few seconds
-SESSION_OPTIONS = ["--check-unused-sessions", "2000", "--unused-session-lifetime", "2000"]
+#: server-side session clean-up: a session is discarded once it has had no connection for Bokeh's
+#: default 15 s (the Dockerfile's), looked for every second. A session is built when its page is
+#: requested, before the page's websocket connects: a shorter lifetime also discards the sessions
+#: of pages still loading, which the server then builds a second time (with 2 s, every one of ten
+#: pages opened together was built twice)
+SESSION_OPTIONS = ["--check-unused-sessions", "1000"]
+#: s to wait after closing pages until the server has discarded their sessions and freed them
+#: (15 s without a connection, found within 1 s, Panel's collection 5 s after the last discard)
+DISCARD_WAIT_S = 23
 FREQ = ".tabulator-cell[tabulator-field='frequency (Hz)']"
 TABLE = ".tabulator-cell[tabulator-field='damping ratio (%)']"
 #: slider title -> (low, high, step) of the random walk
@@ -347,7 +354,8 @@ async def wait_table(page, before: str, timeout: float, shown: list | None = Non
     """Whether, within ``timeout``, the page's mode table differs from ``before`` (and is not
     empty) and its operating state begins with the lines ``shown`` (if given). A wait whose
     promise Chromium collected ("Resulting promise was garbage collected": the promise of
-    Playwright's own wrapper is held weakly) is started again for the time left."""
+    Playwright's own wrapper is held weakly), or whose page was replaced while it was asked (a
+    page just navigated to), is started again for the time left."""
     until = time.monotonic() + timeout
     while True:
         try:
@@ -355,7 +363,8 @@ async def wait_table(page, before: str, timeout: float, shown: list | None = Non
                                                  [before, 1000 * max(until - time.monotonic(), 0.0), shown])))
         except Exception as exc:
             error = f"{type(exc).__name__}: {exc}"[:300]
-            if "garbage collected" not in str(exc) or time.monotonic() >= until:
+            retried = "garbage collected" in str(exc) or "context was destroyed" in str(exc)  # a new page
+            if not retried or time.monotonic() >= until:
                 return Wait(False, error)
 
 
@@ -369,8 +378,10 @@ async def open_session(browser, url: str, timeout: float = 120.0, campbell: bool
     page.on("console", lambda m: errors.append("console: " + m.text[:300]) if m.type == "error" else None)
     t0 = time.perf_counter()
     await page.goto(url, timeout=1000 * timeout, wait_until="commit")
-    table = (await wait_table(page, "", timeout)).answered
-    t_table = time.perf_counter() - t0 if table else float("nan")
+    first = await wait_table(page, "", timeout)
+    t_table = time.perf_counter() - t0 if first.answered else float("nan")
+    if not first.answered:  # why, among the page's errors
+        errors.append(f"first table not shown: {first.error or 'timed out'}")
     t_sweep = float("nan")
     if campbell:
         try:
@@ -582,7 +593,7 @@ async def run(args) -> dict:
             out["cold_first_page"] = {"table_s": t_table, "campbell_s": t_sweep, "page_errors": errors}
             print(f"cold first page: mode table {t_table:.2f} s, Campbell sweep {t_sweep:.2f} s", flush=True)
             await context.close()
-            await asyncio.sleep(6)  # the server discards the closed session
+            await asyncio.sleep(DISCARD_WAIT_S)  # the server discards the closed session
             out["rss_after_first_session"] = server.rss()
             # 2. 30 sessions opened, one change each, closed
             t0 = time.perf_counter()
@@ -594,7 +605,7 @@ async def run(args) -> dict:
                     handles_found += 1
                     await change(page, handles["Wind speed"], 1 + k % 5, "ArrowRight" if k % 2 else "ArrowLeft", 60)
                 await context.close()
-            await asyncio.sleep(6)
+            await asyncio.sleep(DISCARD_WAIT_S)
             out["rss_after_open_close"] = server.rss()
             out["open_close"] = {"sessions": args.open_close, "seconds": time.perf_counter() - t0,
                                  "with_change": handles_found}
