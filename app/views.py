@@ -89,6 +89,19 @@ def _wrapping(*columns, basis):
     return pn.FlexBox(*columns, flex_wrap="wrap", gap="10px", sizing_mode="stretch_width")
 
 
+class ControlsByModel(dict):
+    """Model key -> its :class:`ModelControls`, each built on first use from ``models`` (key ->
+    settings object): a new page builds only the shown model's widgets, not every model's."""
+
+    def __init__(self, models: dict):
+        super().__init__()
+        self._models = models
+
+    def __missing__(self, key):
+        controls = self[key] = ModelControls(self._models[key])
+        return controls
+
+
 class ModelControls:
     """Widgets of one model's settings object, built from its params (app.settings): sliders for
     bounded numbers, number boxes for the physical constants (in a collapsed "Model constants"
@@ -160,8 +173,9 @@ class Dashboard(pn.viewable.Viewer):
             description="Floquet, implicit Floquet and Hill are exact for periodic systems; Coleman (and OpenFAST's "
                         "MBC average) is exact only for an isotropic rotor (otherwise the azimuth-averaged "
                         "approximation).")
-        # one set of controls per model (its settings object); the current model's is shown
-        self.model_controls = {k: ModelControls(obj) for k, obj in s.models.items()}
+        # one set of controls per model (its settings object), built when first shown: the current
+        # model's is shown
+        self.model_controls = ControlsByModel(s.models)
         self.controls_box = pn.Column(sizing_mode="stretch_width", name="model_controls")
         self.sweep_axis_select = pn.widgets.RadioButtonGroup.from_param(
             s.param.sweep_axis, options={AXIS_BUTTONS[a]: a for a in s.entry.axis_names}, name="Sweep versus",

@@ -53,9 +53,13 @@ def test_turbine_controls_relevance_and_schedule():
     assert c.rows["wind_speed"].visible and c.rows["shear_exponent"].visible
     # pitch offsets are controls of the page
     assert {"pitch_offsets_1", "pitch_offsets_2", "pitch_offsets_3"} <= set(c.widgets)
+    assert set(d.model_controls) == {"turbine"}  # the other models' controls are built when first shown
     s.model = "turbine-structure"
+    assert set(d.model_controls) == {"turbine", "turbine-structure"}
     assert d.controls_box.objects == [d.model_controls["turbine-structure"].layout]
     assert "aero" not in d.model_controls["turbine-structure"].widgets
+    s.model = "turbine"  # back: the same widgets, still showing the settings changed above
+    assert d.controls_box.objects == [c.layout] and not c.widgets["rpm"].disabled
 
 
 def test_point_progress_in_the_progress_bar_and_status_text(flapwise):
