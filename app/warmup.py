@@ -8,6 +8,7 @@ of app/state.py, so a first visitor's page is drawn from the cache. Waits at mos
 """
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import sys
@@ -17,7 +18,7 @@ import time
 if __package__ in (None, ""):  # run by `panel serve --setup` as a script
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-__all__ = ["precompute_default_page"]
+__all__ = ["precompute_default_page", "freeze_heap"]
 
 log = logging.getLogger("rotormodes.warmup")
 _DONE = threading.Event()
@@ -36,6 +37,7 @@ def precompute_default_page(timeout: float = 120.0) -> dict:
     t0 = time.perf_counter()
     scheduler = shared_scheduler()
     if scheduler is None:  # no worker processes: the first session computes
+        freeze_heap()
         _DONE.set()
         return {}
     runner = ProcessRunner(scheduler, deliver=lambda callback: callback())
@@ -57,11 +59,22 @@ def precompute_default_page(timeout: float = 120.0) -> dict:
     except Exception:  # pragma: no cover - the visitors' pages show their own errors
         log.exception("building the default page at server start failed")
     seconds["page"] = time.perf_counter() - t0
+    freeze_heap()
     _DONE.set()
     log.info("default page computed at server start: point %.2f s, sweep %.2f s, page %.2f s%s",
                 seconds["point"], seconds["sweep"], seconds["page"],
                 "" if not (state.point_running or state.sweep_running) else " (timed out)")
     return seconds
+
+
+def freeze_heap():
+    """Move every object alive now (the imported libraries, the server-wide caches) to Python's
+    permanent generation (``gc.freeze``), after collecting the start-up's garbage: each full
+    collection later, Python's own while a page is built and Panel's ``gc.collect`` after a closed
+    session, then traverses only what sessions made, not the whole server. Objects frozen here are
+    still freed by reference counting, only no longer by the cycle collector."""
+    gc.collect()
+    gc.freeze()
 
 
 def _render(state):
