@@ -1,5 +1,6 @@
 """Only changed column data reaches the browser: one event per update, naming the changed columns."""
 import numpy as np
+import pytest
 from bokeh.document import Document
 from bokeh.document.events import ColumnDataChangedEvent
 from bokeh.models import ColumnDataSource
@@ -129,24 +130,19 @@ def test_a_new_operating_point_alone_repaints_only_the_overlay():
     assert all(r.level == "glyph" for r in fig.fig.renderers if getattr(r, "data_source", None) is fig.sources["lines"])
 
 
-def test_a_failing_figure_update_does_not_freeze_the_plot():
+def test_a_failing_figure_update_does_not_freeze_the_plot(monkeypatch):
+    from app import figures
+
     data = {"lines": {"xs": [[0.0, 1.0]], "ys": [[1.0, 2.0]], "color": ["red"], "mode": ["a"]},
             "marker": 0.5, "x_range": (0, 1), "y_range": (0, 2)}
 
+    def broken(*args):
+        raise RuntimeError("broken update")
+
     def failing(f):
-        from app import figures
-
-        def broken(*args):
-            raise RuntimeError("broken update")
-
-        apply = figures.apply_changes
-        figures.apply_changes = broken  # fails at the first source it sends, inside the hold
-        try:
+        monkeypatch.setattr(figures, "apply_changes", broken)  # fails at the first source it sends, inside the hold
+        with pytest.raises(RuntimeError, match="broken update"):
             f.update(data)
-        except RuntimeError:
-            pass
-        finally:
-            figures.apply_changes = apply
 
     fig, events = _held_events(failing)
     assert events == [("hold_render", True), ("hold_render", False)]
