@@ -49,6 +49,7 @@ import signal
 import threading
 import time
 import traceback
+import warnings
 from collections import deque
 from collections.abc import Callable
 from concurrent.futures import Future
@@ -123,6 +124,30 @@ class Interruptible:
         return self.fn(*args)
 
 
+class _ProcessSettings:
+    """The process-wide settings of a worker that a job may change: the warning filters and
+    hooks (saved and restored by a ``warnings.catch_warnings``, entered anew after each restore)
+    and numpy's floating-point error handling. A job changes them inside ``catch_warnings`` or
+    ``np.errstate`` blocks, which restore them on the way out, but an interruption inside such a
+    block's own entry or exit leaves them changed for every later job of that worker (warnings
+    then recorded into a finished job's list, numpy's errors ignored): they are restored after
+    every job."""
+
+    def __init__(self):
+        import numpy as np
+
+        self._np = np
+        self._errors = np.geterr()
+        self._warnings = warnings.catch_warnings()
+        self._warnings.__enter__()
+
+    def restore(self):
+        self._warnings.__exit__(None, None, None)
+        self._warnings = warnings.catch_warnings()
+        self._warnings.__enter__()
+        self._np.seterr(**self._errors)
+
+
 def _worker_main(conn, stop_flag, warm_up, background=False, nice=0):
     """Loop of a worker process: receive ``(task_id, with_context, payload)``, run it, answer
     ``("done"|"error", task_id, ...)``; ``("progress", task_id, fraction)`` while it runs.
@@ -151,6 +176,7 @@ def _worker_main(conn, stop_flag, warm_up, background=False, nice=0):
         signal.signal(STOP_SIGNAL, on_stop_signal)
     if warm_up:
         warm_up()
+    settings = _ProcessSettings()
     conn.send(("ready", os.getpid()))
     while True:
         try:
@@ -185,6 +211,7 @@ def _worker_main(conn, stop_flag, warm_up, background=False, nice=0):
             answer = pickle.dumps(("done", task_id, outcome), protocol=pickle.HIGHEST_PROTOCOL)
         except BaseException as exc:  # reported to the server; the worker carries on
             answer = pickle.dumps(("error", task_id, f"{type(exc).__name__}: {exc}", traceback.format_exc()))
+        settings.restore()  # no interruption can come now (running[0] is None)
         try:
             conn.send_bytes(answer)
         except (EOFError, OSError):

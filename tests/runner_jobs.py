@@ -118,3 +118,29 @@ class Busy(Computing):
     """:class:`Computing`, declared interruptible (as an engine point is)."""
 
     interruptible = True
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The worker's warning filters and numpy's error handling (what a job may leave changed)."""
+
+    def __call__(self, should_stop=None, progress=None):
+        import warnings
+
+        import numpy as np
+        return len(warnings.filters), tuple(warnings.filters[:1]), np.geterr()
+
+
+@dataclass(frozen=True)
+class BusyChangingSettings(Busy):
+    """:class:`Busy` after changing the warning filters and numpy's error handling without
+    restoring them (as an interruption inside ``warnings.catch_warnings`` or ``np.errstate``
+    leaves them)."""
+
+    def __call__(self, should_stop=None, progress=None):
+        import warnings
+
+        import numpy as np
+        warnings.simplefilter("ignore")
+        np.seterr(all="ignore")
+        return super().__call__(should_stop, progress)

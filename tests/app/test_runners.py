@@ -8,7 +8,8 @@ import threading
 import time
 
 import pytest
-from runner_jobs import Busy, Cached, Computing, Fails, Sleep, Stages, Value, pid_job, timed_point
+from runner_jobs import (Busy, BusyChangingSettings, Cached, Computing, Fails, Settings, Sleep, Stages, Value, pid_job,
+                         timed_point)
 
 from app.runners import ProcessRunner
 from app.scheduler import SWEEP, Scheduler
@@ -115,6 +116,22 @@ def test_a_superseded_interruptible_job_stops_where_it_is_and_its_worker_is_kept
     runner.submit("point", pid_job, delivered.append)
     wait_for(lambda: len(delivered) == 2)
     assert delivered[1] == pids[0]
+
+
+def test_an_interrupted_job_leaves_its_worker_s_warning_and_error_settings_as_they_were(patient, tmp_path):
+    """A job stopped inside its changes to the process-wide warning filters or numpy's error
+    handling (here: made and never undone) does not pass them on to the worker's next job."""
+    s, runner, delivered = patient
+    runner.submit("point", Settings(), delivered.append)
+    wait_for(lambda: delivered)
+    before = delivered.pop()
+    assert before[2]["invalid"] != "ignore"
+    started, finished = tmp_path / "started", tmp_path / "finished"
+    runner.submit("point", BusyChangingSettings(60.0, str(started), str(finished)), delivered.append)
+    wait_for(started.exists)
+    runner.submit("point", Settings(), delivered.append)  # supersedes it, in the same worker
+    wait_for(lambda: delivered, timeout=20.0)
+    assert delivered == [before] and not finished.exists() and s.stats["dropped"] == 1
 
 
 def test_a_stop_signal_outside_an_interruptible_job_changes_nothing(patient, tmp_path):
