@@ -145,7 +145,9 @@ class _LRU:
             if nbytes > self.max_bytes:
                 return
             self._data[key] = (value, nbytes)
-            self.nbytes += nbytes
+            # counted from the entries, not added to: a job interrupted in a worker between the
+            # two steps of an update (app.scheduler) would otherwise leave the count off for good
+            self.nbytes = sum(n for _, n in self._data.values())
             while len(self._data) > self.size or self.nbytes > self.max_bytes:
                 _, (_, n) = self._data.popitem(last=False)
                 self.nbytes -= n

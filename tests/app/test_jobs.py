@@ -46,3 +46,12 @@ def test_lru_bounded_by_count():
     for k in range(4):
         cache.put(k, k)
     assert len(cache) == 2 and cache.get(3) == 3 and cache.get(1) is None
+
+
+def test_the_memory_count_is_mended_by_the_next_entry():
+    """A count left off (an update interrupted between its steps) is recounted at the next put."""
+    cache = _LRU(size=10, max_bytes=10**9)
+    cache.put("a", np.zeros(1000))
+    cache.nbytes = 0  # as if the addition of "a" had been cut off
+    cache.put("b", np.zeros(1000))
+    assert cache.nbytes == approx_nbytes(np.zeros(1000)) * 2
