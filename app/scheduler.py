@@ -130,8 +130,8 @@ class _ProcessSettings:
     and numpy's floating-point error handling. A job changes them inside ``catch_warnings`` or
     ``np.errstate`` blocks, which restore them on the way out, but an interruption inside such a
     block's own entry or exit leaves them changed for every later job of that worker (warnings
-    then recorded into a finished job's list, numpy's errors ignored): they are restored after
-    every job."""
+    then recorded into a finished job's list, numpy's errors ignored): after an interrupted job
+    they are restored to the worker's settings at its start."""
 
     def __init__(self):
         import numpy as np
@@ -211,7 +211,8 @@ def _worker_main(conn, stop_flag, warm_up, background=False, nice=0):
             answer = pickle.dumps(("done", task_id, outcome), protocol=pickle.HIGHEST_PROTOCOL)
         except BaseException as exc:  # reported to the server; the worker carries on
             answer = pickle.dumps(("error", task_id, f"{type(exc).__name__}: {exc}", traceback.format_exc()))
-        settings.restore()  # no interruption can come now (running[0] is None)
+            if isinstance(exc, TaskInterrupted):  # no interruption can come now (running[0] is None)
+                settings.restore()
         try:
             conn.send_bytes(answer)
         except (EOFError, OSError):
