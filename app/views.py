@@ -90,15 +90,20 @@ def _wrapping(*columns, basis):
 
 
 class ControlsByModel(dict):
-    """Model key -> its :class:`ModelControls`, each built on first use from ``models`` (key ->
-    settings object): a new page builds only the shown model's widgets, not every model's."""
+    """Model key -> the :class:`ModelControls` of its settings object in ``models`` (key ->
+    settings), built on first use and again when that object was replaced (a newly uploaded
+    deck's): a new page builds only the shown model's widgets, not every model's."""
 
     def __init__(self, models: dict):
         super().__init__()
         self._models = models
 
-    def __missing__(self, key):
-        controls = self[key] = ModelControls(self._models[key])
+    def __getitem__(self, key):
+        settings = self._models[key]
+        controls = self.get(key)
+        if controls is None or controls.settings is not settings:
+            controls = ModelControls(settings)
+            self[key] = controls
         return controls
 
 
@@ -453,11 +458,7 @@ class Dashboard(pn.viewable.Viewer):
         titles = s.model_titles()
         if self.model_select.options != titles:  # an uploaded deck names its entry
             self.model_select.options = titles
-        controls = self.model_controls.get(s.model)
-        settings = s.current
-        if settings is not None and (controls is None or controls.settings is not settings):
-            controls = self.model_controls[s.model] = ModelControls(settings)  # a session's own model (a deck)
-        shown = [controls.layout] if controls is not None else []
+        shown = [self.model_controls[s.model].layout] if s.current is not None else []
         if self.controls_box.objects != shown:  # swap only on a model change (no re-render)
             self.controls_box.objects = shown
         self.model_note.object = entry.description
