@@ -48,15 +48,18 @@ ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-#: server-side session clean-up: a session is discarded once it has had no connection for Bokeh's
-#: default 15 s (the Dockerfile's), looked for every second. A session is built when its page is
-#: requested, before the page's websocket connects: a shorter lifetime also discards the sessions
-#: of pages still loading, which the server then builds a second time (with 2 s, every one of ten
-#: pages opened together was built twice)
-SESSION_OPTIONS = ["--check-unused-sessions", "1000"]
+#: s without a connection after which the server discards a session: Bokeh's default, the
+#: Dockerfile's. A session is built when its page is requested, before the page's websocket
+#: connects: a shorter lifetime also discards the sessions of pages still loading, which the
+#: server then builds a second time (with 2 s, every one of ten pages opened together was built twice)
+SESSION_LIFETIME_S = 15
+#: s between the server's looks for unused sessions
+CHECK_UNUSED_S = 1
+SESSION_OPTIONS = ["--check-unused-sessions", str(1000 * CHECK_UNUSED_S)]
+#: s from the last discarded session to Panel's garbage collection (``panel.io.document.GC_DEBOUNCE``)
+PANEL_GC_DELAY_S = 5
 #: s to wait after closing pages until the server has discarded their sessions and freed them
-#: (15 s without a connection, found within 1 s, Panel's collection 5 s after the last discard)
-DISCARD_WAIT_S = 23
+DISCARD_WAIT_S = SESSION_LIFETIME_S + CHECK_UNUSED_S + PANEL_GC_DELAY_S + 2
 FREQ = ".tabulator-cell[tabulator-field='frequency (Hz)']"
 TABLE = ".tabulator-cell[tabulator-field='damping ratio (%)']"
 #: slider title -> (low, high, step) of the random walk
