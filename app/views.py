@@ -17,6 +17,7 @@ from .animation import mode_frames
 from .animation_view import ModeAnimation
 from .export import add_export_tools_to, install_holoviews_export
 from .figures import SpectrumFigures, TrackFigure
+from .in_view import Deferred, InView
 from .models import axis_title
 from .notes import NOTES
 from .report import report_download
@@ -269,6 +270,15 @@ class Dashboard(pn.viewable.Viewer):
         # ---- animation --------------------------------------------------------------------------
         self.animation = ModeAnimation()
         self.animation_pane = pn.pane.Bokeh(self.animation.layout, name="animation")
+        # ---- parts below the first screen: refreshed while in the browser's window, else once
+        # they come into view (app.in_view)
+        whirl_mark, animation_mark = (InView(height=0, margin=0, name=f"{part}_in_view")
+                                      for part in ("whirl", "animation"))
+        self.whirl_part = pn.Column(whirl_mark, self.whirl_table, sizing_mode="stretch_width")
+        self.animation_part = pn.Column(animation_mark, self.animation.title, self.animation_pane,
+                                        NOTES.card("animation"), sizing_mode="stretch_width")
+        self._whirl = Deferred(whirl_mark, self._refresh_whirl, lambda: self._queue("shown"))
+        self._animation = Deferred(animation_mark, self._refresh_animation, lambda: self._queue("shown"))
         # every figure's toolbar saves it as PNG and as SVG (app.export)
         add_export_tools_to(self.campbell_fig.fig, self.damping_fig.fig, self.spectrum_figs.amp,
                             self.spectrum_figs.phase, self.animation.layout)
@@ -377,6 +387,9 @@ class Dashboard(pn.viewable.Viewer):
             self._refresh_tracks()
         if "spectrum" in dirty:
             self._refresh_spectrum()
+        if "shown" in dirty:  # parts that came into view out of date
+            self._whirl.catch_up()
+            self._animation.catch_up()
 
     # ---- plot updates (data from the pure functions of app.plots) --------------------------------
     def _refresh_tracks(self, *events):
@@ -405,6 +418,10 @@ class Dashboard(pn.viewable.Viewer):
         s = self.state
         self.spectrum_figs.update(plots.spectrum_data(s.result, s.selected_index, s.spectrum_coordinates,
                                                       s.spectrum_axis, s.max_harmonic))
+        self._whirl()
+
+    def _refresh_whirl(self):
+        s = self.state
         self.whirl_table.value = tables.whirl_table(s.result, s.point.system if s.point else None, s.selected_index,
                                                     s.max_harmonic)
 
@@ -519,12 +536,16 @@ class Dashboard(pn.viewable.Viewer):
             self._syncing_table = False
         self._refresh_spectrum()
         self._refresh_tracks()
+        self._animation()
+        self._update_status()
+
+    def _refresh_animation(self):
+        s = self.state
         if s.result is not None and s.selected_index is not None:
             self.animation.update(mode_frames(s.result, s.selected_index, s.point.system, s.entry.geometry,
                                               proportions=self._drawing_proportions()))
         else:
             self.animation.update(None)
-        self._update_status()
 
     def _refresh_sweep(self, *events):
         """Progress and errors of the sweep; also the track plots when called with ``None``."""
@@ -589,10 +610,8 @@ class Dashboard(pn.viewable.Viewer):
                         s.param.max_harmonic.doc)),
             pn.pane.Bokeh(self.spectrum_figs.amp, sizing_mode="stretch_width", name="spectrum"),
             pn.pane.Bokeh(self.spectrum_figs.phase, sizing_mode="stretch_width", name="phase"),
-            "#### Whirl direction of each blade harmonic", self.whirl_table,
+            "#### Whirl direction of each blade harmonic", self.whirl_part,
             NOTES.card("spectrum"), NOTES.card("whirl"), sizing_mode="stretch_width")
-        animation = pn.Column(self.animation.title, self.animation_pane, NOTES.card("animation"),
-                              sizing_mode="stretch_width")
         header = pn.pane.Markdown(
             "## Rotor modes: Campbell diagram, damping, harmonic spectra and mode shapes\n"
             "Modal analysis of a rotating three-bladed rotor with periodic coefficients "
@@ -603,6 +622,6 @@ class Dashboard(pn.viewable.Viewer):
             pn.Row(self.progress, self.point_progress, self.status),
             _wrapping(campbell, pn.Column(table, sizing_mode="stretch_width"), basis=(PLOT_MIN_PX, TABLE_MIN_PX)),
             _wrapping(pn.Column("### Harmonic spectrum of the selected mode", spectrum, sizing_mode="stretch_width"),
-                      pn.Column("### Mode shape animation", animation), basis=(PLOT_MIN_PX, None)),
+                      pn.Column("### Mode shape animation", self.animation_part), basis=(PLOT_MIN_PX, None)),
             NOTES.card("methods"), sizing_mode="stretch_width")
         return pn.Row(controls, main, sizing_mode="stretch_width")

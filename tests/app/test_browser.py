@@ -84,11 +84,48 @@ def test_slider_moves_marker_table_and_spectrum(chromium, app_url):
         print(f"one slider step to updated table: {1000 * (time.time() - t0):.0f} ms")
 
 
+def show_animation(page):
+    """Scroll the page to the mode-shape animation (its title)."""
+    page.locator(".mode-title").first.scroll_into_view_if_needed()
+
+
+def whirl_frequencies(page) -> list:
+    return page.locator(".tabulator-cell[tabulator-field='response frequency (Hz)']").all_inner_texts()
+
+
+def test_parts_below_the_window_are_refreshed_when_scrolled_to(chromium, app_url):
+    """The whirl table and the animation, below the first screen, keep their content while a
+    slider step updates what is shown, and show the new result once scrolled into view; the
+    spectrum, whose top is in the window, follows at once."""
+    with open_page(chromium, app_url + FLAP, "below_the_window") as (page, errors):
+        wait_until(page, lambda: whirl_frequencies(page) and page.evaluate(JS_FRAMES))
+        whirl0, frames0, spec0, freq0 = (whirl_frequencies(page), page.evaluate(JS_FRAMES),
+                                         page.evaluate(JS_SPECTRUM), first_frequency(page))
+        assert page.evaluate("() => window.scrollY") == 0
+        handle = rotor_slider(page)
+        handle.focus()
+        for _ in range(10):  # 12 -> 13 rpm
+            handle.press("ArrowRight")
+        wait_until(page, lambda: first_frequency(page) != freq0 and page.evaluate(JS_SPECTRUM) != spec0)
+        page.wait_for_timeout(1500)
+        assert whirl_frequencies(page) == whirl0 and page.evaluate(JS_FRAMES) == frames0
+        page.get_by_text("Whirl direction of each blade harmonic").scroll_into_view_if_needed()
+        wait_until(page, lambda: whirl_frequencies(page) != whirl0, 10)
+        show_animation(page)
+        wait_until(page, lambda: page.evaluate(JS_FRAMES) != frames0, 10)
+        # the animation's title names the mode and frequency a page opened at 13 rpm shows at once
+        title1 = page.locator(".mode-title b").first.inner_text()
+    with open_page(chromium, app_url + "?model=flapwise&rotor_speed_rpm=13", "below_the_window_direct") as (page, _):
+        wait_until(page, lambda: page.evaluate(JS_FRAMES))
+        assert page.locator(".mode-title b").first.inner_text() == title1
+
+
 def test_select_mode_changes_animation(chromium, app_url):
     with open_page(chromium, app_url + FLAP, "animation") as (page, errors):
         frames0 = page.evaluate(JS_FRAMES)
         assert frames0 is not None
         page.locator(".tabulator-row", has_text="1st yaw").first.click()
+        show_animation(page)  # below the window, it is refreshed once scrolled to (app.in_view)
         wait_until(page, lambda: page.evaluate(JS_FRAMES) != frames0)
         # frames and title are separate model updates: wait for the title too (it raced in CI)
         wait_until(page, lambda: "1st yaw" in page.locator(".mode-title b").first.inner_text())
@@ -126,6 +163,7 @@ def test_click_campbell_line_selects_mode(chromium, app_url):
         k, s = modes.index("1st yaw"), 18
         px, py = page.evaluate(JS_PIXEL, [xs[s], ys[k][s]])
         page.mouse.click(px, py)
+        show_animation(page)
         wait_until(page, lambda: "1st yaw" in page.locator(".mode-title b").first.inner_text())
         wait_until(page, lambda: "selected_mode=1st+yaw" in page.url, 10)   # (written once settled)
 
