@@ -89,6 +89,9 @@ class SweepOutcome:
     cancelled: bool = False
     seconds: float = 0.0
     note: str = ""
+    #: the first and last swept value of the whole sweep, while ``campbell`` holds only the
+    #: points computed so far (a partial outcome; the page's axis spans the whole sweep at once)
+    span: Optional[tuple] = None
 
 
 def approx_nbytes(obj, _seen=None, _depth=0) -> int:
@@ -328,6 +331,11 @@ def _progress_parts(progress, parts):
     return prog
 
 
+def _sweep_key(plan: SweepPlan, method: str, with_reference: bool) -> tuple:
+    """The server's cache key of the sweep of ``plan`` (with an isotropic reference sweep or not)."""
+    return ("sweep", model_key(plan.point_fn.model), plan.parameter, plan.inputs, method, with_reference)
+
+
 def _cached_sweep(key: tuple, progress: Optional[Callable]) -> Optional[SweepOutcome]:
     """The server's cached sweep of ``key`` (reported as complete to ``progress``), or None."""
     cached = _SWEEP_CACHE.get(key)
@@ -341,23 +349,34 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
                   executor=None, max_in_flight: int = 2, with_reference: bool = True,
                   partial: Optional[Callable] = None) -> SweepOutcome:
     """Campbell sweep of engine ``model`` along ``axis`` (:func:`model_sweep_plan`) plus the sweep
-    of its isotropic reference when anisotropic (itself cached, so switching an anisotropy on
-    reuses the isotropic sweep). ``progress(fraction)`` in [0, 1]; ``should_stop()`` cancels;
-    ``partial(diagram)`` as each point arrives, ``diagram()`` the tracked points so far."""
+    of its isotropic reference when anisotropic (itself cached, under the same key as the sweep of
+    that isotropic model: switching an anisotropy on reuses the isotropic sweep).
+    ``progress(fraction)`` in [0, 1]; ``should_stop()`` cancels; ``partial(diagram)`` as each
+    point arrives, ``diagram()`` the outcome of the points so far (with the isotropic reference if
+    that was computed before: the page keeps showing it)."""
     t0 = time.perf_counter()
     try:
         plan = model_sweep_plan(model, axis, lo, hi, n_points, method)
+        iso = plan.point_fn.model.isotropic_reference() if with_reference else None
     except Exception as exc:
         return SweepOutcome(error=error_text(exc), seconds=time.perf_counter() - t0)
-    template = plan.point_fn.model
-    key = ("sweep", model_key(template), axis, plan.inputs, method, with_reference)
+    # an isotropic rotor's sweep has no reference: the same key as when it is the reference of
+    # an anisotropic one (turning an anisotropy on reuses the sweep the page showed before)
+    key = _sweep_key(plan, method, iso is not None)
     cached = _cached_sweep(key, progress)
     if cached is not None:
         return cached
     try:
-        iso = template.isotropic_reference() if with_reference else None
         prog = _progress_parts(progress, 2 if iso is not None else 1)
-        campbell = run_sweep(plan, method, executor, max_in_flight, prog(0), should_stop, partial=partial)
+        so_far = None
+        if partial is not None:
+            known = (_SWEEP_CACHE.get(_sweep_key(model_sweep_plan(iso, axis, lo, hi, n_points, method), method, False))
+                     if iso is not None else None)
+            shown_reference = known.campbell if known is not None else None
+            span = (float(plan.values[0]), float(plan.values[-1]))
+            so_far = lambda diagram: partial(  # noqa: E731
+                lambda: SweepOutcome(campbell=diagram(), reference=shown_reference, span=span))
+        campbell = run_sweep(plan, method, executor, max_in_flight, prog(0), should_stop, partial=so_far)
         reference = None
         if iso is not None:
             ref_progress = prog(1)
@@ -458,7 +477,7 @@ class SweepJob(PooledJob):
     """:func:`compute_sweep` of an engine model; the :class:`~app.outcomes.PooledJob` fields
     (keywords): ``executor`` (a process pool for the points, or None: serially in the job's own
     process) and ``max_in_flight`` bound its use of the pool, ``partial(diagram)`` as points arrive
-    (``diagram()``: the tracked points so far)."""
+    (``diagram()``: the outcome of the tracked points so far)."""
 
     model: object
     method: str

@@ -52,9 +52,14 @@ def damping_title(measure: str) -> str:
 
 def sweep_x(campbell: CampbellResult) -> np.ndarray:
     """x of the sweep points: rotor speed in rpm, or the swept value (wind speed in m/s)."""
-    if campbell.parameter == "rotor_speed":
-        return rad_s_to_rpm(np.asarray(campbell.values, dtype=float))
-    return np.asarray(campbell.values, dtype=float)
+    return axis_x(campbell.parameter, campbell.values)
+
+
+def axis_x(parameter: str, values) -> np.ndarray:
+    """x of swept ``values`` of ``parameter`` (rad/s for the rotor speed: shown in rpm)."""
+    if parameter == "rotor_speed":
+        return rad_s_to_rpm(np.asarray(values, dtype=float))
+    return np.asarray(values, dtype=float)
 
 
 def x_title(campbell: Optional[CampbellResult], parameter: Optional[str] = None, uploaded: bool = False) -> str:
@@ -121,11 +126,15 @@ def _position(result: Optional[ModalResult], position: Optional[float]) -> float
     return rad_s_to_rpm(result.rotor_speed) if result is not None else float("nan")
 
 
-def _x_range(campbell: Optional[CampbellResult], marker: float) -> tuple:
+def _x_range(campbell: Optional[CampbellResult], marker: float, span: Optional[tuple] = None) -> tuple:
+    """The sweep's axis range: its points (and the whole ``span`` of a sweep still running, in the
+    CampbellResult's units) and the ``marker``, padded."""
     if campbell is None:
         lo, hi = 0.0, 30.0
     else:
         x = sweep_x(campbell)
+        if span is not None:
+            x = np.concatenate([x, axis_x(campbell.parameter, span)])
         lo, hi = float(np.nanmin(x)), float(np.nanmax(x))
         if campbell.parameter == "rotor_speed":
             lo = min(0.0, lo)
@@ -178,7 +187,7 @@ def campbell_data(campbell: Optional[CampbellResult], reference: Optional[Campbe
                   result: Optional[ModalResult], selected: Optional[int] = None, show_reference: bool = True,
                   orders: Sequence[int] = EXCITATION_ORDERS, position: Optional[float] = None,
                   parameter: Optional[str] = None, height_px: Optional[float] = None, uploaded: bool = False,
-                  note: str = "") -> dict:
+                  note: str = "", span: Optional[tuple] = None) -> dict:
     """Campbell diagram data: tracked frequencies (Hz) over the sweep axis (rotor speed in rpm, or
     wind speed in m/s along the schedule) ``lines`` with ``labels``, the isotropic ``reference``
     lines, excitation ``rays`` f = n Omega/(2 pi) (versus wind speed: n times the scheduled rotor
@@ -189,11 +198,12 @@ def campbell_data(campbell: Optional[CampbellResult], reference: Optional[Campbe
     one leaving through the top in ``ray_labels``. With ``height_px`` (the plot area's height in
     pixels) the right-edge labels are moved apart so that none overlaps another, with ``leaders``
     to their lines. ``uploaded``: the axis is that of uploaded operating points; ``note`` is
-    shown with the plot."""
+    shown with the plot; ``span``: the swept values' first and last of a sweep still running
+    (the x axis spans the whole sweep while its points arrive)."""
     f = campbell.frequency_hz if campbell is not None else None
     fr = reference.frequency_hz if (reference is not None and show_reference) else None
     marker = _position(result, position)
-    x_range = _x_range(campbell, marker)
+    x_range = _x_range(campbell, marker, span)
     pts, sel = _points(result, lambda m: m.frequency_hz, selected, marker)
     y_top = _range([f, fr, pts["y"]], include_zero=True)[1]
     rays = {"xs": [], "ys": [], "text": []}
@@ -230,7 +240,7 @@ def damping_data(campbell: Optional[CampbellResult], reference: Optional[Campbel
                  result: Optional[ModalResult], selected: Optional[int] = None, measure: str = "damping ratio",
                  show_reference: bool = True, position: Optional[float] = None,
                  parameter: Optional[str] = None, height_px: Optional[float] = None, uploaded: bool = False,
-                 note: str = "") -> dict:
+                 note: str = "", span: Optional[tuple] = None) -> dict:
     """Damping plot data (damping ratio % or log decrement over the sweep axis): like
     :func:`campbell_data` (labels moved apart with ``height_px``), plus ``unstable`` points
     (negative damping) and the axis title."""
@@ -249,7 +259,7 @@ def damping_data(campbell: Optional[CampbellResult], reference: Optional[Campbel
     y_range = _range([d, dr, pts["y"]], include_zero=True)
     return {"lines": _lines(campbell, d), **_place_labels(_end_labels(campbell, d), y_range, height_px),
             "reference": _lines(reference if dr is not None else None, dr), "points": pts, "selected": sel,
-            "unstable": unstable, "marker": marker, "x_range": _x_range(campbell, marker),
+            "unstable": unstable, "marker": marker, "x_range": _x_range(campbell, marker, span),
             "y_range": y_range, "y_title": damping_title(measure),
             "x_title": x_title(campbell, parameter, uploaded), "note": note}
 

@@ -406,8 +406,8 @@ class AppState(param.Parameterized):
     PARTIAL_SWEEP_INTERVAL = 1.0
 
     def _partial_sweep_receiver(self, request: int):
-        """``partial(diagram)`` for sweep request number ``request``: the diagram of the points so far
-        reaches the page (through the runner's ``deliver``, on the session's event loop) while that
+        """``partial(diagram)`` for sweep request number ``request``: the outcome of the points so far
+        (``diagram()``) reaches the page (through the runner's ``deliver``, on the session's event loop) while that
         request is the current one and still running.
 
         The gap after a partial diagram is at least :attr:`PARTIAL_SWEEP_INTERVAL` and at least the
@@ -427,15 +427,15 @@ class AppState(param.Parameterized):
             if now - last[0] < gap:
                 return
             last[0] = now
-            campbell = diagram()
-            apply = lambda: self._apply_partial_sweep(request, campbell)  # noqa: E731
+            outcome = diagram()
+            apply = lambda: self._apply_partial_sweep(request, outcome)  # noqa: E731
             deliver(apply) if deliver is not None else apply()
 
         return receive
 
-    def _apply_partial_sweep(self, request: int, campbell):
+    def _apply_partial_sweep(self, request: int, outcome: SweepOutcome):
         if request == self._sweep_requests and self.sweep_running:
-            self.sweep = SweepOutcome(campbell=campbell)
+            self.sweep = outcome
 
     def _sweep_key(self, job) -> tuple:
         """What the sweep depends on: along the schedule not on the operating point itself."""

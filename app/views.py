@@ -396,7 +396,8 @@ class Dashboard(pn.viewable.Viewer):
         s = self.state
         pos = s.position
         common = dict(position=pos, parameter=s.sweep_parameter, uploaded=s.entry.needs_source,
-                      note=manual_point_note(s.current, s.sweep_parameter))
+                      note=manual_point_note(s.current, s.sweep_parameter),
+                      span=s.sweep.span if s.sweep is not None else None)
         self.campbell_fig.update(plots.campbell_data(s.campbell, s.campbell_reference, s.result, s.selected_index,
                                                      s.show_reference, height_px=self.campbell_fig.frame_height,
                                                      **common))

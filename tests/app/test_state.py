@@ -415,3 +415,36 @@ def test_partial_sweep_diagrams_come_less_often_as_a_sweep_runs_long(monkeypatch
         clock[0] = 100.0 + 0.25 * k
         receive(lambda: shown.append(clock[0] - 100.0))
     assert shown == [0.25, 1.25, 2.5, 5.0, 10.0]
+
+
+def test_a_running_sweep_keeps_the_isotropic_reference_and_the_whole_axis():
+    """Turning an anisotropy on reuses the isotropic rotor's sweep as the reference (no point of it
+    computed again), and every partial diagram of the anisotropic sweep carries that reference and
+    the whole sweep's span, so the page's reference lines and x axis stay while the points arrive."""
+    from app.jobs import clear_caches
+
+    clear_caches()
+    s = AppState(model="flapwise", sweep_points=5, autorun=False)
+    s.request_sweep(force=True)
+    isotropic = s.campbell
+    assert s.sweep.reference is None and s.sweep.span is None
+    s.PARTIAL_SWEEP_INTERVAL = 0.0
+    seen = []
+    s.param.watch(lambda e: seen.append(e.new), "sweep")
+    s.current.param.update(blade_stiffness_factors_1=1.1, blade_stiffness_factors_2=0.95,
+                           blade_stiffness_factors_3=0.95)
+    s.request_sweep()
+    outcomes = [o for o in seen if o is not None and o.campbell is not None]
+    assert [len(o.campbell.values) for o in outcomes] == [1, 2, 3, 4, 5]
+    for o in outcomes:
+        assert o.reference is isotropic  # the cached isotropic sweep itself
+    lo, hi = isotropic.values[0], isotropic.values[-1]
+    assert all(o.span == (pytest.approx(lo), pytest.approx(hi)) for o in outcomes[:-1])
+    assert outcomes[-1].span is None  # the complete sweep spans its own points
+    # the page's x axis: the whole sweep from the first partial diagram on
+    full = plots.campbell_data(outcomes[-1].campbell, isotropic, None)["x_range"]
+    first = plots.campbell_data(outcomes[0].campbell, outcomes[0].reference, None, span=outcomes[0].span)
+    assert first["x_range"] == pytest.approx(full)
+    assert plots.damping_data(outcomes[0].campbell, None, None, span=outcomes[0].span)["x_range"] == pytest.approx(full)
+    # without the span, a partial diagram's axis covers only its points
+    assert plots.campbell_data(outcomes[0].campbell, None, None)["x_range"][1] < full[1] / 2
