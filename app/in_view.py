@@ -3,11 +3,11 @@
 A page is taller than a window: the whirl table and the mode-shape animation sit below the
 Campbell diagram and the mode table. Updating them on every slider step costs the browser (a
 table re-rendered, two figures repainted) and the server (the animation's frames computed and
-sent) as much as a visible part, for nothing the user sees. :class:`InView` wraps such a part
-and tells the server whether it is in the browser's window (an ``IntersectionObserver``, which
-the browser runs only when the answer changes, never per scroll event), placed in the part's
-layout. :class:`Deferred` runs
-a part's refresh at once while it is shown, and otherwise once, when it comes into view.
+sent) as much as a visible part, for nothing the user sees. An :class:`InView` mark in such a
+part's layout tells the server whether the browser's window shows the part (an
+``IntersectionObserver``, which the browser runs only when the answer changes, never per scroll
+event). :class:`Deferred` runs a part's refresh at once while it is shown, and otherwise once,
+when it comes into view.
 
 A page that no browser shows (in-process, the tests of the state) counts as shown: ``in_view``
 is true until a browser says otherwise, so the first page a browser gets is complete.

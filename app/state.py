@@ -406,9 +406,9 @@ class AppState(param.Parameterized):
     PARTIAL_SWEEP_INTERVAL = 1.0
 
     def _partial_sweep_receiver(self, request: int):
-        """``partial(diagram)`` for sweep request number ``request``: the outcome of the points so far
-        (``diagram()``) reaches the page (through the runner's ``deliver``, on the session's event loop) while that
-        request is the current one and still running.
+        """``partial(diagram)`` for sweep request number ``request``: the outcome of the points so
+        far (``diagram()``) reaches the page (through the runner's ``deliver``, on the session's
+        event loop) while that request is the current one and still running.
 
         The gap after a partial diagram is at least :attr:`PARTIAL_SWEEP_INTERVAL` and at least the
         time the sweep had run when it was shown (so about 1, 2, 4, 8 s after the start): a quick
