@@ -23,7 +23,8 @@ engine are cleared too, row "fresh"), and, for the new engine, also with the str
 (row "structure reused": what a change of shear, yaw or wind-independent parameters costs).
 Times are best of ``--repeat`` in wall and CPU seconds (the CPU time is steadier on a loaded
 machine). Accuracy: eigenvalues of the modes the page shows (all but the aero lag modes) against
-the baseline's exact result, Floquet with 1024 steps, max relative difference.
+the same engine's exact result, classical Floquet with 1024 steps, max relative difference (the
+model's physics changed since the first baseline, so the engines are compared on time only).
 
 Run: ``.venv/bin/python benchmarks/bench_turbine_point.py [--repeat N] [--baseline COMMIT]
 [--previous COMMIT]``.
@@ -163,9 +164,10 @@ def measure(repeat: int, new: bool) -> dict:
     eig["reference"] = _shown(res)
     rows["shear, hill (12 harmonics)"], res = _best(point(models["shear"], "hill"), 1)
     eig["hill"] = _shown(res)
-    if not new:  # the exact reference of the accuracy columns
-        for name, m in (("shear", models["shear"]), ("ice", models["ice"]), ("reference", iso)):
-            eig[f"{name}/1024"] = _shown(analyze(m.system(), method="floquet", n_steps=1024))
+    # the exact reference of the accuracy columns, in each engine's own physics (the model was
+    # corrected since the first baseline, so its eigenvalues are not the reference of the new engine's)
+    for name, m in (("shear", models["shear"]), ("ice", models["ice"]), ("reference", iso)):
+        eig[f"{name}/1024"] = _shown(analyze(m.system(), method="floquet", n_steps=1024))
     return {"rows": rows, "eigenvalues": eig,
             "phases": {"fresh": phases(max(repeat, 3), True), "reused": phases(max(repeat, 3), False)}}
 
@@ -333,12 +335,11 @@ def main():
     after = measure(args.repeat, new=True)
     sweep_after = sweep(str(ROOT), args.sweep_repeat)
     start_after = startup(str(ROOT), args.sweep_repeat + 1)
-    ref = before["eigenvalues"]
-    acc = {"shear, floquet": _rel(after["eigenvalues"]["shear"], ref["shear/1024"]),
-           "ice, floquet": _rel(after["eigenvalues"]["ice"], ref["ice/1024"]),
-           "isotropic reference of the shear point, floquet": _rel(after["eigenvalues"]["reference"],
-                                                                   ref["reference/1024"]),
-           "shear, hill (12 harmonics)": _rel(after["eigenvalues"]["hill"], ref["shear/1024"])}
+    ref, new_ref = before["eigenvalues"], after["eigenvalues"]
+    acc = {"shear, floquet": _rel(new_ref["shear"], new_ref["shear/1024"]),
+           "ice, floquet": _rel(new_ref["ice"], new_ref["ice/1024"]),
+           "isotropic reference of the shear point, floquet": _rel(new_ref["reference"], new_ref["reference/1024"]),
+           "shear, hill (12 harmonics)": _rel(new_ref["hill"], new_ref["shear/1024"])}
     acc_before = {"shear, floquet": _rel(ref["shear"], ref["shear/1024"]),
                   "ice, floquet": _rel(ref["ice"], ref["ice/1024"]),
                   "isotropic reference of the shear point, floquet": _rel(ref["reference"], ref["reference/1024"]),
@@ -346,8 +347,8 @@ def main():
     p_rows = prev[0]["rows"] if prev else {}
     fmt = (lambda x: "" if x is None else f"{x:.1e}")
     print(f"baseline {args.baseline}, previous {args.previous or '-'}; best of {args.repeat}; wall / CPU seconds; "
-          f"accuracy: max relative eigenvalue difference of the shown modes against the baseline's Floquet "
-          f"with 1024 steps\n")
+          f"accuracy: max relative eigenvalue difference of the shown modes against the same engine's "
+          f"classical Floquet with 1024 steps\n")
     print("| turbine at 11.4 m/s | before wall | before CPU | previous CPU | after wall | after CPU "
           "| ratio to before (CPU) | ratio to previous (CPU) | accuracy before | accuracy after |")
     print("|---|---|---|---|---|---|---|---|---|---|")

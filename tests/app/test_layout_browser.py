@@ -96,7 +96,13 @@ def _new_page(chromium, url, size):
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     page.goto(url)
-    wait_until(page, lambda: page.locator(".tabulator-cell[tabulator-field='mode']").count() > 0, 90)
+    try:
+        wait_until(page, lambda: page.locator(".tabulator-cell[tabulator-field='mode']").count() > 0, 90)
+    except AssertionError as exc:  # what the page showed and said instead
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / f"no_table_{size[0]}.png"), full_page=True)
+        context.close()
+        raise AssertionError(f"{exc}: no mode table at {url}; page errors: {errors}") from None
     return context, page, errors
 
 
