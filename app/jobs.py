@@ -368,10 +368,11 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
         return cached
     try:
         prog = _progress_parts(progress, 2 if iso is not None else 1)
+        # the isotropic reference's sweep when cached already: the partial diagrams show it too
+        known = (_SWEEP_CACHE.get(_sweep_key(model_sweep_plan(iso, axis, lo, hi, n_points, method), method, False))
+                 if iso is not None else None)
         so_far = None
         if partial is not None:
-            known = (_SWEEP_CACHE.get(_sweep_key(model_sweep_plan(iso, axis, lo, hi, n_points, method), method, False))
-                     if iso is not None else None)
             shown_reference = known.campbell if known is not None else None
             span = (float(plan.values[0]), float(plan.values[-1]))
             so_far = lambda diagram: partial(  # noqa: E731
@@ -380,10 +381,12 @@ def compute_sweep(model, method: str, axis: str, lo: float, hi: float, n_points:
         reference = None
         if iso is not None:
             ref_progress = prog(1)
-            ref = compute_sweep(iso, method, axis, lo, hi, n_points,
-                                progress=(lambda f: ref_progress(f, 1.0)) if ref_progress else None,
-                                should_stop=should_stop, executor=executor, max_in_flight=max_in_flight,
-                                with_reference=False)
+            ref = known or compute_sweep(iso, method, axis, lo, hi, n_points,
+                                         progress=(lambda f: ref_progress(f, 1.0)) if ref_progress else None,
+                                         should_stop=should_stop, executor=executor, max_in_flight=max_in_flight,
+                                         with_reference=False)
+            if known is not None and ref_progress:
+                ref_progress(1.0, 1.0)  # as the cached sweep's own call reports it
             if ref.cancelled:
                 raise SweepCancelled("sweep superseded")
             if ref.error:
