@@ -165,8 +165,32 @@ class ColemanTransform:
 
     def to_multiblade(self, x, psi) -> np.ndarray:
         """z = T(psi)^-1 x for state samples ``x`` of shape (..., P, N) at azimuths ``psi`` (P,)."""
-        tinv = self.inverse(psi)
-        return np.einsum("pij,...pj->...pi", tinv, x)
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        return self._on_blade_groups(x, multiblade_inverse(psi, self.system.n_blades))
+
+    def to_blades(self, z, psi) -> np.ndarray:
+        """x = T(psi) z for multi-blade samples ``z`` of shape (..., P, N) at azimuths ``psi`` (P,)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        return self._on_blade_groups(z, multiblade_matrix(psi, self.system.n_blades))
+
+    def _on_blade_groups(self, x, mats: np.ndarray) -> np.ndarray:
+        """``mats`` (P, B, B) applied to every blade group of ``x`` (..., P, N), the other states
+        copied: O(P N B) work per sample set instead of the dense (P, N, N) product with T."""
+        x = np.asarray(x)
+        out = x.astype(np.result_type(x, mats), copy=True)
+        b = self.system.n_blades
+        if self.blade_blocks is None:
+            for idx in self.blade_groups:
+                out[..., idx] = np.einsum("pij,...pj->...pi", mats, x[..., idx])
+            return out
+        for start, k in self.blade_blocks:
+            block = slice(start, start + b * k)
+            xb = x[..., block].reshape(x.shape[:-1] + (b, k))                # (..., P, B, k)
+            yb = mats[:, :, 0, None] * xb[..., 0, None, :]
+            for col in range(1, b):
+                yb += mats[:, :, col, None] * xb[..., col, None, :]
+            out[..., block] = yb.reshape(x.shape[:-1] + (b * k,))
+        return out
 
 
 def _blade_blocks(groups, n_blades: int):

@@ -31,8 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from engine.core.coleman import (ColemanTransform, coleman_state_matrix, isotropy_check, multiblade_inverse,
-                                 multiblade_matrix)
+from engine.core.coleman import (ColemanTransform, coleman_state_matrix, isotropy_check)
 from engine.modal.diagnostics import FloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count
@@ -63,23 +62,30 @@ def floquet_exponents(monodromy: np.ndarray, period: float, left: bool = False) 
     return FloquetExponents(rho, np.log(rho.astype(complex)) / period, vec, vl)
 
 
+def _periodic_samples(phi: np.ndarray, vec: np.ndarray, lam: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Periodic shape samples ``phi(t_m) v_k exp(-lambda_k t_m)``, (K, P, N), of fundamental-matrix
+    samples ``phi`` (P, N, N), real, and eigenvectors ``vec`` (N, K): one real product per part of
+    ``vec`` with the samples' rows, laid out as make_result takes them (no transposed copy)."""
+    p_n, n, _ = phi.shape
+    rows = phi.reshape(p_n * n, n).T
+    out = np.empty((vec.shape[1], p_n * n), dtype=complex)
+    out.real = vec.real.T @ rows
+    out.imag = vec.imag.T @ rows
+    out = out.reshape(vec.shape[1], p_n, n)
+    out *= np.exp(-np.outer(lam, t))[:, :, None]
+    return out
+
+
 def _shapes(transform: ColemanTransform, phi: np.ndarray, vec: np.ndarray, lam: np.ndarray, t: np.ndarray):
     """Periodic shapes u_k(t_m) = phi(t_m) v_k exp(-lambda_k t_m) and their multi-blade form
-    z = T(psi_m)^-1 u, both (K, P, N): one matrix product for u, the B x B inverse Coleman matrix
-    on each blade group for z."""
-    p_n, n, _ = phi.shape
-    decay = np.exp(-np.outer(t, lam))[:, None, :]                       # (P, 1, K)
-    flat = phi.reshape(p_n * n, n)
-    u = ((flat @ vec.real) + 1j * (flat @ vec.imag)).reshape(p_n, n, -1) * decay   # (P, N, K)
-    z = u.copy()
-    binv = multiblade_inverse(transform.system.rotor_speed * t, transform.system.n_blades)  # (P, B, B)
-    for idx in transform.blade_groups:
-        z[:, idx, :] = binv @ u[:, idx, :]
-    return np.ascontiguousarray(u.transpose(2, 0, 1)), np.ascontiguousarray(z.transpose(2, 0, 1))
+    z = T(psi_m)^-1 u, both (K, P, N)."""
+    u = _periodic_samples(phi, vec, lam, t)
+    return u, transform.to_multiblade(u, transform.system.rotor_speed * t)
 
 
 def _closed_form(system: PeriodicSystem, iso, n_samples: int, first_order: bool):
-    """Isotropic rotor: multipliers, exponents, shapes and participation from A_B (module docstring)."""
+    """Isotropic rotor: multipliers, exponents, multi-blade shapes and participation from A_B (module
+    docstring)."""
     tr = ColemanTransform(system)
     period = system.period
     if first_order:
@@ -89,17 +95,11 @@ def _closed_form(system: PeriodicSystem, iso, n_samples: int, first_order: bool)
     rho = np.exp(mu * period)
     lam = np.log(rho.astype(complex)) / period
     t = period * np.arange(n_samples) / n_samples
-    shift = np.exp(np.outer(t, mu - lam))[:, None, :]                    # (P, 1, K)
-    z = np.broadcast_to(w[None], (n_samples,) + w.shape) * shift         # (P, N, K), multi-blade
-    # u = T(psi) z: T is the identity but for the B x B multi-blade matrix on each blade group
-    u = z.copy()
-    bm = multiblade_matrix(system.rotor_speed * t, system.n_blades)     # (P, B, B), real
-    for idx in tr.blade_groups:
-        u[:, idx, :] = (bm @ z[:, idx, :].real) + 1j * (bm @ z[:, idx, :].imag)
+    z = w.T[:, None, :] * np.exp(np.outer(mu - lam, t))[:, :, None]      # (K, P, N), multi-blade
     part = None
     if first_order:  # of the monodromy's eigenvectors T(0) w and T(0)^-T w_l, as when integrated
         part = participation_factors(tr.matrix(0.0)[0] @ w, tr.inverse(0.0)[0].T @ wl)
-    return rho, lam, u.transpose(2, 0, 1), z.transpose(2, 0, 1), part
+    return rho, lam, z, part
 
 
 def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
@@ -122,8 +122,8 @@ def floquet_analysis(system: PeriodicSystem, n_steps: int | None = None,
     iso = isotropy_check(system)
     if closed_form and iso.isotropic:
         n_samples = shape_sample_count(system, n_steps or 2 ** 30)  # as many as when integrated
-        rho, lam, u, z, part = _closed_form(system, iso, n_samples, first_order)
-        return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
+        rho, lam, z, part = _closed_form(system, iso, n_samples, first_order)
+        return make_result(system, "floquet", lam, None, multiblade_samples=z, participation=part, isotropy=iso,
                            diagnostics=FloquetDiagnostics(closed_form=True, order=order, multipliers=rho,
                                                           n_integrations=0))
     n = n_steps or step_count(system, order=order)
@@ -157,16 +157,8 @@ def _multiblade(system: PeriodicSystem, n: int, order: int, n_samples: int, firs
     if first_order:  # of the monodromy's eigenvectors T(0) w and T(0)^-T w_l
         part = participation_factors(tr.matrix(0.0)[0] @ w, tr.inverse(0.0)[0].T @ fe.left)
     t = period * np.arange(n_samples) / n_samples
-    decay = np.exp(-np.outer(t, lam))[:, None, :]                        # (P, 1, K)
-    flat = phi_b.reshape(n_samples * system.n_states, system.n_states)
-    z = ((flat @ w.real) + 1j * (flat @ w.imag)).reshape(n_samples, system.n_states, -1) * decay   # (P, N, K)
-    u = z.copy()                                                         # u = T(psi) z, blade groups only
-    bm = multiblade_matrix(system.rotor_speed * t, system.n_blades)     # (P, B, B), real
-    for idx in tr.blade_groups:
-        u[:, idx, :] = (bm @ z[:, idx, :].real) + 1j * (bm @ z[:, idx, :].imag)
-    u = np.ascontiguousarray(u.transpose(2, 0, 1))
-    z = np.ascontiguousarray(z.transpose(2, 0, 1))
-    return make_result(system, "floquet", lam, u, multiblade_samples=z, participation=part, isotropy=iso,
+    z = _periodic_samples(phi_b, w, lam, t)      # multi-blade shapes (the physical ones: make_result)
+    return make_result(system, "floquet", lam, None, multiblade_samples=z, participation=part, isotropy=iso,
                        diagnostics=FloquetDiagnostics(n_steps=n, order=order, step_size=prop.step_size,
                                                       multipliers=rho, n_integrations=system.n_states,
                                                       multiblade=True))

@@ -294,10 +294,12 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     ----------
     exponents : array (K,)
         Characteristic exponents lambda_p,k (any representative), 1/s.
-    shape_samples : array (K, P, N)
-        Periodic mode shapes u_p,k(psi_m) at psi_m = 2 pi m / P, m = 0..P-1, physical states.
+    shape_samples : array (K, P, N) or None
+        Periodic mode shapes u_p,k(psi_m) at psi_m = 2 pi m / P, m = 0..P-1, physical states;
+        None: from ``multiblade_samples`` (u = T(psi) z), for the modes kept only.
     multiblade_samples : array (K, P, N), optional
-        The same in multi-blade coordinates, if the method has them already.
+        The same in multi-blade coordinates, if the method has them already (needed when
+        ``shape_samples`` is None).
     participation : array (K, N), optional
         Participation factors of every state (:func:`participation_factors`), for
         ``Mode.first_order_share``.
@@ -307,11 +309,18 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     """
     om = system.rotor_speed
     exponents = np.asarray(exponents, dtype=complex)
-    u = np.asarray(shape_samples, dtype=complex)
-    k_modes, p, n = u.shape
-    psi = 2 * np.pi * np.arange(p) / p
     tr = ColemanTransform(system)
-    z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
+    if shape_samples is None:
+        require(multiblade_samples is not None, "build_modes needs shape_samples or multiblade_samples")
+        u = None
+        z = np.asarray(multiblade_samples, dtype=complex)
+        k_modes, p, n = z.shape
+        psi = 2 * np.pi * np.arange(p) / p
+    else:
+        u = np.asarray(shape_samples, dtype=complex)
+        k_modes, p, n = u.shape
+        psi = 2 * np.pi * np.arange(p) / p
+        z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
     # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega, in FFT order;
     # ``order`` sorts them by harmonic (only the rows a mode keeps are gathered). The harmonic of
     # every mode is identified from the weighted (position) states alone; the full spectra are
@@ -341,7 +350,8 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
             continue  # the conjugate member, or a non-oscillating mode
         kept.append((k, j_k, lam))
     sel_k = [k for k, _, _ in kept]
-    uf_kept, zf_kept = fourier_coefficients(u[sel_k], axis=1), fourier_coefficients(z[sel_k], axis=1)
+    u_kept = tr.to_blades(z[sel_k], psi) if u is None else u[sel_k]
+    uf_kept, zf_kept = fourier_coefficients(u_kept, axis=1), fourier_coefficients(z[sel_k], axis=1)
     modes = []
     for i, (k, j_k, lam) in enumerate(kept):
         principal = reduce_to_principal(lam, om)
@@ -399,7 +409,8 @@ def make_result(system: PeriodicSystem, method: str, exponents, shape_samples, *
                 exact: bool = True, success: bool = True, message: str = "",
                 diagnostics: Optional[Diagnostics] = None, labelling: Optional[Labelling] = None,
                 isotropy=None, max_harmonics: Optional[int] = None, participation=None) -> ModalResult:
-    """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods)."""
+    """Identify and label the modes and wrap them in a :class:`ModalResult` (all methods);
+    ``shape_samples`` None: the physical shapes from ``multiblade_samples`` (:func:`build_modes`)."""
     iso = isotropy if isotropy is not None else isotropy_check(system)
     modes = build_modes(system, exponents, shape_samples, method, max_harmonics=max_harmonics,
                         multiblade_samples=multiblade_samples, participation=participation)

@@ -179,7 +179,10 @@ def test_the_deck_s_point_and_sweep_run_in_a_worker_process():
         assert point.error == "" and sweep.error == "", (point.error, sweep.error)
         ref = TurbineModel(turbine="iea15mw", aero=False, gravity=False, tilt=False, rpm=5.0,
                            pitch=0.0).modes("coleman")
-        assert [m.frequency_hz for m in point.result.modes] == [m.frequency_hz for m in ref.modes]
+        # the same modes to round-off: after some other tests in this process the last digits of
+        # the two processes' results differ (about 3e-14 relative)
+        np.testing.assert_allclose([m.frequency_hz for m in point.result.modes], [m.frequency_hz for m in ref.modes],
+                                   rtol=1e-11)
         np.testing.assert_allclose(sweep.campbell.values, [4.0 * np.pi / 30, 6.0 * np.pi / 30])  # rad/s
         assert len(sweep.campbell.labels) == len(ref.modes)
         runner.shutdown()

@@ -230,3 +230,25 @@ def test_coleman_state_matrix_equals_the_dense_transformation():
         np.testing.assert_allclose(coleman_state_matrix(system, PSI), dense, rtol=0, atol=1e-12 * np.abs(dense).max())
     assert ColemanTransform(base).blade_blocks is not None
     assert ColemanTransform(shuffled).blade_blocks is None
+
+
+def test_blade_group_transforms_equal_the_dense_matrices():
+    """``to_blades`` (x = T z) and ``to_multiblade`` (z = T^-1 x) of complex samples (K, P, N), for
+    a blade-major layout and for a permuted one, equal the products with the dense T and T^-1."""
+    import dataclasses
+    from engine.models.turbine.model import TurbineModel
+    base = TurbineModel(aero=False, gravity=False, tilt=False).system()   # tower, drivetrain, 3 blades
+    perm = np.random.default_rng(5).permutation(base.n_states)
+    shuffled = dataclasses.replace(base, states=tuple(base.states[i] for i in perm), mck_function=None,
+                                   state_matrix_function=None)
+    rng = np.random.default_rng(6)
+    for system in (base, shuffled):
+        tr = ColemanTransform(system)
+        z = rng.normal(size=(4, PSI.size, system.n_states)) + 1j * rng.normal(size=(4, PSI.size, system.n_states))
+        dense = np.einsum("pij,kpj->kpi", tr.matrix(PSI), z)
+        np.testing.assert_allclose(tr.to_blades(z, PSI), dense, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(tr.to_multiblade(dense, PSI), z, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(tr.to_multiblade(z.real, PSI), np.einsum("pij,kpj->kpi", tr.inverse(PSI), z.real),
+                                   rtol=0, atol=1e-13)
+    assert ColemanTransform(base).blade_blocks is not None
+    assert ColemanTransform(shuffled).blade_blocks is None

@@ -449,23 +449,26 @@ class AeroelasticModel:
         n = self.n
         return y[:, :n], y[:, n:2 * n], y[:, 2 * n:]
 
-    def _section_outputs(self, kin, induced, pos, vel, rot, f, rig):
+    def _section_axes(self, kin, rot, rig):
+        """Span and chord axes (..., 3) of the sections (any leading shape over (P, B, S)): the
+        section frame turned by the bending rotation ``rot`` then by the rigid rotation ``rig`` of
+        the rotor (broadcastable, e.g. (P, 1, 1, 3)), the no-pitch frame by ``rig`` alone;
+        AeroDyn's axes of the section (``conditions.section_axes``)."""
+        r_rig = small_rotation(rig, angle="exact")
+        section = kin.section_frame @ np.swapaxes(r_rig @ small_rotation(rot), -1, -2)
+        if self.conditions.section_axes == "aerodyn":
+            return aerodyn_section_axes(section, kin.nopitch_frame @ np.swapaxes(r_rig, -1, -2))
+        return section[..., 2, :], section[..., 1, :]
+
+    def _section_outputs(self, induced, pos, vel, f, axes):
         """Section loads for local inputs (any leading shape over (P, B, S)): position, velocity,
-        bending rotation ``rot`` of the section, Oye state, and the rigid rotation of the rotor
-        ``rig`` (broadcastable, e.g. (P, 1, 1, 3)); returns the outputs (..., 7) = (force (3),
-        moment vector m e_s (3), df/dt) and the SectionLoads."""
+        Oye state, and the span and chord ``axes`` of :meth:`_section_axes`; returns the outputs
+        (..., 7) = (force (3), moment vector m e_s (3), df/dt) and the SectionLoads."""
         c = self.conditions
         rotor = self.rotor
         wind = free_wind(rotor.hub_height + pos[..., 2], c.wind_speed, c.shear_exponent,
                          rotor.reference_height, c.yaw_error)
-        # section frame turned by the bending rotation ``rot`` then by the rigid rotation ``rig``
-        # of the rotor, the no-pitch frame by ``rig`` alone; AeroDyn's axes of the section
-        r_rig = small_rotation(rig, angle="exact")
-        section = kin.section_frame @ np.swapaxes(r_rig @ small_rotation(rot), -1, -2)
-        if c.section_axes == "aerodyn":
-            e_s, e_c = aerodyn_section_axes(section, kin.nopitch_frame @ np.swapaxes(r_rig, -1, -2))
-        else:
-            e_s, e_c = section[..., 2, :], section[..., 1, :]
+        e_s, e_c = axes
         loads = section_loads(rotor, wind, induced, vel, e_c, e_s,
                               separation=None if f is None else f)
         out = np.concatenate([loads.force, loads.moment[..., None] * e_s,
@@ -544,21 +547,23 @@ class AeroelasticModel:
             f[:, :, self.ds_sections] = fs.reshape(psi.size, nb, self.n_ds)
         else:
             f = None
-        out, loads = self._section_outputs(kin, induced, pos, vel, rot, f, rig)
+        axes = self._section_axes(kin, rot, rig)
+        out, loads = self._section_outputs(induced, pos, vel, f, axes)
         w = self.rotor.width
         force = np.einsum("s,pbsik,pbsi->pk", w, yproj, out[..., :6])
         rate = out[..., 6][:, :, self.ds_sections].reshape(psi.size, self.nf)
         terms = dict(force=force, separation_rate=rate, section_force=out[..., :3], section_position=pos,
                      loads=loads)
         if derivatives:
-            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj, out, rig, rig_jac))
+            terms.update(self._derivatives(kin, induced, pos, vel, rot, f, xq, yproj, out, rig, rig_jac, axes))
         return AeroTerms(**terms)
 
-    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj, base, rig, rig_jac):
+    def _derivatives(self, kin, induced, pos, vel, rot, f, xq, yproj, base, rig, rig_jac, axes):
         """Derivatives of the section outputs in the local inputs (position, velocity, bending
         rotation, f, rigid rotation ``rig`` (P, 1, 1, 3)), chained with the input Jacobians ``xq``
         (P, B, S, 9, n) and ``rig_jac`` (3, n) and the virtual-work projection ``yproj``
-        (P, B, S, 6, n); ``base`` are the outputs at the unperturbed inputs.
+        (P, B, S, 6, n); ``base`` are the outputs at the unperturbed inputs, ``axes`` the section
+        axes there (:meth:`_section_axes`).
 
         Central differences in the velocity and the rotation (12 perturbed inputs, evaluated in
         one vectorised call with a leading axis of perturbations). The others follow exactly from
@@ -582,7 +587,12 @@ class AeroelasticModel:
         if f is not None:  # one more input: f + h_f at the unperturbed velocity and rotation
             stacked = np.concatenate([stacked, np.concatenate([vel, rot], axis=-1)[None]])
             ff = np.concatenate([ff, f[None] + h["separation"]])
-        out = self._section_outputs(kin, induced, pos, stacked[..., :3], stacked[..., 3:], ff, rig)[0]
+        # only the 6 rotation perturbations turn the sections: their axes are computed for those
+        # alone (index 1..6), the velocity and f perturbations take the unperturbed ones (index 0)
+        turned = self._section_axes(kin, stacked[6:12, ..., 3:], rig)
+        which = np.array([0] * 6 + list(range(1, 7)) + [0] * (stacked.shape[0] - 12))
+        pert_axes = tuple(np.concatenate([a[None], t])[which] for a, t in zip(axes, turned))
+        out = self._section_outputs(induced, pos, stacked[..., :3], ff, pert_axes)[0]
         n_in = 10 if f is not None else 9
         d = np.zeros(pos.shape[:3] + (7, n_in))
         d[..., 3:9] = np.moveaxis((out[0:12:2] - out[1:12:2]) / (2 * steps[:, None, None, None, None]), 0, -1)

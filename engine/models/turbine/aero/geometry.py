@@ -107,12 +107,23 @@ def small_rotation(w, angle: str = "arctan"):
     e + w x e of the axes on w's normal plane) or |w| (``angle="exact"``: the exponential map).
     """
     w = np.asarray(w, dtype=float)
-    th = np.linalg.norm(w, axis=-1)
+    th = np.sqrt(np.einsum("...i,...i->...", w, w))
     ang = np.arctan(th) if angle == "arctan" else th
-    safe = np.where(th > 0, th, 1.0)
-    k = cross_matrix(w / safe[..., None])
-    s, c = np.sin(ang)[..., None, None], np.cos(ang)[..., None, None]
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    axis = w / np.where(th > 0, th, 1.0)[..., None]
+    s, c = np.sin(ang), np.cos(ang)
+    # Rodrigues: R = I + s [n x] + (1 - c) [n x]^2 with [n x]^2 = n n^T - I for a unit axis n,
+    # written out elementwise (a batched 3 x 3 product costs more than the whole formula)
+    r = (1.0 - c)[..., None, None] * (axis[..., :, None] * axis[..., None, :])
+    diag = np.arange(3)
+    r[..., diag, diag] += c[..., None]
+    sn = s[..., None] * axis
+    r[..., 0, 1] -= sn[..., 2]
+    r[..., 0, 2] += sn[..., 1]
+    r[..., 1, 2] -= sn[..., 0]
+    r[..., 1, 0] += sn[..., 2]
+    r[..., 2, 0] -= sn[..., 1]
+    r[..., 2, 1] += sn[..., 0]
+    return r
 
 
 def euler_angles(m):

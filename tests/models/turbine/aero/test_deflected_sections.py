@@ -1,6 +1,7 @@
 """Deflected blade sections as ElastoDyn turns them and AeroDyn 15 sees them
 (engine.models.turbine.aero.geometry: small_rotation, euler_angles, aerodyn_section_axes)."""
 import numpy as np
+import scipy.linalg
 import pytest
 
 from engine.models.turbine.aero.geometry import (aerodyn_section_axes, chord_axis, euler_angles,
@@ -50,6 +51,18 @@ def test_small_rotation_is_elastodyn_smllrottrans():
     e, w = np.array([0.0, 0.0, 1.0]), np.array([0.07, -0.02, 0.0])
     lin = e + np.cross(w, e)
     np.testing.assert_allclose(small_rotation(w) @ e, lin / np.linalg.norm(lin), atol=1e-15)
+
+
+def test_exact_small_rotation_is_the_exponential_map():
+    """``angle="exact"``: R = expm([w x]) (scipy.linalg.expm), batched, and the identity at w = 0."""
+    rng = np.random.default_rng(3)
+    w = rng.normal(size=(2, 5, 3)) * np.array([[[0.3]], [[1e-9]]])
+    w[0, 0] = 0.0
+    r = small_rotation(w, angle="exact")
+    for idx in np.ndindex(w.shape[:2]):
+        k = np.cross(w[idx], np.eye(3)).T       # [w x]: columns w x e_i
+        np.testing.assert_allclose(r[idx], scipy.linalg.expm(k), atol=2e-16 * 8)
+    np.testing.assert_array_equal(r[0, 0], np.eye(3))
 
 
 @pytest.mark.parametrize("theta_deg", [0.0, 12.0, 25.0])
