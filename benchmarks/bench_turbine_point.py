@@ -32,8 +32,10 @@ Run: ``.venv/bin/python benchmarks/bench_turbine_point.py [--repeat N] [--baseli
 ``--sweep-only [--sweep-baseline COMMIT_OR_DIRECTORY]``: only the CLI sweep and its start-up, the
 baseline engine (default: the commit before the multi-blade Floquet sweep work; or an engine tree,
 e.g. this checkout with some commits reverted) and this checkout
-alternating, best of ``--sweep-repeat`` with the load average of every run, and the CPU seconds
-of each point of the sweep (one process, warm, the point's own structure) with its Floquet steps.
+alternating, ``--sweep-repeat`` runs each with the BLAS thread variables set to 1 and without them
+(the default environment, as a user runs the command), best and median with the load average of
+every run, and the CPU seconds of each point of the sweep (one process, warm, the point's own
+structure) with its Floquet steps.
 """
 from __future__ import annotations
 
@@ -172,9 +174,18 @@ def measure(repeat: int, new: bool) -> dict:
             "phases": {"fresh": phases(max(repeat, 3), True), "reused": phases(max(repeat, 3), False)}}
 
 
-def sweep(pythonpath: str, repeat: int) -> dict:
-    """Wall and CPU (this process's children) seconds of the CLI sweep, best of ``repeat``."""
-    env = dict(os.environ, PYTHONPATH=pythonpath, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+#: the BLAS thread variables: set to 1 for a measurement, or removed ("default": as a user runs it)
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def sweep(pythonpath: str, repeat: int, one_thread: bool = True) -> dict:
+    """Wall and CPU (this process's children) seconds of the CLI sweep, best of ``repeat``; with
+    ``one_thread`` the BLAS thread variables are 1, else they are removed from the environment (BLAS
+    then starts a thread per core in every process, unless the engine limits it)."""
+    env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
+    env["PYTHONPATH"] = pythonpath
+    if one_thread:
+        env.update({k: "1" for k in THREAD_VARIABLES})
     best = {"wall": np.inf, "cpu": np.inf}
     for _ in range(repeat):
         c0 = os.times()
@@ -247,32 +258,40 @@ def sweep_only(baseline: str, repeat: int) -> None:
         else:
             archive = subprocess.run(["git", "-C", str(ROOT), "archive", baseline], capture_output=True, check=True)
             subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
-        runs = {"before": [], "after": []}
+        envs = (("one BLAS thread", True), ("default environment", False))
+        runs = {(name, env): [] for name in ("before", "after") for env, _ in envs}
         for _ in range(repeat):
-            for name, path in (("before", tmp), ("after", str(ROOT))):
-                load = os.getloadavg()[0]
-                runs[name].append(dict(sweep(path, 1), load=load, startup=startup(path, 1)))
+            for env, one_thread in envs:
+                for name, path in (("before", tmp), ("after", str(ROOT))):
+                    load = os.getloadavg()[0]
+                    runs[(name, env)].append(dict(sweep(path, 1, one_thread), load=load))
+        start_up = {name: startup(path, repeat) for name, path in (("before", tmp), ("after", str(ROOT)))}
         points_before, points_after = (_points(path, repeat) for path in (tmp, str(ROOT)))
     print(f"CLI sweep ({' '.join(SWEEP[1:])}), baseline {baseline} vs this checkout, alternating; "
-          f"wall / CPU (children) seconds, 1-minute load average before the run\n")
-    print("| run | before wall | before CPU | before load | after wall | after CPU | after load |")
+          f"wall / CPU (children) seconds, 1-minute load average before the run; BLAS thread variables "
+          f"set to 1, or not set (the default environment)\n")
+    print("| run | environment | before wall | before CPU | after wall | after CPU | load |")
     print("|---|---|---|---|---|---|---|")
-    for i, (b, a) in enumerate(zip(runs["before"], runs["after"])):
-        print(f"| {i + 1} | {b['wall']:.2f} | {b['cpu']:.2f} | {b['load']:.1f} | {a['wall']:.2f} | {a['cpu']:.2f} "
-              f"| {a['load']:.1f} |")
-    best = {k: {x: min(r[x] for r in v) for x in ("wall", "cpu")} for k, v in runs.items()}
-    st = {k: {x: min(r["startup"][x] for r in v) for x in ("wall", "cpu")} for k, v in runs.items()}
-    print(f"| best | {best['before']['wall']:.2f} | {best['before']['cpu']:.2f} | | {best['after']['wall']:.2f} "
-          f"| {best['after']['cpu']:.2f} | |")
-    print(f"| start-up (best) | {st['before']['wall']:.2f} | {st['before']['cpu']:.2f} | | {st['after']['wall']:.2f} "
-          f"| {st['after']['cpu']:.2f} | |")
+    for env, _ in envs:
+        for i, (b, a) in enumerate(zip(runs[("before", env)], runs[("after", env)])):
+            print(f"| {i + 1} | {env} | {b['wall']:.2f} | {b['cpu']:.2f} | {a['wall']:.2f} | {a['cpu']:.2f} "
+                  f"| {b['load']:.1f} / {a['load']:.1f} |")
+    for env, _ in envs:
+        for stat, fn in (("best", np.min), ("median", np.median)):
+            b, a = ({x: float(fn([r[x] for r in runs[(name, env)]])) for x in ("wall", "cpu")}
+                    for name in ("before", "after"))
+            print(f"| {stat} | {env} | {b['wall']:.2f} | {b['cpu']:.2f} | {a['wall']:.2f} | {a['cpu']:.2f} | |")
+    b, a = start_up["before"], start_up["after"]
+    print(f"| start-up (best) | one BLAS thread | {b['wall']:.2f} | {b['cpu']:.2f} | {a['wall']:.2f} | "
+          f"{a['cpu']:.2f} | |")
     print("\n| wind speed, m/s | before CPU, s | before steps | after CPU, s | after steps |")
     print("|---|---|---|---|---|")
     for b, a in zip(points_before, points_after):
         print(f"| {a['wind_speed']:.0f} | {b['cpu']:.3f} | {b['n_steps']} | {a['cpu']:.3f} | {a['n_steps']} |")
     print(f"| sum | {sum(b['cpu'] for b in points_before):.3f} | | {sum(a['cpu'] for a in points_after):.3f} | |")
-    print("\n" + json.dumps({"baseline": baseline, "runs": runs, "points_before": points_before,
-                             "points_after": points_after}, default=float))
+    print("\n" + json.dumps({"baseline": baseline, "runs": {f"{k[0]}, {k[1]}": v for k, v in runs.items()},
+                             "startup": start_up, "points_before": points_before, "points_after": points_after},
+                            default=float))
 
 
 def _rel(a, b, omega: float = OMEGA):
