@@ -8,7 +8,8 @@ Serves the app (``panel serve app/main.py`` in a subprocess, the Dockerfile's op
 2. **Memory**: server RSS after that first session closed, and after 30 more sessions opened the
    default page, changed the wind speed once and closed (the server has discarded them).
 3. **Load**: ``--sessions`` (10) sessions open their pages together (the time to each first table
-   is reported), then all change turbine controls (wind speed and shear exponent sliders by
+   is reported, and the CPU seconds of the browsers, the server and its workers until all are
+   open), then all change turbine controls (wind speed and shear exponent sliders by
    arrow-key presses, a random walk) for ``--duration`` seconds; each waits for its updated mode
    table, then pauses 1-3 s. Reports the median and 95th percentile of the time from the last key
    press of a change to the changed table, per-session counts (a session with a timed-out change
@@ -622,10 +623,13 @@ async def run(args) -> dict:
             running = [True]
 
             meter = CpuMeter(server.proc.pid, find_process(marker))
+            opening = CpuMeter(server.proc.pid, find_process(marker))   # while the pages open
+            opening.start()
             load_start = [time.time()]
 
             def all_open():
                 load_start[0] = time.time()
+                opening.sample()
                 meter.start()
 
             async def sample():
@@ -666,12 +670,15 @@ async def run(args) -> dict:
         ld["cpu_s_per_change"] = {k: v / max(1, len(lat)) for k, v in ld["cpu_s"].items()}
         ld["first_table_s"] = {"median": statistics.median([r["first_table_s"] for r in per.values()]),
                                "max": max(r["first_table_s"] for r in per.values())}
+        ld["cpu_s_opening"] = opening.totals()
         print(f"load: {args.sessions} sessions x {args.duration:.0f} s: {ld['changes']} changes, median "
               f"{num(ld['median_s']):.2f} s, p95 {num(ld['p95_s']):.2f} s, max {num(ld['max_s']):.2f} s; "
               f"starved: {starved or 'none'}; server RSS max {num(ld['server_rss_max_mb']):.0f} MB, "
               f"workers {num(ld['workers_rss_max_mb']):.0f} MB", flush=True)
         print(f"  {args.sessions} pages opened together: first table median {ld['first_table_s']['median']:.1f} s, "
-              f"max {ld['first_table_s']['max']:.1f} s; CPU s per change while changing: " +
+              f"max {ld['first_table_s']['max']:.1f} s (CPU s until all were open: " +
+              ", ".join(f"{k} {v:.1f}" for k, v in ld["cpu_s_opening"].items()) +
+              "); CPU s per change while changing: " +
               ", ".join(f"{k} {v:.2f}" for k, v in ld["cpu_s_per_change"].items()))
         for k, v in ld["by_change"].items():
             print(f"  {k}: n {v['n']}, median {num(v['median_s']):.2f} s, p95 {num(v['p95_s']):.2f} s")
