@@ -144,8 +144,12 @@ def test_every_lesson_shows_narrative_and_table_and_loads_its_settings(chromium,
             wait_until(page, lambda: page.get_by_text(x.question[:60], exact=False).first.is_visible(), 30)
             wait_until(page, lambda: page.get_by_text(x.notice[:60], exact=False).first.is_visible(), 30)
             # the comparison table: one row per value, computed by the engine in a worker
-            wait_until(page, lambda: len(_table_rows(page)) == len(x.expected)
-                       and all(r.rstrip().split("\t")[5:6] == ["yes"] for r in _table_rows(page)), 120)
+            try:
+                wait_until(page, lambda: len(_table_rows(page)) == len(x.expected)
+                           and all(r.rstrip().split("\t")[5:6] == ["yes"] for r in _table_rows(page)), 120)
+            except AssertionError:
+                page.screenshot(path=str(ARTIFACTS / f"lesson_table_{x.id}.png"), full_page=True)
+                raise AssertionError(f"lesson {x.id}: the table shows {_table_rows(page)}, page errors {errors}")
             rows = _table_rows(page)
             for row, v in zip(rows, check.values):
                 cells = row.split("\t")
