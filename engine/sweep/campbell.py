@@ -36,7 +36,7 @@ MAX_SWEEP_SECONDS = 1800.0
 LAG_SHARE = 0.5
 #: points submitted to an executor before the first one is back (its estimate may refuse the sweep):
 #: the first point can cost several others (the turbine's lowest wind speed, the slowest rotor and
-#: the first point of a fresh worker process: 1.0-1.3 s against 0.25-0.6 s for the next ones of
+#: the first point of a fresh worker process: 1.0-1.6 s against 0.25-0.6 s for the next ones of
 #: the CLI's 11-point sweep), so the second of two workers computes up to four points meanwhile
 #: (with three it waited 0.4-0.9 s for the first)
 FIRST_IN_FLIGHT = 5
