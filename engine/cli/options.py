@@ -281,18 +281,6 @@ def parse_range(text: str, name: str):
     return np.linspace(start, stop, count)
 
 
-def one_blas_thread() -> None:
-    """Limit this process's BLAS to one thread (a worker's initializer): the points' matrices are
-    small (tens of states), so BLAS threads only compete with the other workers for the cores. On
-    the 2-core machine of the benchmarks the 11-point turbine sweep with two workers took 5.9-6.9 s
-    wall with the default two BLAS threads per worker, and 4.1-4.4 s with one."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - threadpoolctl is a dependency
-        return
-    threadpool_limits(limits=1, user_api="blas")
-
-
 class Executor:
     """Context manager for a sweep: a process pool (``--workers N``), a Dask cluster
     (``--dask-scheduler ADDRESS``), or None (serial)."""
@@ -318,6 +306,8 @@ class Executor:
                 raise InputError(f"cannot connect to the Dask scheduler {self.dask_scheduler!r}: {exc}") from None
         elif self.workers > 1:
             from concurrent.futures import ProcessPoolExecutor
+
+            from engine.core.blas_threads import one_blas_thread
             self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=one_blas_thread)
         return self.pool
 

@@ -139,6 +139,14 @@ class ColemanTransform:
         ``B(psi)`` on its (B, k) reshape; None when the blade states are laid out otherwise."""
         return _blade_blocks(self.blade_groups, self.system.n_blades)
 
+    @cached_property
+    def _inertial_states(self) -> np.ndarray:
+        """Indices of the states in no blade group (T is the identity on them)."""
+        grouped = np.zeros(self.system.n_states, dtype=bool)
+        for idx in self.blade_groups:
+            grouped[idx] = True
+        return np.flatnonzero(~grouped)
+
     def matrix(self, psi, derivative: int = 0) -> np.ndarray:
         """T(psi) (or d^k T / dpsi^k) of shape (P, N, N) for azimuths ``psi`` of shape (P,)."""
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
@@ -177,7 +185,8 @@ class ColemanTransform:
         """``mats`` (P, B, B) applied to every blade group of ``x`` (..., P, N), the other states
         copied: O(P N B) work per sample set instead of the dense (P, N, N) product with T."""
         x = np.asarray(x)
-        out = x.astype(np.result_type(x, mats), copy=True)
+        out = np.empty(x.shape, dtype=np.result_type(x, mats))
+        out[..., self._inertial_states] = x[..., self._inertial_states]
         b = self.system.n_blades
         if self.blade_blocks is None:
             for idx in self.blade_groups:

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from engine.core.coleman import (ColemanTransform, coleman_state_matrix, isotropy_check)
+from engine.core.coleman import ColemanTransform, coleman_state_matrix, isotropy_check
 from engine.modal.diagnostics import FloquetDiagnostics
 from engine.modal.results import ModalResult, first_order_mask, make_result, participation_factors
 from engine.core.propagator import DEFAULT_ORDER, Propagator, shape_sample_count, step_count

@@ -310,17 +310,12 @@ def build_modes(system: PeriodicSystem, exponents, shape_samples, method: str,
     om = system.rotor_speed
     exponents = np.asarray(exponents, dtype=complex)
     tr = ColemanTransform(system)
-    if shape_samples is None:
-        require(multiblade_samples is not None, "build_modes needs shape_samples or multiblade_samples")
-        u = None
-        z = np.asarray(multiblade_samples, dtype=complex)
-        k_modes, p, n = z.shape
-        psi = 2 * np.pi * np.arange(p) / p
-    else:
-        u = np.asarray(shape_samples, dtype=complex)
-        k_modes, p, n = u.shape
-        psi = 2 * np.pi * np.arange(p) / p
-        z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples)
+    require(shape_samples is not None or multiblade_samples is not None,
+            "build_modes needs shape_samples or multiblade_samples")
+    u = None if shape_samples is None else np.asarray(shape_samples, dtype=complex)
+    k_modes, p, n = (u if u is not None else np.asarray(multiblade_samples)).shape
+    psi = 2 * np.pi * np.arange(p) / p
+    z = tr.to_multiblade(u, psi) if multiblade_samples is None else np.asarray(multiblade_samples, dtype=complex)
     # Fourier coefficients of u(t) = sum_j U_j exp(i j Omega t), t = psi / Omega, in FFT order;
     # ``order`` sorts them by harmonic (only the rows a mode keeps are gathered). The harmonic of
     # every mode is identified from the weighted (position) states alone; the full spectra are

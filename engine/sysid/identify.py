@@ -29,7 +29,7 @@ from engine.sysid.cpp import coleman_post_process
 from engine.sysid.pfa import PFAResult, oscillating_modes, partial_floquet_analysis
 from engine.sysid.signals import SignalRecord
 from engine.sysid.synthesis import SynthesisResult, synthesize
-from engine.sysid._threads import single_threaded_blas
+from engine.core.blas_threads import single_threaded_blas
 
 __all__ = ["IdentifiedMode", "IdentificationResult", "identify", "IDENTIFICATION_METHODS"]
 

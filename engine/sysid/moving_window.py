@@ -25,7 +25,7 @@ from scipy.optimize import linear_sum_assignment
 from engine.core.validation import check_positive, check_range, require
 from engine.sysid.identify import IdentificationResult, identify
 from engine.sysid.signals import SignalRecord
-from engine.sysid._threads import single_threaded_blas
+from engine.core.blas_threads import single_threaded_blas
 
 __all__ = ["WindowEstimate", "ModeTrack", "MovingWindowResult", "moving_window_analysis",
            "associate_modes", "MAX_WINDOWS"]

@@ -18,7 +18,7 @@ from engine.core.validation import require
 from engine.sysid.identify import IDENTIFICATION_METHODS, identify
 from engine.sysid.pfa import check_rank, default_block_rows
 from engine.sysid.signals import SignalRecord
-from engine.sysid._threads import single_threaded_blas
+from engine.core.blas_threads import single_threaded_blas
 
 __all__ = ["StabilisationPoint", "StabilisationResult", "stabilisation_diagram", "MAX_RANKS"]
 

@@ -19,7 +19,7 @@ from engine.sysid.identify import IdentificationResult, identify
 from engine.sysid.moving_window import MovingWindowResult, moving_window_analysis
 from engine.sysid.simulate import EDGEWISE_PROTOCOL, SimulationResult, simulate_edgewise
 from engine.sysid.stabilisation import StabilisationResult, stabilisation_diagram
-from engine.sysid._threads import single_threaded_blas
+from engine.core.blas_threads import single_threaded_blas
 
 __all__ = ["IdentificationStudy", "edgewise_study"]
 
