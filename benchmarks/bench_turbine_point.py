@@ -178,14 +178,21 @@ def measure(repeat: int, new: bool) -> dict:
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def sweep(pythonpath: str, repeat: int, one_thread: bool = True) -> dict:
-    """Wall and CPU (this process's children) seconds of the CLI sweep, best of ``repeat``; with
-    ``one_thread`` the BLAS thread variables are 1, else they are removed from the environment (BLAS
-    then starts a thread per core in every process, unless the engine limits it)."""
+def _env(pythonpath: str, one_thread: bool = True) -> dict:
+    """The environment of a measured subprocess of the engine at ``pythonpath``: with
+    ``one_thread`` the BLAS thread variables are 1, else they are removed (BLAS then starts a thread
+    per core in every process, unless the engine limits it)."""
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
     env["PYTHONPATH"] = pythonpath
     if one_thread:
         env.update({k: "1" for k in THREAD_VARIABLES})
+    return env
+
+
+def sweep(pythonpath: str, repeat: int, one_thread: bool = True) -> dict:
+    """Wall and CPU (this process's children) seconds of the CLI sweep, best of ``repeat``, in the
+    environment of :func:`_env`."""
+    env = _env(pythonpath, one_thread)
     best = {"wall": np.inf, "cpu": np.inf}
     for _ in range(repeat):
         c0 = os.times()
@@ -204,7 +211,7 @@ def sweep(pythonpath: str, repeat: int, one_thread: bool = True) -> dict:
 def startup(pythonpath: str, repeat: int) -> dict:
     """Wall and CPU seconds of a process that imports the campbell command and builds its template
     model (what the CLI does before the first point), best of ``repeat``."""
-    env = dict(os.environ, PYTHONPATH=pythonpath, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env = _env(pythonpath)
     best = {"wall": np.inf, "cpu": np.inf}
     for _ in range(repeat):
         c0 = os.times()
@@ -242,7 +249,7 @@ def sweep_points(repeat: int) -> list:
 
 def _points(pythonpath: str, repeat: int) -> list:
     """:func:`sweep_points` of the engine at ``pythonpath``, in a process with one BLAS thread."""
-    env = dict(os.environ, PYTHONPATH=pythonpath, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env = _env(pythonpath)
     out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", "points", "--repeat",
                           str(repeat)], env=env, capture_output=True, text=True, cwd=pythonpath)
     if out.returncode != 0:
@@ -312,7 +319,7 @@ def _engine(commit: str, repeat: int, sweep_repeat: int, tmp: str, mode: str = "
     the paths of the first baseline (and the exact references), "new": the model's own analyses."""
     archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit], capture_output=True, check=True)
     subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
-    env = dict(os.environ, PYTHONPATH=tmp, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env = _env(tmp)
     out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", mode, "--repeat",
                           str(repeat)], env=env, capture_output=True, text=True, cwd=tmp)
     if out.returncode != 0:
